@@ -1,0 +1,276 @@
+"""Multiple shooting with Newton, over either number backend.
+
+Segments: the equator segment [0, l_1] (forward), interior segments
+[l_j, l_{j+1}] started from unknown states, and the pole segment started
+from the pole series at l_p - s0 and integrated back to l_K.  The dynamic
+variables (r, Theta, P_Theta, P_R) match at every node; the constraint
+(area or volume = 1) closes the system.  With K = 1 this is two-sided
+shooting; more nodes tame the exponential growth across flat discs and the
+power-law growth away from a small neck.
+
+Unknown vector: [P0, Q0, lam, c_p, ell_p] + [r, Theta, P_Theta, P_R] per
+interior node.  The Jacobian is by forward differences with a step of
+10^(-wp/2) at the working precision wp (dps + guard digits), segment by
+segment: a change of one unknown re-integrates only the segments it enters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import problem as pb
+
+N_HEAD = 5  # P0, Q0, lam, c_p, ell_p
+
+
+class MPBackend:
+    """mpmath numbers on a private context, Taylor integrator."""
+
+    def __init__(self, ctx, integrator):
+        self.ctx = ctx
+        self.integrator = integrator
+        self.num = ctx.mpf
+        self.sin, self.cos = ctx.sin, ctx.cos
+        self.pi = ctx.pi
+        self.half_pi = ctx.pi / 2
+        self.zero = ctx.zero
+        self.digits = ctx.dps
+
+    def q(self, n, d):
+        return self.ctx.mpf(n) / d
+
+    def integrate(self, y0, t0, t1, params, dense=False):
+        y, seg, n = self.integrator.integrate(y0, t0, t1, params, dense=dense)
+        return y, seg
+
+    def solve(self, J, F):
+        ctx = self.ctx
+        return list(ctx.lu_solve(ctx.matrix(J), ctx.matrix(F)))
+
+    def fd_step(self, x):
+        return self.ctx.mpf(10) ** (-(self.ctx.dps // 2)) * max(1, abs(x))
+
+    def norm(self, v):
+        return max(abs(t) for t in v) if len(v) else self.zero
+
+    def cond(self, J):
+        ctx = self.ctx
+        try:
+            return float(ctx.mnorm(ctx.matrix(J), 1) * ctx.mnorm(ctx.inverse(ctx.matrix(J)), 1))
+        except ZeroDivisionError:
+            return math.inf
+
+
+class FloatBackend:
+    """Double precision, scipy DOP853 on the generated right-hand side."""
+
+    digits = 15
+
+    def __init__(self, rtol=1e-12, atol=1e-13):
+        self.rtol, self.atol = rtol, atol
+        self.num = float
+        self.sin, self.cos = math.sin, math.cos
+        self.pi = math.pi
+        self.half_pi = math.pi / 2
+        self.zero = 0.0
+
+    @staticmethod
+    def q(n, d):
+        return n / d
+
+    def integrate(self, y0, t0, t1, params, dense=False):
+        from scipy.integrate import solve_ivp
+
+        from . import _generated_shape as gen
+
+        sin, cos = math.sin, math.cos
+
+        def f(t, y):
+            return gen.rhs(*y, *params, sin, cos, self.q)
+
+        if t0 == t1:
+            return list(y0), None
+        sol = solve_ivp(f, (float(t0), float(t1)), [float(v) for v in y0], method="DOP853",
+                        rtol=self.rtol, atol=self.atol, dense_output=dense)
+        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
+            raise ArithmeticError(f"scipy integration failed: {sol.message}")
+        return list(sol.y[:, -1]), (sol.sol if dense else None)
+
+    def solve(self, J, F):
+        return list(np.linalg.solve(np.array(J, dtype=float), np.array(F, dtype=float)))
+
+    def fd_step(self, x):
+        return 1e-7 * max(1.0, abs(x))
+
+    def norm(self, v):
+        return max(abs(t) for t in v) if len(v) else 0.0
+
+    def cond(self, J):
+        return float(np.linalg.cond(np.array(J, dtype=float)))
+
+
+@dataclass
+class Layout:
+    """Node positions (absolute arclengths) and the pole offset, fixed during a Newton solve."""
+
+    nodes: tuple  # l_1 < ... < l_K
+    s0: float
+
+    @property
+    def n_interior(self) -> int:
+        return len(self.nodes) - 1
+
+
+@dataclass
+class Evaluation:
+    residual: list
+    ends: dict  # segment key -> end state
+    totals: dict = field(default_factory=dict)
+
+
+class ShootingSystem:
+    """Residual and Jacobian of the multiple-shooting equations."""
+
+    def __init__(self, backend, constraint, cs, r0, layout: Layout):
+        self.b = backend
+        self.constraint = constraint
+        self.params = pb.Params(constraint, backend.num(cs))
+        self.r0 = backend.num(r0)
+        self.layout = layout
+        self.i_constraint = pb.I_A if constraint == "area" else pb.I_V
+        self.n = N_HEAD + 4 * layout.n_interior
+
+    # -- segments -----------------------------------------------------------------
+    def _par(self, x):
+        return self.params(x[2], self.b.zero)
+
+    def seg_equator(self, x, dense=False):
+        b = self.b
+        y0 = pb.equator_state(b.num, self.r0, x[0], x[1], b.half_pi)
+        return b.integrate(y0, b.zero, b.num(self.layout.nodes[0]), self._par(x), dense)
+
+    def seg_interior(self, x, j, dense=False):
+        """Segment from node j+1 to node j+2 (j = 0 .. n_interior-1)."""
+        b = self.b
+        k = N_HEAD + 4 * j
+        z = b.zero
+        y0 = [x[k], z, x[k + 1], x[k + 2], x[k + 3], z, z, z, z]
+        lay = self.layout.nodes
+        return b.integrate(y0, b.num(lay[j]), b.num(lay[j + 1]), self._par(x), dense)
+
+    def seg_pole(self, x, dense=False):
+        b = self.b
+        coefs = pb.pole_coefficients(x[3], self._par(x), b.q)
+        s0 = b.num(self.layout.s0)
+        y0 = pb.pole_state(coefs, s0, b.pi)
+        return b.integrate(y0, x[4] - s0, b.num(self.layout.nodes[-1]), self._par(x), dense)
+
+    def segment_keys(self):
+        return ["eq"] + [("in", j) for j in range(self.layout.n_interior)] + ["pole"]
+
+    def run_segment(self, key, x, dense=False):
+        if key == "eq":
+            return self.seg_equator(x, dense)
+        if key == "pole":
+            return self.seg_pole(x, dense)
+        return self.seg_interior(x, key[1], dense)
+
+    def depends(self, i):
+        """Segments that unknown i enters."""
+        if i in (0, 1):
+            return ["eq"]
+        if i == 2:
+            return self.segment_keys()
+        if i in (3, 4):
+            return ["pole"]
+        return [("in", (i - N_HEAD) // 4)]
+
+    # -- residual ---------------------------------------------------------------
+    def assemble(self, x, ends):
+        keys = self.segment_keys()
+        res = []
+        K = self.layout.n_interior
+        for j in range(K):
+            left = ends[keys[j]]
+            k = N_HEAD + 4 * j
+            node = (x[k], x[k + 1], x[k + 2], x[k + 3])
+            res.extend(left[i] - v for i, v in zip(pb.DYNAMIC, node))
+        left, pole = ends[keys[K]], ends["pole"]
+        res.extend(left[i] - pole[i] for i in pb.DYNAMIC)
+        totals = {}
+        for comp in (pb.I_Z, pb.I_A, pb.I_V, pb.I_M, pb.I_E):
+            totals[comp] = sum((ends[k][comp] for k in keys[:-1]), self.b.zero) - pole[comp]
+        res.append(totals[self.i_constraint] - 1)
+        return res, totals
+
+    def evaluate(self, x):
+        ends = {k: self.run_segment(k, x)[0] for k in self.segment_keys()}
+        res, totals = self.assemble(x, ends)
+        return Evaluation(res, ends, totals)
+
+    def jacobian(self, x, base: Evaluation):
+        n = self.n
+        cols = []
+        for i in range(n):
+            h = self.b.fd_step(x[i])
+            xp = list(x)
+            xp[i] = x[i] + h
+            ends = dict(base.ends)
+            for key in self.depends(i):
+                ends[key] = self.run_segment(key, xp)[0]
+            res, _ = self.assemble(xp, ends)
+            cols.append([(a - c) / h for a, c in zip(res, base.residual)])
+        return [[cols[j][i] for j in range(n)] for i in range(n)]
+
+
+@dataclass
+class NewtonOutcome:
+    x: list
+    evaluation: Evaluation | None
+    converged: bool
+    iterations: int
+    status: str
+    step_norm: object
+    jacobian: list | None = None
+
+
+def newton(system: ShootingSystem, x0, tol_digits: float, max_iter: int = 30) -> NewtonOutcome:
+    """Damped Newton; converged when the relative step and the residual are below 10^-tol_digits."""
+    b = system.b
+    x = [b.num(v) for v in x0]
+    tol = b.num(10) ** (-tol_digits) if b is not None and b.num is not float else 10.0 ** (
+        -tol_digits)
+    try:
+        ev = system.evaluate(x)
+    except (ArithmeticError, ValueError, OverflowError):
+        return NewtonOutcome(x, None, False, 0, "integration_failed", None)
+    fnorm = b.norm(ev.residual)
+    step = None
+    J = None
+    for it in range(1, max_iter + 1):
+        try:
+            J = system.jacobian(x, ev)
+            dx = b.solve(J, [-f for f in ev.residual])
+        except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
+            return NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
+        t = 1
+        for _ in range(12):
+            xt = [xi + t * di for xi, di in zip(x, dx)]
+            try:
+                evt = system.evaluate(xt)
+                ft = b.norm(evt.residual)
+            except (ArithmeticError, ValueError, OverflowError):
+                ft = None
+            if ft is not None and (ft < fnorm or ft <= tol):
+                break
+            t = t / 2
+        else:
+            return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
+        step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
+        x, ev, fnorm = xt, evt, ft
+        if step <= tol and fnorm <= tol * 100:
+            return NewtonOutcome(x, ev, True, it, "converged", step, J)
+    return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
