@@ -1,0 +1,216 @@
+"""Pseudo-arclength continuation in r0, in double precision, from the sphere.
+
+The branch is followed in the plane of the shooting unknowns and the
+continuation parameter eta (eta = ln r0 on the constricted side, where the
+neck shrinks geometrically; eta = r0 on the stretched side).  Secant
+predictor, Newton corrector on the system augmented with the arclength
+condition, step halving on failure; a fold is a sign change of d eta / ds.
+It stops at the first passage through the requested r0 and hands the
+unknowns (and the node layout) to the high-precision Newton.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import problem as pb
+from . import shooting as sh
+
+
+def eta_of_r0(r0: float, side: int) -> float:
+    return math.log(r0) if side < 0 else r0
+
+
+def r0_of_eta(eta: float, side: int) -> float:
+    return math.exp(eta) if side < 0 else eta
+
+
+@dataclass
+class ContinuationPoint:
+    r0: float
+    x: list
+    layout: sh.Layout
+
+
+@dataclass
+class ContinuationOutcome:
+    success: bool
+    message: str
+    point: ContinuationPoint | None
+    folds: int  # folds passed before the first passage
+    steps: int
+    path: list  # (r0, x) of every accepted point
+
+
+def default_layout(ell_p: float, s0: float, fractions=(0.4, 0.75)) -> sh.Layout:
+    return sh.Layout(tuple(f * ell_p for f in fractions), s0)
+
+
+def sphere_start(constraint, cs, fractions):
+    """Unknowns and layout of the sphere r0 = 1 (exact)."""
+    b = sh.FloatBackend()
+    u = pb.sphere_unknowns(constraint, cs)
+    coefs = pb.pole_coefficients(u["c_p"], pb.Params(constraint, cs)(u["lam"], 0.0), b.q)
+    s0 = pb.pole_offset(coefs, 16, u["ell_p"])
+    layout = default_layout(u["ell_p"], s0, fractions)
+    x = [u["P0"], u["Q0"], u["lam"], u["c_p"], u["ell_p"]]
+    kappa = 2.0 - cs
+    for ell in layout.nodes[:-1]:  # sphere of radius 1: r = cos ell, Theta = ell + pi/2
+        x.extend([math.cos(ell), ell + math.pi / 2, kappa * math.cos(ell), 0.0])
+    return x, layout
+
+
+def _relayout(system: sh.ShootingSystem, x, fractions):
+    """Move the nodes to fixed fractions of the current ell_p (after a large change)."""
+    ends = {}
+    b = system.b
+    segs = {}
+    for key in system.segment_keys():
+        y, dense = system.run_segment(key, x, dense=True)
+        ends[key], segs[key] = y, dense
+    ell_p = float(x[4])
+    new_nodes = tuple(f * ell_p for f in fractions)
+    old = system.layout.nodes
+    keys = system.segment_keys()
+
+    def state_at(ell):
+        # segment j covers [old[j-1], old[j]] (eq starts at 0), pole covers [old[-1], ell_p]
+        bounds = [0.0, *old]
+        for j, key in enumerate(keys[:-1]):
+            if bounds[j] <= ell <= bounds[j + 1]:
+                return list(segs[key](ell))
+        return list(segs["pole"](ell))
+
+    xn = list(x[:sh.N_HEAD])
+    for ell in new_nodes[:-1]:
+        st = state_at(ell)
+        xn.extend(st[i] for i in pb.DYNAMIC)
+    coefs = pb.pole_coefficients(x[3], system._par(x), b.q)
+    s0 = pb.pole_offset(coefs, b.digits + 1, ell_p)
+    return xn, sh.Layout(new_nodes, s0)
+
+
+def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_max=0.3,
+              ds_min=1e-7, max_steps=2000, progress=None) -> ContinuationOutcome:
+    """Follow the branch from the sphere to the first passage through r0_target."""
+    b = sh.FloatBackend()
+    x, layout = sphere_start(constraint, cs, fractions)
+    if r0_target == 1.0:
+        return ContinuationOutcome(True, "sphere", ContinuationPoint(1.0, x, layout), 0, 0,
+                                   [(1.0, x)])
+    side = -1 if r0_target < 1.0 else 1
+    eta_t = eta_of_r0(r0_target, side)
+    eta = eta_of_r0(1.0, side)
+
+    def residual(xv, etav, lay):
+        system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(etav, side), lay)
+        ev = system.evaluate(xv)
+        return system, ev
+
+    def corrector(y_pred, tangent, lay, max_iter=12):
+        """Newton on F(x, eta) = 0 and tangent . (y - y_pred) = 0."""
+        y = np.array(y_pred, dtype=float)
+        n = len(y) - 1
+        for it in range(1, max_iter + 1):
+            try:
+                system, ev = residual(list(y[:n]), y[n], lay)
+                F = np.array(ev.residual + [float(np.dot(tangent, y - y_pred))])
+                if not np.all(np.isfinite(F)):
+                    return None, it
+                if np.max(np.abs(F)) < 1e-10:
+                    return y, it
+                J = np.zeros((n + 1, n + 1))
+                J[:n, :n] = np.array(system.jacobian(list(y[:n]), ev))
+                h = 1e-7 * max(1.0, abs(y[n]))
+                sys2 = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y[n] + h, side), lay)
+                ends = dict(ev.ends)
+                ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
+                res2, _ = sys2.assemble(list(y[:n]), ends)
+                J[:n, n] = (np.array(res2) - np.array(ev.residual)) / h
+                J[n, :] = tangent
+                dy = np.linalg.solve(J, -F)
+            except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
+                return None, it
+            y = y + dy
+            if np.max(np.abs(dy)) < 1e-12 * max(1.0, np.max(np.abs(y))):
+                return y, it
+        return None, max_iter
+
+    def natural(xv, etav, lay, max_iter=15):
+        system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(etav, side), lay)
+        out = sh.newton(system, xv, 10.5, max_iter=max_iter)
+        return out
+
+    y_prev = np.array(list(x) + [eta])
+    path = [(1.0, list(x))]
+    # first step: natural continuation a little way toward the target
+    ds = ds0
+    direction = 1.0 if eta_t > eta else -1.0
+    tangent = None
+    folds = 0
+    steps = 0
+    while steps < max_steps:
+        steps += 1
+        if tangent is None:
+            eta_try = y_prev[-1] + direction * ds
+            out = natural(list(y_prev[:-1]), eta_try, layout)
+            if not out.converged:
+                ds /= 2
+                if ds < ds_min:
+                    return ContinuationOutcome(False, "continuation could not leave the sphere",
+                                               None, folds, steps, path)
+                continue
+            y_new = np.array([float(v) for v in out.x] + [eta_try])
+            its = out.iterations
+        else:
+            y_pred = y_prev + ds * tangent
+            y_new, its = corrector(y_pred, tangent, layout)
+            if y_new is None:
+                ds /= 2
+                if ds < ds_min:
+                    return ContinuationOutcome(
+                        False, f"continuation step fell below {ds_min:g} at r0 = "
+                        f"{r0_of_eta(y_prev[-1], side):.6g}", None, folds, steps, path)
+                continue
+        # crossed the target?
+        e0, e1 = y_prev[-1], y_new[-1]
+        if (e0 - eta_t) * (e1 - eta_t) <= 0:
+            w = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
+            x_guess = list((1 - w) * y_prev[:-1] + w * y_new[:-1])
+            out = natural(x_guess, eta_t, layout)
+            if out.converged:
+                xf = [float(v) for v in out.x]
+                path.append((r0_target, xf))
+                return ContinuationOutcome(True, "reached", ContinuationPoint(
+                    r0_target, xf, layout), folds, steps, path)
+            ds /= 2
+            continue
+        new_tangent = y_new - y_prev
+        new_tangent /= np.linalg.norm(new_tangent)
+        if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
+            folds += 1
+        tangent = new_tangent
+        y_prev = y_new
+        path.append((r0_of_eta(y_new[-1], side), [float(v) for v in y_new[:-1]]))
+        if progress:
+            progress(r0_of_eta(y_new[-1], side))
+        if its <= 3:
+            ds = min(ds * 1.6, ds_max)
+        elif its >= 7:
+            ds /= 1.5
+        # keep the nodes at their fractions of ell_p when ell_p has moved
+        ell_p = float(y_prev[4])
+        if abs(layout.nodes[-1] / (fractions[-1] * ell_p) - 1) > 0.08:
+            system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y_prev[-1], side), layout)
+            xn, layout = _relayout(system, list(y_prev[:-1]), fractions)
+            y_prev = np.array(xn + [y_prev[-1]])
+            tangent = None  # restart with a natural step in the new layout
+            direction = float(np.sign(new_tangent[-1])) or direction
+        r_now = r0_of_eta(y_prev[-1], side)
+        if constraint == "area" and r_now >= pb.SQRT2:
+            break
+    return ContinuationOutcome(False, "branch did not reach r0 (step limit or ended)", None,
+                               folds, steps, path)

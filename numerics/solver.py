@@ -1,0 +1,379 @@
+"""Public entry point: ``solve`` -- one shape on the primary branch, to the digits asked.
+
+Pipeline: double-precision pseudo-arclength continuation from the sphere
+(r0 = 1) to the first passage through r0; Newton at the working precision
+wp = dps + guard digits on the same multiple-shooting system (started with
+the double-precision Jacobian, refreshed at working precision when it stops
+gaining digits fast); a second Newton at higher precision to count the
+correct digits; residual checks of everything the result claims.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import mpmath
+
+from . import _generated_shape as gen
+from . import continuation as co
+from . import problem as pb
+from . import shooting as sh
+from .result import MESSAGES, Shape, ShootingError
+from .taylor import StepLimitError, TaylorIntegrator
+
+GUARD_DIGITS = 10  # always kept beyond the requested digits
+CHECK_EXTRA_DIGITS = 10  # the precision-doubling check runs this much higher
+
+
+def guard_digits(constraint: str, r0: float) -> int:
+    """Guard digits for a case: fixed ones plus what the conditioning eats.
+
+    Near a small neck perturbations grow like powers of ell/r0 from the
+    equator outwards; the scaling relation divides by r0.  Both cost about
+    log10(1/r0) digits each.
+    """
+    g = GUARD_DIGITS
+    if r0 < 1:
+        g += int(math.ceil(2 * math.log10(1 / r0)))
+    return g
+
+
+def _context(dps: int):
+    ctx = mpmath.MPContext()
+    ctx.dps = dps
+    return ctx
+
+
+def _exact(ctx, value):
+    """A user number at the context's precision, read as the decimal it was written as."""
+    if isinstance(value, str):
+        return ctx.mpf(value)
+    if isinstance(value, float):
+        return ctx.mpf(repr(value))
+    return ctx.mpf(value)
+
+
+def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
+                 max_iter: int = 40) -> sh.NewtonOutcome:
+    """Newton with Jacobian reuse.
+
+    Starts from ``J0`` (e.g. the double-precision Jacobian) and refreshes
+    the Jacobian at working precision whenever a step gains fewer than three
+    digits; falls back to a damped step if the residual grows.
+    """
+    b = system.b
+    tol = b.num(10) ** (-tol_digits)
+    x = [b.num(v) for v in x0]
+    try:
+        ev = system.evaluate(x)
+    except (ArithmeticError, ValueError, OverflowError):
+        return sh.NewtonOutcome(x, None, False, 0, "integration_failed", None)
+    fnorm = b.norm(ev.residual)
+    if J0 is not None:
+        J = [[b.num(v) for v in row] for row in J0]
+        fresh = False
+    else:
+        J = system.jacobian(x, ev)
+        fresh = True
+    step = None
+    for it in range(1, max_iter + 1):
+        try:
+            dx = b.solve(J, [-f for f in ev.residual])
+        except (ArithmeticError, ValueError, ZeroDivisionError):
+            return sh.NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
+        t = b.num(1)
+        accepted = False
+        for _ in range(12):
+            xt = [xi + t * di for xi, di in zip(x, dx)]
+            try:
+                evt = system.evaluate(xt)
+                ft = b.norm(evt.residual)
+            except (ArithmeticError, ValueError, OverflowError):
+                ft = None
+            if ft is not None and (ft < fnorm or ft <= tol):
+                accepted = True
+                break
+            if not fresh:
+                break  # a stale Jacobian: refresh it before damping
+            t = t / 2
+        if not accepted:
+            if fresh:
+                return sh.NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
+            J = system.jacobian(x, ev)
+            fresh = True
+            continue
+        step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
+        gain = ft / fnorm if fnorm > 0 else 0
+        x, ev, fnorm = xt, evt, ft
+        if step <= tol and fnorm <= tol * 1000:
+            return sh.NewtonOutcome(x, ev, True, it, "converged", step, J)
+        if gain > 1e-3 and not fresh:
+            J = system.jacobian(x, ev)
+            fresh = True
+        else:
+            fresh = False
+    return sh.NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
+
+
+def _mp_system(constraint, cs, r0, x, nodes, wp):
+    ctx = _context(wp)
+    backend = sh.MPBackend(ctx, TaylorIntegrator(ctx))
+    csm, r0m = _exact(ctx, cs), _exact(ctx, r0)
+    par = pb.Params(constraint, csm)(ctx.mpf(x[2]), ctx.zero)
+    coefs = pb.pole_coefficients(ctx.mpf(x[3]), par, backend.q)
+    s0 = pb.pole_offset(coefs, wp + 2, float(x[4]))
+    layout = sh.Layout(tuple(float(v) for v in nodes), s0)
+    return ctx, sh.ShootingSystem(backend, constraint, csm, r0m, layout)
+
+
+def _quantities(ctx, system, x, ev):
+    """Everything the result reports, from converged unknowns."""
+    r0 = system.r0
+    cs = system.params.cs
+    P0, Q0, lam, c_p, ell_p = x[:5]
+    mu, p = (lam, ctx.zero) if system.constraint == "area" else (ctx.zero, lam)
+    tot = ev.totals
+    a, v, m, h = tot[pb.I_A], tot[pb.I_V], tot[pb.I_M], tot[pb.I_E]
+    theta_dot0 = (P0 - 1) / r0 + cs  # Eq. Eq:k0dk0Theta0dTheta0 with kappa_0 = P0/r0
+    theta_ddot0 = Q0 / r0  # P_R(0) = r0 ddotTheta_0 (Appendix B)
+    force = -4 * ctx.pi * r0 * theta_ddot0  # Eq. def:Fext
+    force_scaling = 4 * ctx.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m)  # Eq. eq:phif0
+    b = system.b
+    H0 = pb.equator_hamiltonian(ctx.mpf, r0, P0, Q0, (mu, p, cs), ctx.pi / 2, ctx.sin, ctx.cos,
+                                b.q)
+    return {
+        "theta_dot0": theta_dot0, "theta_ddot0": theta_ddot0, "mu": mu, "p": p,
+        "ell_p": ell_p, "area": a, "volume": v, "total_mean_curvature": m, "energy": h,
+        "force": force, "force_scaling": force_scaling, "z_pole": tot[pb.I_Z], "c_pole": c_p,
+        "H0": H0,
+        "constraint_residual": (a if system.constraint == "area" else v) - 1,
+        "matching_residual": max(abs(t) for t in ev.residual[:-1]),
+    }
+
+
+_DIGIT_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "energy", "force",
+               "total_mean_curvature", "z_pole")
+
+
+def _agreement_digits(q1, q2, cap):
+    worst = cap
+    for k in _DIGIT_KEYS:
+        d = abs(q1[k] - q2[k])
+        scale = max(abs(q2[k]), 1)
+        digits = cap if d == 0 else float(-mpmath.log10(d / scale))
+        worst = min(worst, digits)
+    return max(0.0, worst)
+
+
+class _Profile:
+    """Dense profile: state (integrals from the equator) at any ell in [0, ell_p]."""
+
+    def __init__(self, ctx, system, x, dps):
+        self.ctx, self.dps = ctx, dps
+        self.system = system
+        self.x = x
+        self.segments = []
+        offset = [ctx.zero] * len(gen.STATE_NAMES)
+        bounds = [ctx.zero] + [ctx.mpf(v) for v in system.layout.nodes]
+        for j, key in enumerate(system.segment_keys()[:-1]):
+            y, seg = system.run_segment(key, x, dense=True)
+            self.segments.append((bounds[j], bounds[j + 1], seg, list(offset)))
+            offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
+        y, seg = system.run_segment("pole", x, dense=True)
+        self.pole_seg = seg
+        self.totals = offset
+        self.ell_p = x[4]
+        self.s0 = ctx.mpf(system.layout.s0)
+        self.coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
+        self.ell_K = bounds[-1]
+
+    def __call__(self, ell):
+        ctx = self.ctx
+        ell = ctx.mpf(ell)
+        if ell < 0 or ell > self.ell_p:
+            raise ValueError(f"ell: expected 0 <= ell <= ell_p = {ctx.nstr(self.ell_p, 8)}")
+        for lo, hi, seg, off in self.segments:
+            if lo <= ell <= hi:
+                y = seg(ell)
+                return [y[i] + off[i] if i not in pb.DYNAMIC else y[i] for i in range(len(y))]
+        # pole side: integrals relative to the pole, shift by the totals
+        if ell >= self.ell_p - self.s0:
+            y = pb.pole_state(self.coefs, self.ell_p - ell, ctx.pi)
+        else:
+            y = self.pole_seg(ell)
+        tot = self._tot()
+        return [y[i] + tot[i] if i not in pb.DYNAMIC else y[i] for i in range(len(y))]
+
+    def _tot(self):
+        if not hasattr(self, "_total_cache"):
+            ends = self.system.evaluate(self.x).totals
+            self._total_cache = [ends.get(i, self.ctx.zero) for i in range(len(gen.STATE_NAMES))]
+        return self._total_cache
+
+    def quantities(self, ell):
+        """dict with r, z, Theta, kappa, mean curvature k, energy densities at ell."""
+        y = self(ell)
+        ctx = self.ctx
+        r, z, th, P = y[pb.I_R], y[pb.I_Z], y[pb.I_TH], y[pb.I_P]
+        if r == 0:
+            kappa = 2 * self.x[3] - self.system.params.cs
+        else:
+            kappa = P / r
+        return {"ell": ctx.mpf(ell), "r": r, "z": z, "Theta": th, "kappa": kappa,
+                "k": kappa + self.system.params.cs,
+                # per unit area, scaled by k_B / R_S^2: kappa^2 / 2
+                "energy_density": kappa**2 / 2,
+                # d h_B / d ell: kappa^2 r / 4
+                "energy_per_length": kappa**2 * r / 4}
+
+
+def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool = True,
+          check_digits: bool = True, guard: int | None = None, max_iter: int = 40,
+          progress=None) -> Shape:
+    """Solve for the mirror-symmetric shape at ring radius ``r0``.
+
+    Parameters
+    ----------
+    constraint : {"area", "volume"}
+        Fixed area (a = 1, p = 0, mu found) or fixed volume (v = 1, mu = 0, p found).
+    cs : real
+        Reduced spontaneous curvature c_s = R_S C_s.
+    r0 : real or str
+        Reduced ring radius; a string or float is read as the decimal it spells.
+    dps : int
+        Decimal digits requested (15 to 1000).  The solve works at dps plus
+        guard digits (``guard_digits``); results are rounded to dps.
+    throw : bool
+        If True (default) a failed solve raises ``ShootingError`` carrying the
+        result; if False the failed result is returned (``success`` False).
+    check_digits : bool
+        Re-solve at ``CHECK_EXTRA_DIGITS`` more digits and report how many
+        digits agree (``correct_digits``).  Off, ``correct_digits`` is NaN.
+
+    Returns
+    -------
+    Shape
+
+    Raises
+    ------
+    InputError
+        Bad input; the message names the argument.
+    ShootingError
+        The solve did not converge (only with ``throw=True``).
+
+    Examples
+    --------
+    >>> from numerics import solve
+    >>> s = solve("area", 0, "1", dps=20, check_digits=False)
+    >>> print(s.theta_dot0, s.energy)
+    1.0 1.0
+    """
+    constraint, csf, r0f, dps = pb.check_inputs(constraint, cs, r0, dps)
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise pb.InputError("max_iter", "a positive integer", max_iter)
+    if guard is not None and (isinstance(guard, bool) or not isinstance(guard, int) or
+                              not 0 <= guard <= 500):
+        raise pb.InputError("guard", "an integer in [0, 500]", guard)
+    t_start = time.perf_counter()
+    g = guard_digits(constraint, r0f) if guard is None else guard
+    wp = dps + g
+    notes = []
+
+    cont = co.follow_to(constraint, csf, r0f, progress=progress)
+    if not cont.success:
+        return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
+                       t_start, throw)
+    xf, layout = cont.point.x, cont.point.layout
+    # Double-precision Jacobian at the double-precision solution: Newton's start.
+    fsys = sh.ShootingSystem(sh.FloatBackend(), constraint, csf, r0f, layout)
+    try:
+        J0 = fsys.jacobian(xf, fsys.evaluate(xf))
+    except (ArithmeticError, ValueError):
+        J0 = None
+    if cont.folds:
+        notes.append(f"the branch from the sphere turns {cont.folds} time(s) before r0; "
+                     "this is its first passage through r0")
+
+    ctx, system = _mp_system(constraint, cs, r0, xf, layout.nodes, wp)
+    try:
+        out = newton_chord(system, xf, dps + 2, J0, max_iter=max_iter)
+    except StepLimitError as exc:
+        return _failed(constraint, cs, r0, dps, wp, "integration_failed", str(exc), t_start,
+                       throw)
+    if not out.converged:
+        return _failed(constraint, cs, r0, dps, wp, out.status, MESSAGES[out.status], t_start,
+                       throw)
+    q = _quantities(ctx, system, out.x, out.evaluation)
+
+    correct = math.nan
+    if check_digits:
+        wp2 = wp + CHECK_EXTRA_DIGITS
+        ctx2, system2 = _mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
+        out2 = newton_chord(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
+                            max_iter=max_iter)
+        if out2.converged:
+            q2 = _quantities(ctx2, system2, out2.x, out2.evaluation)
+            correct = _agreement_digits(q, q2, float(dps))
+        else:
+            correct = 0.0
+            notes.append("the higher-precision check did not converge")
+
+    status, success = "converged", True
+    residuals = _residual_checks(ctx, q, dps, wp, r0f)
+    failed_checks = [k for k, (val, tol) in residuals.items() if not val <= tol]
+    if failed_checks:
+        status, success = "residual_check_failed", False
+        notes.append("failed checks: " + ", ".join(failed_checks))
+    elif check_digits and correct < dps - 3:
+        status, success = "digits_short", False
+    message = MESSAGES[status]
+    profile = _Profile(ctx, system, out.x, dps)
+
+    ctx_out = _context(dps)
+
+    def rnd(v):
+        return ctx_out.mpf(v)  # round to the requested digits
+
+    res = Shape(
+        constraint=constraint, cs=cs, r0=r0, dps=dps, working_dps=wp,
+        theta_dot0=rnd(q["theta_dot0"]), theta_ddot0=rnd(q["theta_ddot0"]),
+        mu=rnd(q["mu"]), p=rnd(q["p"]), ell_p=rnd(q["ell_p"]), area=rnd(q["area"]),
+        volume=rnd(q["volume"]), total_mean_curvature=rnd(q["total_mean_curvature"]),
+        energy=rnd(q["energy"]), force=rnd(q["force"]), force_scaling=rnd(q["force_scaling"]),
+        z_pole=rnd(q["z_pole"]), c_pole=rnd(q["c_pole"]),
+        residuals={k: float(v) for k, (v, _tol) in residuals.items()},
+        correct_digits=correct, seconds=time.perf_counter() - t_start, status=status,
+        message=message, success=success, first_passage=True, folds_before=cont.folds,
+        n_nodes=len(layout.nodes), unknowns=tuple(out.x), profile=profile, notes=tuple(notes))
+    if not success and throw:
+        raise ShootingError(res)
+    return res
+
+
+def _residual_checks(ctx, q, dps, wp, r0):
+    """(value, tolerance) of every check a converged result must pass."""
+    eps = ctx.mpf(10) ** (-dps)
+    fscale = max(1, abs(q["force"]))
+    # the scaling relation divides global quantities by r0
+    f_tol = eps * fscale * max(1, 1 / ctx.mpf(r0)) * 10
+    return {
+        "matching": (abs(q["matching_residual"]), eps),
+        "constraint": (abs(q["constraint_residual"]), eps),
+        "hamiltonian_equator": (abs(q["H0"]), eps * max(1, abs(q["mu"]), abs(q["p"]))),
+        "force_agreement": (abs(q["force"] - q["force_scaling"]), f_tol),
+    }
+
+
+def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw):
+    nan = mpmath.mpf("nan")
+    res = Shape(
+        constraint=constraint, cs=cs, r0=r0, dps=dps, working_dps=wp, theta_dot0=nan,
+        theta_ddot0=nan, mu=nan, p=nan, ell_p=nan, area=nan, volume=nan,
+        total_mean_curvature=nan, energy=nan, force=nan, force_scaling=nan, z_pole=nan,
+        c_pole=nan, residuals={}, correct_digits=0.0, seconds=time.perf_counter() - t_start,
+        status=status, message=message if message else MESSAGES[status], success=False,
+        first_passage=False, folds_before=0, n_nodes=0, unknowns=(), profile=None)
+    if throw:
+        raise ShootingError(res)
+    return res
