@@ -191,8 +191,10 @@ class _Profile:
     def __call__(self, ell):
         ctx = self.ctx
         ell = ctx.mpf(ell)
-        if ell < 0 or ell > self.ell_p:
+        slack = ctx.mpf(10) ** (-self.dps) * 10  # ell_p as printed is rounded to dps
+        if ell < -slack or ell > self.ell_p + slack:
             raise ValueError(f"ell: expected 0 <= ell <= ell_p = {ctx.nstr(self.ell_p, 8)}")
+        ell = min(max(ell, ctx.zero), self.ell_p)
         for lo, hi, seg, off in self.segments:
             if lo <= ell <= hi:
                 y = seg(ell)

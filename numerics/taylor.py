@@ -223,15 +223,19 @@ class TaylorIntegrator:
         F = self.fbits
         rho = math.inf
         for k in (N - 1, N):
-            m = max(abs(c[k]) for c in coefs[:5])  # dynamic components only
+            m = max(abs(c[k]) for c in coefs)
             if m > 0:
                 # |y_k| scale^k = m 2^-F  ->  (1/|y_k|)^(1/k) = scale (2^F/m)^(1/k)
                 log2m = m.bit_length() - F
                 rho = min(rho, scale * 2.0 ** (-log2m / k))
         return rho
 
-    def integrate(self, y0, t0, t1, params, dense: bool = False, h0=None):
-        """Integrate from t0 to t1 (either direction); returns (y1, segment|None, nsteps)."""
+    def integrate(self, y0, t0, t1, params, dense: bool = False, h0=None, fixed_step=None):
+        """Integrate from t0 to t1 (either direction); returns (y1, segment|None, nsteps).
+
+        ``fixed_step`` switches the step control off (for convergence-order
+        tests): every step has that length, the last one what remains.
+        """
         ctx = self.ctx
         F = self.fbits
         t0, t1 = ctx.mpf(t0), ctx.mpf(t1)
@@ -250,9 +254,9 @@ class TaylorIntegrator:
             if nsteps >= self.max_steps:
                 raise StepLimitError(f"more than {self.max_steps} Taylor steps")
             rem = (t1 - t) * direction
-            H = min(scale, float(rem))
+            H = min(scale if fixed_step is None else float(fixed_step), float(rem))
             c = self.coefficients_fixed(y, par, H * direction, N)
-            h = min(self._radius(c, N, H) * fac, H)
+            h = min(self._radius(c, N, H) * fac, H) if fixed_step is None else H
             if not h > 0:
                 raise StepLimitError("non-finite Taylor step")
             last = h >= float(rem) * (1 - 1e-12)

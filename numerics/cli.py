@@ -1,0 +1,139 @@
+"""Command line: ``ringvesicle solve ...`` (see ``ringvesicle --help``).
+
+Exit status: 0 solved; 1 did not converge (the JSON is still printed, with
+``converged`` false and a message); 2 bad input (one line on stderr naming
+the argument).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+
+EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse that reports a usage error as one line and exit status 2."""
+
+    def error(self, message):
+        sys.stderr.write(f"{self.prog}: error: {message}\n")
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def _real(text: str) -> str:
+    """A real number given as text; kept as text so its decimal digits are exact."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a real number, got {text!r}") from None
+    if not math.isfinite(x):
+        raise argparse.ArgumentTypeError(f"expected a finite real number, got {text!r}")
+    return text.strip()
+
+
+def _int(text: str) -> int:
+    try:
+        return int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+
+
+def build_parser() -> argparse.ArgumentParser:
+    ap = _OneLineParser(
+        prog="ringvesicle",
+        description="Shapes of homogeneous spherical fluid vesicles deformed at the equator "
+        "by a rigid ring (reduced units: lengths in units of the sphere radius R_S).",
+    )
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_OneLineParser)
+    sub.required = True
+    sp = sub.add_parser(
+        "solve",
+        help="solve one shape on the branch connected to the sphere r0 = 1",
+        description="Solve for the mirror-symmetric shape with ring radius r0 on the primary "
+        "branch (continued from the sphere r0 = 1; the first passage if the branch folds). "
+        "Exit status 0 solved, 1 not converged, 2 bad input.",
+    )
+    sp.add_argument("--constraint", required=True, choices=("area", "volume"),
+                    help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
+    sp.add_argument("--cs", required=True, type=_real,
+                    help="reduced spontaneous curvature c_s = R_S C_s")
+    sp.add_argument("--r0", required=True, type=_real,
+                    help="reduced ring radius r0 = R_0/R_S (0 < r0 < sqrt(2) for fixed area)")
+    sp.add_argument("--dps", type=_int, default=30,
+                    help="decimal digits wanted, 15..1000 (default 30); the solve adds guard "
+                    "digits and checks its digits against a higher-precision solve")
+    sp.add_argument("--json", action="store_true",
+                    help="print one JSON object (numbers as strings with every digit)")
+    sp.add_argument("--no-check", action="store_true",
+                    help="skip the higher-precision re-solve that counts correct digits")
+    return ap
+
+
+def _num(v, digits):
+    import mpmath
+
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return repr(v)
+    if mpmath.isnan(v):
+        return "nan"
+    return mpmath.nstr(v, digits, strip_zeros=False, min_fixed=-4, max_fixed=6)
+
+
+def shape_json(shape) -> dict:
+    d = shape.dps
+    out = {
+        "constraint": shape.constraint,
+        "cs": str(shape.cs),
+        "r0": str(shape.r0),
+        "dps": shape.dps,
+        "converged": bool(shape.success),
+    }
+    for k in ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
+              "total_mean_curvature", "energy", "force", "force_scaling", "z_pole", "c_pole"):
+        out[k] = _num(getattr(shape, k), d)
+    out["seconds"] = f"{shape.seconds:.3f}"
+    out["status"] = shape.status
+    out["message"] = shape.message
+    cd = shape.correct_digits
+    out["correct_digits"] = None if (cd != cd) else f"{cd:.1f}"
+    out["working_dps"] = shape.working_dps
+    out["residuals"] = {k: f"{v:.3e}" for k, v in shape.residuals.items()}
+    out["folds_before"] = shape.folds_before
+    out["first_passage"] = shape.first_passage
+    out["notes"] = list(shape.notes)
+    return out
+
+
+def _cmd_solve(ns) -> int:
+    from . import InputError, solve
+
+    try:
+        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
+                      check_digits=not ns.no_check)
+    except InputError as exc:
+        sys.stderr.write(f"ringvesicle solve: error: argument --{exc.argument}: {exc}\n")
+        return EXIT_BAD_INPUT
+    data = shape_json(shape)
+    if ns.json:
+        print(json.dumps(data, indent=1))
+    else:
+        width = max(len(k) for k in data)
+        for k, v in data.items():
+            print(f"{k:<{width}}  {v}")
+    return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
+
+
+def main(argv=None) -> int:
+    ap = build_parser()
+    ns = ap.parse_args(argv)
+    if ns.command == "solve":
+        return _cmd_solve(ns)
+    ap.error(f"unknown command {ns.command!r}")  # pragma: no cover
+    return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

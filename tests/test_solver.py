@@ -1,0 +1,156 @@
+"""solve(): the sphere, consistency laws, precision agreement, the paper's printed values."""
+
+import mpmath
+import pytest
+
+from numerics import InputError, ShootingError, solve
+from numerics import _generated_shape as gen
+
+
+def sphere_expectations(constraint, cs):
+    """The sphere r0 = 1 from the equations themselves: kappa = 2 - c_s, P_R = 0 and
+    H(equator) = 0 (generated Hamiltonian) fix the multiplier; h_B = kappa^2 a / 4."""
+    ctx = mpmath.MPContext()
+    ctx.dps = 60
+    kappa = 2 - ctx.mpf(cs)
+    q = lambda n, d: ctx.mpf(n) / d  # noqa: E731
+    # H is linear in the multiplier: H = H(0) + lam * dH/dlam
+    def H(lam):
+        mu, p = (lam, 0) if constraint == "area" else (0, lam)
+        return gen.hamiltonian(1, 0, ctx.pi / 2, kappa, 0, 0, 0, 0, 0, mu, p, ctx.mpf(cs),
+                               ctx.sin, ctx.cos, q)[0]
+    lam = -H(0) / (H(1) - H(0))
+    return {"lam": lam, "energy": kappa**2 / 4, "ell_p": ctx.pi / 2}
+
+
+@pytest.mark.parametrize("constraint", ["area", "volume"])
+@pytest.mark.parametrize("cs", [-1, 0, 1, 2, 3])
+def test_sphere_to_digits_asked(constraint, cs):
+    dps = 30
+    s = solve(constraint, cs, "1", dps=dps, check_digits=False)
+    exp = sphere_expectations(constraint, cs)
+    tol = mpmath.mpf(10) ** (-(dps - 1))
+    lam = s.mu if constraint == "area" else s.p
+    assert s.success and s.status == "converged"
+    assert abs(s.theta_dot0 - 1) < tol
+    assert abs(s.theta_ddot0) < tol
+    assert abs(lam - exp["lam"]) < tol
+    assert abs(s.energy - exp["energy"]) < tol
+    assert abs(s.ell_p - exp["ell_p"]) < tol
+    assert abs(s.area - 1) < tol and abs(s.volume - 1) < tol
+    assert abs(s.z_pole - 1) < tol
+
+
+def test_sphere_high_precision():
+    s = solve("area", 1, "1", dps=100, check_digits=False)
+    assert abs(s.theta_dot0 - 1) < mpmath.mpf(10) ** -99
+    assert abs(s.energy - mpmath.mpf(1) / 4) < mpmath.mpf(10) ** -99
+
+
+def test_dps30_and_dps60_agree():
+    a = solve("area", 0, "0.5", dps=30, check_digits=False)
+    b = solve("area", 0, "0.5", dps=60, check_digits=False)
+    for k in ("theta_dot0", "theta_ddot0", "mu", "ell_p", "energy", "force", "volume"):
+        x, y = getattr(a, k), getattr(b, k)
+        assert abs(x - y) <= mpmath.mpf(10) ** -28 * max(1, abs(y)), k
+
+
+@pytest.mark.parametrize("constraint,r0", [("area", "0.3"), ("area", "1.2"),
+                                           ("volume", "0.4"), ("volume", "1.4")])
+def test_two_force_expressions_agree(constraint, r0):
+    """f0 = -4 pi r0 ddotTheta_0 (stress balance) equals the scaling relation (eq:phif0)."""
+    s = solve(constraint, "0.5", r0, dps=30, check_digits=False)
+    assert abs(s.force - s.force_scaling) < mpmath.mpf(10) ** -26 * max(1, abs(s.force))
+    assert s.force != 0
+
+
+def test_force_is_energy_derivative():
+    """f0 = 8 pi dh_B/dr0, by a central difference with a Richardson step (error O(d^4))."""
+    r0, d = mpmath.mpf("0.6"), mpmath.mpf("1e-4")
+    h = {}
+    for k in (-2, -1, 1, 2):
+        h[k] = solve("area", 0, str(r0 + k * d), dps=30, check_digits=False).energy
+    dh = (8 * (h[1] - h[-1]) - (h[2] - h[-2])) / (12 * d)
+    f0 = solve("area", 0, str(r0), dps=30, check_digits=False).force
+    assert abs(8 * mpmath.pi * dh - f0) < 1e-12 * abs(f0)
+
+
+def test_correct_digits_reported():
+    s = solve("volume", 0, "1.2", dps=20)
+    assert s.success and s.correct_digits >= 19
+    assert s.working_dps > 20
+
+
+def test_paper_cylindrical_equator_area():
+    """Paper (printed, rounded): dotTheta_0 = 0 near r0 = 0.845 for a = 1, c_s = 0."""
+    lo = solve("area", 0, "0.84", dps=15, check_digits=False).theta_dot0
+    hi = solve("area", 0, "0.85", dps=15, check_digits=False).theta_dot0
+    assert lo < 0 < hi
+
+
+def test_paper_cylindrical_equator_volume():
+    """Paper (printed, rounded): dotTheta_0 = 0 near r0 = 0.8625 for v = 1, c_s = 0."""
+    lo = solve("volume", 0, "0.86", dps=15, check_digits=False).theta_dot0
+    hi = solve("volume", 0, "0.865", dps=15, check_digits=False).theta_dot0
+    assert lo < 0 < hi
+
+
+@pytest.mark.parametrize("constraint,r0", [("area", "0.001"), ("volume", "0.001"),
+                                           ("area", "1.35"), ("volume", "1.6")])
+def test_converges_at_dps30(constraint, r0):
+    s = solve(constraint, 0, r0, dps=30)
+    assert s.success, s.message
+    assert s.correct_digits >= 27
+    assert all(v < 1e-25 for k, v in s.residuals.items() if k != "force_agreement")
+
+
+def test_max_constriction_trend_area():
+    """r0 -> 0 with a = 1: f0/(4 pi) tends to a finite limit, h_B to that of two spheres of
+    area 1/2 each (the limit values are derived in asymptotics; here only the trend)."""
+    s2 = solve("area", 0, "0.01", dps=20, check_digits=False)
+    s3 = solve("area", 0, "0.001", dps=20, check_digits=False)
+    e2, e3 = abs(s2.energy - 2), abs(s3.energy - 2)
+    assert e3 < e2 / 5
+
+
+def test_profile_closes_at_the_pole():
+    s = solve("area", 0, "0.7", dps=25, check_digits=False)
+    top = s.profile(s.ell_p)
+    pi = mpmath.MPContext()
+    pi.dps = 40
+    assert abs(top[0]) < 1e-24 and abs(top[2] - pi.pi) < 1e-24
+    assert abs(top[1] - s.z_pole) < 1e-24
+    assert abs(top[5] - s.area) < 1e-24  # the area integrated from the equator
+    mid = s.profile.quantities(s.ell_p / 2)
+    assert mid["energy_density"] >= 0
+
+
+@pytest.mark.parametrize("kwargs,name", [
+    (dict(constraint="bad"), "constraint"),
+    (dict(r0=0), "r0"), (dict(r0=-1), "r0"), (dict(r0=1.5), "r0"),
+    (dict(r0=float("nan")), "r0"), (dict(r0="abc"), "r0"),
+    (dict(cs=float("inf")), "cs"), (dict(dps=14), "dps"), (dict(dps=1001), "dps"),
+    (dict(dps=30.0), "dps"), (dict(max_iter=0), "max_iter"),
+])
+def test_bad_input_names_argument(kwargs, name):
+    args = dict(constraint="area", cs=0, r0=0.5, dps=15)
+    args.update(kwargs)
+    with pytest.raises(InputError) as exc:
+        solve(**args)
+    assert exc.value.argument == name and name in str(exc.value)
+
+
+def test_failure_is_reported_not_hidden():
+    s = solve("area", 0, "0.5", dps=40, max_iter=1, throw=False, check_digits=False)
+    assert not s.success and s.status in ("max_iterations", "not_converged")
+    assert s.message
+    with pytest.raises(ShootingError) as exc:
+        solve("area", 0, "0.5", dps=40, max_iter=1, check_digits=False)
+    assert exc.value.result.success is False
+
+
+def test_global_precision_restored_after_error():
+    before = mpmath.mp.prec
+    with pytest.raises(ShootingError):
+        solve("area", 0, "0.5", dps=40, max_iter=1, check_digits=False)
+    assert mpmath.mp.prec == before
