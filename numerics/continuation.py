@@ -45,8 +45,30 @@ class ContinuationOutcome:
     path: list  # (r0, x) of every accepted point
 
 
-def default_layout(ell_p: float, s0: float, fractions=(0.4, 0.75)) -> sh.Layout:
+BASE_FRACTIONS = (0.4, 0.75)
+# Digits a segment may lose to the growth of perturbations in double precision.
+FLOAT_GROWTH_DIGITS = 5.0
+
+
+def default_layout(ell_p: float, s0: float, fractions=BASE_FRACTIONS) -> sh.Layout:
     return sh.Layout(tuple(f * ell_p for f in fractions), s0)
+
+
+def fractions_for(x, constraint, base=BASE_FRACTIONS, digits=FLOAT_GROWTH_DIGITS):
+    """Node fractions of ell_p for the current shape.
+
+    On a stretched, tense membrane (fixed area, mu > 0) perturbations grow
+    like exp(sqrt(mu) ell) across the flat discs (mu ~ 1/(2 rho_D^2) in the
+    disc limit): nodes are spaced so each segment loses at most ``digits``.
+    """
+    ell_p = float(x[4])
+    lam = float(x[2])
+    rate = math.sqrt(lam) if (constraint == "area" and lam > 0) else 0.0
+    growth = rate * ell_p / (digits * math.log(10.0))
+    k = int(math.ceil(growth))
+    if k + 1 <= len(base):
+        return tuple(base)
+    return tuple((j + 1) / (k + 2) for j in range(k + 1))
 
 
 def sphere_start(constraint, cs, fractions):
@@ -93,7 +115,7 @@ def _relayout(system: sh.ShootingSystem, x, fractions):
     return xn, sh.Layout(new_nodes, s0)
 
 
-def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_max=0.3,
+def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3,
               ds_min=1e-7, max_steps=2000, progress=None) -> ContinuationOutcome:
     """Follow the branch from the sphere to the first passage through r0_target."""
     b = sh.FloatBackend()
@@ -110,14 +132,14 @@ def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_
         ev = system.evaluate(xv)
         return system, ev
 
-    def corrector(y_pred, tangent, lay, max_iter=12):
-        """Newton on F(x, eta) = 0 and tangent . (y - y_pred) = 0."""
+    def corrector(y_pred, tangent, scale, lay, max_iter=12):
+        """Newton on F(x, eta) = 0 and tangent . (y - y_pred)/scale = 0."""
         y = np.array(y_pred, dtype=float)
         n = len(y) - 1
         for it in range(1, max_iter + 1):
             try:
                 system, ev = residual(list(y[:n]), y[n], lay)
-                F = np.array(ev.residual + [float(np.dot(tangent, y - y_pred))])
+                F = np.array(ev.residual + [float(np.dot(tangent, (y - y_pred) / scale))])
                 if not np.all(np.isfinite(F)):
                     return None, it
                 if np.max(np.abs(F)) < 1e-10:
@@ -130,7 +152,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_
                 ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
                 res2, _ = sys2.assemble(list(y[:n]), ends)
                 J[:n, n] = (np.array(res2) - np.array(ev.residual)) / h
-                J[n, :] = tangent
+                J[n, :] = tangent / scale
                 dy = np.linalg.solve(J, -F)
             except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
                 return None, it
@@ -150,6 +172,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_
     ds = ds0
     direction = 1.0 if eta_t > eta else -1.0
     tangent = None
+    scale = None
     folds = 0
     steps = 0
     while steps < max_steps:
@@ -166,8 +189,10 @@ def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_
             y_new = np.array([float(v) for v in out.x] + [eta_try])
             its = out.iterations
         else:
-            y_pred = y_prev + ds * tangent
-            y_new, its = corrector(y_pred, tangent, layout)
+            # arclength in relative units: unknowns that grow (mu ~ 1/rho_D^2 in
+            # the disc limit) must not stall the step in r0
+            y_pred = y_prev + ds * tangent * scale
+            y_new, its = corrector(y_pred, tangent, scale, layout)
             if y_new is None:
                 ds /= 2
                 if ds < ds_min:
@@ -188,7 +213,9 @@ def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_
                     r0_target, xf, layout), folds, steps, path)
             ds /= 2
             continue
-        new_tangent = y_new - y_prev
+        scale = np.maximum(1.0, np.abs(y_new))
+        scale[-1] = 1.0
+        new_tangent = (y_new - y_prev) / scale
         new_tangent /= np.linalg.norm(new_tangent)
         if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
             folds += 1
@@ -201,11 +228,14 @@ def follow_to(constraint, cs, r0_target, *, fractions=(0.4, 0.75), ds0=0.05, ds_
             ds = min(ds * 1.6, ds_max)
         elif its >= 7:
             ds /= 1.5
-        # keep the nodes at their fractions of ell_p when ell_p has moved
+        # keep the nodes at their fractions of ell_p when ell_p has moved, and
+        # add nodes when the membrane gets stiff
         ell_p = float(y_prev[4])
-        if abs(layout.nodes[-1] / (fractions[-1] * ell_p) - 1) > 0.08:
+        want = fractions_for(y_prev[:-1], constraint, fractions)
+        if len(want) != len(layout.nodes) or abs(
+                layout.nodes[-1] / (want[-1] * ell_p) - 1) > 0.08:
             system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y_prev[-1], side), layout)
-            xn, layout = _relayout(system, list(y_prev[:-1]), fractions)
+            xn, layout = _relayout(system, list(y_prev[:-1]), want)
             y_prev = np.array(xn + [y_prev[-1]])
             tangent = None  # restart with a natural step in the new layout
             direction = float(np.sign(new_tangent[-1])) or direction
