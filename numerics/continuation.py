@@ -1,8 +1,10 @@
 """Pseudo-arclength continuation in r0, in double precision, from the sphere.
 
 The branch is followed in the plane of the shooting unknowns and the
-continuation parameter eta (eta = ln r0 on the constricted side, where the
-neck shrinks geometrically; eta = r0 on the stretched side).  Secant
+continuation parameter eta: eta = ln r0 on the constricted side, where the
+neck shrinks geometrically; eta = -ln(sqrt(2) - r0) for fixed area on the
+stretched side, where the unknowns grow like powers of rho_D ~ sqrt(2) - r0;
+eta = r0 for fixed volume on the stretched side.  Secant
 predictor, Newton corrector on the system augmented with the arclength
 condition, step halving on failure; a fold is a sign change of d eta / ds.
 It stops at the first passage through the requested r0 and hands the
@@ -19,13 +21,23 @@ import numpy as np
 from . import problem as pb
 from . import shooting as sh
 
+_DEBUG = __import__("os").environ.get("RV_DEBUG") == "1"
+
 
 def eta_of_r0(r0: float, side: int) -> float:
-    return math.log(r0) if side < 0 else r0
+    if side < 0:
+        return math.log(r0)
+    if side == 2:  # fixed area, stretched: the disc limit r0 -> sqrt(2)
+        return -math.log(pb.SQRT2 - r0)
+    return r0
 
 
 def r0_of_eta(eta: float, side: int) -> float:
-    return math.exp(eta) if side < 0 else eta
+    if side < 0:
+        return math.exp(eta)
+    if side == 2:
+        return pb.SQRT2 - math.exp(-eta)
+    return eta
 
 
 @dataclass
@@ -47,7 +59,7 @@ class ContinuationOutcome:
 
 BASE_FRACTIONS = (0.4, 0.75)
 # Digits a segment may lose to the growth of perturbations in double precision.
-FLOAT_GROWTH_DIGITS = 5.0
+FLOAT_GROWTH_DIGITS = 3.0
 
 
 def default_layout(ell_p: float, s0: float, fractions=BASE_FRACTIONS) -> sh.Layout:
@@ -123,7 +135,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
     if r0_target == 1.0:
         return ContinuationOutcome(True, "sphere", ContinuationPoint(1.0, x, layout), 0, 0,
                                    [(1.0, x)])
-    side = -1 if r0_target < 1.0 else 1
+    side = -1 if r0_target < 1.0 else (2 if constraint == "area" else 1)
     eta_t = eta_of_r0(r0_target, side)
     eta = eta_of_r0(1.0, side)
 
@@ -132,32 +144,38 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         ev = system.evaluate(xv)
         return system, ev
 
-    def corrector(y_pred, tangent, scale, lay, max_iter=12):
-        """Newton on F(x, eta) = 0 and tangent . (y - y_pred)/scale = 0."""
+    def corrector(y_pred, tangent, w, lay, max_iter=12):
+        """Newton on F(x, eta) = 0 and (w tangent) . (w (y - y_pred)) = 0."""
         y = np.array(y_pred, dtype=float)
         n = len(y) - 1
+        J = None
+        last = np.inf
         for it in range(1, max_iter + 1):
             try:
                 system, ev = residual(list(y[:n]), y[n], lay)
-                F = np.array(ev.residual + [float(np.dot(tangent, (y - y_pred) / scale))])
+                F = np.array(ev.residual + [float(np.dot(w * tangent, w * (y - y_pred)))])
                 if not np.all(np.isfinite(F)):
                     return None, it
-                if np.max(np.abs(F)) < 1e-10:
+                fn = np.max(np.abs(F))
+                if fn < 1e-10 * max(1.0, float(np.max(np.abs(y)))):
                     return y, it
-                J = np.zeros((n + 1, n + 1))
-                J[:n, :n] = np.array(system.jacobian(list(y[:n]), ev))
-                h = 1e-7 * max(1.0, abs(y[n]))
-                sys2 = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y[n] + h, side), lay)
-                ends = dict(ev.ends)
-                ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
-                res2, _ = sys2.assemble(list(y[:n]), ends)
-                J[:n, n] = (np.array(res2) - np.array(ev.residual)) / h
-                J[n, :] = tangent / scale
+                # chord: keep the Jacobian while it contracts the residual well
+                if J is None or fn > 0.2 * last:
+                    J = np.zeros((n + 1, n + 1))
+                    J[:n, :n] = np.array(system.jacobian(list(y[:n]), ev))
+                    h = 1e-7 * max(1.0, abs(y[n]))
+                    sys2 = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y[n] + h, side), lay)
+                    ends = dict(ev.ends)
+                    ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
+                    res2, _ = sys2.assemble(list(y[:n]), ends)
+                    J[:n, n] = (np.array(res2) - np.array(ev.residual)) / h
+                    J[n, :] = w * w * tangent
+                last = fn
                 dy = np.linalg.solve(J, -F)
             except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
                 return None, it
             y = y + dy
-            if np.max(np.abs(dy)) < 1e-12 * max(1.0, np.max(np.abs(y))):
+            if np.max(np.abs(dy) / np.maximum(1.0, np.abs(y))) < 1e-11:
                 return y, it
         return None, max_iter
 
@@ -172,7 +190,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
     ds = ds0
     direction = 1.0 if eta_t > eta else -1.0
     tangent = None
-    scale = None
+    w = None
     folds = 0
     steps = 0
     while steps < max_steps:
@@ -191,8 +209,8 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         else:
             # arclength in relative units: unknowns that grow (mu ~ 1/rho_D^2 in
             # the disc limit) must not stall the step in r0
-            y_pred = y_prev + ds * tangent * scale
-            y_new, its = corrector(y_pred, tangent, scale, layout)
+            y_pred = y_prev + ds * tangent
+            y_new, its = corrector(y_pred, tangent, w, layout)
             if y_new is None:
                 ds /= 2
                 if ds < ds_min:
@@ -213,10 +231,13 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
                     r0_target, xf, layout), folds, steps, path)
             ds /= 2
             continue
-        scale = np.maximum(1.0, np.abs(y_new))
-        scale[-1] = 1.0
-        new_tangent = (y_new - y_prev) / scale
-        new_tangent /= np.linalg.norm(new_tangent)
+        # arclength weights: relative change of the five head unknowns and eta;
+        # node states (boundary-layer tails that change exponentially) get none
+        w = np.zeros(len(y_new))
+        w[:sh.N_HEAD] = 1.0 / np.maximum(1.0, np.abs(y_new[:sh.N_HEAD]))
+        w[-1] = 1.0
+        new_tangent = y_new - y_prev
+        new_tangent /= np.linalg.norm(w * new_tangent)
         if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
             folds += 1
         tangent = new_tangent
@@ -224,9 +245,11 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         path.append((r0_of_eta(y_new[-1], side), [float(v) for v in y_new[:-1]]))
         if progress:
             progress(r0_of_eta(y_new[-1], side))
-        if its <= 3:
+        if _DEBUG:
+            print("step", steps, r0_of_eta(y_new[-1], side), ds, its, len(layout.nodes), tangent is None)
+        if its <= 5:
             ds = min(ds * 1.6, ds_max)
-        elif its >= 7:
+        elif its >= 9:
             ds /= 1.5
         # keep the nodes at their fractions of ell_p when ell_p has moved, and
         # add nodes when the membrane gets stiff

@@ -103,7 +103,7 @@ class FloatBackend:
         return list(np.linalg.solve(np.array(J, dtype=float), np.array(F, dtype=float)))
 
     def fd_step(self, x):
-        return 1e-7 * max(1.0, abs(x))
+        return 2e-6 * max(1.0, abs(x))
 
     def norm(self, v):
         return max(abs(t) for t in v) if len(v) else 0.0

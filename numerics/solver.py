@@ -330,6 +330,9 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     elif check_digits and correct < dps - 3:
         status, success = "digits_short", False
     message = MESSAGES[status]
+    if q["z_pole"] < 0:
+        notes.append("z_pole < 0: the poles have crossed (past self-contact); the profile "
+                     "self-intersects and is not a physical vesicle")
     profile = _Profile(ctx, system, out.x, dps)
 
     ctx_out = _context(dps)

@@ -1,0 +1,46 @@
+"""Long checks (pytest -m slow): the ranges of the solver issue at dps 30."""
+
+import mpmath
+import pytest
+
+from numerics import solve
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("r0", ["0.001", "0.01", "0.1", "0.3", "0.6", "0.95", "1.05", "1.2",
+                                "1.3", "1.38", "1.41"])
+def test_fixed_area_range_dps30(r0):
+    s = solve("area", 0, r0, dps=30)
+    assert s.success and s.correct_digits >= 27, (s.status, s.correct_digits)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("r0", ["0.001", "0.01", "0.1", "0.5", "0.95", "1.2", "1.5", "1.6",
+                                "1.66"])
+def test_fixed_volume_range_dps30(r0):
+    s = solve("volume", 0, r0, dps=30)
+    assert s.success and s.correct_digits >= 27, (s.status, s.correct_digits)
+    assert s.z_pole > 0
+
+
+@pytest.mark.slow
+def test_self_contact_bracket_volume():
+    """Paper (printed, rounded): self-contact near r0 = 1.66 for v = 1, c_s = 0."""
+    a = solve("volume", 0, "1.66", dps=20, check_digits=False)
+    b = solve("volume", 0, "1.665", dps=20, check_digits=False)
+    assert a.z_pole > 0 > b.z_pole
+    assert any("self-contact" in n for n in b.notes)
+
+
+@pytest.mark.slow
+def test_extreme_neck_area():
+    s = solve("area", 0, "1e-5", dps=30)
+    assert s.success
+    assert abs(s.force / (4 * mpmath.pi) + 2 * mpmath.sqrt(2)) < 1e-3
+
+
+@pytest.mark.slow
+def test_dps200_sphere_neighbourhood():
+    s = solve("area", 0, "0.9", dps=200, check_digits=False)
+    assert s.success
+    assert s.residuals["matching"] < 1e-195
