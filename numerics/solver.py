@@ -58,9 +58,10 @@ def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
                  max_iter: int = 40) -> sh.NewtonOutcome:
     """Newton with Jacobian reuse.
 
-    Starts from ``J0`` (e.g. the double-precision Jacobian) and refreshes
-    the Jacobian at working precision whenever a step gains fewer than three
-    digits; falls back to a damped step if the residual grows.
+    Starts from ``J0`` (the double-precision Jacobian, factored once in
+    double precision: each step then costs one residual at working precision)
+    and switches to a working-precision Jacobian whenever a step gains fewer
+    than two digits; falls back to a damped step if the residual grows.
     """
     b = system.b
     tol = b.num(10) ** (-tol_digits)
@@ -70,8 +71,16 @@ def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
     except (ArithmeticError, ValueError, OverflowError):
         return sh.NewtonOutcome(x, None, False, 0, "integration_failed", None)
     fnorm = b.norm(ev.residual)
+    # A double-precision Jacobian is used in double precision (mixed-precision
+    # iterative refinement: residual at wp, correction from an LU in double);
+    # a working-precision Jacobian is used at wp.
+    lu = None
     if J0 is not None:
-        J = [[b.num(v) for v in row] for row in J0]
+        import numpy as np
+        import scipy.linalg
+
+        lu = scipy.linalg.lu_factor(np.array(J0, dtype=float))
+        J = J0
         fresh = False
     else:
         J = system.jacobian(x, ev)
@@ -79,7 +88,14 @@ def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
     step = None
     for it in range(1, max_iter + 1):
         try:
-            dx = b.solve(J, [-f for f in ev.residual])
+            if lu is not None:
+                import numpy as np
+                import scipy.linalg
+
+                rhs = np.array([float(-f) for f in ev.residual])
+                dx = [b.num(float(v)) for v in scipy.linalg.lu_solve(lu, rhs)]
+            else:
+                dx = b.solve(J, [-f for f in ev.residual])
         except (ArithmeticError, ValueError, ZeroDivisionError):
             return sh.NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
         t = b.num(1)
@@ -101,6 +117,7 @@ def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
             if fresh:
                 return sh.NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
             J = system.jacobian(x, ev)
+            lu = None
             fresh = True
             continue
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
@@ -108,8 +125,9 @@ def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
         x, ev, fnorm = xt, evt, ft
         if step <= tol and fnorm <= tol * 1000:
             return sh.NewtonOutcome(x, ev, True, it, "converged", step, J)
-        if gain > 1e-3 and not fresh:
+        if gain > 1e-2 and not fresh:
             J = system.jacobian(x, ev)
+            lu = None
             fresh = True
         else:
             fresh = False
