@@ -34,7 +34,7 @@ PARAMS = (mu, p, cs)
 ell = sp.Symbol("ell", real=True)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def hamiltonian() -> sp.Expr:
     """Hamiltonian density (scaled by k_B, per 2 pi) from the Lagrangian.
 
@@ -61,7 +61,7 @@ def hamiltonian() -> sp.Expr:
     return ham
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def hamilton_equations() -> dict[sp.Symbol, sp.Expr]:
     """d/d ell of (r, z, Theta, P_Theta, P_R) from H, with P_Z = 0 (closed surface)."""
     ham = hamiltonian()
@@ -76,7 +76,7 @@ def hamilton_equations() -> dict[sp.Symbol, sp.Expr]:
     return {k: sp.simplify(v.subs(PZ, 0)) for k, v in eqs.items()}
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def quadrature_densities() -> dict[sp.Symbol, sp.Expr]:
     """d/d ell of the reduced area, volume, total mean curvature and energy.
 
@@ -98,7 +98,7 @@ def quadrature_densities() -> dict[sp.Symbol, sp.Expr]:
     }
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def full_rhs() -> tuple[sp.Expr, ...]:
     """Right-hand side for the nine components of STATE."""
     eqs = hamilton_equations()
@@ -166,7 +166,7 @@ def series_eval(expr: sp.Expr, env: dict, n: int) -> list:
     raise TypeError(f"cannot expand {expr!r} as a series")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def pole_series(order: int) -> dict[str, list[sp.Expr]]:
     """Coefficients in s = ell_p - ell of the regular solution at the pole.
 

@@ -246,7 +246,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         if progress:
             progress(r0_of_eta(y_new[-1], side))
         if _DEBUG:
-            print("step", steps, r0_of_eta(y_new[-1], side), ds, its, len(layout.nodes), tangent is None)
+            print("step", steps, r0_of_eta(y_new[-1], side), ds, its, len(layout.nodes))
         if its <= 5:
             ds = min(ds * 1.6, ds_max)
         elif its >= 9:

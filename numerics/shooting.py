@@ -237,26 +237,52 @@ class NewtonOutcome:
     jacobian: list | None = None
 
 
-def newton(system: ShootingSystem, x0, tol_digits: float, max_iter: int = 30) -> NewtonOutcome:
-    """Damped Newton; converged when the relative step and the residual are below 10^-tol_digits."""
+def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
+                 max_iter: int = 40) -> NewtonOutcome:
+    """Newton with Jacobian reuse.
+
+    Starts from ``J0`` (the double-precision Jacobian, factored once in
+    double precision: each step then costs one residual at working precision)
+    and switches to a working-precision Jacobian whenever a step gains fewer
+    than two digits; falls back to a damped step if the residual grows.
+    """
     b = system.b
+    tol = b.num(10) ** (-tol_digits)
     x = [b.num(v) for v in x0]
-    tol = b.num(10) ** (-tol_digits) if b is not None and b.num is not float else 10.0 ** (
-        -tol_digits)
     try:
         ev = system.evaluate(x)
     except (ArithmeticError, ValueError, OverflowError):
         return NewtonOutcome(x, None, False, 0, "integration_failed", None)
     fnorm = b.norm(ev.residual)
+    # A double-precision Jacobian is used in double precision (mixed-precision
+    # iterative refinement: residual at wp, correction from an LU in double);
+    # a working-precision Jacobian is used at wp.
+    lu = None
+    if J0 is not None:
+        import numpy as np
+        import scipy.linalg
+
+        lu = scipy.linalg.lu_factor(np.array(J0, dtype=float))
+        J = J0
+        fresh = False
+    else:
+        J = system.jacobian(x, ev)
+        fresh = True
     step = None
-    J = None
     for it in range(1, max_iter + 1):
         try:
-            J = system.jacobian(x, ev)
-            dx = b.solve(J, [-f for f in ev.residual])
-        except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
+            if lu is not None:
+                import numpy as np
+                import scipy.linalg
+
+                rhs = np.array([float(-f) for f in ev.residual])
+                dx = [b.num(float(v)) for v in scipy.linalg.lu_solve(lu, rhs)]
+            else:
+                dx = b.solve(J, [-f for f in ev.residual])
+        except (ArithmeticError, ValueError, ZeroDivisionError):
             return NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
-        t = 1
+        t = b.num(1)
+        accepted = False
         for _ in range(12):
             xt = [xi + t * di for xi, di in zip(x, dx)]
             try:
@@ -265,12 +291,27 @@ def newton(system: ShootingSystem, x0, tol_digits: float, max_iter: int = 30) ->
             except (ArithmeticError, ValueError, OverflowError):
                 ft = None
             if ft is not None and (ft < fnorm or ft <= tol):
+                accepted = True
                 break
+            if not fresh:
+                break  # a stale Jacobian: refresh it before damping
             t = t / 2
-        else:
-            return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
+        if not accepted:
+            if fresh:
+                return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
+            J = system.jacobian(x, ev)
+            lu = None
+            fresh = True
+            continue
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
+        gain = ft / fnorm if fnorm > 0 else 0
         x, ev, fnorm = xt, evt, ft
-        if step <= tol and fnorm <= tol * 100:
+        if step <= tol and fnorm <= tol * 1000:
             return NewtonOutcome(x, ev, True, it, "converged", step, J)
+        if gain > 1e-2 and not fresh:
+            J = system.jacobian(x, ev)
+            lu = None
+            fresh = True
+        else:
+            fresh = False
     return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)

@@ -54,86 +54,6 @@ def _exact(ctx, value):
     return ctx.mpf(value)
 
 
-def newton_chord(system: sh.ShootingSystem, x0, tol_digits: float, J0=None,
-                 max_iter: int = 40) -> sh.NewtonOutcome:
-    """Newton with Jacobian reuse.
-
-    Starts from ``J0`` (the double-precision Jacobian, factored once in
-    double precision: each step then costs one residual at working precision)
-    and switches to a working-precision Jacobian whenever a step gains fewer
-    than two digits; falls back to a damped step if the residual grows.
-    """
-    b = system.b
-    tol = b.num(10) ** (-tol_digits)
-    x = [b.num(v) for v in x0]
-    try:
-        ev = system.evaluate(x)
-    except (ArithmeticError, ValueError, OverflowError):
-        return sh.NewtonOutcome(x, None, False, 0, "integration_failed", None)
-    fnorm = b.norm(ev.residual)
-    # A double-precision Jacobian is used in double precision (mixed-precision
-    # iterative refinement: residual at wp, correction from an LU in double);
-    # a working-precision Jacobian is used at wp.
-    lu = None
-    if J0 is not None:
-        import numpy as np
-        import scipy.linalg
-
-        lu = scipy.linalg.lu_factor(np.array(J0, dtype=float))
-        J = J0
-        fresh = False
-    else:
-        J = system.jacobian(x, ev)
-        fresh = True
-    step = None
-    for it in range(1, max_iter + 1):
-        try:
-            if lu is not None:
-                import numpy as np
-                import scipy.linalg
-
-                rhs = np.array([float(-f) for f in ev.residual])
-                dx = [b.num(float(v)) for v in scipy.linalg.lu_solve(lu, rhs)]
-            else:
-                dx = b.solve(J, [-f for f in ev.residual])
-        except (ArithmeticError, ValueError, ZeroDivisionError):
-            return sh.NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
-        t = b.num(1)
-        accepted = False
-        for _ in range(12):
-            xt = [xi + t * di for xi, di in zip(x, dx)]
-            try:
-                evt = system.evaluate(xt)
-                ft = b.norm(evt.residual)
-            except (ArithmeticError, ValueError, OverflowError):
-                ft = None
-            if ft is not None and (ft < fnorm or ft <= tol):
-                accepted = True
-                break
-            if not fresh:
-                break  # a stale Jacobian: refresh it before damping
-            t = t / 2
-        if not accepted:
-            if fresh:
-                return sh.NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
-            J = system.jacobian(x, ev)
-            lu = None
-            fresh = True
-            continue
-        step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
-        gain = ft / fnorm if fnorm > 0 else 0
-        x, ev, fnorm = xt, evt, ft
-        if step <= tol and fnorm <= tol * 1000:
-            return sh.NewtonOutcome(x, ev, True, it, "converged", step, J)
-        if gain > 1e-2 and not fresh:
-            J = system.jacobian(x, ev)
-            lu = None
-            fresh = True
-        else:
-            fresh = False
-    return sh.NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
-
-
 def _mp_system(constraint, cs, r0, x, nodes, wp):
     ctx = _context(wp)
     backend = sh.MPBackend(ctx, TaylorIntegrator(ctx))
@@ -317,7 +237,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
 
     ctx, system = _mp_system(constraint, cs, r0, xf, layout.nodes, wp)
     try:
-        out = newton_chord(system, xf, dps + 2, J0, max_iter=max_iter)
+        out = sh.newton(system, xf, dps + 2, J0, max_iter=max_iter)
     except StepLimitError as exc:
         return _failed(constraint, cs, r0, dps, wp, "integration_failed", str(exc), t_start,
                        throw)
@@ -330,7 +250,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     if check_digits:
         wp2 = wp + CHECK_EXTRA_DIGITS
         ctx2, system2 = _mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
-        out2 = newton_chord(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
+        out2 = sh.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
                             max_iter=max_iter)
         if out2.converged:
             q2 = _quantities(ctx2, system2, out2.x, out2.evaluation)

@@ -12,7 +12,8 @@ def sphere_state(ctx, ell, cs=0):
     """Sphere of radius 1 from the equator: r = cos ell, Theta = ell + pi/2 (exact)."""
     kappa = 2 - cs
     return [ctx.cos(ell), ctx.sin(ell), ell + ctx.pi / 2, kappa * ctx.cos(ell), ctx.zero,
-            ctx.sin(ell), ctx.sin(ell) * 3 / 2 - ctx.sin(ell) ** 3 / 2, (kappa + cs) / 2 * ctx.sin(ell),
+            ctx.sin(ell), ctx.sin(ell) * 3 / 2 - ctx.sin(ell) ** 3 / 2,
+            (kappa + cs) / 2 * ctx.sin(ell),
             kappa**2 / 4 * ctx.sin(ell)]
 
 
