@@ -308,7 +308,11 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         x, ev, fnorm = xt, evt, ft
         if step <= tol and fnorm <= tol * 1000:
             return NewtonOutcome(x, ev, True, it, "converged", step, J)
-        if gain > 1e-2 and not fresh:
+        # refresh the Jacobian when the chord gains too slowly: fewer than two
+        # digits a step, or more than five steps still to go at this rate
+        to_go = (math.log10(float(fnorm / tol)) / -math.log10(float(gain))
+                 if 0 < gain < 1 and fnorm > tol else 0.0)
+        if (gain > 1e-2 or to_go > 5) and not fresh:
             J = system.jacobian(x, ev)
             lu = None
             fresh = True
