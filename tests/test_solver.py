@@ -154,3 +154,17 @@ def test_global_precision_restored_after_error():
     with pytest.raises(ShootingError):
         solve("area", 0, "0.5", dps=40, max_iter=1, check_digits=False)
     assert mpmath.mp.prec == before
+
+
+def test_first_passage_after_folds_is_reported():
+    """c_s = 3, a = 1: the branch from the sphere folds twice before it passes r0 = 0.4
+    (paper, printed and rounded: folds near r0 = 0.55 and 1.17, Table I)."""
+    from numerics import continuation as co
+
+    path = co.follow_to("area", 3.0, 0.4)
+    assert path.success and path.folds == 2
+    r_max = max(p[0] for p in path.path)
+    assert 1.16 < r_max < 1.18  # sampled, not refined: the fold lies just above
+    s = solve("area", 3, "0.4", dps=20, check_digits=False)
+    assert s.success and s.folds_before == 2 and s.first_passage
+    assert any("first passage" in n for n in s.notes)
