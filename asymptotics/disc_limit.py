@@ -1,0 +1,121 @@
+"""Disc limit (fixed area, r0 -> sqrt(2)) at leading order in rho_D = 1/dotTheta_0.
+
+Derived, not transcribed: from the generated Hamiltonian H(r, Theta,
+P_Theta, P_R) we eliminate P_R with H = 0 (P_Z = 0), which gives the first
+integral in the kappa form; in the equatorial boundary layer (ell = rho xi,
+kappa = K/rho, mu = M/rho^2, r = r0 + O(rho)) we keep the leading power of
+rho.  The leading equation is integrated in closed form with Theta as the
+variable (w = dotTheta^2 as a function of Theta is linear), with the
+far-field condition dotTheta -> 0 at Theta -> pi (flat disc).
+
+Errata of the paper found by this derivation (see ``ERRATA``):
+* the ring force: f0/(4 pi) = r0/(2 rho_D^2), not r0/(sqrt(2) rho_D^2)
+  (the paper's own ddotTheta = -sin(Theta)/(2 rho_D^2) gives ours at the
+  equator);
+* the bending energy: h_B = (2 - sqrt(2))/(2 rho_D), not
+  2 (2 - sqrt(2))/rho_D (the factor 1/4 of h_B = (1/4) int kappa^2 r d ell
+  was dropped).
+Both are checked against the high-precision numerics in
+``tests/test_disc_limit.py``.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import sympy as sp
+
+from . import shape_equations as se
+
+rho = sp.Symbol("rho_D", positive=True)
+xi = sp.Symbol("xi", real=True)
+TH = sp.Symbol("Theta", real=True)
+
+
+@functools.cache
+def kappa_form() -> sp.Expr:
+    """cos(Theta) dkappa/dell as a function of (r, Theta, kappa; mu, p, c_s), from H = 0.
+
+    P_R is eliminated from H = 0 and dP_Theta/dell with P_Theta = r kappa:
+    d(r kappa)/dell = cos(Theta) kappa + r dkappa/dell.
+    """
+    r, Th, P, Q = se.r, se.Theta, se.P, se.Q
+    kap = sp.Symbol("kappa", real=True)
+    ham = se.hamiltonian_pz0()
+    eqs = se.hamilton_equations()
+    q_of = sp.solve(sp.Eq(ham, 0), Q)[0]  # H is linear in P_R
+    dP = eqs[P].subs(Q, q_of)
+    # r dkappa/dell = dP/dell - cos(Theta) kappa, with P = r kappa
+    dkappa = sp.simplify(((dP - sp.cos(Th) * kap * 1).subs(P, r * kap)) / r)
+    return sp.simplify(dkappa * sp.cos(Th))
+
+
+@functools.cache
+def leading_order() -> dict[str, sp.Expr]:
+    """Leading-order disc-limit results as SymPy expressions in rho_D (and r0)."""
+    r, Th = se.r, se.Theta
+    kap = sp.Symbol("kappa", real=True)
+    Mu, K = sp.symbols("M K", real=True)
+    r0 = sp.Symbol("r0", positive=True)
+    cosk = kappa_form()  # = cos(Theta) dkappa/dell
+    # boundary-layer scaling: kappa = K/rho, mu = M/rho^2, d/dell = (1/rho) d/dxi,
+    # r = r0 + O(rho); fixed area: p = 0
+    scaled = cosk.subs({kap: K / rho, se.mu: Mu / rho**2, se.p: 0, r: r0})
+    lead = sp.limit(sp.expand(scaled * rho**2), rho, 0)
+    # lead = cos(Theta) dK/dxi at leading order; kappa ~ dotTheta there
+    # (sin(Theta)/r and c_s are O(1), K/rho is O(1/rho)).
+    # With Theta as variable: dK/dxi = K dK/dTheta; w = K^2: cos(Theta) w'/2 = lead
+    w = sp.Function("w")
+    ode = sp.Eq(sp.cos(TH) * w(TH).diff(TH) / 2, lead.subs({K: sp.sqrt(w(TH)), Th: TH}))
+    sol = sp.dsolve(ode, w(TH)).rhs
+    C1 = [s for s in sol.free_symbols if s.name.startswith("C")][0]
+    # flat disc far away: dotTheta -> 0 as Theta -> pi
+    c1 = sp.solve(sp.Eq(sol.subs(TH, sp.pi), 0), C1)[0]
+    w_sol = sp.simplify(sol.subs(C1, c1))
+    # rho_D = 1/dotTheta_0 at Theta = pi/2: K(pi/2) = 1  ->  M
+    M_val = sp.solve(sp.Eq(w_sol.subs(TH, sp.pi / 2), 1), Mu)[0]
+    w_sol = sp.simplify(w_sol.subs(Mu, M_val))
+    mu_lead = M_val / rho**2
+    # ddotTheta = dotTheta d dotTheta/dTheta = (1/2) d(dotTheta^2)/dTheta
+    theta_ddot = sp.simplify(sp.diff(w_sol, TH) / 2 / rho**2)
+    theta_ddot0 = sp.simplify(theta_ddot.subs(TH, sp.pi / 2))
+    force_over_4pi = sp.simplify(-r0 * theta_ddot0)  # f0/(4 pi) = -r0 ddotTheta_0 (def:Fext)
+    # h_B = (1/4) int kappa^2 r dell ~ (r0/4) int dotTheta dTheta over [pi/2, pi]
+    # Theta = 2 phi, phi in [pi/4, pi/2] where cos(phi) >= 0 (justifies force=True)
+    phi = sp.Symbol("phi", real=True)
+    dotth = sp.expand_trig((sp.sqrt(w_sol) / rho).subs(TH, 2 * phi))
+    dotth = sp.powdenest(sp.factor(dotth), force=True)
+    energy = sp.simplify(r0 / 4 * sp.integrate(2 * dotth, (phi, sp.pi / 4, sp.pi / 2)))
+    return {
+        "dotTheta_sq_of_Theta": sp.simplify(w_sol / rho**2),
+        "mu": sp.simplify(mu_lead),
+        "theta_ddot": theta_ddot,
+        "theta_ddot0": theta_ddot0,
+        "force_over_4pi": force_over_4pi,
+        "energy": sp.simplify(energy.subs(r0, sp.sqrt(2))),
+        "r0_symbol": r0,
+    }
+
+
+def paper_forms() -> dict[str, sp.Expr]:
+    """The paper's printed disc-limit forms (Sec. "Equatorial stretching: disc limit")."""
+    r0 = sp.Symbol("r0", positive=True)
+    return {
+        "mu": 1 / (2 * rho**2),
+        "dotTheta_sq_of_Theta": (sp.sqrt(2) / rho * sp.cos(TH / 2)) ** 2,
+        "theta_ddot": -sp.sin(TH) / (2 * rho**2),
+        "force_over_4pi": r0 / (sp.sqrt(2) * rho**2),
+        "energy": 2 * (2 - sp.sqrt(2)) / rho,
+        "r0_symbol": r0,
+    }
+
+
+ERRATA = (
+    {"quantity": "f_0/(4\\pi)", "paper": "r_0/(\\sqrt{2}\\rho_D^2)",
+     "corrected": "r_0/(2\\rho_D^2)",
+     "why": "-r_0\\ddot\\Theta_0 with \\ddot\\Theta=-\\sin\\Theta/(2\\rho_D^2) "
+            "at \\Theta_0=\\pi/2"},
+    {"quantity": "h_B", "paper": "2(2-\\sqrt{2})/\\rho_D",
+     "corrected": "(2-\\sqrt{2})/(2\\rho_D)",
+     "why": "h_B=\\frac14\\int\\kappa^2 r\\,d\\ell: the factor 1/4 was dropped"},
+)
