@@ -1,0 +1,26 @@
+"""Shared --out handling of the derivation scripts."""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+
+def parse_out(description: str, argv=None) -> pathlib.Path:
+    ap = argparse.ArgumentParser(description=description)
+    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ns = ap.parse_args(argv)
+    try:
+        ns.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        sys.stderr.write(f"error: argument --out: cannot create {ns.out}: {exc.strerror}\n")
+        sys.exit(2)
+    return ns.out
+
+
+def write(path: pathlib.Path, text: str) -> None:
+    tmp = path.with_suffix(path.suffix + ".tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
+    print(f"wrote {path}")
