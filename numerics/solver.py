@@ -80,7 +80,11 @@ def _quantities(ctx, system, x, ev):
     b = system.b
     H0 = pb.equator_hamiltonian(ctx.mpf, r0, P0, Q0, (mu, p, cs), ctx.pi / 2, ctx.sin, ctx.cos,
                                 b.q)
+    # H along the meridian: at every segment end (H = 0 on every solution)
+    H_ends = max(abs(gen.hamiltonian(*y, mu, p, cs, ctx.sin, ctx.cos, b.q)[0])
+                 for y in ev.ends.values())
     return {
+        "H_nodes": H_ends,
         "theta_dot0": theta_dot0, "theta_ddot0": theta_ddot0, "mu": mu, "p": p,
         "ell_p": ell_p, "area": a, "volume": v, "total_mean_curvature": m, "energy": h,
         "force": force, "force_scaling": force_scaling, "z_pole": tot[pb.I_Z], "c_pole": c_p,
@@ -304,6 +308,7 @@ def _residual_checks(ctx, q, dps, wp, r0):
         "matching": (abs(q["matching_residual"]), eps),
         "constraint": (abs(q["constraint_residual"]), eps),
         "hamiltonian_equator": (abs(q["H0"]), eps * max(1, abs(q["mu"]), abs(q["p"]))),
+        "hamiltonian_nodes": (abs(q["H_nodes"]), eps * max(1, abs(q["mu"]), abs(q["p"])) * 100),
         "force_agreement": (abs(q["force"] - q["force_scaling"]), f_tol),
     }
 
