@@ -237,6 +237,18 @@ class NewtonOutcome:
     jacobian: list | None = None
 
 
+# Above this many unknowns a working-precision Jacobian is factored in double
+# precision (an O(n^3) LU in mpmath would dominate); the residual stays at wp,
+# so this is iterative refinement gaining ~(16 - log10 cond) digits a step.
+DENSE_WP_LIMIT = 40
+
+
+def _double_lu(J):
+    import scipy.linalg
+
+    return scipy.linalg.lu_factor(np.array([[float(v) for v in row] for row in J]))
+
+
 def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
                  max_iter: int = 40) -> NewtonOutcome:
     """Newton with Jacobian reuse.
@@ -267,6 +279,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         fresh = False
     else:
         J = system.jacobian(x, ev)
+        lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
         fresh = True
     step = None
     for it in range(1, max_iter + 1):
@@ -300,7 +313,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
             if fresh:
                 return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
             J = system.jacobian(x, ev)
-            lu = None
+            lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
             fresh = True
             continue
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
@@ -314,7 +327,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
                  if 0 < gain < 1 and fnorm > tol else 0.0)
         if (gain > 1e-2 or to_go > 5) and not fresh:
             J = system.jacobian(x, ev)
-            lu = None
+            lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
             fresh = True
         else:
             fresh = False
