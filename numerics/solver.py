@@ -111,7 +111,7 @@ def _agreement_digits(q1, q2, cap):
 class _Profile:
     """Dense profile: state (integrals from the equator) at any ell in [0, ell_p]."""
 
-    def __init__(self, ctx, system, x, dps):
+    def __init__(self, ctx, system, x, dps, totals):
         self.ctx, self.dps = ctx, dps
         self.system = system
         self.x = x
@@ -124,11 +124,12 @@ class _Profile:
             offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
         y, seg = system.run_segment("pole", x, dense=True)
         self.pole_seg = seg
-        self.totals = offset
         self.ell_p = x[4]
         self.s0 = ctx.mpf(system.layout.s0)
         self.coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
         self.ell_K = bounds[-1]
+        # integrals at the pole (from the converged evaluation, not recomputed)
+        self.pole_totals = [totals.get(i, ctx.zero) for i in range(len(gen.STATE_NAMES))]
 
     def __call__(self, ell):
         ctx = self.ctx
@@ -146,14 +147,8 @@ class _Profile:
             y = pb.pole_state(self.coefs, self.ell_p - ell, ctx.pi)
         else:
             y = self.pole_seg(ell)
-        tot = self._tot()
+        tot = self.pole_totals
         return [y[i] + tot[i] if i not in pb.DYNAMIC else y[i] for i in range(len(y))]
-
-    def _tot(self):
-        if not hasattr(self, "_total_cache"):
-            ends = self.system.evaluate(self.x).totals
-            self._total_cache = [ends.get(i, self.ctx.zero) for i in range(len(gen.STATE_NAMES))]
-        return self._total_cache
 
     def quantities(self, ell):
         """dict with r, z, Theta, kappa, mean curvature k, energy densities at ell."""
@@ -275,7 +270,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     if q["z_pole"] < 0:
         notes.append("z_pole < 0: the poles have crossed (past self-contact); the profile "
                      "self-intersects and is not a physical vesicle")
-    profile = _Profile(ctx, system, out.x, dps)
+    profile = _Profile(ctx, system, out.x, dps, out.evaluation.totals)
 
     ctx_out = _context(dps)
 
