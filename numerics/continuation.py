@@ -80,6 +80,12 @@ def fractions_for(x, constraint, base=BASE_FRACTIONS, digits=FLOAT_GROWTH_DIGITS
     k = int(math.ceil(growth))
     if k + 1 <= len(base):
         return tuple(base)
+    # grow the node count in jumps (a ladder of ratio ~1.5): every change of
+    # layout restarts the secant, so it should happen rarely
+    ladder = 2
+    while ladder < k:
+        ladder = int(math.ceil(ladder * 1.5))
+    k = ladder
     return tuple((j + 1) / (k + 2) for j in range(k + 1))
 
 
