@@ -243,7 +243,14 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         w[:sh.N_HEAD] = 1.0 / np.maximum(1.0, np.abs(y_new[:sh.N_HEAD]))
         w[-1] = 1.0
         new_tangent = y_new - y_prev
-        new_tangent /= np.linalg.norm(w * new_tangent)
+        with np.errstate(all="ignore"):
+            new_tangent /= np.linalg.norm(w * new_tangent)
+        if not np.all(np.isfinite(new_tangent)):
+            ds /= 2  # the corrector ran away: reject the point
+            if ds < ds_min:
+                return ContinuationOutcome(False, "continuation diverged", None, folds, steps,
+                                           path)
+            continue
         if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
             folds += 1
         tangent = new_tangent

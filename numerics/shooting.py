@@ -17,6 +17,7 @@ segment: a change of one unknown re-integrates only the segments it enters.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -93,8 +94,12 @@ class FloatBackend:
 
         if t0 == t1:
             return list(y0), None
-        sol = solve_ivp(f, (float(t0), float(t1)), [float(v) for v in y0], method="DOP853",
-                        rtol=self.rtol, atol=self.atol, dense_output=dense)
+        # overflow in a trial step is a failed integration (checked below), not a warning
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            sol = solve_ivp(f, (float(t0), float(t1)), [float(v) for v in y0],
+                            method="DOP853", rtol=self.rtol, atol=self.atol,
+                            dense_output=dense)
         if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
             raise ArithmeticError(f"scipy integration failed: {sol.message}")
         return list(sol.y[:, -1]), (sol.sol if dense else None)
