@@ -24,3 +24,10 @@ def write(path: pathlib.Path, text: str) -> None:
     tmp.write_text(text)
     tmp.replace(path)
     print(f"wrote {path}")
+
+
+def main_writing(description: str, filename: str, render, argv=None) -> int:
+    """The whole ``main`` of a script that writes one LaTeX file from ``render()``."""
+    out = parse_out(description, argv)
+    write(out / filename, render())
+    return 0

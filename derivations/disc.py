@@ -5,7 +5,7 @@ from __future__ import annotations
 import sympy as sp
 
 from asymptotics import disc_limit as dl
-from derivations._out import parse_out, write
+from derivations._out import main_writing
 
 NAMES = {
     "dotTheta_sq_of_Theta": r"\dot\Theta^2",
@@ -28,9 +28,7 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    out = parse_out(__doc__.splitlines()[0], argv)
-    write(out / "disc.tex", render())
-    return 0
+    return main_writing(__doc__.splitlines()[0], "disc.tex", render, argv)
 
 
 if __name__ == "__main__":

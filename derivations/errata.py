@@ -7,7 +7,7 @@ why; each row is checked symbolically and against the numerics in the tests.
 from __future__ import annotations
 
 from asymptotics import disc_limit as dl
-from derivations._out import parse_out, write
+from derivations._out import main_writing
 
 
 def render() -> str:
@@ -21,9 +21,7 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    out = parse_out(__doc__.splitlines()[0], argv)
-    write(out / "errata.tex", render())
-    return 0
+    return main_writing(__doc__.splitlines()[0], "errata.tex", render, argv)
 
 
 if __name__ == "__main__":
