@@ -1,0 +1,124 @@
+"""Spheres, quasispheres and the limit of maximum constriction (r0 -> 0), derived.
+
+* ``sphere_relation``: a sphere of radius R solves the shape equations iff
+  the kappa form (``disc_limit.kappa_form``) vanishes on it; this gives the
+  relation between mu, p, c_s and R (the paper's Eq. eq:spheresclrl).
+* ``quasisphere_radius``: at maximum constriction the vesicle is two
+  spheres joined by a vanishing neck, each carrying half the area (fixed
+  area: 2 R^2 = 1) or half the volume (fixed volume: 2 R^3 = 1), with the
+  reduced a and v computed from our own quadrature densities.
+* ``max_constriction``: mu or p, h_B, f0, a, v, m, l_p of that limit.  The
+  multiplier comes twice -- from the sphere relation and from the scaling
+  relation (Eq. scalrelsimp / eq:phif0: f0 r0/(4 pi) = (c_s^2 + 2 mu) a - p v
+  - 2 c_s m, checked along every numerical solution as ``force_agreement``)
+  with f0 finite, so f0 r0 -> 0 -- and the two must agree (asserted).  The
+  force is the neck's: f0/(4 pi) = -(k_q - c_s) (``catenoid``).
+"""
+
+from __future__ import annotations
+
+import functools
+
+import sympy as sp
+
+from . import disc_limit as dl
+from . import shape_equations as se
+
+Rq = sp.Symbol("R", positive=True)
+ell = se.ell
+
+
+def _sphere_state(R):
+    """Half meridian of a sphere of radius R, neck-or-equator at ell = 0 pointing up.
+
+    For the quasisphere the half vesicle (from the vanishing neck to the
+    pole) is a whole sphere: r = R sin(ell/R), Theta = ell/R (up to the
+    orientation at the neck), ell in [0, pi R].
+    """
+    return {se.r: R * sp.sin(ell / R), se.Theta: ell / R}
+
+
+@functools.cache
+def sphere_relation() -> sp.Expr:
+    """Expression that vanishes iff a sphere of radius R solves the shape equations."""
+    kap = sp.Symbol("kappa", real=True)
+    st = _sphere_state(Rq)
+    # on a sphere kappa = 2/R - c_s is constant: cos(Theta) dkappa/dell = 0
+    f = dl.kappa_form().subs(kap, 2 / Rq - se.cs).subs(st)
+    f = sp.simplify(f / st[se.r])  # proportional to r along the whole meridian
+    assert not f.has(ell), f
+    return sp.expand(f)
+
+
+@functools.cache
+def sphere_integrals(R=Rq, cs=se.cs) -> dict[str, sp.Expr]:
+    """a, v, m, h_B and l_p of the pair of spheres of radius R (quadrature densities)."""
+    st = _sphere_state(R)
+    dens = se.quadrature_densities()
+    kappa = 2 / R - cs
+    sub = {**st, se.P: st[se.r] * kappa, se.cs: cs}
+    out = {}
+    for name, sym in (("area", se.A), ("volume", se.V), ("total_mean_curvature", se.M),
+                      ("energy", se.E)):
+        out[name] = sp.simplify(sp.integrate(dens[sym].subs(sub), (ell, 0, sp.pi * R)))
+    out["ell_p"] = sp.pi * R
+    return out
+
+
+def _unit_sphere_check():
+    """The unit sphere (equator to pole, quarter circle) has a = v = m = h_B = 1 at c_s = 0."""
+    dens = se.quadrature_densities()
+    st = {se.r: sp.cos(ell), se.Theta: ell + sp.pi / 2, se.P: 2 * sp.cos(ell), se.cs: 0}
+    return {k: sp.integrate(dens[s].subs(st), (ell, 0, sp.pi / 2))
+            for k, s in (("a", se.A), ("v", se.V), ("m", se.M), ("h", se.E))}
+
+
+@functools.cache
+def quasisphere_radius(constraint: str) -> sp.Expr:
+    integ = sphere_integrals()
+    key = {"area": "area", "volume": "volume"}[constraint]
+    sols = [s for s in sp.solve(sp.Eq(integ[key], 1), Rq) if s.is_positive]
+    assert len(sols) == 1, sols
+    return sp.nsimplify(sp.simplify(sols[0]))
+
+
+def scaling_relation_lhs(a, v, m, mu, p, cs):
+    """(c_s^2 + 2 mu) a - p v - 2 c_s m = f0 r0 / (4 pi)  (Eq. eq:phif0)."""
+    return (cs**2 + 2 * mu) * a - p * v - 2 * cs * m
+
+
+@functools.cache
+def max_constriction(constraint: str) -> dict[str, sp.Expr]:
+    """The limit r0 -> 0 on the constricted branch: every reported quantity."""
+    R = quasisphere_radius(constraint)
+    integ = {k: sp.simplify(v.subs(Rq, R)) for k, v in sphere_integrals().items()}
+    cs = se.cs
+    lam = se.mu if constraint == "area" else se.p
+    fixed = {se.p: 0} if constraint == "area" else {se.mu: 0}
+    # multiplier from the scaling relation with f0 r0 -> 0
+    scal = scaling_relation_lhs(integ["area"], integ["volume"], integ["total_mean_curvature"],
+                                se.mu, se.p, cs).subs(fixed)
+    lam_scal = sp.solve(sp.Eq(scal, 0), lam)[0]
+    # ... and from the sphere relation: they must agree
+    lam_sph = sp.solve(sp.Eq(sphere_relation().subs(Rq, R).subs(fixed), 0), lam)[0]
+    assert sp.simplify(lam_scal - lam_sph) == 0, (lam_scal, lam_sph)
+    k_q = 2 / R
+    out = {
+        "radius": R, "k_q": k_q,
+        "mu": sp.factor(lam_scal) if constraint == "area" else sp.S(0),
+        "p": sp.factor(lam_scal) if constraint == "volume" else sp.S(0),
+        "force_over_4pi": sp.simplify(-(k_q - cs)),
+    }
+    out.update(integ)
+    return out
+
+
+def paper_forms() -> dict[str, dict[str, sp.Expr]]:
+    """The paper's printed maximum-constriction forms (Secs. on the neck, fixed volume)."""
+    cs = se.cs
+    return {
+        "area": {"radius": 1 / sp.sqrt(2), "k_q": 2 * sp.sqrt(2), "ell_p": sp.pi / sp.sqrt(2),
+                 "mu": cs * (sp.sqrt(2) - cs / 2), "force_over_4pi": -(2 * sp.sqrt(2) - cs),
+                 "total_mean_curvature": sp.sqrt(2)},
+        "volume": {"radius": 2 ** sp.Rational(-1, 3), "k_q": 2 ** sp.Rational(4, 3)},
+    }
