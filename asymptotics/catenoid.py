@@ -268,9 +268,8 @@ def paper_forms() -> dict[str, sp.Expr]:
 
 ERRATA = (
     {"quantity": r"\Theta_{(1)},\ \tilde r_{(1)},\ \tilde z_{(1)},\ \dot\Theta_0",
-     "paper": r"no $c_s$ term; $\dot\Theta_0=-1/r_0+O(r_0)$",
-     "corrected": r"$\tilde c_s=r_0c_s$ enters at first order; "
-                  r"$\dot\Theta_0=-1/r_0+c_s+O(r_0)$",
-     "why": r"$\tilde c_s=r_0c_s$ is $O(r_0)$, the order of $\tilde\kappa_{(1)}$, "
-            r"so Eq.~(Cat:EqdTheta) needs $+\tilde c_s$"},
+     "paper": r"\text{no } c_s \text{ term};\ \dot\Theta_0=-1/r_0+O(r_0)",
+     "corrected": r"\tilde r_{(1)} \mathrel{+}= -\frac{\tilde c_s\tilde\ell^2}{2\tilde r_{(0)}},"
+                  r"\ \dot\Theta_0=-\frac{1}{r_0}+c_s+O(r_0)",
+     "why": r"$\tilde c_s=r_0 c_s$ is first order: Eq.~(Cat:EqdTheta) needs $+\tilde c_s$"},
 )

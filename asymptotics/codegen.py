@@ -165,3 +165,56 @@ def build_tape(inputs, exprs):
         tb.slot[sym] = tb.build(val)
     outputs = [tb.build(e) for e in reduced]
     return tuple(tb.ops), tuple(tb.consts), tuple(outputs), tb.n
+
+
+class _NamespacePrinter(_GenericPrinter):
+    """Like the generic printer, with every elementary function taken from ``fn``.
+
+    ``fn`` is an object with sqrt, asinh, atan, log, exp, sin, cos, tanh,
+    cosh, power, pi and q(n, d): an mpmath context wrapper or numpy (see
+    ``asymptotics.predict``), so one generated function serves both.
+    """
+
+    def _print_Function(self, expr):
+        name = {"asin": "asin", "acot": None}.get(expr.func.__name__, expr.func.__name__)
+        if name is None:  # acot(t) = pi/2 - atan(t) for t >= 0
+            return f"(fn.pi/2 - fn.atan({self._print(expr.args[0])}))"
+        return f"fn.{name}({', '.join(self._print(a) for a in expr.args)})"
+
+    _print_sin = _print_cos = _print_tanh = _print_sech = _print_cosh = _print_asinh = \
+        _print_atanh = _print_atan = _print_asin = _print_log = _print_exp = _print_acot = \
+        _print_Function
+
+    def _print_Rational(self, expr):
+        return f"fn.q({expr.p}, {expr.q})"
+
+    def _print_Half(self, expr):
+        return "fn.q(1, 2)"
+
+    def _print_Pi(self, expr):
+        return "fn.pi"
+
+    def _print_Pow(self, expr, rational=False):
+        b, e = expr.as_base_exp()
+        if e == sp.S.Half:
+            return f"fn.sqrt({self._print(b)})"
+        if e == -sp.S.Half:
+            return f"(1/fn.sqrt({self._print(b)}))"
+        if e.is_Integer:
+            return super()._print_Pow(expr, rational)
+        return f"fn.power({self._print(b)}, {self._print(e)})"
+
+
+def namespace_function(name: str, args: str, exprs, doc: str) -> str:
+    """Python source of ``def name(args, fn)`` returning a tuple of ``exprs`` (after CSE)."""
+    printer = _NamespacePrinter()
+    exprs = [sp.sympify(e) for e in exprs]
+    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t_"))
+    lines = [f"def {name}({args}, fn):", f'    """{doc}"""']
+    for sym, val in repl:
+        lines.append(f"    {sym} = {printer.doprint(val)}")
+    lines.append("    return (")
+    for e in reduced:
+        lines.append(f"        {printer.doprint(e)},")
+    lines.append("    )")
+    return "\n".join(lines) + "\n"

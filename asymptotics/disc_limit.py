@@ -113,9 +113,66 @@ def paper_forms() -> dict[str, sp.Expr]:
 ERRATA = (
     {"quantity": "f_0/(4\\pi)", "paper": "r_0/(\\sqrt{2}\\rho_D^2)",
      "corrected": "r_0/(2\\rho_D^2)",
-     "why": "-r_0\\ddot\\Theta_0 with \\ddot\\Theta=-\\sin\\Theta/(2\\rho_D^2) "
-            "at \\Theta_0=\\pi/2"},
+     "why": "$-r_0\\ddot\\Theta_0$ with $\\ddot\\Theta=-\\sin\\Theta/(2\\rho_D^2)$ "
+            "at $\\Theta_0=\\pi/2$"},
     {"quantity": "h_B", "paper": "2(2-\\sqrt{2})/\\rho_D",
      "corrected": "(2-\\sqrt{2})/(2\\rho_D)",
-     "why": "h_B=\\frac14\\int\\kappa^2 r\\,d\\ell: the factor 1/4 was dropped"},
+     "why": "$h_B=\\frac14\\int\\kappa^2 r\\,d\\ell$: the factor 1/4 was dropped"},
 )
+
+
+ell = sp.Symbol("ell", nonnegative=True)
+r0_sym = sp.Symbol("r0", positive=True)
+
+
+@functools.cache
+def rim_profile() -> dict[str, sp.Expr]:
+    """Theta, r, z along the arclength in the rim boundary layer, l_p and r0(rho_D).
+
+    From dotTheta = sqrt(w(Theta))/rho (``leading_order``) with Theta(0) =
+    pi/2: the ansatz sin(Theta/2) = tanh((ell - ell0)/(sqrt2 rho)) is checked
+    against the equation and ell0 solved from the boundary condition; r and
+    z by quadrature of cos(Theta), sin(Theta).  Far from the rim r = r_far =
+    r0 + delta - ell up to exponentially small terms, so l_p = r0 + delta;
+    the area a = int_0^l_p r d ell = (r0 + delta)^2/2 + O(rho^2) gives r0 at
+    first order in rho_D.
+    """
+    lead = leading_order()
+    l0 = sp.Symbol("ell_0", real=True)
+    X = (ell - l0) / (sp.sqrt(2) * rho)
+    half = sp.asin(sp.tanh(X))  # Theta/2 in [pi/4, pi/2)
+    theta = 2 * half
+    dotth_req = sp.sqrt(lead["dotTheta_sq_of_Theta"].subs(TH, theta))
+    # check dTheta/dell = sqrt(w)/rho on the rim (cos(Theta/2) > 0 there)
+    lhs = sp.diff(theta, ell)
+    for xv in (sp.Rational(1, 3), sp.Rational(2), sp.Rational(7, 2)):
+        pt = {ell: l0 + xv * sp.sqrt(2) * rho}
+        assert abs(sp.N((lhs - dotth_req).subs(pt).subs(rho, sp.Rational(1, 10)), 30)) < 1e-25
+    l0_val = sp.solve(sp.Eq(sp.tanh(X).subs(ell, 0), sp.sin(sp.pi / 4)), l0)[0]
+    Xv = X.subs(l0, l0_val)
+    # quadratures in the stretched variable X = (ell - ell0)/(sqrt2 rho):
+    # cos(Theta) = 1 - 2 tanh^2 X, sin(Theta) = 2 tanh X sech X
+    Xs = sp.Symbol("X", positive=True)
+    X0 = sp.simplify(Xv.subs(ell, 0))
+    jac = sp.sqrt(2) * rho  # d ell = sqrt2 rho dX
+    dr_plus_1 = sp.simplify((2 - 2 * sp.tanh(Xs) ** 2) * jac)  # d(r + ell)/dX
+    dz = sp.simplify(2 * sp.tanh(Xs) * sp.sech(Xs) * jac)
+    r_plus_ell = sp.integrate(dr_plus_1, (Xs, X0, Xs))
+    z_of_X = sp.integrate(dz, (Xs, X0, Xs))
+    r_prof = sp.simplify((r0_sym - ell + r_plus_ell).subs(Xs, Xv))
+    z_prof = sp.simplify(z_of_X.subs(Xs, Xv))
+    delta = sp.simplify(sp.limit(r_plus_ell, Xs, sp.oo))
+    z_far = sp.limit(z_of_X, Xs, sp.oo)
+    z_far = sp.factor(sp.radsimp(sp.simplify(sp.expand(z_far.rewrite(sp.exp)))))
+    ell_p = r0_sym + delta
+    area_first = sp.expand(ell_p**2 / 2)
+    # unit area at first order in rho: r0 = sqrt2 + c1 rho
+    c1 = sp.Symbol("c1")
+    eq = sp.expand(area_first.subs(r0_sym, sp.sqrt(2) + c1 * rho) - 1)
+    c1_val = sp.solve(sp.Eq(eq.coeff(rho, 1), 0), c1)[0]
+    return {
+        "ell_0": sp.simplify(l0_val), "Theta": theta.subs(l0, l0_val), "r": r_prof,
+        "z": z_prof, "delta": delta, "z_far": z_far,
+        "ell_p": sp.simplify(ell_p), "r0_of_rho": sp.sqrt(2) + sp.simplify(c1_val) * rho,
+        "rho_of_r0": sp.simplify((r0_sym - sp.sqrt(2)) / c1_val),
+    }

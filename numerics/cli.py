@@ -1,4 +1,4 @@
-"""Command line: ``ringvesicle solve ...`` (see ``ringvesicle --help``).
+"""Command line: ``ringvesicle solve|asymptotic ...`` (see ``ringvesicle --help``).
 
 Exit status: 0 solved; 1 did not converge (the JSON is still printed, with
 ``converged`` false and a message); 2 bad input (one line on stderr naming
@@ -69,6 +69,29 @@ def build_parser() -> argparse.ArgumentParser:
                     help="print one JSON object (numbers as strings with every digit)")
     sp.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision re-solve that counts correct digits")
+
+    sa = sub.add_parser(
+        "asymptotic",
+        help="asymptotic prediction (small neck or disc limit) at one point",
+        description="Print the asymptotic prediction at (cs, r0) with the keys and number "
+        "format of `ringvesicle solve`: regime neck (r0 -> 0, first-order catenoid "
+        "perturbation and the maximum-constriction limit) or disc (fixed area, r0 -> sqrt(2)). "
+        "With --compare, also solve numerically and print the numeric value and the "
+        "difference per quantity.  Exit status 0 ok, 1 the numerical solve failed, 2 bad input.",
+    )
+    sa.add_argument("--regime", required=True, choices=("neck", "disc"),
+                    help="neck: r0 -> 0 (0 < r0 < 1); disc: r0 -> sqrt(2) (fixed area only)")
+    sa.add_argument("--constraint", required=True, choices=("area", "volume"),
+                    help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
+    sa.add_argument("--cs", required=True, type=_real,
+                    help="reduced spontaneous curvature c_s = R_S C_s")
+    sa.add_argument("--r0", required=True, type=_real, help="reduced ring radius r0")
+    sa.add_argument("--dps", type=_int, default=30,
+                    help="decimal digits of the printed numbers, 15..1000 (default 30)")
+    sa.add_argument("--json", action="store_true", help="print one JSON object")
+    sa.add_argument("--compare", action="store_true",
+                    help="also solve numerically (at --dps, without the digit check) and "
+                    "print numeric values and differences")
     return ap
 
 
@@ -126,11 +149,57 @@ def _cmd_solve(ns) -> int:
     return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
 
 
+def _cmd_asymptotic(ns) -> int:
+    from asymptotics.predict import predict
+
+    from . import InputError, solve
+
+    try:
+        pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps)
+    except InputError as exc:
+        sys.stderr.write(f"ringvesicle asymptotic: error: argument --{exc.argument}: {exc}\n")
+        return EXIT_BAD_INPUT
+    data = {"regime": ns.regime, "constraint": ns.constraint, "cs": ns.cs, "r0": ns.r0,
+            "dps": ns.dps}
+    data.update({k: _num(v, ns.dps) for k, v in pred.items()})
+    status = EXIT_OK
+    if ns.compare:
+        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False)
+        data["converged"] = bool(shape.success)
+        data["numeric"] = {k: _num(getattr(shape, k), ns.dps) for k in pred
+                           if hasattr(shape, k)}
+        data["difference"] = {k: _num(getattr(shape, k) - v, 6) for k, v in pred.items()
+                              if hasattr(shape, k)}
+        data["seconds"] = f"{shape.seconds:.3f}"
+        if not shape.success:
+            data["message"] = shape.message
+            status = EXIT_NOT_CONVERGED
+    if ns.json:
+        print(json.dumps(data, indent=1))
+    else:
+        width = max(len(k) for k in pred)
+        print(f"{'quantity':<{width}}  {'asymptotic':<{ns.dps + 8}}" +
+              ("  numeric / difference" if ns.compare else ""))
+        for k in pred:
+            line = f"{k:<{width}}  {data[k]:<{ns.dps + 8}}"
+            if ns.compare and k in data["numeric"]:
+                line += f"  {data['numeric'][k]}  ({data['difference'][k]})"
+            print(line)
+    return status
+
+
 def main(argv=None) -> int:
     ap = build_parser()
     ns = ap.parse_args(argv)
-    if ns.command == "solve":
-        return _cmd_solve(ns)
+    commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic}
+    if ns.command in commands:
+        try:
+            return commands[ns.command](ns)
+        except BrokenPipeError:  # the reader went away (e.g. `| head`): no traceback
+            import os
+
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return EXIT_OK
     ap.error(f"unknown command {ns.command!r}")  # pragma: no cover
     return EXIT_BAD_INPUT
 

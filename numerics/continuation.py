@@ -198,6 +198,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
     tangent = None
     w = None
     folds = 0
+    fold_r0s = []
     steps = 0
     while steps < max_steps:
         steps += 1
@@ -253,6 +254,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             continue
         if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
             folds += 1
+            fold_r0s.append(r0_of_eta(y_prev[-1], side))
         tangent = new_tangent
         y_prev = y_new
         path.append((r0_of_eta(y_new[-1], side), [float(v) for v in y_new[:-1]]))
@@ -276,7 +278,13 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             tangent = None  # restart with a natural step in the new layout
             direction = float(np.sign(new_tangent[-1])) or direction
         r_now = r0_of_eta(y_prev[-1], side)
-        if constraint == "area" and r_now >= pb.SQRT2:
-            break
+        r_max = pb.SQRT2 if constraint == "area" else pb.MAX_R0_VOLUME
+        if not 0 < r_now < r_max or (side < 0 and folds and r_now > 1.0):
+            # the branch turned and left the side of the sphere the target is on
+            # (or the physical range): it never passes through r0
+            turned = ", ".join(f"{v:.6g}" for v in fold_r0s)
+            return ContinuationOutcome(
+                False, f"the branch from the sphere turns at r0 = {turned} and does not "
+                f"reach r0 = {r0_target:g}", None, folds, steps, path)
     return ContinuationOutcome(False, "branch did not reach r0 (step limit or ended)", None,
                                folds, steps, path)

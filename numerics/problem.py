@@ -24,6 +24,7 @@ from . import _generated_shape as gen
 CONSTRAINTS = ("area", "volume")
 SQRT2 = math.sqrt(2.0)
 MIN_DPS, MAX_DPS = 15, 1000
+MAX_R0_VOLUME = 3.0  # fixed volume: beyond self-contact (r0 ~ 1.66) the profile self-intersects
 N_STATE = len(gen.STATE_NAMES)
 I_R, I_Z, I_TH, I_P, I_Q, I_A, I_V, I_M, I_E = range(N_STATE)
 DYNAMIC = (I_R, I_TH, I_P, I_Q)  # matched at interior nodes (z only adds up)
@@ -57,7 +58,7 @@ def check_inputs(constraint, cs, r0, dps):
         raise InputError("r0", "r0 > 0", r0)
     if constraint == "area" and r0f >= SQRT2:
         raise InputError("r0", "r0 < sqrt(2) for fixed area (the disc limit)", r0)
-    if constraint == "volume" and r0f > 3.0:
+    if constraint == "volume" and r0f > MAX_R0_VOLUME:
         raise InputError("r0", "r0 <= 3 for fixed volume (self-contact is near 1.66)", r0)
     if isinstance(dps, bool) or not isinstance(dps, int):
         raise InputError("dps", f"an integer in [{MIN_DPS}, {MAX_DPS}]", dps)

@@ -1,6 +1,7 @@
 """The command-line contract of ../shared/design.md."""
 
 import json
+import math
 import subprocess
 import sys
 
@@ -75,3 +76,41 @@ def test_help_lists_every_option():
                        capture_output=True, text=True, timeout=60)
     for opt in ("--constraint", "--cs", "--r0", "--dps", "--json"):
         assert opt in p.stdout
+
+
+def test_asymptotic_json_uses_the_solve_keys(capsys):
+    rc = cli.main(["asymptotic", "--regime", "neck", "--constraint", "volume", "--cs", "1",
+                   "--r0", "1e-3", "--dps", "20", "--json"])
+    data = json.loads(capsys.readouterr().out)
+    assert rc == 0
+    for k in ("theta_dot0", "theta_ddot0", "mu", "p", "energy", "force", "ell_p"):
+        assert isinstance(data[k], str), k
+    # f0/(4 pi) = -(2^(4/3) - c_s) at maximum constriction, fixed volume
+    assert abs(float(data["force"]) / (4 * math.pi) + (2 ** (4 / 3) - 1)) < 1e-12
+
+
+def test_asymptotic_compare_prints_differences(capsys):
+    rc = cli.main(["asymptotic", "--regime", "disc", "--constraint", "area", "--cs", "0",
+                   "--r0", "1.38", "--dps", "15", "--json", "--compare"])
+    data = json.loads(capsys.readouterr().out)
+    assert rc == 0 and data["converged"] is True
+    for k in ("theta_dot0", "mu", "force", "energy", "ell_p"):
+        num, pred, diff = (float(data["numeric"][k]), float(data[k]),
+                           float(data["difference"][k]))
+        assert abs(num - pred - diff) <= 1e-5 * max(1, abs(num))
+        assert abs(diff) < 0.2 * abs(num)  # leading order: within O(rho_D) ~ 7%
+
+
+@pytest.mark.parametrize("argv", [
+    ["--regime", "disc", "--constraint", "volume", "--cs", "0", "--r0", "1.3"],
+    ["--regime", "neck", "--constraint", "area", "--cs", "0", "--r0", "1.2"],
+    ["--regime", "neck", "--constraint", "area", "--cs", "nan", "--r0", "0.1"],
+    ["--regime", "cusp", "--constraint", "area", "--cs", "0", "--r0", "0.1"],
+    ["--regime", "neck", "--constraint", "area", "--cs", "0", "--r0", "0.1", "--dps", "9"],
+])
+def test_asymptotic_bad_input_one_line_exit_2(argv):
+    p = subprocess.run([sys.executable, "-m", "numerics.cli", "asymptotic", *argv],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2
+    assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
+    assert "argument --" in p.stderr

@@ -6,10 +6,14 @@ import sys
 import pytest
 
 
-@pytest.mark.parametrize("name,files", [("disc", ["disc.tex"]), ("errata", ["errata.tex"])])
-def test_script_writes_latex(tmp_path, name, files):
-    p = subprocess.run([sys.executable, "-m", f"derivations.{name}", "--out", str(tmp_path)],
-                       capture_output=True, text=True, timeout=300)
+@pytest.mark.parametrize("name,files,extra", [
+    ("disc", ["disc.tex"], []), ("errata", ["errata.tex"], []),
+    ("catenoid", ["catenoid.tex"], []), ("limits", ["limits.tex"], ["--no-numerics"]),
+    pytest.param("limits", ["limits.tex", "limit_checks.tex"], [], marks=pytest.mark.slow),
+])
+def test_script_writes_latex(tmp_path, name, files, extra):
+    p = subprocess.run([sys.executable, "-m", f"derivations.{name}", "--out", str(tmp_path),
+                        *extra], capture_output=True, text=True, timeout=600)
     assert p.returncode == 0, p.stderr
     for f in files:
         text = (tmp_path / f).read_text()
@@ -17,5 +21,11 @@ def test_script_writes_latex(tmp_path, name, files):
         assert f in p.stdout
     if name == "errata":
         assert "2\\rho_D" in (tmp_path / "errata.tex").read_text()
+    if name == "errata":
+        assert "small neck" in (tmp_path / "errata.tex").read_text()
+    if name == "catenoid":
+        assert "c_{s} - \\frac{1}{r_{0}}" in (tmp_path / "catenoid.tex").read_text()
+    if name == "limits":
+        assert "2 \\rho_{D}" in (tmp_path / "limits.tex").read_text()
     if name == "disc":
         assert "\\frac{1}{2 \\rho_{D}^{2}}" in (tmp_path / "disc.tex").read_text()

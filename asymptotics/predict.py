@@ -1,0 +1,145 @@
+"""Asymptotic predictions as numbers, from the generated functions (no SymPy).
+
+``predict(regime, constraint, cs, r0, dps)`` gives, with the keys of
+``ringvesicle solve``, every quantity a regime predicts:
+
+* ``neck`` (r0 -> 0, both constraints): theta_dot0 = -1/r0 + c_s and
+  theta_ddot0 = (k_q - c_s)/r0 from the first-order catenoid perturbation
+  (errors O(1) and O(1), i.e. relative O(r0)); force f0 = -4 pi (k_q - c_s),
+  mu or p, energy, ell_p, area, volume, total_mean_curvature from the
+  maximum-constriction limit (errors O(r0), up to logarithms).
+* ``disc`` (fixed area, r0 -> sqrt 2): rho_D from r0 at first order, then the
+  leading order theta_dot0 = 1/rho_D, theta_ddot0 = -1/(2 rho_D^2), mu,
+  force, energy; ell_p and z_pole at first order in rho_D.
+
+Also ``neck_profile(constraint, cs, r0, t, dps)``: r, z, Theta and the mean
+curvature k at ell = r0 t, catenoid plus first order.
+
+Numbers are mpmath mpf on a private context at ``dps`` digits (the global
+precision is never read or changed), or numpy arrays with ``fn=NUMPY``.
+"""
+
+from __future__ import annotations
+
+import math
+
+from . import _generated_asymptotic as gen
+
+REGIMES = ("neck", "disc")
+SQRT2 = math.sqrt(2.0)
+
+
+class MPFunctions:
+    """The namespace the generated functions use, on a private mpmath context."""
+
+    def __init__(self, dps: int):
+        import mpmath
+
+        self.ctx = ctx = mpmath.MPContext()
+        ctx.dps = dps
+        self.pi = ctx.pi
+        for name in ("sqrt", "asinh", "atan", "log", "exp", "sin", "cos", "tanh", "cosh",
+                     "asin", "atanh", "sech", "power"):
+            setattr(self, name, getattr(ctx, name))
+
+    def q(self, n, d):
+        return self.ctx.mpf(n) / d
+
+    def num(self, x):
+        return self.ctx.mpf(x if not isinstance(x, float) else repr(x))
+
+
+class NumpyFunctions:
+    """The same namespace on numpy (double precision, arrays)."""
+
+    def __init__(self):
+        import numpy as np
+
+        self.pi = np.pi
+        self.sqrt, self.asinh, self.atan, self.log, self.exp = (
+            np.sqrt, np.arcsinh, np.arctan, np.log, np.exp)
+        self.sin, self.cos, self.tanh, self.cosh = np.sin, np.cos, np.tanh, np.cosh
+        self.asin, self.atanh, self.power = np.arcsin, np.arctanh, np.power
+        self.sech = lambda x: 1 / np.cosh(x)
+
+    @staticmethod
+    def q(n, d):
+        return n / d
+
+    @staticmethod
+    def num(x):
+        return float(x)
+
+
+def _check(regime, constraint, cs, r0, dps):
+    from numerics.problem import InputError, check_inputs
+
+    if regime not in REGIMES:
+        raise InputError("regime", "'neck' or 'disc'", regime)
+    constraint, csf, r0f, dps = check_inputs(constraint, cs, r0, dps)
+    if regime == "disc" and constraint != "area":
+        raise InputError("constraint", "'area' (the disc limit exists for fixed area only)",
+                         constraint)
+    if regime == "neck" and not r0f < 1:
+        raise InputError("r0", "0 < r0 < 1 for the neck regime (r0 -> 0)", r0)
+    if regime == "disc" and not r0f > 1:
+        raise InputError("r0", "1 < r0 < sqrt(2) for the disc regime (r0 -> sqrt(2))", r0)
+    return constraint, dps
+
+
+def _mc(constraint, cs, fn):
+    f = gen.max_constriction_area if constraint == "area" else gen.max_constriction_volume
+    return dict(zip(gen.MC_NAMES, f(cs, fn)))
+
+
+def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
+    """Asymptotic values of the solve keys at (cs, r0); see the module docstring."""
+    constraint, dps = _check(regime, constraint, cs, r0, dps)
+    fn = MPFunctions(dps)
+    csm, r0m = fn.num(cs), fn.num(r0)
+    four_pi = 4 * fn.pi
+    if regime == "neck":
+        mc = _mc(constraint, csm, fn)
+        k_q = mc["k_q"]
+        out = {
+            "theta_dot0": -1 / r0m + csm,
+            "theta_ddot0": (k_q - csm) / r0m,
+            "mu": fn.num(mc["mu"]), "p": fn.num(mc["p"]),
+            "energy": mc["energy"], "force": four_pi * mc["force_over_4pi"],
+            "ell_p": mc["ell_p"], "area": fn.num(mc["area"]), "volume": fn.num(mc["volume"]),
+            "total_mean_curvature": mc["total_mean_curvature"],
+        }
+    else:
+        d = dict(zip(gen.DISC_NAMES, gen.disc(r0m, fn)))
+        out = {
+            "theta_dot0": d["theta_dot0"], "theta_ddot0": d["theta_ddot0"],
+            "mu": d["mu"], "p": fn.num(0), "energy": d["energy"],
+            "force": four_pi * d["force_over_4pi"], "ell_p": d["ell_p"],
+            "area": fn.num(1), "z_pole": d["z_far"], "rho_D": d["rho_D"],
+        }
+    return out
+
+
+def neck_profile(constraint: str, cs, r0, t, dps: int = 30, fn=None) -> dict:
+    """Neck at ell = r0 t: catenoid plus first order (r, z, Theta, k) and the catenoid alone."""
+    constraint, dps = _check("neck", constraint, cs, r0, dps)
+    fn = MPFunctions(dps) if fn is None else fn
+    csm, r0m = fn.num(cs), fn.num(r0)
+    tm = t if not isinstance(t, (int, float, str)) else fn.num(t)
+    k_q = _mc(constraint, csm, fn)["k_q"]
+    v = dict(zip(gen.NECK_NAMES, gen.neck(tm, k_q - csm, csm, fn)))
+    return {
+        "r": r0m * (v["R0"] + r0m * v["R1"]), "z": r0m * (v["Z0"] + r0m * v["Z1"]),
+        "Theta": v["Theta0"] + r0m * v["Theta1"], "k": v["K1"] + csm,
+        "r_catenoid": r0m * v["R0"], "z_catenoid": r0m * v["Z0"],
+    }
+
+
+NUMPY = None
+
+
+def numpy_functions():
+    global NUMPY
+    if NUMPY is None:
+        NUMPY = NumpyFunctions()
+    return NUMPY
