@@ -279,12 +279,13 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             direction = float(np.sign(new_tangent[-1])) or direction
         r_now = r0_of_eta(y_prev[-1], side)
         r_max = pb.SQRT2 if constraint == "area" else pb.MAX_R0_VOLUME
-        if not 0 < r_now < r_max or (side < 0 and folds and r_now > 1.0):
-            # the branch turned and left the side of the sphere the target is on
-            # (or the physical range): it never passes through r0
+        if not 0 < r_now < r_max:
+            # the branch left the range where shapes exist (fixed volume: past
+            # r0 = 3 the profile self-intersects badly) without passing r0
             turned = ", ".join(f"{v:.6g}" for v in fold_r0s)
             return ContinuationOutcome(
-                False, f"the branch from the sphere turns at r0 = {turned} and does not "
-                f"reach r0 = {r0_target:g}", None, folds, steps, path)
+                False, f"the branch from the sphere turns at r0 = {turned or 'none'} and "
+                f"leaves the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}",
+                None, folds, steps, path)
     return ContinuationOutcome(False, "branch did not reach r0 (step limit or ended)", None,
                                folds, steps, path)

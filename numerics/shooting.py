@@ -82,8 +82,13 @@ class FloatBackend:
     def q(n, d):
         return n / d
 
+    # A trial state far from the solution can make DOP853 creep with ever
+    # smaller steps long before anything overflows; past this many steps the
+    # trial integration counts as failed (a converged segment takes < 2000).
+    MAX_STEPS = 20000
+
     def integrate(self, y0, t0, t1, params, dense=False):
-        from scipy.integrate import solve_ivp
+        from scipy.integrate import DOP853, OdeSolution
 
         from . import _generated_shape as gen
 
@@ -94,15 +99,24 @@ class FloatBackend:
 
         if t0 == t1:
             return list(y0), None
+        ts, interps = [float(t0)], []
         # overflow in a trial step is a failed integration (checked below), not a warning
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            sol = solve_ivp(f, (float(t0), float(t1)), [float(v) for v in y0],
-                            method="DOP853", rtol=self.rtol, atol=self.atol,
-                            dense_output=dense)
-        if sol.status != 0 or not np.all(np.isfinite(sol.y[:, -1])):
-            raise ArithmeticError(f"scipy integration failed: {sol.message}")
-        return list(sol.y[:, -1]), (sol.sol if dense else None)
+            solver = DOP853(f, float(t0), np.array([float(v) for v in y0]), float(t1),
+                            rtol=self.rtol, atol=self.atol)
+            for _ in range(self.MAX_STEPS):
+                msg = solver.step()
+                if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
+                    raise ArithmeticError(f"scipy integration failed: {msg}")
+                if dense:
+                    ts.append(solver.t)
+                    interps.append(solver.dense_output())
+                if solver.status == "finished":
+                    break
+            else:
+                raise ArithmeticError(f"integration took more than {self.MAX_STEPS} steps")
+        return list(solver.y), (OdeSolution(ts, interps) if dense else None)
 
     def solve(self, J, F):
         return list(np.linalg.solve(np.array(J, dtype=float), np.array(F, dtype=float)))
