@@ -92,6 +92,25 @@ def build_parser() -> argparse.ArgumentParser:
     sa.add_argument("--compare", action="store_true",
                     help="also solve numerically (at --dps, without the digit check) and "
                     "print numeric values and differences")
+    sb = sub.add_parser(
+        "bench",
+        help="error against run time of our solver and its peers; stability report",
+        description="Benchmark: for reference scenes and dps in {15, 30, 50, 100, 200}, the "
+        "error of theta_dot0, theta_ddot0, mu or p, h_B and f0 against a higher-precision "
+        "reference, and the wall time (median of repeats after a warm-up), for our Taylor/"
+        "mpmath solver, the mpmath.odefun baseline, scipy DOP853/Radau shooting and scipy "
+        "solve_bvp (heyoka when installed).  The full run takes hours; --quick takes minutes.",
+    )
+    sb.add_argument("--quick", action="store_true",
+                    help="small smoke version: one scene, dps 15 and 30, one repeat")
+    sb.add_argument("--scene", action="append", choices=("area-0.5", "volume-1.5", "area-1e-3",
+                                                         "area-disc-1e-2"),
+                    help="restrict to a scene (repeatable)")
+    sb.add_argument("--json", action="store_true",
+                    help="print one JSON object with a list `rows` (scene, method, dps, "
+                    "error, seconds)")
+    sb.add_argument("--plot", metavar="FILE",
+                    help="also draw error against time (log-log) into FILE (needs matplotlib)")
     return ap
 
 
@@ -188,10 +207,16 @@ def _cmd_asymptotic(ns) -> int:
     return status
 
 
+def _cmd_bench(ns) -> int:
+    from . import bench
+
+    return bench.main(ns)
+
+
 def main(argv=None) -> int:
     ap = build_parser()
     ns = ap.parse_args(argv)
-    commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic}
+    commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "bench": _cmd_bench}
     if ns.command in commands:
         try:
             return commands[ns.command](ns)

@@ -70,8 +70,10 @@ class FloatBackend:
 
     digits = 15
 
-    def __init__(self, rtol=1e-12, atol=1e-13):
-        self.rtol, self.atol = rtol, atol
+    def __init__(self, rtol=1e-12, atol=1e-13, method="DOP853"):
+        if method not in ("DOP853", "Radau"):
+            raise ValueError(f"method: expected 'DOP853' or 'Radau', got {method!r}")
+        self.rtol, self.atol, self.method = rtol, atol, method
         self.num = float
         self.sin, self.cos = math.sin, math.cos
         self.pi = math.pi
@@ -88,7 +90,7 @@ class FloatBackend:
     MAX_STEPS = 20000
 
     def integrate(self, y0, t0, t1, params, dense=False):
-        from scipy.integrate import DOP853, OdeSolution
+        from scipy.integrate import DOP853, OdeSolution, Radau
 
         from . import _generated_shape as gen
 
@@ -103,7 +105,8 @@ class FloatBackend:
         # overflow in a trial step is a failed integration (checked below), not a warning
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            solver = DOP853(f, float(t0), np.array([float(v) for v in y0]), float(t1),
+            cls = DOP853 if self.method == "DOP853" else Radau
+            solver = cls(f, float(t0), np.array([float(v) for v in y0]), float(t1),
                             rtol=self.rtol, atol=self.atol)
             for _ in range(self.MAX_STEPS):
                 msg = solver.step()

@@ -1,0 +1,439 @@
+"""``ringvesicle bench``: error against run time beside the peers, and stability.
+
+Methods (all on the same multiple-shooting problem, ``numerics.shooting``,
+started from the same double-precision continuation point, so only the
+integrator and the precision differ):
+
+* ``taylor-mp``   ours: Taylor series by AD on the generated tape, mpmath
+                  precision dps + guard digits (``numerics.solve`` end to end);
+* ``odefun-mp``   the plain-mpmath baseline: the same Newton with
+                  ``mpmath.odefun`` as the integrator (guard digits as ours);
+* ``dop853``, ``radau``   scipy shooting in double precision;
+* ``solve_bvp``   scipy collocation in double precision on [0, l_p - s0] with
+                  the pole series as boundary condition;
+* ``heyoka``      listed when the optional package is installed (it is not a
+                  dependency; the report says when it was absent).
+
+Error: the largest relative error of theta_dot0, theta_ddot0, mu (or p),
+h_B and f0 against a reference solved by ``taylor-mp`` at 20 more digits
+than the largest dps of the run.  Time: median of ``repeats`` runs after one
+warm-up (wall clock, one process, this machine).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import statistics
+import sys
+import time
+from dataclasses import asdict, dataclass
+
+QUANTITIES = ("theta_dot0", "theta_ddot0", "lam", "energy", "force")
+SCENES = {
+    "area-0.5": ("area", 0.0, "0.5"),
+    "volume-1.5": ("volume", 0.0, "1.5"),
+    "area-1e-3": ("area", 0.0, "1e-3"),
+    "area-disc-1e-2": ("area", 0.0, repr(math.sqrt(2) - 1e-2)),
+}
+FULL_DPS = (15, 30, 50, 100, 200)
+QUICK = {"scenes": ("area-0.5",), "dps": (15, 30), "repeats": 1, "odefun_max_dps": 15,
+         "methods": ("taylor-mp", "odefun-mp", "dop853", "radau", "solve_bvp")}
+
+
+@dataclass
+class Row:
+    scene: str
+    method: str
+    dps: int | None  # None for double-precision methods
+    error: float  # max relative error of QUANTITIES (nan if it failed)
+    seconds: float
+    ok: bool
+    note: str = ""
+
+
+def _values(shape_like) -> dict:
+    """The five benchmark quantities from a Shape or a dict with the same names."""
+    get = (shape_like.get if isinstance(shape_like, dict) else
+           lambda k: getattr(shape_like, k))
+    lam = get("mu") if get("constraint") == "area" else get("p")
+    return {"theta_dot0": get("theta_dot0"), "theta_ddot0": get("theta_ddot0"), "lam": lam,
+            "energy": get("energy"), "force": get("force")}
+
+
+def _rel_error(vals, ref) -> float:
+    """Max relative error, computed at 300 digits (never at the global precision)."""
+    import mpmath
+
+    ctx = mpmath.MPContext()
+    ctx.dps = 300
+    worst = 0.0
+    for k in QUANTITIES:
+        a, b = ctx.mpf(vals[k]), ctx.mpf(ref[k])
+        worst = max(worst, float(abs(a - b) / max(abs(b), 1)))
+    return worst
+
+
+def _timed(fn, repeats):
+    """(median seconds, last result) of ``repeats`` runs after one warm-up."""
+    fn()
+    times, out = [], None
+    for _ in range(repeats):
+        t = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times), out
+
+
+# -- peers ---------------------------------------------------------------------------
+
+def _start(constraint, cs, r0):
+    """The double-precision continuation point every method starts from."""
+    from . import continuation as co
+
+    cont = co.follow_to(constraint, cs, float(r0))
+    if not cont.success:
+        raise RuntimeError(cont.message)
+    return cont.point
+
+
+def _quantities_float(system, x, ev, constraint):
+    r0 = system.r0
+    cs = system.params.cs
+    P0, Q0, lam = x[0], x[1], x[2]
+    return {"constraint": constraint, "theta_dot0": (P0 - 1) / r0 + cs,
+            "theta_ddot0": Q0 / r0, "mu": lam if constraint == "area" else 0.0,
+            "p": lam if constraint == "volume" else 0.0, "energy": ev.totals[8],
+            "force": -4 * math.pi * Q0}
+
+
+def run_scipy_shooting(constraint, cs, r0, method, start):
+    from . import shooting as sh
+
+    b = sh.FloatBackend(method=method)
+    system = sh.ShootingSystem(b, constraint, float(cs), float(r0), start.layout)
+    out = sh.newton(system, start.x, 12.0, max_iter=30)
+    if not out.converged:
+        raise RuntimeError(f"{method} Newton: {out.status}")
+    return _quantities_float(system, out.x, out.evaluation, constraint)
+
+
+def run_solve_bvp(constraint, cs, r0, start, tol=1e-10):
+    """Collocation (scipy.solve_bvp) on [0, l_p - s0]; pole series at the right end."""
+    import numpy as np
+    from scipy.integrate import solve_bvp
+
+    from . import _generated_shape as gen
+    from . import problem as pb
+    from . import shooting as sh
+
+    fb = sh.FloatBackend()
+    r0f, csf = float(r0), float(cs)
+    x0 = start.x
+    s0 = 1e-2  # pole offset: the series is accurate to ~1e-2^13 there
+    q = fb.q
+    par_of = pb.Params(constraint, csf)
+    # initial mesh and guess from the continuation point's shooting profile
+    system = sh.ShootingSystem(fb, constraint, csf, r0f, start.layout)
+    L0 = x0[4] - s0
+    tau = np.linspace(0, 1, 200)
+    ends, segs = {}, {}
+    for key in system.segment_keys():
+        ends[key], segs[key] = system.run_segment(key, x0, dense=True)
+    bounds = [0.0, *start.layout.nodes]
+    keys = system.segment_keys()
+
+    def state_at(ell):
+        for j, key in enumerate(keys[:-1]):
+            if bounds[j] <= ell <= bounds[j + 1]:
+                return np.array(segs[key](ell))
+        return np.array(segs["pole"](min(ell, x0[4] - start.layout.s0)))
+
+    # running integrals from the equator: segment offsets; on the pole segment
+    # the dense integrals are relative to its start at l_p - s0
+    offsets, acc = [], np.zeros(9)
+    for key in keys[:-1]:
+        offsets.append(acc.copy())
+        acc = acc + np.array(ends[key])
+    at_node_K = acc
+    pole_at_K = np.array(ends["pole"])
+    cols = []
+    for t in tau:
+        ell = t * L0
+        y = state_at(ell)
+        dyn = [0, 2, 3, 4]
+        out = y.copy()
+        if ell <= bounds[-1]:
+            j = max(i for i in range(len(bounds) - 1) if bounds[i] <= ell)
+            out[[1, 5, 6, 7, 8]] = y[[1, 5, 6, 7, 8]] + offsets[j][[1, 5, 6, 7, 8]]
+        else:
+            out[[1, 5, 6, 7, 8]] = at_node_K[[1, 5, 6, 7, 8]] + y[[1, 5, 6, 7, 8]] - \
+                pole_at_K[[1, 5, 6, 7, 8]]
+        del dyn
+        cols.append(out)
+    Y = np.array(cols).T
+
+    def fun(t, y, p):
+        lam, c_p, L = p
+        mu, pp, c = par_of(lam, 0.0)
+        dy = np.array(gen.rhs(*y, mu, pp, c, np.sin, np.cos, q), dtype=float)
+        return dy * L
+
+    def bc(ya, yb, p):
+        lam, c_p, L = p
+        par = par_of(lam, 0.0)
+        coefs = pb.pole_coefficients(c_p, par, q)
+        ys = pb.pole_state(coefs, s0, math.pi)
+        # totals: integrals from the equator to l_p - s0 plus the pole cap (relative)
+        tot = yb[pb.I_A if constraint == "area" else pb.I_V] - ys[
+            pb.I_A if constraint == "area" else pb.I_V]
+        return np.array([ya[0] - r0f, ya[1], ya[2] - math.pi / 2, ya[5], ya[6], ya[7], ya[8],
+                         yb[0] - ys[0], yb[2] - ys[2], yb[3] - ys[3], yb[4] - ys[4],
+                         tot - 1.0])
+
+    sol = solve_bvp(fun, bc, tau, Y, p=np.array([x0[2], x0[3], L0]), tol=tol,
+                    max_nodes=200000)
+    if not sol.success:
+        raise RuntimeError(f"solve_bvp: {sol.message}")
+    y0 = sol.sol(0.0)
+    lam, c_p, L = sol.p
+    coefs = pb.pole_coefficients(c_p, par_of(lam, 0.0), q)
+    ys = pb.pole_state(coefs, s0, math.pi)
+    energy = sol.sol(1.0)[8] - ys[8]
+    Q0 = y0[4]
+    P0 = y0[3]
+    return {"constraint": constraint, "theta_dot0": (P0 - 1) / r0f + csf,
+            "theta_ddot0": Q0 / r0f, "mu": lam if constraint == "area" else 0.0,
+            "p": lam if constraint == "volume" else 0.0, "energy": energy,
+            "force": -4 * math.pi * Q0}
+
+
+class OdefunIntegrator:
+    """mpmath.odefun behind the TaylorIntegrator interface (the plain-mpmath baseline)."""
+
+    def __init__(self, ctx):
+        self.ctx = ctx
+
+    def integrate(self, y0, t0, t1, params, dense=False):
+        from . import _generated_shape as gen
+
+        ctx = self.ctx
+        q = lambda n, d: ctx.mpf(n) / d  # noqa: E731
+        t0, t1 = ctx.mpf(t0), ctx.mpf(t1)
+        sgn = 1 if t1 >= t0 else -1
+
+        def f(s, y):  # s runs forward from 0 to |t1 - t0|
+            dy = gen.rhs(*y, *params, ctx.sin, ctx.cos, q)
+            return [sgn * v for v in dy]
+
+        sol = ctx.odefun(f, 0, list(y0))
+        y = sol(abs(t1 - t0))
+        return list(y), None, 0
+
+
+def run_odefun(constraint, cs, r0, dps, start):
+    from . import problem as pb
+    from . import shooting as sh
+    from .solver import _context, _exact, guard_digits
+
+    wp = dps + guard_digits(constraint, float(r0))
+    ctx = _context(wp)
+    backend = sh.MPBackend(ctx, OdefunIntegrator(ctx))
+    csm, r0m = _exact(ctx, cs), _exact(ctx, r0)
+    par = pb.Params(constraint, csm)(ctx.mpf(start.x[2]), ctx.zero)
+    coefs = pb.pole_coefficients(ctx.mpf(start.x[3]), par, backend.q)
+    s0 = pb.pole_offset(coefs, wp + 2, float(start.x[4]))
+    layout = sh.Layout(tuple(start.layout.nodes), s0)
+    system = sh.ShootingSystem(backend, constraint, csm, r0m, layout)
+    fsys = sh.ShootingSystem(sh.FloatBackend(), constraint, float(cs), float(r0), start.layout)
+    J0 = fsys.jacobian(start.x, fsys.evaluate(start.x))
+    out = sh.newton(system, start.x, dps + 2, J0, max_iter=40)
+    if not out.converged:
+        raise RuntimeError(f"odefun Newton: {out.status}")
+    x, ev = out.x, out.evaluation
+    P0, Q0, lam = x[0], x[1], x[2]
+    vals = {"theta_dot0": (P0 - 1) / r0m + csm, "theta_ddot0": Q0 / r0m,
+            "mu": lam if constraint == "area" else ctx.zero,
+            "p": lam if constraint == "volume" else ctx.zero, "energy": ev.totals[pb.I_E],
+            "force": -4 * ctx.pi * Q0}
+    out_ctx = _context(dps)  # rounded to the digits asked, as solve() rounds
+    return {"constraint": constraint, **{k: out_ctx.mpf(v) for k, v in vals.items()}}
+
+
+def heyoka_available() -> bool:
+    try:
+        import heyoka  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+# -- the report -----------------------------------------------------------------------
+
+def reference(scene, dps):
+    from .solver import solve
+
+    constraint, cs, r0 = SCENES[scene]
+    s = solve(constraint, cs, r0, dps=dps, check_digits=False)
+    if not s.success:
+        raise RuntimeError(f"reference for {scene} did not converge: {s.message}")
+    return _values(s)
+
+
+MP_METHODS = ("taylor-mp", "odefun-mp")
+
+
+def _one_solve(constraint, cs, r0, method, dps, start):
+    """One solve by ``method``; returns the five benchmark values."""
+    from .solver import solve
+
+    if method == "taylor-mp":
+        return _values(solve(constraint, cs, r0, dps=dps, check_digits=False))
+    if method == "odefun-mp":
+        return _values(run_odefun(constraint, cs, r0, dps, start))
+    if method in ("dop853", "radau"):
+        scipy_name = "DOP853" if method == "dop853" else "Radau"
+        return _values(run_scipy_shooting(constraint, cs, r0, scipy_name, start))
+    if method == "solve_bvp":
+        return _values(run_solve_bvp(constraint, cs, r0, start))
+    raise ValueError(f"method: unknown {method!r}")
+
+
+def _measure(scene, method, dps, start, ref, repeats) -> Row:
+    import functools
+
+    constraint, cs, r0 = SCENES[scene]
+    fn = functools.partial(_one_solve, constraint, cs, r0, method, dps, start)
+    try:
+        # odefun takes minutes: one timed run, no warm-up repeats
+        secs, vals = _timed(fn, 1 if method == "odefun-mp" else repeats)
+    except Exception as exc:  # a peer that fails is reported, not fatal
+        return Row(scene, method, dps, math.nan, math.nan, False,
+                   f"{type(exc).__name__}: {exc}"[:160])
+    return Row(scene, method, dps, _rel_error(vals, ref), secs, True)
+
+
+def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
+        odefun_max_dps=30) -> dict:
+    scenes = scenes or tuple(SCENES)
+    methods = methods or ("taylor-mp", "odefun-mp", "dop853", "radau", "solve_bvp")
+    rows: list[Row] = []
+    notes = []
+    say = progress or (lambda m: None)
+    for scene in scenes:
+        constraint, cs, r0 = SCENES[scene]
+        ref_dps = max(dps_list) + 20
+        say(f"{scene}: reference at dps {ref_dps}")
+        ref = reference(scene, ref_dps)
+        start = _start(constraint, cs, r0)
+        for method in methods:
+            for dps in (dps_list if method in MP_METHODS else (None,)):
+                if method == "odefun-mp" and dps > odefun_max_dps:
+                    rows.append(Row(scene, method, dps, math.nan, math.nan, False,
+                                    f"not run above dps {odefun_max_dps} "
+                                    "(42 s at dps 30 on area-0.5, growing fast)"))
+                    continue
+                say(f"{scene}: {method}" + (f" dps {dps}" if dps else ""))
+                rows.append(_measure(scene, method, dps, start, ref, repeats))
+    if not heyoka_available():
+        notes.append("heyoka is not installed: its rows are absent (optional peer)")
+    return {"rows": [asdict(r) for r in rows], "notes": notes, "machine": machine(),
+            "summary": summary(rows)}
+
+
+def summary(rows) -> list:
+    """Per scene and accuracy level (10^-k), the fastest method reaching it and time ratios."""
+    out = []
+    by_scene = {}
+    for r in rows:
+        if r.ok and math.isfinite(r.error):
+            by_scene.setdefault(r.scene, []).append(r)
+    for scene, rs in by_scene.items():
+        for k in (6, 10, 14, 28, 48, 98, 198):
+            tol = 10.0 ** -k
+            best = {}
+            for r in rs:
+                if r.error <= tol and (r.method not in best or r.seconds < best[r.method]):
+                    best[r.method] = r.seconds
+            if not best:
+                continue
+            fastest = min(best, key=best.get)
+            out.append({"scene": scene, "error_at_most": tol, "fastest": fastest,
+                        "ratios": {m: round(t / best[fastest], 2) for m, t in best.items()},
+                        "cannot_reach": sorted({r.method for r in rs} - set(best))})
+    return out
+
+
+def machine() -> dict:
+    import os
+    import platform
+
+    return {"python": platform.python_version(), "cpus": os.cpu_count(),
+            "platform": platform.platform(), "processor": platform.processor() or "unknown"}
+
+
+def render_table(report) -> str:
+    lines = [f"{'scene':<16} {'method':<10} {'dps':>4} {'error':>10} {'seconds':>9}  note"]
+    for r in report["rows"]:
+        dps = "-" if r["dps"] is None else str(r["dps"])
+        err = "failed" if not r["ok"] else f"{r['error']:.2e}"
+        sec = "-" if not r["ok"] else f"{r['seconds']:.3f}"
+        lines.append(f"{r['scene']:<16} {r['method']:<10} {dps:>4} {err:>10} {sec:>9}  "
+                     f"{r['note']}")
+    lines.append("")
+    for s in report["summary"]:
+        ratios = ", ".join(f"{m} x{v}" for m, v in sorted(s["ratios"].items(),
+                                                           key=lambda kv: kv[1]))
+        miss = ", ".join(s["cannot_reach"]) or "none"
+        lines.append(f"{s['scene']}: error <= {s['error_at_most']:.0e}: fastest "
+                     f"{s['fastest']} ({ratios}); cannot reach: {miss}")
+    lines += [f"note: {n}" for n in report["notes"]]
+    m = report["machine"]
+    lines.append(f"machine: Python {m['python']}, {m['cpus']} cpus, {m['platform']}")
+    return "\n".join(lines)
+
+
+def plot(report, path) -> bool:
+    """Error against time, log-log, one curve per method and scene (needs matplotlib)."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return False
+    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    series = {}
+    for r in report["rows"]:
+        if r["ok"] and r["error"] > 0:
+            series.setdefault((r["scene"], r["method"]), []).append((r["seconds"], r["error"]))
+    for (scene, method), pts in sorted(series.items()):
+        pts.sort()
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=f"{method} ({scene})")
+    ax.set_xlabel("wall time per solve [s]")
+    ax.set_ylabel("max relative error")
+    ax.legend(fontsize=7)
+    ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return True
+
+
+def main(ns) -> int:
+    opts = dict(QUICK) if ns.quick else {"scenes": None, "dps": FULL_DPS, "repeats": 3,
+                                         "methods": None, "odefun_max_dps": 30}
+    if ns.scene:
+        opts["scenes"] = tuple(ns.scene)
+    report = run(opts["scenes"], opts["dps"], opts["methods"], opts["repeats"],
+                 progress=lambda m: print(m, file=sys.stderr, flush=True),
+                 odefun_max_dps=opts["odefun_max_dps"])
+    if ns.plot:
+        if not plot(report, ns.plot):
+            print("matplotlib is not installed (pip install 'ringvesicle[plot]'): no plot",
+                  file=sys.stderr)
+    if ns.json:
+        print(json.dumps(report, indent=1, default=str))
+    else:
+        print(render_table(report))
+    return 0
