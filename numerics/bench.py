@@ -425,9 +425,26 @@ def main(ns) -> int:
                                          "methods": None, "odefun_max_dps": 30}
     if ns.scene:
         opts["scenes"] = tuple(ns.scene)
+    if ns.dps:
+        bad = [d for d in ns.dps if not 15 <= d <= 1000]
+        if bad:
+            print(f"ringvesicle bench: error: argument --dps: expected 15..1000, got {bad[0]}",
+                  file=sys.stderr)
+            return 2
+        opts["dps"] = tuple(sorted(set(ns.dps)))
+    if ns.repeats is not None:
+        if ns.repeats < 1:
+            print("ringvesicle bench: error: argument --repeats: expected >= 1, got "
+                  f"{ns.repeats}", file=sys.stderr)
+            return 2
+        opts["repeats"] = ns.repeats
     report = run(opts["scenes"], opts["dps"], opts["methods"], opts["repeats"],
                  progress=lambda m: print(m, file=sys.stderr, flush=True),
                  odefun_max_dps=opts["odefun_max_dps"])
+    if ns.stability:
+        report["stability"] = stability(quick=ns.quick,
+                                        progress=lambda m: print(m, file=sys.stderr, flush=True))
+    report["growth"] = growth_exponents(report["rows"], report.get("stability", []))
     if ns.plot:
         if not plot(report, ns.plot):
             print("matplotlib is not installed (pip install 'ringvesicle[plot]'): no plot",
@@ -436,4 +453,110 @@ def main(ns) -> int:
         print(json.dumps(report, indent=1, default=str))
     else:
         print(render_table(report))
+        if "stability" in report:
+            print()
+            print(render_stability(report["stability"], report["growth"]))
     return 0
+
+
+# -- stability on stiff and extreme cases ------------------------------------------------
+
+def stability_cases(quick=False):
+    """(label, constraint, cs, r0, x for the growth fit, kind) of the stiff and extreme cases."""
+    cases = []
+    neck = ("1e-2", "1e-4") if quick else ("1e-2", "1e-3", "1e-4", "1e-5", "1e-6")
+    for constraint in ("area", "volume"):
+        for r0 in neck:
+            cases.append((f"neck {constraint} r0={r0}", constraint, 0.0, r0, "neck"))
+    # disc: rho_D ~ (sqrt2 - r0) / (2 (sqrt2 - 1)); sqrt2 - r0 = 2 (sqrt2 - 1) rho_D
+    rhos = (0.1, 0.03) if quick else (0.1, 0.03, 0.01, 0.003)
+    for rho in rhos:
+        r0 = repr(math.sqrt(2) - 2 * (math.sqrt(2) - 1) * rho)
+        cases.append((f"disc rho_D~{rho:g}", "area", 0.0, r0, "disc"))
+    if not quick:
+        cases.append(("self-contact volume r0=1.66", "volume", 0.0, "1.66", "other"))
+        cases.append(("folds area c_s=3 r0=0.4", "area", 3.0, "0.4", "other"))
+    return cases
+
+
+def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
+    """Smallest dps of the ladder at which each case converges, with its diagnostics."""
+    import numpy as np
+
+    from . import shooting as sh
+    from .solver import solve
+
+    say = progress or (lambda m: None)
+    out = []
+    for label, constraint, cs, r0, kind in stability_cases(quick):
+        say(f"stability: {label}")
+        rec = {"case": label, "constraint": constraint, "cs": cs, "r0": r0, "kind": kind,
+               "dps": None, "seconds": None, "nodes": None, "residuals": None,
+               "cond": None, "correct_digits": None, "statement": ""}
+        tried = []
+        for dps in dps_ladder:
+            t = time.perf_counter()
+            s = solve(constraint, cs, r0, dps=dps, throw=False)
+            secs = time.perf_counter() - t
+            tried.append(f"dps {dps}: {s.status}")
+            if s.success:
+                rec.update(dps=dps, seconds=secs, nodes=s.n_nodes, residuals=s.residuals,
+                           correct_digits=s.correct_digits, theta_dot0=float(s.theta_dot0))
+                # conditioning: 2-norm condition number of the double-precision
+                # shooting Jacobian at the solution (the growth multiple shooting tames)
+                from . import continuation as co
+
+                cont = co.follow_to(constraint, cs, float(r0))
+                fs = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0),
+                                       cont.point.layout)
+                J = np.array(fs.jacobian(cont.point.x, fs.evaluate(cont.point.x)))
+                rec["cond"] = float(np.linalg.cond(J))
+                rec["statement"] = (f"converges at dps {dps} with {s.n_nodes} nodes, "
+                                    f"{s.correct_digits:.0f} digits checked")
+                break
+        else:
+            rec["statement"] = "fails on the whole ladder: " + "; ".join(tried)
+        out.append(rec)
+    return out
+
+
+def growth_exponents(rows, stab) -> dict:
+    """Fitted exponents: time ~ dps^a (per scene), ~ log(1/r0)^b, ~ (1/rho_D)^c."""
+    fits = {}
+
+    def fit(xs, ys):
+        pts = [(math.log(x), math.log(y)) for x, y in zip(xs, ys) if x > 0 and y > 0]
+        if len(pts) < 2:
+            return None
+        mx = sum(p[0] for p in pts) / len(pts)
+        my = sum(p[1] for p in pts) / len(pts)
+        sxx = sum((p[0] - mx) ** 2 for p in pts)
+        return round(sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx, 2) if sxx else None
+
+    for scene in {r["scene"] for r in rows}:
+        pts = [(r["dps"], r["seconds"]) for r in rows
+               if r["scene"] == scene and r["method"] == "taylor-mp" and r["ok"]]
+        if len(pts) >= 2:
+            fits[f"time ~ dps^a, {scene}"] = fit(*zip(*pts))
+    for constraint in ("area", "volume"):
+        pts = [(math.log(1 / float(s["r0"])), s["seconds"]) for s in stab
+               if s["kind"] == "neck" and s["constraint"] == constraint and s["seconds"]
+               and s["dps"] == 15]
+        if len(pts) >= 2:
+            fits[f"time ~ log(1/r0)^b, {constraint}, dps 15"] = fit(*zip(*pts))
+    pts = [(s["theta_dot0"], s["seconds"]) for s in stab
+           if s["kind"] == "disc" and s["seconds"] and s["dps"] == 15]
+    if len(pts) >= 2:
+        fits["time ~ (1/rho_D)^c, dps 15"] = fit(*zip(*pts))
+    return fits
+
+
+def render_stability(stab, fits) -> str:
+    lines = [f"{'case':<30} {'dps':>4} {'nodes':>5} {'cond':>9} {'seconds':>8}  statement"]
+    for s in stab:
+        cond = f"{s['cond']:.1e}" if s["cond"] else "-"
+        secs = f"{s['seconds']:.1f}" if s["seconds"] else "-"
+        lines.append(f"{s['case']:<30} {s['dps'] or '-':>4} {s['nodes'] or '-':>5} {cond:>9} "
+                     f"{secs:>8}  {s['statement']}")
+    lines += [f"{k}: exponent {v}" for k, v in fits.items()]
+    return "\n".join(lines)

@@ -106,6 +106,14 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--scene", action="append", choices=("area-0.5", "volume-1.5", "area-1e-3",
                                                          "area-disc-1e-2"),
                     help="restrict to a scene (repeatable)")
+    sb.add_argument("--dps", type=_int, action="append",
+                    help="restrict to these dps (repeatable; default 15 30 50 100 200)")
+    sb.add_argument("--repeats", type=_int, default=None,
+                    help="timed repeats after the warm-up (default 3; --quick: 1)")
+    sb.add_argument("--stability", action="store_true",
+                    help="also the stability report: r0 = 1e-2..1e-6 (both constraints), "
+                    "rho_D = 0.1..0.003 (fixed area), self-contact, the folds at c_s = 3; "
+                    "smallest dps converging, nodes, conditioning, time, fitted growth")
     sb.add_argument("--json", action="store_true",
                     help="print one JSON object with a list `rows` (scene, method, dps, "
                     "error, seconds)")
