@@ -10,13 +10,22 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 class _OneLineParser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line and exit status 2."""
+    """argparse that reports a usage error as one line and exit status 2.
+
+    Negative numbers in exponent notation (``--cs -1e-3``) are values, not
+    options (argparse's own pattern only knows ``-1`` and ``-1.5``).
+    """
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
     def error(self, message):
         sys.stderr.write(f"{self.prog}: error: {message}\n")

@@ -114,3 +114,10 @@ def test_asymptotic_bad_input_one_line_exit_2(argv):
     assert p.returncode == 2
     assert p.stderr.count("\n") == 1 and "Traceback" not in p.stderr
     assert "argument --" in p.stderr
+
+
+def test_negative_exponent_numbers_are_values(capsys):
+    """`--cs -1e-3` is a number, not an option (argparse alone rejects it)."""
+    rc = cli.main(["asymptotic", "--regime", "neck", "--constraint", "area", "--cs", "-1e-3",
+                   "--r0", "1e-2", "--dps", "15", "--json"])
+    assert rc == 0 and json.loads(capsys.readouterr().out)["cs"] == "-1e-3"

@@ -44,3 +44,18 @@ def test_dps200_sphere_neighbourhood():
     s = solve("area", 0, "0.9", dps=200, check_digits=False)
     assert s.success
     assert s.residuals["matching"] < 1e-195
+
+
+@pytest.mark.slow
+def test_disc_extreme_sqrt2_minus_1e_3():
+    """Fixed area, r0 = sqrt(2) - 1e-3 (rho_D = 1.2e-3): converges at dps 30 (~5 min, 141 nodes)."""
+    import math
+
+    from asymptotics.predict import predict
+
+    r0 = repr(math.sqrt(2) - 1e-3)
+    s = solve("area", 0, r0, dps=30)
+    assert s.success and s.correct_digits >= 27
+    pred = predict("disc", "area", 0, r0, dps=30)
+    rho = 1 / s.theta_dot0
+    assert abs(s.mu / pred["mu"] - 1) < 2 * rho  # leading order, relative O(rho_D)

@@ -1,0 +1,180 @@
+"""Reliability: precision never leaks, failures are reported as failures, the CLI never crashes.
+
+The long fuzz run is marked slow: ``python -m pytest -q -m slow tests/test_reliability.py``
+(10,000 command lines; about 10 minutes).
+"""
+
+import contextlib
+import io
+import math
+
+import mpmath
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from asymptotics import predict as P
+from numerics import InputError, ShootingError, cli, solve
+
+# -- 3. precision never leaks ------------------------------------------------------------
+
+
+def _entry_points():
+    yield "solve", lambda: solve("area", 0, "0.5", dps=20, check_digits=False)
+    yield "solve(bad)", lambda: solve("area", 0, -1, dps=20)
+    yield "solve(fails)", lambda: solve("area", 0, "0.5", dps=40, max_iter=1,
+                                        check_digits=False)
+    yield "predict", lambda: P.predict("neck", "area", 1, "1e-3", 50)
+    yield "predict(bad)", lambda: P.predict("disc", "volume", 1, "1.3", 50)
+    yield "neck_profile", lambda: P.neck_profile("volume", 1, "1e-3", 2, 40)
+    yield "cli asymptotic", lambda: cli.main(["asymptotic", "--regime", "disc", "--constraint",
+                                              "area", "--cs", "0", "--r0", "1.4", "--dps", "40"])
+    yield "cli solve(bad)", lambda: cli.main(["solve", "--constraint", "area", "--cs", "0",
+                                              "--r0", "2", "--dps", "40"])
+
+
+@pytest.mark.parametrize("name,call", list(_entry_points()), ids=[n for n, _ in _entry_points()])
+def test_global_precision_restored_even_after_errors(name, call):
+    old = mpmath.mp.dps
+    mpmath.mp.dps = 23  # an unusual global precision must survive the call untouched
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            try:
+                call()
+            except (InputError, ShootingError):
+                pass
+        assert mpmath.mp.dps == 23 and mpmath.mp.prec == 80
+    finally:
+        mpmath.mp.dps = old
+
+
+# -- 2. no false convergence -------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kwargs,status", [
+    (dict(constraint="area", cs=0, r0="0.5", dps=40, max_iter=1), ("max_iterations",)),
+    # no guard digits at a small neck: Newton cannot reach the digits asked (or, if
+    # it does, the digit check catches the shortfall)
+    (dict(constraint="area", cs=0, r0="1e-4", dps=15, guard=0),
+     ("line_search_failed", "max_iterations", "digits_short", "residual_check_failed")),
+    # past the turn of the branch: c_s = 2.5, fixed volume never reaches a small neck
+    (dict(constraint="volume", cs=2.5, r0="0.01", dps=15), ("continuation_failed",)),
+])
+def test_forced_failures_are_reported_with_a_reason(kwargs, status):
+    s = solve(**kwargs, throw=False)
+    assert not s.success and s.status in status, (s.status, s.message)
+    assert s.message and len(s.message) > 10
+    if s.status == "continuation_failed":
+        assert "turns at r0 = 0.5" in s.message
+    if s.status in ("digits_short", "residual_check_failed"):
+        assert s.correct_digits < 15 - 3 or any("failed checks" in n for n in s.notes)
+
+
+def test_every_converged_result_satisfies_its_own_checks():
+    for args in (("area", 0, "0.5"), ("volume", 1, "1.2"), ("area", 2, "0.2")):
+        s = solve(*args, dps=25)
+        assert s.success
+        eps = 10.0 ** -25
+        assert s.residuals["matching"] <= eps and s.residuals["constraint"] <= eps
+        assert abs(s.force - s.force_scaling) <= 10 * eps * max(1, abs(s.force)) / float(args[2])
+        assert s.correct_digits >= 22
+
+
+# -- 1. fuzzing the command line ------------------------------------------------------------
+
+NUMBERS = st.one_of(
+    st.sampled_from(["0", "-1", "nan", "inf", "-inf", "1e400", "", " ", "abc", "0x10", "1e-400",
+                     "1.4142135623730951", "3.0000001", "1e308", "-0", "2**0.5", "1,5"]),
+    st.floats(allow_nan=True, allow_infinity=True).map(repr),
+    st.text(max_size=8),
+)
+DPS = st.one_of(st.sampled_from(["14", "1001", "0", "-5", "30.5", "", "1e3", "abc"]),
+                st.integers(-10**6, 10**6).map(str))
+
+
+def _run(argv):
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            rc = cli.main(argv)
+        except SystemExit as exc:
+            rc = exc.code
+    return rc, err.getvalue()
+
+
+def _check_bad_input(argv):
+    rc, err = _run(argv)
+    assert rc == 2, (argv, rc, err)
+    assert err.count("\n") == 1 and "Traceback" not in err, (argv, err)
+
+
+def _invalid_solve_argv(data):
+    """solve/asymptotic command lines with at least one invalid argument."""
+    cmd = data.draw(st.sampled_from(["solve", "asymptotic"]))
+    r0 = data.draw(NUMBERS)
+    cs = data.draw(NUMBERS)
+    dps = data.draw(DPS)
+    constraint = data.draw(st.sampled_from(["area", "volume", "", "AREA", "mass"]))
+    argv = [cmd, "--constraint", constraint, "--cs", cs, "--r0", r0, "--dps", dps]
+    if cmd == "asymptotic":
+        argv += ["--regime", data.draw(st.sampled_from(["neck", "disc", "cusp", ""]))]
+    return argv
+
+
+def _is_valid(argv):
+    """Would the command be accepted? (then it would solve: not a bad-input case)"""
+    from numerics.problem import check_inputs
+
+    a = dict(zip(argv[1::2], argv[2::2]))
+    try:
+        dps = int(a["--dps"])
+        c, csf, r0f, dps = check_inputs(a["--constraint"], float(a["--cs"]), float(a["--r0"]),
+                                        dps)
+    except (InputError, ValueError, OverflowError):
+        return False
+    if argv[0] == "asymptotic":
+        try:
+            P.predict(a["--regime"], c, csf, r0f, dps)
+        except (InputError, KeyError):
+            return False
+    return True
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_fuzz_cli_bad_input_is_one_line_exit_2(data):
+    argv = _invalid_solve_argv(data)
+    if _is_valid(argv):
+        return  # a valid command line: covered by the solve tests (it would run a solve)
+    _check_bad_input(argv)
+
+
+@pytest.mark.slow
+@settings(max_examples=10000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.data())
+def test_fuzz_cli_long_run(data):
+    argv = _invalid_solve_argv(data)
+    if _is_valid(argv):
+        return
+    _check_bad_input(argv)
+
+
+@settings(max_examples=25, deadline=None)
+@given(r0=st.floats(1e-3, 1.4).filter(lambda x: x != 1.0), cs=st.floats(-2, 2),
+       constraint=st.sampled_from(["area", "volume"]))
+def test_fuzz_valid_asymptotic_inputs_give_a_result(r0, cs, constraint):
+    regime = "neck" if r0 < 1 else "disc"
+    if regime == "disc" and constraint == "volume":
+        constraint = "area"
+    rc, err = _run(["asymptotic", "--regime", regime, "--constraint", constraint,
+                    "--cs", repr(cs), "--r0", repr(r0), "--dps", "15", "--json"])
+    assert rc == 0, err
+    assert math.isfinite(float(P.predict(regime, constraint, cs, r0, 15)["theta_dot0"]))
+
+
+@pytest.mark.parametrize("argv", [
+    ["bench", "--dps", "5"], ["bench", "--repeats", "0"], ["bench", "--scene", "nowhere"],
+    ["solve"], ["frobnicate"], [],
+])
+def test_other_subcommands_bad_input(argv):
+    _check_bad_input(argv)
