@@ -101,6 +101,27 @@ def build_parser() -> argparse.ArgumentParser:
     sa.add_argument("--compare", action="store_true",
                     help="also solve numerically (at --dps, without the digit check) and "
                     "print numeric values and differences")
+    sw = sub.add_parser(
+        "sweep",
+        help="solve at evenly spaced r0 along the primary branch (resumable)",
+        description="Solve at --points evenly spaced r0 from --from to --to on the branch "
+        "connected to the sphere, writing every point (CSV or JSON) with a progress line per "
+        "point on stderr.  Finished points are cached on disk (atomic writes; --cache, default "
+        "./.ringvesicle-cache or $RINGVESICLE_CACHE), so an interrupted sweep resumes where "
+        "it stopped.  Exit status 0 all converged, 1 some did not, 2 bad input.",
+    )
+    sw.add_argument("--constraint", required=True, choices=("area", "volume"),
+                    help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
+    sw.add_argument("--cs", required=True, type=_real, help="reduced spontaneous curvature")
+    sw.add_argument("--from", dest="from_", required=True, type=_real, help="first r0")
+    sw.add_argument("--to", required=True, type=_real, help="last r0")
+    sw.add_argument("--points", type=_int, default=11, help="number of r0 values (default 11)")
+    sw.add_argument("--dps", type=_int, default=30, help="decimal digits (default 30)")
+    sw.add_argument("--out", help="output file, .csv or .json (default: JSON on stdout)")
+    sw.add_argument("--cache", help="cache directory for finished points")
+    sw.add_argument("--no-check", action="store_true",
+                    help="skip the higher-precision digit check of each point")
+
     sb = sub.add_parser(
         "bench",
         help="error against run time of our solver and its peers; stability report",
@@ -224,6 +245,12 @@ def _cmd_asymptotic(ns) -> int:
     return status
 
 
+def _cmd_sweep(ns) -> int:
+    from . import sweep
+
+    return sweep.main(ns)
+
+
 def _cmd_bench(ns) -> int:
     from . import bench
 
@@ -233,7 +260,8 @@ def _cmd_bench(ns) -> int:
 def main(argv=None) -> int:
     ap = build_parser()
     ns = ap.parse_args(argv)
-    commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "bench": _cmd_bench}
+    commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "bench": _cmd_bench,
+                "sweep": _cmd_sweep}
     if ns.command in commands:
         try:
             return commands[ns.command](ns)

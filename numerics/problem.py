@@ -35,6 +35,7 @@ class InputError(ValueError):
 
     def __init__(self, argument: str, expected: str, got):
         self.argument = argument
+        self.expected = expected
         super().__init__(f"{argument}: expected {expected}, got {got!r}")
 
 

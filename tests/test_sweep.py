@@ -1,0 +1,88 @@
+"""``ringvesicle sweep``: output, bad input, and resumption after SIGKILL (issue 7, part 4)."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+ARGS = ["--constraint", "area", "--cs", "0", "--from", "0.55", "--to", "0.95", "--points",
+        "6", "--dps", "15", "--no-check"]
+
+
+def _sweep(tmp, cache, out, wait=True):
+    cmd = [sys.executable, "-m", "numerics.cli", "sweep", *ARGS, "--cache", str(cache),
+           "--out", str(out)]
+    if not wait:
+        return subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return subprocess.run(cmd, capture_output=True, text=True, timeout=600)
+
+
+def _rows(path):
+    rows = json.loads(path.read_text())["rows"]
+    for r in rows:
+        r.pop("seconds")  # wall time differs between runs; everything else must not
+    return rows
+
+
+def test_sweep_killed_midway_resumes_without_recomputing(tmp_path):
+    ref = _sweep(tmp_path, tmp_path / "cache_ref", tmp_path / "ref.json")
+    assert ref.returncode == 0, ref.stderr
+    cache = tmp_path / "cache"
+    p = _sweep(tmp_path, cache, tmp_path / "out.json", wait=False)
+    deadline = time.time() + 300
+    while time.time() < deadline:  # kill once at least two points are finished
+        if cache.is_dir() and len(list(cache.glob("*.json"))) >= 2:
+            break
+        time.sleep(0.05)
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    assert p.returncode == -signal.SIGKILL
+    finished = {f.name: f.read_text() for f in cache.glob("*.json")}
+    assert 2 <= len(finished) < 6
+    # a temporary file torn by the kill may remain (.*.tmp): it is never read as a point
+    assert not (tmp_path / "out.json").exists()
+    again = _sweep(tmp_path, cache, tmp_path / "out.json")
+    assert again.returncode == 0, again.stderr
+    assert again.stderr.count(": cached") == len(finished)
+    for name, text in finished.items():  # finished points untouched (same writer pid)
+        assert (cache / name).read_text() == text
+    assert _rows(tmp_path / "out.json") == _rows(tmp_path / "ref.json")
+
+
+def test_sweep_csv_and_bad_inputs(tmp_path):
+    from numerics import cli
+
+    cache = tmp_path / "c"
+    out = tmp_path / "s.csv"
+    rc = cli.main(["sweep", *ARGS[:6], "--to", "0.6", "--points", "2", "--dps", "15",
+                   "--no-check", "--cache", str(cache), "--out", str(out)])
+    assert rc == 0
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("constraint,cs,r0") and len(lines) == 3
+
+
+@pytest.mark.parametrize("extra,arg", [
+    (["--out", "/nonexistent-dir/x.csv"], "--out"),
+    (["--out", "x.txt"], "--out"),
+    (["--points", "0"], "--points"),
+    (["--cache", "/proc/forbidden"], "--cache"),
+])
+def test_sweep_bad_input_one_line(tmp_path, extra, arg):
+    cmd = [sys.executable, "-m", "numerics.cli", "sweep", "--constraint", "area", "--cs", "0",
+           "--from", "0.5", "--to", "0.6", "--dps", "15", *extra]
+    if "--cache" not in extra:
+        cmd += ["--cache", str(tmp_path / "c")]
+    p = subprocess.run(cmd, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert p.returncode == 2, p.stderr
+    assert p.stderr.count("\n") == 1 and arg in p.stderr and "Traceback" not in p.stderr
+
+
+def test_sweep_from_past_sqrt2_names_the_argument(tmp_path):
+    p = subprocess.run([sys.executable, "-m", "numerics.cli", "sweep", "--constraint", "area",
+                        "--cs", "0", "--from", "0.5", "--to", "1.5", "--cache",
+                        str(tmp_path / "c")], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2 and "argument --to" in p.stderr
