@@ -9,11 +9,12 @@ Every function takes a numeric namespace ``fn`` (see asymptotics.predict).
 NECK_NAMES = ('R0', 'Z0', 'Theta0', 'K1', 'R1', 'Z1', 'Theta1', 'dTheta1', 'ddTheta1')
 MC_NAMES = ('radius', 'k_q', 'mu', 'p', 'force_over_4pi', 'area', 'volume', 'total_mean_curvature', 'energy', 'ell_p')
 DISC_NAMES = ('rho_D', 'theta_dot0', 'theta_ddot0', 'mu', 'force_over_4pi', 'energy', 'ell_p', 'z_far')
+DISC_NEXT_NAMES = ('mu', 'theta_ddot0', 'force_over_4pi', 'energy')
 
 def neck(t, C, c_s, fn):
     """Catenoid (R0, Z0, Theta0) and first-order terms (per unit r0) at t = ell/r0;
     C = k_q - c_s is the far-field K1 (order as in NECK_NAMES)."""
-    t_0 = (t)*(t)
+    t_0 = ((t)*(t))
     t_1 = t_0 + 1
     t_2 = fn.sqrt(t_1)
     t_3 = fn.asinh(t)
@@ -26,9 +27,9 @@ def neck(t, C, c_s, fn):
     t_10 = (fn.q(1, 2))*t_4
     t_11 = 4*C
     t_12 = c_s*t
-    t_13 = (t)*(t)*(t)
+    t_13 = ((t)*(t)*(t))
     t_14 = C*t_0
-    t_15 = (t)*(t)*(t)*(t)
+    t_15 = ((t)*(t)*(t)*(t))
     t_16 = c_s*t_2
     t_17 = t_2*t_6
     return (
@@ -37,10 +38,10 @@ def neck(t, C, c_s, fn):
         (fn.pi/2 - fn.atan(t)),
         t_4*t_5,
         t_10*(2*C*t - t_6 - t_9),
-        (fn.q(1, 4))*t_4*(c_s*t_13 + 2*t*t_6 + t_11 - t_12 + t_2*(-C*(t_3)*(t_3) + c_s*t_3 - t_11 + t_14)),
+        (fn.q(1, 4))*t_4*(c_s*t_13 + 2*t*t_6 + t_11 - t_12 + t_2*(-C*((t_3)*(t_3)) + c_s*t_3 - t_11 + t_14)),
         (-C + (fn.q(1, 2))*t*(-t_6 + t_9) + t_12 + t_8)/t_1,
-        t_10*(C*(t)*(t)*(t)*(t)*(t) + t*t_11*t_2 + t_0*t_17 + t_15*t_16 + 2*t_16 - t_17 + t_2*t_7 - t_5)/(2*t_0 + t_15 + 1),
-        (3*C*t*t_3 + 3*C*t_0*t_2 + 2*C + c_s*t_13 - 3*t_12 - t_13*t_6 - 6*t_14 - t_8)/((t)*(t)*(t)*(t)*(t)*(t) + 3*t_0 + 3*t_15 + 1),
+        t_10*(C*((t)*(t)*(t)*(t)*(t)) + t*t_11*t_2 + t_0*t_17 + t_15*t_16 + 2*t_16 - t_17 + t_2*t_7 - t_5)/(2*t_0 + t_15 + 1),
+        (3*C*t*t_3 + 3*C*t_0*t_2 + 2*C + c_s*t_13 - 3*t_12 - t_13*t_6 - 6*t_14 - t_8)/(((t)*(t)*(t)*(t)*(t)*(t)) + 3*t_0 + 3*t_15 + 1),
     )
 
 def max_constriction_area(c_s, fn):
@@ -58,7 +59,7 @@ def max_constriction_area(c_s, fn):
         1,
         t_1,
         t_0,
-        (fn.q(1, 8))*(c_s*t_0 - 4)*(c_s*t_0 - 4),
+        (fn.q(1, 8))*((c_s*t_0 - 4)*(c_s*t_0 - 4)),
         fn.pi*t_1,
     )
 
@@ -77,7 +78,7 @@ def max_constriction_volume(c_s, fn):
         t_2,
         1,
         t_0,
-        (fn.q(1, 8))*(c_s*t_0 - 4)*(c_s*t_0 - 4),
+        (fn.q(1, 8))*((c_s*t_0 - 4)*(c_s*t_0 - 4)),
         fn.pi*t_1,
     )
 
@@ -101,4 +102,19 @@ def disc(r0, fn):
         (fn.q(1, 2))*t_4*(t_7 + 2),
         r0 - 2*t_3*(t_7 + 1),
         -r0*t_1 - r0 + t_1 + 2,
+    )
+
+def disc_next(rho_D, c_s, fn):
+    """Disc limit through the next order in rho_D = 1/dotTheta_0 (errors O(rho_D^0)
+    for mu, ddotTheta_0, f0/(4 pi); O(rho_D) for h_B; order as in DISC_NEXT_NAMES)."""
+    t_0 = (fn.q(1, 2))/((rho_D)*(rho_D))
+    t_1 = 1/((rho_D))
+    t_2 = fn.sqrt(2)
+    t_3 = t_1*t_2
+    t_4 = (fn.q(1, 2))*t_2
+    return (
+        t_0,
+        -t_0 + t_1*t_2 - 2*t_1,
+        t_0*t_2 - t_1 + t_3,
+        (fn.q(1, 4))*((c_s)*(c_s)) - fn.q(1, 4)*fn.pi*c_s*t_2 + t_1 - fn.q(1, 2)*t_3 - fn.q(1, 2)*fn.log(1 - t_4) + (fn.q(3, 2))*fn.log(t_4 + 1) - fn.q(5, 2)*fn.log(2) + fn.q(1, 2),
     )

@@ -40,7 +40,9 @@ class _GenericPrinter(PythonCodePrinter):
     def _print_Pow(self, expr, rational=False):
         b, e = expr.as_base_exp()
         if e.is_Integer and e > 0:
-            return "*".join([f"({self._print(b)})"] * int(e))
+            # parenthesised as a whole: it may stand after a "/" (x/(a)*(a) was a bug)
+            body = "*".join([f"({self._print(b)})"] * int(e))
+            return body if e == 1 else f"({body})"
         if e.is_Integer and e < 0:
             return "1/(" + "*".join([f"({self._print(b)})"] * int(-e)) + ")"
         return super()._print_Pow(expr, rational)

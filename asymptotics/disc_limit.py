@@ -176,3 +176,138 @@ def rim_profile() -> dict[str, sp.Expr]:
         "ell_p": sp.simplify(ell_p), "r0_of_rho": sp.sqrt(2) + sp.simplify(c1_val) * rho,
         "rho_of_r0": sp.simplify((r0_sym - sp.sqrt(2)) / c1_val),
     }
+
+
+def _split_sqrt(expr, s, U):
+    """expr(s, U) with U = sqrt(1 - s^2) as rational(s) + U * rational(s)."""
+    num, den = sp.fraction(sp.together(sp.expand(expr)))
+
+    def reduce(poly_expr):
+        pol = sp.Poly(sp.expand(poly_expr), U)
+        even = sum((c * (1 - s**2) ** (m[0] // 2) for m, c in zip(pol.monoms(), pol.coeffs())
+                    if m[0] % 2 == 0), sp.S(0))
+        odd = sum((c * (1 - s**2) ** (m[0] // 2) for m, c in zip(pol.monoms(), pol.coeffs())
+                   if m[0] % 2 == 1), sp.S(0))
+        return even, odd
+
+    ne, no = reduce(num)
+    de, do = reduce(den)
+    # (ne + U no)/(de + U do): multiply by the conjugate (de - U do)
+    den2 = sp.expand(de**2 - (1 - s**2) * do**2)
+    even = sp.expand(ne * de - (1 - s**2) * no * do)
+    odd = sp.expand(no * de - ne * do)
+    return sp.cancel(even / den2), sp.cancel(odd / den2)
+
+
+def _integrate_s(expr, s, U):
+    """Antiderivative in s of rational(s) + sqrt(1 - s^2) rational(s) (odd part: u = U)."""
+    rat, odd = _split_sqrt(expr, s, U)
+    prim = sp.integrate(sp.apart(rat, s), s) if rat != 0 else sp.S(0)
+    if odd != 0:
+        h = sp.cancel(odd / s)  # odd = s h(s^2): s ds = -u du
+        assert sp.cancel(h.subs(s, -s) - h) == 0
+        u = sp.Symbol("u", positive=True)
+        prim_u = sp.integrate(sp.apart(sp.cancel(-h.subs(s, sp.sqrt(1 - u**2)) * u**2), u), u)
+        prim += prim_u.subs(u, sp.sqrt(1 - s**2))
+    return prim
+
+
+@functools.cache
+def next_order() -> dict[str, sp.Expr]:
+    """The disc limit at the next order in rho_D: mu, ddotTheta_0, f0, h_B (any c_s).
+
+    Boundary layer ell = rho xi, kappa = K/rho, mu = M/rho^2, Theta as the
+    variable.  The kappa form (``kappa_form``, p = 0) and dTheta/dell = kappa
+    - sin(Theta)/r + c_s give, with A = sin(Theta)/r0 - c_s (r = r0 + O(rho)
+    in the layer), cos(Theta) K'(K - rho A) = -sin(Theta)(K(K/2 - rho A) - M).
+    K = K0 + rho K1, M = M0 + rho M1: the first-order equation is linear in
+    K1, singular at both ends (cos Theta = 0 at the ring, K0 = 0 at Theta =
+    pi), solved in s = sin(Theta/2) with an integrating factor.  Conditions:
+    dotTheta_0 = 1/rho exactly (K - rho A = 1 at Theta = pi/2), which fixes M1,
+    and K1 regular as Theta -> pi, which fixes the constant; the flat disc
+    (dotTheta -> 0 there, K1 -> -c_s) then holds by itself (asserted).
+    h_B = c_s^2/4 + (1/4) int (kappa^2 - c_s^2) r d ell: the flat disc carries
+    kappa = -c_s and int r d ell = a = 1.
+    """
+    Th = TH
+    K0 = sp.sqrt(2) * sp.cos(Th / 2)  # positive root of the leading order on [pi/2, pi]
+    assert sp.simplify(K0**2 - leading_order()["dotTheta_sq_of_Theta"] * rho**2) == 0
+    M0 = leading_order()["mu"] * rho**2
+    r0 = sp.sqrt(2)
+    cs = se.cs
+    A = sp.sin(Th) / r0 - cs
+    r, kap = se.r, sp.Symbol("kappa", real=True)
+    Kf, Mf = sp.Function("K")(Th), sp.Symbol("M")
+    cosk = kappa_form().subs({se.p: 0, se.mu: Mf / rho**2, kap: Kf / rho, r: r0})
+    # cos(Theta) dkappa/dell = (1/rho^2) cos(Theta) K'(Theta) (K - rho A)
+    eq = sp.expand(sp.cos(Th) * Kf.diff(Th) * (Kf - rho * A) - rho**2 * cosk)
+    K1 = sp.Function("K1")(Th)
+    M1 = sp.Symbol("M1")
+    eq_s = sp.expand(eq.subs(Kf, K0 + rho * K1).doit().subs(Mf, M0 + rho * M1))
+    assert sp.simplify(eq_s.coeff(rho, 0)) == 0  # the leading order solves order 0
+    o1 = sp.expand(sp.simplify(eq_s.coeff(rho, 1)))
+    d = sp.Derivative(K1, Th)
+    a = o1.coeff(d)
+    rest = sp.expand(o1 - a * d)
+    b = rest.coeff(K1)
+    g = -sp.expand(rest - b * K1)
+    assert sp.simplify(a * d + b * K1 - g - o1) == 0
+    # s = sin(Theta/2): dK1/dTheta = k'(s) sqrt(1 - s^2)/2
+    s = sp.Symbol("s", positive=True)
+    U = sp.Symbol("U", positive=True)
+
+    def in_s(e):
+        e = sp.simplify(sp.expand_trig(e.subs(Th, 2 * sp.asin(s))))
+        return e.subs(sp.sqrt(2 - 2 * s**2), sp.sqrt(2) * U).subs(sp.sqrt(1 - s**2), U)
+
+    a_s, b_s, g_s = in_s(a), in_s(b), in_s(g)
+    P = sp.simplify(b_s / (a_s * U / 2))  # k' + P k = Q
+    Q = sp.simplify(g_s / (a_s * U / 2))
+    P_rat, P_odd = _split_sqrt(P, s, U)
+    assert P_odd == 0
+    # integrating factor: exp(int P) up to a constant, taken real on 1/sqrt2 < s < 1
+    # int P = log(sqrt(s^2 - 1)) - log(s^2 - 1/2): the real factor below (checked)
+    mu_f = sp.sqrt(1 - s**2) / (2 * s**2 - 1)
+    assert sp.simplify(sp.diff(mu_f, s) / mu_f - P_rat) == 0
+    inner = _integrate_s((mu_f * Q).subs(sp.sqrt(1 - s**2), U), s, U)
+    inner = inner.subs(U, sp.sqrt(1 - s**2))
+    assert sp.simplify(sp.diff(inner, s) - (mu_f * Q).subs(U, sp.sqrt(1 - s**2))) == 0
+    Cc = sp.Symbol("C")
+    k = (inner + Cc) / mu_f
+    # ring: dotTheta_0 = 1/rho -> K1(pi/2) = A(pi/2); mu_f is infinite there
+    k_ring = sp.limit(k, s, 1 / sp.sqrt(2), dir="+")
+    M1_val = sp.solve(sp.Eq(k_ring, A.subs(Th, sp.pi / 2)), M1)
+    assert len(M1_val) == 1
+    M1_val = sp.simplify(M1_val[0])
+    # regular at Theta = pi (s = 1, where mu_f = 0): inner + C must vanish there
+    C_val = sp.simplify(-sp.limit(inner.subs(M1, M1_val), s, 1, dir="-"))
+    k_sol = sp.simplify(k.subs({M1: M1_val, Cc: C_val}))
+    assert sp.simplify(sp.limit(k_sol, s, 1, dir="-") - A.subs(Th, sp.pi)) == 0  # flat disc
+    K1_sol = sp.simplify(k_sol.subs(s, sp.sin(Th / 2)))
+    # ddotTheta = (1/rho^2)(K - rho A)(K' - rho A'); at the ring K - rho A = 1
+    dk_ring = sp.limit(sp.diff(k_sol, s) * sp.sqrt(1 - s**2) / 2, s, 1 / sp.sqrt(2), dir="+")
+    dA_ring = sp.diff(A, Th).subs(Th, sp.pi / 2)
+    ddot0 = sp.expand((sp.diff(K0, Th).subs(Th, sp.pi / 2) + rho * (dk_ring - dA_ring))
+                      / rho**2)
+    r0_rho = rim_profile()["r0_of_rho"]
+    force = sp.expand(-r0_rho * ddot0)  # f0/(4 pi), Eq. def:Fext
+    force = force.coeff(rho, -2) / rho**2 + force.coeff(rho, -1) / rho  # drop O(1)
+    # energy: (1/(4 rho)) int [K0 + rho (K1 + A)] [r0(rho) + rho R1] dTheta, with
+    # R1 = int cos(Theta)/K0 dTheta (r - r0 = rho int cos(Theta) dxi)
+    phi = sp.Symbol("phi", positive=True)  # Theta = 2 phi
+    K0p = sp.sqrt(2) * sp.cos(phi)
+    R1 = sp.integrate(sp.cos(2 * phi) / K0p * 2, (phi, sp.pi / 4, phi))
+    lead_int = sp.integrate(K0p * 2, (phi, sp.pi / 4, sp.pi / 2))
+    c_r0 = sp.simplify(r0_rho.coeff(rho, 1))
+    K1p = K1_sol.subs(Th, 2 * phi)
+    Ap = A.subs(Th, 2 * phi)
+    first = sp.integrate(sp.expand(sp.simplify(r0 * (K1p + Ap) * 2)), (phi, sp.pi / 4, sp.pi / 2))
+    second = sp.integrate(sp.simplify(R1 * K0p * 2), (phi, sp.pi / 4, sp.pi / 2))
+    energy = cs**2 / 4 + r0 * lead_int / (4 * rho) + (c_r0 * lead_int + first + second) / 4
+    return {
+        "K1": K1_sol, "M1": M1_val,
+        "mu": sp.expand(M0 / rho**2 + M1_val / rho),
+        "theta_ddot0": ddot0,
+        "force_over_4pi": sp.expand(sp.simplify(force)),
+        "energy": sp.expand(sp.simplify(energy)),
+    }

@@ -143,3 +143,19 @@ def numpy_functions():
     if NUMPY is None:
         NUMPY = NumpyFunctions()
     return NUMPY
+
+
+def disc_at_rho(rho_D, cs=0, dps: int = 30) -> dict:
+    """Disc limit at a given rho_D = 1/dotTheta_0: {quantity: (leading, through next order)}.
+
+    Leading order: mu = 1/(2 rho^2), ddotTheta_0 = -1/(2 rho^2), f0/(4 pi) =
+    sqrt2/(2 rho^2), h_B = (2 - sqrt2)/(2 rho); the next order adds the
+    1/rho terms (and the O(1) term of h_B) of ``disc_limit.next_order``.
+    """
+    fn = MPFunctions(dps)
+    rho, csm = fn.num(rho_D), fn.num(cs)
+    nxt = dict(zip(gen.DISC_NEXT_NAMES, gen.disc_next(rho, csm, fn)))
+    two = fn.sqrt(2)
+    lead = {"mu": 1 / (2 * rho**2), "theta_ddot0": -1 / (2 * rho**2),
+            "force_over_4pi": two / (2 * rho**2), "energy": (2 - two) / (2 * rho)}
+    return {k: (lead[k], nxt[k]) for k in lead}

@@ -27,6 +27,7 @@ DEFAULT_OUT = pathlib.Path(__file__).resolve().parents[1] / "asymptotics" / \
 NECK_NAMES = ("R0", "Z0", "Theta0", "K1", "R1", "Z1", "Theta1", "dTheta1", "ddTheta1")
 MC_NAMES = ("radius", "k_q", "mu", "p", "force_over_4pi", "area", "volume",
             "total_mean_curvature", "energy", "ell_p")
+DISC_NEXT_NAMES = ("mu", "theta_ddot0", "force_over_4pi", "energy")
 DISC_NAMES = ("rho_D", "theta_dot0", "theta_ddot0", "mu", "force_over_4pi", "energy", "ell_p",
               "z_far")
 
@@ -57,6 +58,8 @@ def render() -> str:
     }
     disc = [sp.nsimplify(sp.simplify(disc_exprs[n].subs(dl.rho, sp.Symbol("rho_D")))
                          .subs(sp.Symbol("rho_D"), rho)) for n in DISC_NAMES]
+    nxt = dl.next_order()
+    disc_next = [_plain(nxt[n], {dl.rho: "rho_D", ct.cs: "c_s"}) for n in DISC_NEXT_NAMES]
     del t, C, cs
     out = [
         f'"""First-order neck, maximum-constriction and disc limits: generated, do not edit.\n\n'
@@ -67,6 +70,7 @@ def render() -> str:
         f"NECK_NAMES = {NECK_NAMES!r}",
         f"MC_NAMES = {MC_NAMES!r}",
         f"DISC_NAMES = {DISC_NAMES!r}",
+        f"DISC_NEXT_NAMES = {DISC_NEXT_NAMES!r}",
         "",
         codegen.namespace_function(
             "neck", "t, C, c_s", neck,
@@ -82,6 +86,10 @@ def render() -> str:
             "disc", "r0", disc,
             "Disc limit (fixed area, r0 -> sqrt 2) at leading order, rho_D from r0 at\n"
             "    first order (order as in DISC_NAMES)."),
+        codegen.namespace_function(
+            "disc_next", "rho_D, c_s", disc_next,
+            "Disc limit through the next order in rho_D = 1/dotTheta_0 (errors O(rho_D^0)\n"
+            "    for mu, ddotTheta_0, f0/(4 pi); O(rho_D) for h_B; order as in DISC_NEXT_NAMES)."),
     ]
     return "\n".join(out)
 

@@ -67,3 +67,16 @@ def test_prediction_and_solve_load_no_sympy_or_matplotlib():
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert p.returncode == 0, p.stderr
     assert p.stdout.strip().splitlines()[-1] == "False False"
+
+
+def test_printed_powers_after_a_division():
+    """Regression: q/rho**2 was printed as q/(rho)*(rho) (= q)."""
+    import sympy as sp
+
+    from asymptotics import codegen
+
+    rho = sp.Symbol("rho")
+    src = codegen.namespace_function("f", "rho", [sp.Rational(1, 2) / rho**2], "test")
+    ns = {}
+    exec(src, ns)  # noqa: S102 -- generated from our own expression
+    assert ns["f"](2.0, P.numpy_functions())[0] == 0.125

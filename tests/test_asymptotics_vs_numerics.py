@@ -117,3 +117,23 @@ def test_disc_limit_quantities_converge(disc_data):
         assert 0.8 < slope(rhos, rel[k]) < 1.3, (k, slope(rhos, rel[k]))
     assert slope(rhos, rel["r0"]) > 1.7
     assert slope(rhos, rel["ell_p"]) > 1.7
+
+
+def test_disc_limit_next_order_raises_the_order(disc_data):
+    """At the numerics' own rho_D: leading order errs like rho (relative), next order like rho^2."""
+    rhos, e_lead, e_next = [], {}, {}
+    for s in disc_data.values():
+        rho = 1 / s.theta_dot0
+        rhos.append(float(rho))
+        pred = P.disc_at_rho(rho, 0, dps=15)
+        num = {"mu": s.mu, "theta_ddot0": s.theta_ddot0, "energy": s.energy,
+               "force_over_4pi": s.force / (4 * mpmath.pi)}
+        for k, (lead, nxt) in pred.items():
+            e_lead.setdefault(k, []).append(float(num[k] / lead - 1))
+            e_next.setdefault(k, []).append(float(num[k] / nxt - 1))
+    for k in ("theta_ddot0", "energy", "force_over_4pi"):
+        assert 0.8 < slope(rhos, e_lead[k]) < 1.3, k
+        assert slope(rhos, e_next[k]) > 1.7, (k, slope(rhos, e_next[k]))
+        assert all(abs(a) < abs(b) for a, b in zip(e_next[k], e_lead[k])), k
+    # mu has no 1/rho term (M1 = 0): its leading-order error is already O(rho^2)
+    assert slope(rhos, e_lead["mu"]) > 1.7
