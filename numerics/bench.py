@@ -260,6 +260,54 @@ def run_odefun(constraint, cs, r0, dps, start):
     return {"constraint": constraint, **{k: out_ctx.mpf(v) for k, v in vals.items()}}
 
 
+class HeyokaBackend:
+    """Double-precision shooting with heyoka's Taylor integrator (optional peer).
+
+    The ODE is built by calling the generated right-hand side on heyoka
+    expressions (sin/cos/arithmetic), with mu, p, c_s as runtime parameters,
+    so it is the same system the other methods integrate.  Compiled once.
+    """
+
+    def __init__(self):
+        import heyoka as hy
+
+        from . import _generated_shape as gen
+        from .shooting import FloatBackend
+
+        self._fb = FloatBackend()
+        for name in ("num", "sin", "cos", "pi", "half_pi", "zero", "digits", "q", "solve",
+                     "fd_step", "norm", "cond"):
+            setattr(self, name, getattr(self._fb, name))
+        xs = hy.make_vars(*gen.STATE_NAMES)
+        pars = [hy.par[0], hy.par[1], hy.par[2]]
+        rhs = gen.rhs(*xs, *pars, hy.sin, hy.cos, lambda n, d: hy.expression(n / d))
+        self._ta = hy.taylor_adaptive(list(zip(xs, rhs)), [0.0] * len(xs), pars=[0.0] * 3)
+
+    def integrate(self, y0, t0, t1, params, dense=False):
+        import numpy as np
+
+        ta = self._ta
+        ta.state[:] = [float(v) for v in y0]
+        ta.time = float(t0)
+        ta.pars[:] = [float(v) for v in params]
+        out = ta.propagate_until(float(t1), max_steps=20000)
+        if not np.all(np.isfinite(ta.state)) or "success" not in str(out[0]).lower() and \
+                "time_limit" not in str(out[0]).lower():
+            raise ArithmeticError(f"heyoka integration failed: {out[0]}")
+        return list(ta.state), None
+
+
+def run_heyoka(constraint, cs, r0, start):
+    from . import shooting as sh
+
+    b = HeyokaBackend()
+    system = sh.ShootingSystem(b, constraint, float(cs), float(r0), start.layout)
+    out = sh.newton(system, start.x, 12.0, max_iter=30)
+    if not out.converged:
+        raise RuntimeError(f"heyoka Newton: {out.status}")
+    return _quantities_float(system, out.x, out.evaluation, constraint)
+
+
 def heyoka_available() -> bool:
     try:
         import heyoka  # noqa: F401
@@ -296,6 +344,8 @@ def _one_solve(constraint, cs, r0, method, dps, start):
         return _values(run_scipy_shooting(constraint, cs, r0, scipy_name, start))
     if method == "solve_bvp":
         return _values(run_solve_bvp(constraint, cs, r0, start))
+    if method == "heyoka":
+        return _values(run_heyoka(constraint, cs, r0, start))
     raise ValueError(f"method: unknown {method!r}")
 
 
@@ -317,6 +367,8 @@ def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
         odefun_max_dps=30) -> dict:
     scenes = scenes or tuple(SCENES)
     methods = methods or ("taylor-mp", "odefun-mp", "dop853", "radau", "solve_bvp")
+    if heyoka_available() and "heyoka" not in methods:
+        methods = (*methods, "heyoka")
     rows: list[Row] = []
     notes = []
     say = progress or (lambda m: None)
@@ -336,7 +388,11 @@ def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
                 say(f"{scene}: {method}" + (f" dps {dps}" if dps else ""))
                 rows.append(_measure(scene, method, dps, start, ref, repeats))
     if not heyoka_available():
-        notes.append("heyoka is not installed: its rows are absent (optional peer)")
+        notes.append("heyoka is not installed: its rows are absent (optional peer: "
+                     "pip install 'ringvesicle[heyoka]')")
+    else:
+        notes.append("heyoka runs in double precision only (real128 and arbitrary "
+                     "precision not wired in yet)")
     return {"rows": [asdict(r) for r in rows], "notes": notes, "machine": machine(),
             "summary": summary(rows)}
 
