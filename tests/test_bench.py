@@ -48,3 +48,13 @@ def test_peers_ran(quick_report):
             assert 1e-16 < r["error"] < 1e-8  # double precision: good, but not better
     summary = quick_report["summary"]
     assert any(s["fastest"] == "taylor-mp" and "dop853" in s["cannot_reach"] for s in summary)
+
+
+def test_heyoka_peer_when_installed():
+    pytest.importorskip("heyoka")
+    from numerics import bench
+
+    start = bench._start("area", 0.0, "0.5")
+    vals = bench._values(bench.run_heyoka("area", 0.0, "0.5", start))
+    ref = bench.reference("area-0.5", 30)
+    assert bench._rel_error(vals, ref) < 1e-12
