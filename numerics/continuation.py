@@ -55,6 +55,7 @@ class ContinuationOutcome:
     folds: int  # folds passed before the first passage
     steps: int
     path: list  # (r0, x) of every accepted point
+    layouts: list = None  # the node layout of each path point (x depends on it)
 
 
 BASE_FRACTIONS = (0.4, 0.75)
@@ -140,7 +141,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
     x, layout = sphere_start(constraint, cs, fractions)
     if r0_target == 1.0:
         return ContinuationOutcome(True, "sphere", ContinuationPoint(1.0, x, layout), 0, 0,
-                                   [(1.0, x)])
+                                   [(1.0, x)], [layout])
     side = -1 if r0_target < 1.0 else (2 if constraint == "area" else 1)
     eta_t = eta_of_r0(r0_target, side)
     eta = eta_of_r0(1.0, side)
@@ -192,6 +193,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
 
     y_prev = np.array(list(x) + [eta])
     path = [(1.0, list(x))]
+    layouts = [layout]
     # first step: natural continuation a little way toward the target
     ds = ds0
     direction = 1.0 if eta_t > eta else -1.0
@@ -209,7 +211,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
                 ds /= 2
                 if ds < ds_min:
                     return ContinuationOutcome(False, "continuation could not leave the sphere",
-                                               None, folds, steps, path)
+                                               None, folds, steps, path, layouts)
                 continue
             y_new = np.array([float(v) for v in out.x] + [eta_try])
             its = out.iterations
@@ -223,7 +225,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
                 if ds < ds_min:
                     return ContinuationOutcome(
                         False, f"continuation step fell below {ds_min:g} at r0 = "
-                        f"{r0_of_eta(y_prev[-1], side):.6g}", None, folds, steps, path)
+                        f"{r0_of_eta(y_prev[-1], side):.6g}", None, folds, steps, path, layouts)
                 continue
         # crossed the target?
         e0, e1 = y_prev[-1], y_new[-1]
@@ -234,8 +236,9 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             if out.converged:
                 xf = [float(v) for v in out.x]
                 path.append((r0_target, xf))
+                layouts.append(layout)
                 return ContinuationOutcome(True, "reached", ContinuationPoint(
-                    r0_target, xf, layout), folds, steps, path)
+                    r0_target, xf, layout), folds, steps, path, layouts)
             ds /= 2
             continue
         # arclength weights: relative change of the five head unknowns and eta;
@@ -250,7 +253,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             ds /= 2  # the corrector ran away: reject the point
             if ds < ds_min:
                 return ContinuationOutcome(False, "continuation diverged", None, folds, steps,
-                                           path)
+                                           path, layouts)
             continue
         if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
             folds += 1
@@ -258,6 +261,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         tangent = new_tangent
         y_prev = y_new
         path.append((r0_of_eta(y_new[-1], side), [float(v) for v in y_new[:-1]]))
+        layouts.append(layout)
         if progress:
             progress(r0_of_eta(y_new[-1], side))
         if _DEBUG:
@@ -286,6 +290,6 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             return ContinuationOutcome(
                 False, f"the branch from the sphere turns at r0 = {turned or 'none'} and "
                 f"leaves the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}",
-                None, folds, steps, path)
+                None, folds, steps, path, layouts)
     return ContinuationOutcome(False, "branch did not reach r0 (step limit or ended)", None,
-                               folds, steps, path)
+                               folds, steps, path, layouts)
