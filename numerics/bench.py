@@ -458,17 +458,27 @@ def plot(report, path) -> bool:
         import matplotlib.pyplot as plt
     except ImportError:
         return False
-    fig, ax = plt.subplots(figsize=(6.5, 4.5))
+    fig, ax = plt.subplots(figsize=(7, 4.8))
     series = {}
     for r in report["rows"]:
         if r["ok"] and r["error"] > 0:
             series.setdefault((r["scene"], r["method"]), []).append((r["seconds"], r["error"]))
+    methods = sorted({m for _, m in series})
+    scenes = sorted({sc for sc, _ in series})
+    colors = {m: f"C{i}" for i, m in enumerate(methods)}  # colour: method
+    markers = dict(zip(scenes, "osD^v<>"))  # marker: scene
     for (scene, method), pts in sorted(series.items()):
         pts.sort()
-        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=f"{method} ({scene})")
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "-", marker=markers[scene],
+                  color=colors[method], alpha=0.85)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color=colors[m], label=m) for m in methods] + \
+        [Line2D([], [], color="k", marker=markers[sc], ls="", label=sc) for sc in scenes]
+    ax.legend(handles=handles, fontsize=7, ncol=2)
     ax.set_xlabel("wall time per solve [s]")
     ax.set_ylabel("max relative error")
-    ax.legend(fontsize=7)
+    ax.set_title("error against run time (colour: method; marker: scene)", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
