@@ -8,7 +8,8 @@ uninterrupted run's (``tests/test_sweep.py`` kills one with SIGKILL).
 
 Each point is the shape on the branch connected to the sphere (first
 passage), as ``solve`` gives it.  Points that do not converge are recorded
-with ``converged`` false and their message, and the sweep goes on.
+in the output with ``converged`` false and their message, and the sweep goes
+on; they are not cached, so a rerun tries them again.
 """
 
 from __future__ import annotations
@@ -118,7 +119,8 @@ def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
         data = shape_json(s)
         row = {k: data.get(k) for k in FIELDS}
         row["r0"] = r0
-        atomic_write(f, json.dumps({"key": key, "pid": os.getpid(), "row": row}))
+        if s.success:  # a failure is not cached: a later run (or a fixed solver) retries it
+            atomic_write(f, json.dumps({"key": key, "pid": os.getpid(), "row": row}))
         rows.append(row)
         if progress:
             progress(i + 1, len(r0s), r0, "converged" if s.success else s.status)

@@ -86,3 +86,16 @@ def test_sweep_from_past_sqrt2_names_the_argument(tmp_path):
                         "--cs", "0", "--from", "0.5", "--to", "1.5", "--cache",
                         str(tmp_path / "c")], capture_output=True, text=True, timeout=120)
     assert p.returncode == 2 and "argument --to" in p.stderr
+
+
+def test_failed_points_are_reported_and_not_cached(tmp_path):
+    from numerics import sweep
+
+    cache = tmp_path / "c"
+    rows = sweep.sweep("area", 0, "0.5", "0.6", 2, 40, check_digits=False, cache_dir=cache)
+    assert all(r["converged"] for r in rows) and len(list(cache.glob("*.json"))) == 2
+    # a point that fails (past the turn of the branch): in the output, not in the cache
+    rows = sweep.sweep("volume", 2.5, "0.01", "0.01", 1, 15, check_digits=False,
+                       cache_dir=cache)
+    assert rows[0]["converged"] is False and "turns" in rows[0]["message"]
+    assert len(list(cache.glob("*.json"))) == 2
