@@ -90,8 +90,7 @@ def zeroth_order() -> dict[str, sp.Expr]:
     R_sol = [s for s in sp.solve(sp.Eq(t_of_R, t), Rv) if s.subs(t, 1).is_positive][0]
     assert sp.simplify(R_sol - R0) == 0
     Theta0 = sp.acot(t)  # sin(Theta0) = 1/R0, Theta0(0) = pi/2
-    Z0 = sp.integrate(sp.sin(Theta0).rewrite(sp.sqrt), (t, 0, t))
-    Z0 = sp.simplify(sp.asinh(t)) if sp.simplify(sp.diff(Z0, t) - 1 / R0) == 0 else Z0
+    # Z0 = int_0^t sin(Theta0) = int_0^t dt/R0 = asinh(t): checked with the rest below
     # check the system
     for expr, rhs in ((R0, d0["R"]), (Theta0, d0["T"]), (sp.asinh(t), d0["Z"])):
         res = sp.simplify(sp.diff(expr, t) - rhs.subs({Rs: R0, Th: Theta0}))

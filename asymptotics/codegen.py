@@ -52,18 +52,21 @@ def pycode(expr: sp.Expr) -> str:
     return _GenericPrinter().doprint(expr)
 
 
+def _function_source(name, args, exprs, printer, prefix, doc) -> str:
+    """``def name(args)`` returning the tuple of ``exprs``, common subexpressions named."""
+    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols(prefix))
+    lines = [f"def {name}({args}):", f'    """{doc}"""']
+    lines += [f"    {sym} = {printer.doprint(val)}" for sym, val in repl]
+    lines.append("    return (")
+    lines += [f"        {printer.doprint(e)}," for e in reduced]
+    lines.append("    )")
+    return "\n".join(lines) + "\n"
+
+
 def straight_line_function(name: str, args: str, exprs, symbols_map: dict, doc: str) -> str:
     """Python source of a function returning a tuple of ``exprs`` (after CSE)."""
     exprs = [sp.sympify(e).subs(symbols_map) for e in exprs]
-    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t"))
-    lines = [f"def {name}({args}):", f'    """{doc}"""']
-    for sym, val in repl:
-        lines.append(f"    {sym} = {pycode(val)}")
-    lines.append("    return (")
-    for e in reduced:
-        lines.append(f"        {pycode(e)},")
-    lines.append("    )")
-    return "\n".join(lines) + "\n"
+    return _function_source(name, args, exprs, _GenericPrinter(), "t", doc)
 
 
 class TapeBuilder:
@@ -178,8 +181,8 @@ class _NamespacePrinter(_GenericPrinter):
     """
 
     def _print_Function(self, expr):
-        name = {"asin": "asin", "acot": None}.get(expr.func.__name__, expr.func.__name__)
-        if name is None:  # acot(t) = pi/2 - atan(t) for t >= 0
+        name = expr.func.__name__
+        if name == "acot":  # acot(t) = pi/2 - atan(t) for t >= 0
             return f"(fn.pi/2 - fn.atan({self._print(expr.args[0])}))"
         return f"fn.{name}({', '.join(self._print(a) for a in expr.args)})"
 
@@ -209,14 +212,5 @@ class _NamespacePrinter(_GenericPrinter):
 
 def namespace_function(name: str, args: str, exprs, doc: str) -> str:
     """Python source of ``def name(args, fn)`` returning a tuple of ``exprs`` (after CSE)."""
-    printer = _NamespacePrinter()
     exprs = [sp.sympify(e) for e in exprs]
-    repl, reduced = sp.cse(exprs, symbols=sp.numbered_symbols("t_"))
-    lines = [f"def {name}({args}, fn):", f'    """{doc}"""']
-    for sym, val in repl:
-        lines.append(f"    {sym} = {printer.doprint(val)}")
-    lines.append("    return (")
-    for e in reduced:
-        lines.append(f"        {printer.doprint(e)},")
-    lines.append("    )")
-    return "\n".join(lines) + "\n"
+    return _function_source(name, f"{args}, fn", exprs, _NamespacePrinter(), "t_", doc)

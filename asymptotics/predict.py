@@ -21,6 +21,7 @@ precision is never read or changed), or numpy arrays with ``fn=NUMPY``.
 
 from __future__ import annotations
 
+import functools
 import math
 
 from . import _generated_asymptotic as gen
@@ -135,14 +136,10 @@ def neck_profile(constraint: str, cs, r0, t, dps: int = 30, fn=None) -> dict:
     }
 
 
-NUMPY = None
-
-
-def numpy_functions():
-    global NUMPY
-    if NUMPY is None:
-        NUMPY = NumpyFunctions()
-    return NUMPY
+@functools.cache
+def numpy_functions() -> NumpyFunctions:
+    """The numpy namespace (made once; numpy is imported only when asked for)."""
+    return NumpyFunctions()
 
 
 def disc_at_rho(rho_D, cs=0, dps: int = 30) -> dict:

@@ -161,7 +161,6 @@ def run_solve_bvp(constraint, cs, r0, start, tol=1e-10):
     for t in tau:
         ell = t * L0
         y = state_at(ell)
-        dyn = [0, 2, 3, 4]
         out = y.copy()
         if ell <= bounds[-1]:
             j = max(i for i in range(len(bounds) - 1) if bounds[i] <= ell)
@@ -169,7 +168,6 @@ def run_solve_bvp(constraint, cs, r0, start, tol=1e-10):
         else:
             out[[1, 5, 6, 7, 8]] = at_node_K[[1, 5, 6, 7, 8]] + y[[1, 5, 6, 7, 8]] - \
                 pole_at_K[[1, 5, 6, 7, 8]]
-        del dyn
         cols.append(out)
     Y = np.array(cols).T
 
@@ -588,16 +586,13 @@ def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
 
 def growth_exponents(rows, stab) -> dict:
     """Fitted exponents: time ~ dps^a (per scene), ~ log(1/r0)^b, ~ (1/rho_D)^c."""
+    from .limit_checks import fitted_slope
+
     fits = {}
 
     def fit(xs, ys):
-        pts = [(math.log(x), math.log(y)) for x, y in zip(xs, ys) if x > 0 and y > 0]
-        if len(pts) < 2:
-            return None
-        mx = sum(p[0] for p in pts) / len(pts)
-        my = sum(p[1] for p in pts) / len(pts)
-        sxx = sum((p[0] - mx) ** 2 for p in pts)
-        return round(sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx, 2) if sxx else None
+        slope = fitted_slope(xs, ys)
+        return None if math.isnan(slope) else round(slope, 2)
 
     for scene in {r["scene"] for r in rows}:
         pts = [(r["dps"], r["seconds"]) for r in rows

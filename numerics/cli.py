@@ -50,6 +50,14 @@ def _int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
+def _shape_arguments(parser) -> None:
+    """--constraint and --cs, the same for every subcommand that names a shape."""
+    parser.add_argument("--constraint", required=True, choices=("area", "volume"),
+                        help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
+    parser.add_argument("--cs", required=True, type=_real,
+                        help="reduced spontaneous curvature c_s = R_S C_s")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = _OneLineParser(
         prog="ringvesicle",
@@ -65,10 +73,7 @@ def build_parser() -> argparse.ArgumentParser:
         "branch (continued from the sphere r0 = 1; the first passage if the branch folds). "
         "Exit status 0 solved, 1 not converged, 2 bad input.",
     )
-    sp.add_argument("--constraint", required=True, choices=("area", "volume"),
-                    help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
-    sp.add_argument("--cs", required=True, type=_real,
-                    help="reduced spontaneous curvature c_s = R_S C_s")
+    _shape_arguments(sp)
     sp.add_argument("--r0", required=True, type=_real,
                     help="reduced ring radius r0 = R_0/R_S (0 < r0 < sqrt(2) for fixed area)")
     sp.add_argument("--dps", type=_int, default=30,
@@ -90,10 +95,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     sa.add_argument("--regime", required=True, choices=("neck", "disc"),
                     help="neck: r0 -> 0 (0 < r0 < 1); disc: r0 -> sqrt(2) (fixed area only)")
-    sa.add_argument("--constraint", required=True, choices=("area", "volume"),
-                    help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
-    sa.add_argument("--cs", required=True, type=_real,
-                    help="reduced spontaneous curvature c_s = R_S C_s")
+    _shape_arguments(sa)
     sa.add_argument("--r0", required=True, type=_real, help="reduced ring radius r0")
     sa.add_argument("--dps", type=_int, default=30,
                     help="decimal digits of the printed numbers, 15..1000 (default 30)")
@@ -110,9 +112,7 @@ def build_parser() -> argparse.ArgumentParser:
         "./.ringvesicle-cache or $RINGVESICLE_CACHE), so an interrupted sweep resumes where "
         "it stopped.  Exit status 0 all converged, 1 some did not, 2 bad input.",
     )
-    sw.add_argument("--constraint", required=True, choices=("area", "volume"),
-                    help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
-    sw.add_argument("--cs", required=True, type=_real, help="reduced spontaneous curvature")
+    _shape_arguments(sw)
     sw.add_argument("--from", dest="from_", required=True, type=_real, help="first r0")
     sw.add_argument("--to", required=True, type=_real, help="last r0")
     sw.add_argument("--points", type=_int, default=11, help="number of r0 values (default 11)")

@@ -15,13 +15,16 @@ DISC_R0S = ("1.38", "1.40", "1.41")
 
 def fitted_slope(xs, errs) -> float:
     """Least-squares slope of log|err| against log x (NaN if an error is 0)."""
-    pts = [(math.log(float(x)), math.log(abs(float(e)))) for x, e in zip(xs, errs) if e != 0]
+    pts = [(math.log(float(x)), math.log(abs(float(e)))) for x, e in zip(xs, errs)
+           if e != 0 and float(x) > 0]
     if len(pts) < 2:
         return math.nan
     n = len(pts)
     mx = sum(p[0] for p in pts) / n
     my = sum(p[1] for p in pts) / n
     sxx = sum((p[0] - mx) ** 2 for p in pts)
+    if sxx == 0:
+        return math.nan
     return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx
 
 
