@@ -134,32 +134,75 @@ def _relayout(system: sh.ShootingSystem, x, fractions):
     return xn, sh.Layout(new_nodes, s0)
 
 
-def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3,
-              ds_min=1e-7, max_steps=2000, progress=None) -> ContinuationOutcome:
-    """Follow the branch from the sphere to the first passage through r0_target."""
-    b = sh.FloatBackend()
-    x, layout = sphere_start(constraint, cs, fractions)
-    if r0_target == 1.0:
-        return ContinuationOutcome(True, "sphere", ContinuationPoint(1.0, x, layout), 0, 0,
-                                   [(1.0, x)], [layout])
-    side = -1 if r0_target < 1.0 else (2 if constraint == "area" else 1)
-    eta_t = eta_of_r0(r0_target, side)
-    eta = eta_of_r0(1.0, side)
+class Chart:
+    """The continuation parameter eta and the (r0, c_s) it stands for.
 
-    def residual(xv, etav, lay):
-        system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(etav, side), lay)
-        ev = system.evaluate(xv)
-        return system, ev
+    kind "r0": eta is a function of r0 (``side``: -1 ln r0, 1 r0, 2 -ln(sqrt2 - r0)),
+    c_s fixed; kind "cs": eta = c_s, r0 fixed.
+    """
 
-    def corrector(y_pred, tangent, w, lay, max_iter=12):
+    def __init__(self, kind: str, *, r0: float = 1.0, cs: float = 0.0, side: int = -1):
+        if kind not in ("r0", "cs"):
+            raise ValueError(f"kind: expected 'r0' or 'cs', got {kind!r}")
+        self.kind, self.r0, self.cs, self.side = kind, r0, cs, side
+
+    def params(self, eta: float) -> tuple[float, float]:
+        if self.kind == "r0":
+            return r0_of_eta(eta, self.side), self.cs
+        return self.r0, eta
+
+    def eta(self, value: float) -> float:
+        return eta_of_r0(value, self.side) if self.kind == "r0" else value
+
+    def value(self, eta: float) -> float:
+        return self.params(eta)[0 if self.kind == "r0" else 1]
+
+
+class Tracker:
+    """Pseudo-arclength continuation in double precision along one curve F(x, eta) = 0.
+
+    ``propose()`` returns the next point (secant predictor, Newton corrector on the
+    system augmented with the arclength condition; natural continuation for the first
+    step and after every change of node layout) or None when the step has fallen
+    below ``ds_min`` (``message`` says where); ``accept(y)`` takes it, adapts the
+    step, counts folds (sign changes of d eta/ds) and moves or adds nodes.
+    A rejected proposal is followed by ``shrink()``.
+    """
+
+    def __init__(self, constraint, chart: Chart, x, layout, eta, direction, *,
+                 fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3, ds_min=1e-7):
+        self.b = sh.FloatBackend()
+        self.constraint, self.chart, self.fractions = constraint, chart, fractions
+        self.layout = layout
+        self.y = np.array(list(x) + [eta])
+        self.direction = direction
+        self.ds, self.ds_max, self.ds_min = ds0, ds_max, ds_min
+        self.tangent = None
+        self.w = None
+        self.folds = 0
+        self.fold_values = []  # chart value (r0 or c_s) at each fold, from the step before
+        self.message = ""
+        self.last_iterations = 0
+
+    def system(self, eta, layout=None):
+        r0, cs = self.chart.params(eta)
+        return sh.ShootingSystem(self.b, self.constraint, cs, r0, layout or self.layout)
+
+    @property
+    def value(self) -> float:
+        return self.chart.value(self.y[-1])
+
+    def _corrector(self, y_pred, max_iter=12):
         """Newton on F(x, eta) = 0 and (w tangent) . (w (y - y_pred)) = 0."""
+        tangent, w = self.tangent, self.w
         y = np.array(y_pred, dtype=float)
         n = len(y) - 1
         J = None
         last = np.inf
         for it in range(1, max_iter + 1):
             try:
-                system, ev = residual(list(y[:n]), y[n], lay)
+                system = self.system(y[n])
+                ev = system.evaluate(list(y[:n]))
                 F = np.array(ev.residual + [float(np.dot(w * tangent, w * (y - y_pred)))])
                 if not np.all(np.isfinite(F)):
                     return None, it
@@ -171,10 +214,13 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
                     J = np.zeros((n + 1, n + 1))
                     J[:n, :n] = np.array(system.jacobian(list(y[:n]), ev))
                     h = 1e-7 * max(1.0, abs(y[n]))
-                    sys2 = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y[n] + h, side), lay)
-                    ends = dict(ev.ends)
-                    ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
-                    res2, _ = sys2.assemble(list(y[:n]), ends)
+                    sys2 = self.system(y[n] + h)
+                    if self.chart.kind == "r0":  # r0 enters the equator segment only
+                        ends = dict(ev.ends)
+                        ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
+                        res2, _ = sys2.assemble(list(y[:n]), ends)
+                    else:
+                        res2 = sys2.evaluate(list(y[:n])).residual
                     J[:n, n] = (np.array(res2) - np.array(ev.residual)) / h
                     J[n, :] = w * w * tangent
                 last = fn
@@ -186,110 +232,133 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
                 return y, it
         return None, max_iter
 
-    def natural(xv, etav, lay, max_iter=15):
-        system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(etav, side), lay)
-        out = sh.newton(system, xv, 10.5, max_iter=max_iter)
-        return out
+    def natural(self, x, eta, max_iter=15):
+        """Newton at fixed eta (double precision)."""
+        return sh.newton(self.system(eta), list(x), 10.5, max_iter=max_iter)
 
-    y_prev = np.array(list(x) + [eta])
-    path = [(1.0, list(x))]
-    layouts = [layout]
-    # first step: natural continuation a little way toward the target
-    ds = ds0
-    direction = 1.0 if eta_t > eta else -1.0
-    tangent = None
-    w = None
-    folds = 0
-    fold_r0s = []
-    steps = 0
-    while steps < max_steps:
-        steps += 1
-        if tangent is None:
-            eta_try = y_prev[-1] + direction * ds
-            out = natural(list(y_prev[:-1]), eta_try, layout)
+    def shrink(self) -> bool:
+        self.ds /= 2
+        if self.ds < self.ds_min:
+            self.message = (f"continuation step fell below {self.ds_min:g} at "
+                            f"{self.chart.kind} = {self.value:.6g}")
+            return False
+        return True
+
+    def propose(self):
+        """The next point, or None after a failed try (then call ``shrink``)."""
+        if self.tangent is None:
+            eta_try = self.y[-1] + self.direction * self.ds
+            out = self.natural(self.y[:-1], eta_try)
             if not out.converged:
-                ds /= 2
-                if ds < ds_min:
-                    return ContinuationOutcome(False, "continuation could not leave the sphere",
-                                               None, folds, steps, path, layouts)
-                continue
-            y_new = np.array([float(v) for v in out.x] + [eta_try])
-            its = out.iterations
-        else:
-            # arclength in relative units: unknowns that grow (mu ~ 1/rho_D^2 in
-            # the disc limit) must not stall the step in r0
-            y_pred = y_prev + ds * tangent
-            y_new, its = corrector(y_pred, tangent, w, layout)
-            if y_new is None:
-                ds /= 2
-                if ds < ds_min:
-                    return ContinuationOutcome(
-                        False, f"continuation step fell below {ds_min:g} at r0 = "
-                        f"{r0_of_eta(y_prev[-1], side):.6g}", None, folds, steps, path, layouts)
-                continue
-        # crossed the target?
-        e0, e1 = y_prev[-1], y_new[-1]
-        if (e0 - eta_t) * (e1 - eta_t) <= 0:
-            w = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
-            x_guess = list((1 - w) * y_prev[:-1] + w * y_new[:-1])
-            out = natural(x_guess, eta_t, layout)
-            if out.converged:
-                xf = [float(v) for v in out.x]
-                path.append((r0_target, xf))
-                layouts.append(layout)
-                return ContinuationOutcome(True, "reached", ContinuationPoint(
-                    r0_target, xf, layout), folds, steps, path, layouts)
-            ds /= 2
-            continue
+                return None
+            self.last_iterations = out.iterations
+            return np.array([float(v) for v in out.x] + [eta_try])
+        # arclength in relative units: unknowns that grow (mu ~ 1/rho_D^2 in
+        # the disc limit) must not stall the step in r0
+        y_new, its = self._corrector(self.y + self.ds * self.tangent)
+        self.last_iterations = its
+        return y_new
+
+    def accept(self, y_new) -> bool:
+        """Take the point; False if it is rejected (the corrector ran away)."""
         # arclength weights: relative change of the five head unknowns and eta;
         # node states (boundary-layer tails that change exponentially) get none
         w = np.zeros(len(y_new))
         w[:sh.N_HEAD] = 1.0 / np.maximum(1.0, np.abs(y_new[:sh.N_HEAD]))
         w[-1] = 1.0
-        new_tangent = y_new - y_prev
+        new_tangent = y_new - self.y
         with np.errstate(all="ignore"):
             new_tangent /= np.linalg.norm(w * new_tangent)
         if not np.all(np.isfinite(new_tangent)):
-            ds /= 2  # the corrector ran away: reject the point
-            if ds < ds_min:
-                return ContinuationOutcome(False, "continuation diverged", None, folds, steps,
-                                           path, layouts)
-            continue
-        if tangent is not None and np.sign(new_tangent[-1]) != np.sign(tangent[-1]):
-            folds += 1
-            fold_r0s.append(r0_of_eta(y_prev[-1], side))
-        tangent = new_tangent
-        y_prev = y_new
-        path.append((r0_of_eta(y_new[-1], side), [float(v) for v in y_new[:-1]]))
-        layouts.append(layout)
-        if progress:
-            progress(r0_of_eta(y_new[-1], side))
+            return False
+        self.w = w
+        self.folded = (self.tangent is not None
+                       and np.sign(new_tangent[-1]) != np.sign(self.tangent[-1]))
+        if self.folded:
+            self.folds += 1
+            self.fold_values.append(self.value)
+        self.tangent = new_tangent
+        self.y = y_new
         if _DEBUG:
-            print("step", steps, r0_of_eta(y_new[-1], side), ds, its, len(layout.nodes))
+            print("step", self.value, self.ds, self.last_iterations, len(self.layout.nodes))
+        its = self.last_iterations
         if its <= 5:
-            ds = min(ds * 1.6, ds_max)
+            self.ds = min(self.ds * 1.6, self.ds_max)
         elif its >= 9:
-            ds /= 1.5
-        # keep the nodes at their fractions of ell_p when ell_p has moved, and
-        # add nodes when the membrane gets stiff
-        ell_p = float(y_prev[4])
-        want = fractions_for(y_prev[:-1], constraint, fractions)
-        if len(want) != len(layout.nodes) or abs(
-                layout.nodes[-1] / (want[-1] * ell_p) - 1) > 0.08:
-            system = sh.ShootingSystem(b, constraint, cs, r0_of_eta(y_prev[-1], side), layout)
-            xn, layout = _relayout(system, list(y_prev[:-1]), want)
-            y_prev = np.array(xn + [y_prev[-1]])
-            tangent = None  # restart with a natural step in the new layout
-            direction = float(np.sign(new_tangent[-1])) or direction
-        r_now = r0_of_eta(y_prev[-1], side)
-        r_max = pb.SQRT2 if constraint == "area" else pb.MAX_R0_VOLUME
+            self.ds /= 1.5
+        return True
+
+    def maybe_relayout(self):
+        """Keep the nodes at their fractions of ell_p when ell_p has moved, and add
+        nodes when the membrane gets stiff (restarts with a natural step)."""
+        ell_p = float(self.y[4])
+        want = fractions_for(self.y[:-1], self.constraint, self.fractions)
+        if len(want) != len(self.layout.nodes) or abs(
+                self.layout.nodes[-1] / (want[-1] * ell_p) - 1) > 0.08:
+            xn, self.layout = _relayout(self.system(self.y[-1]), list(self.y[:-1]), want)
+            self.direction = float(np.sign(self.tangent[-1])) or self.direction
+            self.y = np.array(xn + [self.y[-1]])
+            self.tangent = None
+
+
+def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3,
+              ds_min=1e-7, max_steps=2000, progress=None) -> ContinuationOutcome:
+    """Follow the branch from the sphere to the first passage through r0_target."""
+    x, layout = sphere_start(constraint, cs, fractions)
+    if r0_target == 1.0:
+        return ContinuationOutcome(True, "sphere", ContinuationPoint(1.0, x, layout), 0, 0,
+                                   [(1.0, x)], [layout])
+    side = -1 if r0_target < 1.0 else (2 if constraint == "area" else 1)
+    chart = Chart("r0", cs=cs, side=side)
+    eta_t = chart.eta(r0_target)
+    eta = chart.eta(1.0)
+    tr = Tracker(constraint, chart, x, layout, eta, 1.0 if eta_t > eta else -1.0,
+                 fractions=fractions, ds0=ds0, ds_max=ds_max, ds_min=ds_min)
+    path = [(1.0, list(x))]
+    layouts = [layout]
+    r_max = pb.SQRT2 if constraint == "area" else pb.MAX_R0_VOLUME
+    steps = 0
+    while steps < max_steps:
+        steps += 1
+        y_new = tr.propose()
+        if y_new is None:
+            if not tr.shrink():
+                msg = ("continuation could not leave the sphere" if tr.tangent is None
+                       and len(path) == 1 else tr.message)
+                return ContinuationOutcome(False, msg, None, tr.folds, steps, path, layouts)
+            continue
+        # crossed the target?
+        e0, e1 = tr.y[-1], y_new[-1]
+        if (e0 - eta_t) * (e1 - eta_t) <= 0:
+            t = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
+            x_guess = list((1 - t) * tr.y[:-1] + t * y_new[:-1])
+            out = tr.natural(x_guess, eta_t)
+            if out.converged:
+                xf = [float(v) for v in out.x]
+                path.append((r0_target, xf))
+                layouts.append(tr.layout)
+                return ContinuationOutcome(True, "reached", ContinuationPoint(
+                    r0_target, xf, tr.layout), tr.folds, steps, path, layouts)
+            tr.ds /= 2
+            continue
+        if not tr.accept(y_new):
+            if not tr.shrink():  # the corrector ran away: reject the point
+                return ContinuationOutcome(False, "continuation diverged", None, tr.folds,
+                                           steps, path, layouts)
+            continue
+        path.append((tr.value, [float(v) for v in tr.y[:-1]]))
+        layouts.append(tr.layout)
+        if progress:
+            progress(tr.value)
+        tr.maybe_relayout()
+        r_now = tr.value
         if not 0 < r_now < r_max:
             # the branch left the range where shapes exist (fixed volume: past
             # r0 = 3 the profile self-intersects badly) without passing r0
-            turned = ", ".join(f"{v:.6g}" for v in fold_r0s)
+            turned = ", ".join(f"{v:.6g}" for v in tr.fold_values)
             return ContinuationOutcome(
                 False, f"the branch from the sphere turns at r0 = {turned or 'none'} and "
                 f"leaves the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}",
-                None, folds, steps, path, layouts)
+                None, tr.folds, steps, path, layouts)
     return ContinuationOutcome(False, "branch did not reach r0 (step limit or ended)", None,
-                               folds, steps, path, layouts)
+                               tr.folds, steps, path, layouts)
