@@ -1,23 +1,41 @@
-"""The branch from the sphere through its folds: turning points and energy crossings.
+"""Branches of equilibrium shapes: tracing, folds, energy crossings and events.
 
-``trace(constraint, cs, r_stop)`` follows the branch connected to the sphere
-(double-precision pseudo-arclength continuation, ``numerics.continuation``)
-until it passes r_stop, evaluates h_B and f0 at every point, and locates
+``trace_branches(constraint, cs)`` follows the curve of solutions through the
+sphere r0 = 1 in both directions (double-precision pseudo-arclength
+continuation, ``numerics.continuation.Tracker``, parameter ln r0), records
+every quantity of a solve at each point, and stops at a limit:
 
-* folds: turning points of r0 along the arclength, by a quadratic fit of
-  r0(s) through the three points around the turn (double precision, about
-  five digits; refinement to the working precision is not done yet);
-* energy crossings: r0 where two monotone pieces of the branch have equal
-  h_B (the paper's r^a_04), by linear interpolation of both pieces.  The
-  pieces are sampled only at the continuation's own steps (up to ~0.2 in r0
-  on the second branch at c_s = 3), so the crossing is coarse: 0.827 at c_s
-  = 3 against the paper's printed 0.85, NOT yet verified by solves at fixed
-  r0 on both branches (tracing with ds_max = 0.03 fails at r0 = 0.928: the
-  corrector stalls on short steps -- see the issue notes).
+* ``max_constriction``: r0 fell below ``r_min`` (the limit r0 -> 0 reached);
+* ``disc_limit``: fixed area, sqrt(2) - r0 below ``disc_gap``;
+* ``self_contact``: fixed volume, the pole height z(l_p) changed sign (the
+  poles touch; past it the profile self-intersects, as in the paper);
+* ``stalled``: the continuation step fell below its minimum (reported, with
+  the neck radius where it happened).
 
-What this does not do yet (issue 4): branches not connected to the sphere,
-events (self-contact, vanishing necks, dotTheta_0 = 0), refinement at the
-working precision, and ``ringvesicle branches``.
+Along the way it finds
+
+* folds: sign changes of d r0/ds;
+* events: ``theta_dot0_zero`` (a cylindrical equator, dotTheta_0 = 0),
+  ``self_contact`` (z(l_p) = 0), ``small_neck`` / ``neck_reopens`` (the
+  smallest neck radius away from the ring crosses ``neck_threshold``);
+* energy crossings: r0 where two pieces of the curve on which r0 is
+  monotone have equal h_B (the paper's r^a_04, r^v_06).
+
+With ``refine=True`` folds, theta_dot0 = 0, self-contact and crossings are
+refined at the working precision (dps + guard digits of ``solver``):
+
+* a fold is an extremum of r0 along the branch; near it, one head unknown
+  x_k (the one that changes most) parametrises the branch instead of r0
+  (``shooting.FixedUnknownSystem``: x_k fixed, r0 solved for), and the
+  extremum of r0(x_k) is found by successive parabolic interpolation.  The
+  extremal value is insensitive to an error d in the location (it moves by
+  O(d^2)), so r0 at the fold comes out to the working precision;
+* an event is a zero of its function along the same parametrisation (secant);
+* a crossing is a zero of h_B(piece i) - h_B(piece j) at fixed r0 (secant;
+  each evaluation two solves at the working precision).
+
+Each refined value carries ``digits``: the agreement of the last two
+iterates (not a precision-doubling check).
 """
 
 from __future__ import annotations
@@ -27,108 +45,452 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import continuation as co
+from . import problem as pb
+from . import shooting as sh
+
+DEFAULT_R_MIN = 0.01
+DEFAULT_DISC_GAP = 0.03
+DEFAULT_NECK_THRESHOLD = 0.01
+QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
+                 "total_mean_curvature", "energy", "force", "force_scaling", "z_pole",
+                 "neck_radius")
+
 
 @dataclass
 class BranchPoint:
+    """One point of a traced branch (double precision)."""
+
     r0: float
-    energy: float
-    force: float
-    theta_dot0: float
+    x: list
+    layout: sh.Layout
+    q: dict  # QUANTITY_KEYS -> float
+
+    def __getattr__(self, name):
+        q = self.__dict__.get("q")
+        if q is not None and name in q:
+            return q[name]
+        raise AttributeError(name)
 
 
 @dataclass
 class Branch:
+    """One continuation run from a start, in one direction, to its end."""
+
     constraint: str
     cs: float
+    start: str  # "sphere"
+    direction: int  # +1: r0 increasing at the start; -1: decreasing
     points: list
-    folds: list = field(default_factory=list)  # dicts r0, energy, force, kind
-    crossings: list = field(default_factory=list)  # dicts r0, energy
+    end: dict  # kind, r0, message
 
 
-def _evaluate(constraint, cs, r0, x, layout):
-    from . import problem as pb
-    from . import shooting as sh
+@dataclass
+class BranchSet:
+    constraint: str
+    cs: float
+    dps: int
+    branches: list
+    folds: list = field(default_factory=list)
+    crossings: list = field(default_factory=list)
+    events: list = field(default_factory=list)
+    seconds: float = 0.0
 
+    @property
+    def points(self):
+        """The whole curve in order, from the end of the descending run to the end of
+        the ascending one (through the sphere)."""
+        down = [b for b in self.branches if b.direction < 0]
+        up = [b for b in self.branches if b.direction > 0]
+        pts = []
+        for b in down:
+            pts.extend(reversed(b.points))
+        for b in up:
+            pts.extend(b.points[1:] if pts else b.points)
+        return pts
+
+    def to_json(self, points: bool = False) -> dict:
+        """JSON-ready: refined numbers (mpf) as strings of dps digits, double-precision
+        ones as floats (their ``digits`` field says how many are good)."""
+        def clean(d):
+            return {k: _json_value(v, self.dps) for k, v in d.items() if k != "index"}
+
+        out = {
+            "constraint": self.constraint, "cs": self.cs, "dps": self.dps,
+            "seconds": round(self.seconds, 3),
+            "folds": [clean(f) for f in self.folds],
+            "crossings": [clean(c) for c in self.crossings],
+            "events": [clean(e) for e in self.events],
+            "branches": [{"start": b.start, "direction": b.direction, "end": b.end,
+                          "n_points": len(b.points)} for b in self.branches],
+        }
+        if points:
+            for b, d in zip(self.branches, out["branches"]):
+                d["points"] = [{"r0": p.r0, **{k: _json_value(v, 17) for k, v in p.q.items()}}
+                               for p in b.points]
+        return out
+
+
+def _json_value(v, dps):
+    if isinstance(v, (bool, int, str)) or v is None:
+        return v
+    if isinstance(v, float):
+        return v if math.isfinite(v) else str(v)
+    if isinstance(v, (list, tuple)):
+        return [_json_value(t, dps) for t in v]
+    ctx = getattr(v, "context", None)  # an mpf of a private mpmath context
+    if ctx is not None:
+        return ctx.nstr(v, dps, strip_zeros=False) if ctx.isfinite(v) else str(v)
+    return v
+
+
+# -- quantities along the path (double precision) --------------------------------------
+
+def neck(system: sh.ShootingSystem, x, samples: int = 400) -> tuple[float, float]:
+    """(radius, ell) of the narrowest neck away from the ring; (inf, nan) if there is none.
+
+    A neck is a local minimum of r(ell) for 0 < ell < ell_p, where dr/dell = cos Theta
+    changes sign from - to +.  The ring itself (ell = 0) does not count: this is a
+    neck that forms away from the equator (the small necks of the second branch).
+    """
+    ts, rs, cs = [], [], []
+    for key in system.segment_keys():
+        _y, seg = system.run_segment(key, x, dense=True)
+        if seg is None:
+            continue
+        t = np.linspace(seg.t_min, seg.t_max, samples)
+        y = np.asarray(seg(t))
+        ts.append(t)
+        rs.append(y[pb.I_R])
+        cs.append(np.cos(y[pb.I_TH]))
+    t, r, c = (np.concatenate(v) for v in (ts, rs, cs))
+    order = np.argsort(t, kind="stable")
+    t, r, c = t[order], r[order], c[order]
+    best, where = math.inf, math.nan
+    for i in range(len(t) - 1):
+        if c[i] < 0 <= c[i + 1] and t[i] > 0:
+            w = c[i] / (c[i] - c[i + 1]) if c[i] != c[i + 1] else 0.0
+            rn = float(r[i] + w * (r[i + 1] - r[i]))
+            if rn < best:
+                best, where = rn, float(t[i] + w * (t[i + 1] - t[i]))
+    return best, where
+
+
+def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
     system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
     ev = system.evaluate(x)
-    return BranchPoint(r0, float(ev.totals[pb.I_E]), float(-4 * math.pi * x[1]),
-                       float((x[0] - 1) / r0 + cs))
+    tot = ev.totals
+    P0, Q0, lam = x[0], x[1], x[2]
+    mu, p = (lam, 0.0) if constraint == "area" else (0.0, lam)
+    a, v, m = tot[pb.I_A], tot[pb.I_V], tot[pb.I_M]
+    return {
+        "theta_dot0": (P0 - 1) / r0 + cs, "theta_ddot0": Q0 / r0, "mu": mu, "p": p,
+        "ell_p": x[4], "area": a, "volume": v, "total_mean_curvature": m,
+        "energy": tot[pb.I_E], "force": -4 * math.pi * Q0,
+        "force_scaling": 4 * math.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m),
+        "z_pole": tot[pb.I_Z],
+        "neck_radius": neck(system, x)[0] if with_neck else math.nan,
+    }
 
 
-def trace(constraint: str, cs: float, r_stop: float, ds_max: float = 0.3) -> Branch:
-    from . import continuation as co
+# -- tracing ----------------------------------------------------------------------------
 
-    out = co.follow_to(constraint, cs, r_stop, ds_max=ds_max)
-    if not out.success:
-        raise RuntimeError(out.message)
-    pts = [_evaluate(constraint, cs, r0, x, lay) for (r0, x), lay in zip(out.path, out.layouts)]
-    br = Branch(constraint, cs, pts)
-    br.folds = _folds(out.path, pts)
-    br.crossings = _crossings(pts)
-    return br
+def _run(constraint, cs, direction, *, r_min, disc_gap, ds_max, max_steps, progress):
+    x, layout = co.sphere_start(constraint, cs, co.BASE_FRACTIONS)
+    chart = co.Chart("r0", cs=cs, side=-1)
+    tr = co.Tracker(constraint, chart, x, layout, 0.0, float(direction), ds_max=ds_max)
+    pts = [BranchPoint(1.0, list(x), layout, point_quantities(constraint, cs, 1.0, x, layout))]
+    end = {"kind": "step_limit", "r0": 1.0, "message": f"{max_steps} steps taken"}
+    for _ in range(max_steps):
+        y_new = tr.propose()
+        if y_new is None or not tr.accept(y_new):
+            if not tr.shrink():
+                r_here = pts[-1].r0
+                end = {"kind": "stalled", "r0": r_here,
+                       "message": tr.message + f"; neck radius {pts[-1].q['neck_radius']:.3g}"}
+                break
+            continue
+        r0 = tr.value
+        xs = [float(v) for v in tr.y[:-1]]
+        try:
+            q = point_quantities(constraint, cs, r0, xs, tr.layout)
+        except ArithmeticError as exc:
+            end = {"kind": "stalled", "r0": r0, "message": f"evaluation failed: {exc}"}
+            break
+        pts.append(BranchPoint(r0, xs, tr.layout, q))
+        if progress:
+            progress(r0)
+        tr.maybe_relayout()
+        if r0 < r_min:
+            end = {"kind": "max_constriction", "r0": r0,
+                   "message": f"r0 < {r_min:g}: the limit r0 -> 0 is reached"}
+            break
+        if constraint == "area" and pb.SQRT2 - r0 < disc_gap:
+            end = {"kind": "disc_limit", "r0": r0,
+                   "message": f"sqrt(2) - r0 < {disc_gap:g}: the disc limit is reached"}
+            break
+        if constraint == "volume" and q["z_pole"] < 0 < pts[-2].q["z_pole"]:
+            end = {"kind": "self_contact", "r0": r0,
+                   "message": "z(l_p) < 0: the poles have crossed (self-contact passed)"}
+            break
+        if constraint == "volume" and r0 > pb.MAX_R0_VOLUME:
+            end = {"kind": "range", "r0": r0, "message": f"r0 > {pb.MAX_R0_VOLUME:g}"}
+            break
+    return Branch(constraint, cs, "sphere", direction, pts, end)
 
 
-def _arclength(path):
+def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = True,
+                   r_min: float = DEFAULT_R_MIN, disc_gap: float = DEFAULT_DISC_GAP,
+                   neck_threshold: float = DEFAULT_NECK_THRESHOLD, ds_max: float = 0.3,
+                   max_steps: int = 2000, progress=None) -> BranchSet:
+    """All of the solution curve through the sphere, with its folds, crossings and events."""
+    import time
+
+    constraint, cs, _r0, dps = pb.check_inputs(constraint, cs, 1.0, dps)
+    t0 = time.perf_counter()
+    runs = [_run(constraint, cs, d, r_min=r_min, disc_gap=disc_gap, ds_max=ds_max,
+                 max_steps=max_steps, progress=progress) for d in (-1, +1)]
+    bs = BranchSet(constraint, cs, dps, runs)
+    curve = bs.points
+    bs.folds = _folds(curve)
+    bs.events = _events(curve, constraint, neck_threshold) + [
+        {"kind": b.end["kind"], "r0": b.end["r0"], "message": b.end["message"]}
+        for b in runs]
+    bs.crossings = _crossings(curve)
+    for c in bs.crossings:
+        for i, r_close, r_open in gaps(curve, neck_threshold):
+            lo, hi = min(r_close, r_open), max(r_close, r_open)
+            if any(p[0] <= i < p[1] for p in c["piece_ranges"]) and lo <= c["r0"] <= hi:
+                c["in_gap"] = True
+    if refine:
+        from . import refine as rf
+
+        for f in bs.folds:
+            f.update(rf.refine_fold(constraint, cs, dps, curve, f["index"]))
+        for e in bs.events:
+            if e["kind"] in ("theta_dot0_zero", "self_contact") and "index" in e:
+                e.update(rf.refine_event(constraint, cs, dps, curve, e["index"], e["kind"]))
+        for c in bs.crossings:
+            c.update(rf.refine_crossing(constraint, cs, dps, curve, c))
+    bs.events.sort(key=lambda e: e.get("index", -1))
+    bs.seconds = time.perf_counter() - t0
+    return bs
+
+
+# -- folds, events, crossings on the double-precision path ------------------------------
+
+def _arclength(pts):
     s = [0.0]
-    for (r_a, x_a), (r_b, x_b) in zip(path, path[1:]):
-        d = [(b - a) / max(1.0, abs(b)) for a, b in zip(x_a[:5], x_b[:5])]
-        s.append(s[-1] + math.sqrt(sum(v * v for v in d) + (r_b - r_a) ** 2))
+    for a, b in zip(pts, pts[1:]):
+        d = [(vb - va) / max(1.0, abs(vb)) for va, vb in zip(a.x[:5], b.x[:5])]
+        s.append(s[-1] + math.sqrt(sum(v * v for v in d) + (b.r0 - a.r0) ** 2))
     return s
 
 
-def _folds(path, pts):
+def _folds(pts):
     rs = [p.r0 for p in pts]
-    s = _arclength(path)
+    s = _arclength(pts)
     folds = []
     for i in range(1, len(rs) - 1):
         if (rs[i] - rs[i - 1]) * (rs[i + 1] - rs[i]) < 0:
             a, b, c = np.polyfit(s[i - 1:i + 2], rs[i - 1:i + 2], 2)
             s_star = -b / (2 * a)
-            r_star = float(np.polyval([a, b, c], s_star))
-            e = np.polyfit(s[i - 1:i + 2], [p.energy for p in pts[i - 1:i + 2]], 2)
-            f = np.polyfit(s[i - 1:i + 2], [p.force for p in pts[i - 1:i + 2]], 2)
-            folds.append({"r0": r_star, "energy": float(np.polyval(e, s_star)),
-                          "force": float(np.polyval(f, s_star)),
-                          "kind": "minimum of r0" if a > 0 else "maximum of r0"})
+
+            def at(key, s_star=s_star, i=i):
+                coef = np.polyfit(s[i - 1:i + 2], [p.q[key] for p in pts[i - 1:i + 2]], 2)
+                return float(np.polyval(coef, s_star))
+
+            folds.append({"index": i, "r0": float(np.polyval([a, b, c], s_star)),
+                          "energy": at("energy"), "force": at("force"),
+                          "kind": "minimum of r0" if a > 0 else "maximum of r0",
+                          "refined": False, "digits": 4.0})
     return folds
 
 
-def _pieces(pts):
-    """Split into pieces on which r0 is monotone."""
-    pieces, cur = [], [pts[0]]
-    for p in pts[1:]:
-        if len(cur) >= 2 and (p.r0 - cur[-1].r0) * (cur[-1].r0 - cur[-2].r0) < 0:
-            pieces.append(cur)
-            cur = [cur[-1]]
-        cur.append(p)
-    pieces.append(cur)
-    return pieces
+def _events(pts, constraint, neck_threshold):
+    out = []
+    for i, (a, b) in enumerate(zip(pts, pts[1:])):
+        t = a.theta_dot0 / (a.theta_dot0 - b.theta_dot0) if a.theta_dot0 != b.theta_dot0 else 0
+        if a.theta_dot0 * b.theta_dot0 < 0:
+            out.append({"kind": "theta_dot0_zero", "index": i, "refined": False,
+                        "r0": a.r0 + t * (b.r0 - a.r0)})
+        if constraint == "volume" and a.z_pole * b.z_pole < 0:
+            t = a.z_pole / (a.z_pole - b.z_pole)
+            out.append({"kind": "self_contact", "index": i, "refined": False,
+                        "r0": a.r0 + t * (b.r0 - a.r0)})
+        na, nb = a.neck_radius, b.neck_radius
+        if (na >= neck_threshold) != (nb >= neck_threshold):
+            kind = "small_neck" if nb < neck_threshold else "neck_reopens"
+            out.append({"kind": kind, "index": i, "refined": False, "r0": b.r0 if
+                        kind == "small_neck" else a.r0, "neck_radius": min(na, nb),
+                        "threshold": neck_threshold})
+    for i, r_close, r_open in gaps(pts, neck_threshold):
+        for kind, r in (("neck_closes", r_close), ("neck_opens", r_open)):
+            out.append({"kind": kind, "index": i, "refined": False, "r0": r, "digits": 2.0,
+                        "gap": [pts[i].r0, pts[i + 1].r0],
+                        "message": "neck radius extrapolated linearly to zero; no smooth "
+                        "shapes are computed between the two (the continuation steps over)"})
+    return out
 
 
-def _interp(piece, r0):
-    rs = [p.r0 for p in piece]
-    es = [p.energy for p in piece]
+def _closing(p, q):
+    """r0 where the neck radius, linear in r0 through points p and q, reaches 0."""
+    if not (math.isfinite(p.neck_radius) and math.isfinite(q.neck_radius)) or \
+            p.neck_radius == q.neck_radius or p.r0 == q.r0:
+        return None
+    slope = (q.neck_radius - p.neck_radius) / (q.r0 - p.r0)
+    return q.r0 - q.neck_radius / slope
+
+
+def gaps(pts, neck_threshold):
+    """Steps across which the neck closes: both ends have a neck below the threshold and
+    its radius, extrapolated linearly in r0 from either side, vanishes inside the step.
+    There the smooth branch ends at a shape with a closed neck (two vesicles touching
+    at a point) and another begins; the continuation stepped over the singular family
+    between them.  Returns (i, r0 where the neck closes, r0 where it opens)."""
+    out = []
+    for i in range(1, len(pts) - 2):
+        a, b = pts[i], pts[i + 1]
+        if not (a.neck_radius < neck_threshold and b.neck_radius < neck_threshold):
+            continue
+        ra, rb = _closing(pts[i - 1], a), _closing(pts[i + 2], b)
+        lo, hi = min(a.r0, b.r0), max(a.r0, b.r0)
+        if ra is not None and rb is not None and lo < ra < hi and lo < rb < hi:
+            out.append((i, ra, rb))
+    return out
+
+
+def pieces(pts):
+    """Index ranges [i0, i1] on which r0 is monotone (adjacent pieces share a fold point)."""
+    out, i0 = [], 0
+    for i in range(1, len(pts) - 1):
+        if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0:
+            out.append((i0, i))
+            i0 = i
+    out.append((i0, len(pts) - 1))
+    return out
+
+
+def _interp(pts, piece, r0, key="energy"):
+    i0, i1 = piece
+    rs = [pts[i].r0 for i in range(i0, i1 + 1)]
+    vs = [pts[i].q[key] for i in range(i0, i1 + 1)]
     if rs[0] > rs[-1]:
-        rs, es = rs[::-1], es[::-1]
+        rs, vs = rs[::-1], vs[::-1]
     if not rs[0] <= r0 <= rs[-1]:
         return None
-    return float(np.interp(r0, rs, es))
+    return float(np.interp(r0, rs, vs))
 
 
 def _crossings(pts):
-    pieces = _pieces(pts)
+    ps = pieces(pts)
     out = []
-    for i in range(len(pieces)):
-        for j in range(i + 2, len(pieces)):  # adjacent pieces meet at a fold, not a crossing
-            lo = max(min(p.r0 for p in pieces[i]), min(p.r0 for p in pieces[j]))
-            hi = min(max(p.r0 for p in pieces[i]), max(p.r0 for p in pieces[j]))
+    for i in range(len(ps)):
+        for j in range(i + 2, len(ps)):  # adjacent pieces meet at a fold, not a crossing
+            ri = [pts[k].r0 for k in range(ps[i][0], ps[i][1] + 1)]
+            rj = [pts[k].r0 for k in range(ps[j][0], ps[j][1] + 1)]
+            lo, hi = max(min(ri), min(rj)), min(max(ri), max(rj))
             if not lo < hi:
                 continue
             grid = np.linspace(lo, hi, 400)
-            d = [(_interp(pieces[i], g) or 0) - (_interp(pieces[j], g) or 0) for g in grid]
+            d = [_interp(pts, ps[i], g) - _interp(pts, ps[j], g) for g in grid]
             for k in range(len(grid) - 1):
                 if d[k] == 0 or d[k] * d[k + 1] < 0:
                     t = d[k] / (d[k] - d[k + 1]) if d[k] != d[k + 1] else 0.0
                     r = float(grid[k] + t * (grid[k + 1] - grid[k]))
-                    out.append({"r0": r, "energy": _interp(pieces[i], r)})
+                    out.append({"r0": r, "energy": _interp(pts, ps[i], r), "pieces": [i, j],
+                                "piece_ranges": [list(ps[i]), list(ps[j])], "refined": False,
+                                "digits": 2.0})
     return out
+
+
+# -- cached tracing and the command line -----------------------------------------------
+
+def cache_key(constraint, cs, dps, refine, neck_threshold, r_min, disc_gap) -> str:
+    import hashlib
+    import json
+
+    from . import __version__
+
+    blob = json.dumps({"v": __version__, "what": "branches", "constraint": constraint,
+                       "cs": repr(float(cs)), "dps": dps, "refine": bool(refine),
+                       "neck": repr(float(neck_threshold)), "r_min": repr(float(r_min)),
+                       "disc_gap": repr(float(disc_gap))}, sort_keys=True)
+    return hashlib.sha256(blob.encode()).hexdigest()[:24]
+
+
+def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_NECK_THRESHOLD,
+                r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP, points=True, cache_dir=None,
+                use_cache=True, progress=None) -> dict:
+    """``trace_branches(...).to_json(points)``, read from or written to the on-disk cache
+    (atomic write; keyed by every input and the package version)."""
+    import json
+    import os
+    import pathlib
+
+    from . import sweep as sw
+
+    constraint, csf, _r0, dps = pb.check_inputs(constraint, cs, 1.0, dps)
+    key = cache_key(constraint, csf, dps, refine, neck_threshold, r_min, disc_gap)
+    root = pathlib.Path(cache_dir or os.environ.get(sw.CACHE_ENV) or sw.DEFAULT_CACHE)
+    path = root / f"branches-{key}.json"
+    if use_cache and path.is_file():
+        data = json.loads(path.read_text())
+        data["cached"] = True
+    else:
+        bs = trace_branches(constraint, csf, dps=dps, refine=refine,
+                            neck_threshold=neck_threshold, r_min=r_min, disc_gap=disc_gap,
+                            progress=progress)
+        data = bs.to_json(points=True)
+        if use_cache:
+            root.mkdir(parents=True, exist_ok=True)
+            sw.atomic_write(path, json.dumps(data, indent=1))
+        data["cached"] = False
+    if not points:
+        for b in data["branches"]:
+            b.pop("points", None)
+    return data
+
+
+def main(ns) -> int:
+    import json
+    import sys
+
+    def progress(r0):
+        progress.n += 1
+        if progress.n % 10 == 0:
+            sys.stderr.write(f"branches: step {progress.n}, r0 = {r0:.6g}\n")
+            sys.stderr.flush()
+    progress.n = 0
+
+    try:
+        neck = float(ns.neck_threshold)
+        if not (math.isfinite(neck) and 0 < neck < 1):
+            raise pb.InputError("neck-threshold", "a number in (0, 1)", ns.neck_threshold)
+        data = traced_json(ns.constraint, ns.cs, dps=ns.dps, refine=not ns.no_refine,
+                           neck_threshold=neck, points=ns.points, cache_dir=ns.cache,
+                           use_cache=not ns.no_cache, progress=progress)
+    except pb.InputError as exc:
+        sys.stderr.write(exc.cli_line("branches"))
+        return 2
+    except OSError as exc:
+        sys.stderr.write(f"ringvesicle branches: error: argument --cache: {exc}\n")
+        return 2
+    failed = [d for d in data["folds"] + data["events"] + data["crossings"]
+              if d.get("why") and not d.get("in_gap")]
+    if ns.json:
+        print(json.dumps(data, indent=1))
+    else:
+        print(f"constraint {data['constraint']}, cs = {data['cs']}, dps {data['dps']}, "
+              f"{data['seconds']} s{' (cached)' if data['cached'] else ''}")
+        for title, rows, keys in (("folds", data["folds"], ("kind", "r0", "energy", "force")),
+                                  ("crossings", data["crossings"], ("r0", "energy")),
+                                  ("events", data["events"], ("kind", "r0"))):
+            print(f"{title}:")
+            for d in rows:
+                cells = [f"{k} = {d[k]}" for k in keys if k in d]
+                note = (f"  [{d['digits']} digits]" if d.get("refined") else
+                        f"  [not refined: {d['why']}]" if d.get("why") else
+                        "  [double-precision estimate]")
+                print("  " + ", ".join(cells) + note)
+    return 1 if failed else 0

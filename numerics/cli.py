@@ -122,6 +122,32 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision digit check of each point")
 
+    sr = sub.add_parser(
+        "branches",
+        help="trace the solution curve through the sphere: folds, crossings, events",
+        description="Follow the curve of shapes through the sphere r0 = 1 in both directions "
+        "(double-precision pseudo-arclength continuation) to its limits (r0 -> 0, the disc "
+        "limit, self-contact), and print its folds (turning points in r0), energy crossings "
+        "and events (theta_dot0 = 0, self-contact, small or closing necks).  Folds, "
+        "theta_dot0 = 0, self-contact and crossings are refined at --dps digits (plus guard "
+        "digits).  A finished trace is cached on disk (--cache).  Exit status 0 traced, 1 "
+        "some refinement failed, 2 bad input.",
+    )
+    _shape_arguments(sr)
+    sr.add_argument("--dps", type=_int, default=15,
+                    help="digits of the refined folds, events and crossings (default 15)")
+    sr.add_argument("--json", action="store_true",
+                    help="print one JSON object with folds, crossings, events and branches")
+    sr.add_argument("--points", action="store_true",
+                    help="with --json: include every continuation point (double precision)")
+    sr.add_argument("--no-refine", action="store_true",
+                    help="skip the working-precision refinement (double-precision estimates)")
+    sr.add_argument("--neck-threshold", type=_real, default="0.01",
+                    help="a neck narrower than this counts as small (default 0.01)")
+    sr.add_argument("--cache", help="cache directory (default ./.ringvesicle-cache or "
+                    "$RINGVESICLE_CACHE)")
+    sr.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+
     sb = sub.add_parser(
         "bench",
         help="error against run time of our solver and its peers; stability report",
@@ -194,7 +220,7 @@ def _cmd_solve(ns) -> int:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
                       check_digits=not ns.no_check)
     except InputError as exc:
-        sys.stderr.write(f"ringvesicle solve: error: argument --{exc.argument}: {exc}\n")
+        sys.stderr.write(exc.cli_line("solve"))
         return EXIT_BAD_INPUT
     data = shape_json(shape)
     if ns.json:
@@ -214,7 +240,7 @@ def _cmd_asymptotic(ns) -> int:
     try:
         pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps)
     except InputError as exc:
-        sys.stderr.write(f"ringvesicle asymptotic: error: argument --{exc.argument}: {exc}\n")
+        sys.stderr.write(exc.cli_line("asymptotic"))
         return EXIT_BAD_INPUT
     data = {"regime": ns.regime, "constraint": ns.constraint, "cs": ns.cs, "r0": ns.r0,
             "dps": ns.dps}
@@ -251,6 +277,12 @@ def _cmd_sweep(ns) -> int:
     return sweep.main(ns)
 
 
+def _cmd_branches(ns) -> int:
+    from . import branches
+
+    return branches.main(ns)
+
+
 def _cmd_bench(ns) -> int:
     from . import bench
 
@@ -261,7 +293,7 @@ def main(argv=None) -> int:
     ap = build_parser()
     ns = ap.parse_args(argv)
     commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "bench": _cmd_bench,
-                "sweep": _cmd_sweep}
+                "sweep": _cmd_sweep, "branches": _cmd_branches}
     if ns.command in commands:
         try:
             return commands[ns.command](ns)

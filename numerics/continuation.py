@@ -104,8 +104,9 @@ def sphere_start(constraint, cs, fractions):
     return x, layout
 
 
-def _relayout(system: sh.ShootingSystem, x, fractions):
-    """Move the nodes to fixed fractions of the current ell_p (after a large change)."""
+def _relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
+    """Move the nodes to fixed fractions of the current ell_p (after a large change), or
+    to the given absolute ``nodes``; returns (x, layout) of the same shape."""
     ends = {}
     b = system.b
     segs = {}
@@ -113,7 +114,7 @@ def _relayout(system: sh.ShootingSystem, x, fractions):
         y, dense = system.run_segment(key, x, dense=True)
         ends[key], segs[key] = y, dense
     ell_p = float(x[4])
-    new_nodes = tuple(f * ell_p for f in fractions)
+    new_nodes = tuple(nodes) if nodes is not None else tuple(f * ell_p for f in fractions)
     old = system.layout.nodes
     keys = system.segment_keys()
 

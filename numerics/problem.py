@@ -36,7 +36,13 @@ class InputError(ValueError):
     def __init__(self, argument: str, expected: str, got):
         self.argument = argument
         self.expected = expected
+        self.got = got
         super().__init__(f"{argument}: expected {expected}, got {got!r}")
+
+    def cli_line(self, command: str) -> str:
+        """The one line the command line prints for this error."""
+        return (f"ringvesicle {command}: error: argument --{self.argument}: expected "
+                f"{self.expected}, got {self.got!r}\n")
 
 
 def _finite_real(name, value):

@@ -233,19 +233,28 @@ class ShootingSystem:
         res, totals = self.assemble(x, ends)
         return Evaluation(res, ends, totals)
 
+    def column(self, x, base: Evaluation, i: int, h):
+        """Residual after x[i] += h, re-integrating only the segments x[i] enters."""
+        xp = list(x)
+        xp[i] = x[i] + h
+        ends = dict(base.ends)
+        for key in self.depends(i):
+            ends[key] = self.run_segment(key, xp)[0]
+        return self.assemble(xp, ends)[0]
+
     def jacobian(self, x, base: Evaluation):
-        n = self.n
-        cols = []
-        for i in range(n):
-            h = self.b.fd_step(x[i])
-            xp = list(x)
-            xp[i] = x[i] + h
-            ends = dict(base.ends)
-            for key in self.depends(i):
-                ends[key] = self.run_segment(key, xp)[0]
-            res, _ = self.assemble(xp, ends)
-            cols.append([(a - c) / h for a, c in zip(res, base.residual)])
-        return [[cols[j][i] for j in range(n)] for i in range(n)]
+        return _fd_jacobian(self, x, base)
+
+
+def _fd_jacobian(system, x, base: Evaluation):
+    """Forward differences, one ``system.column`` per unknown."""
+    n = system.n
+    cols = []
+    for i in range(n):
+        h = system.b.fd_step(x[i])
+        res = system.column(x, base, i, h)
+        cols.append([(a - c) / h for a, c in zip(res, base.residual)])
+    return [[cols[j][i] for j in range(n)] for i in range(n)]
 
 
 @dataclass
@@ -354,3 +363,45 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         else:
             fresh = False
     return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
+
+
+class FixedUnknownSystem:
+    """The shooting system with unknown ``k`` held at ``value`` and r0 solved for instead.
+
+    Near a fold r0 is a bad parameter (the Jacobian of F(x; r0) is singular there);
+    an unknown that moves monotonically through the fold is a good one.  The unknown
+    vector keeps its layout: slot k carries r0.  r0 enters only the equator segment.
+    """
+
+    def __init__(self, base: ShootingSystem, k: int, value):
+        if not 0 <= k < N_HEAD:
+            raise ValueError(f"k: expected a head unknown 0..{N_HEAD - 1}, got {k}")
+        self.base, self.k = base, k
+        self.value = base.b.num(value)
+        self.b, self.n, self.layout = base.b, base.n, base.layout
+
+    def split(self, y):
+        """(x with slot k = value, r0 = y[k])."""
+        x = list(y)
+        r0, x[self.k] = x[self.k], self.value
+        return x, r0
+
+    def evaluate(self, y):
+        x, self.base.r0 = self.split(y)
+        return self.base.evaluate(x)
+
+    def column(self, y, ev: Evaluation, i: int, h):
+        base = self.base
+        x, r0 = self.split(y)
+        if i != self.k:
+            base.r0 = r0
+            return base.column(x, ev, i, h)
+        base.r0 = r0 + h
+        ends = dict(ev.ends)
+        ends["eq"] = base.seg_equator(x)[0]
+        res = base.assemble(x, ends)[0]
+        base.r0 = r0
+        return res
+
+    def jacobian(self, y, ev: Evaluation):
+        return _fd_jacobian(self, y, ev)

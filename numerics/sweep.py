@@ -151,7 +151,7 @@ def main(ns) -> int:
         rows = sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps,
                      check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress)
     except pb.InputError as exc:
-        sys.stderr.write(f"ringvesicle sweep: error: argument --{exc.argument}: {exc}\n")
+        sys.stderr.write(exc.cli_line("sweep"))
         return 2
     text = render(rows, fmt)
     if out is None:

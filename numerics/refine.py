@@ -1,0 +1,231 @@
+"""Folds, events and energy crossings of a traced branch, refined at the working precision.
+
+The double-precision path of ``numerics.branches`` brackets each feature
+between path points; here it is refined with Newton at wp = dps + guard
+digits (``solver.guard_digits``) on the same multiple-shooting system:
+
+* near a fold r0 is a bad parameter, so the branch is parametrised by the
+  head unknown x_k that changes most between the bracketing points
+  (``shooting.FixedUnknownSystem``: x_k held, r0 solved for).  The fold is the
+  extremum of r0(x_k), found by successive parabolic interpolation.  r0 at
+  the extremum is insensitive to the error d in its location (it moves by
+  O(d^2)), so the fold r0 comes out to the working precision once d is
+  below about 10^(-wp/2);
+* an event (theta_dot0 = 0, z(l_p) = 0) is a zero of its function of x_k,
+  found by the secant method from the bracket;
+* an energy crossing is a zero of h_B(piece i) - h_B(piece j) at fixed r0
+  (secant in r0; each value two solves at fixed r0, one per piece).
+
+``digits`` of a result is -log10 of the last change of the refined r0
+(capped at dps): a convergence estimate, not a precision-doubling check.
+"""
+
+from __future__ import annotations
+
+from . import shooting as sh
+from . import solver as sv
+
+
+class RefineError(ArithmeticError):
+    """A refinement step did not converge."""
+
+
+def _head_index(a, b) -> int:
+    """Head unknown that changes most (relative) from point a to point b."""
+    best, k = -1.0, 0
+    for i in range(sh.N_HEAD):
+        d = abs(b.x[i] - a.x[i]) / max(1.0, abs(b.x[i]))
+        if d > best:
+            best, k = d, i
+    return k
+
+
+class _Parametrised:
+    """Solves at fixed x_k (r0 free) at the working precision, on one node layout."""
+
+    def __init__(self, constraint, cs, dps, seed_point, k):
+        self.dps, self.k = dps, k
+        self.wp = dps + sv.guard_digits(constraint, seed_point.r0)
+        self.ctx, self.base = sv._mp_system(constraint, cs, seed_point.r0, seed_point.x,
+                                            seed_point.layout.nodes, self.wp)
+        self.layout = seed_point.layout
+        self.J = None
+        self.solved = []  # (v, r0, q, y)
+
+    def y_of(self, point):
+        y = list(point.x)
+        y[self.k] = point.r0
+        return y
+
+    def solve(self, v, y_guess):
+        ctx = self.ctx
+        system = sh.FixedUnknownSystem(self.base, self.k, v)
+        out = sh.newton(system, y_guess, self.dps + 2, self.J, max_iter=30)
+        if not out.converged:
+            raise RefineError(f"Newton at x_{self.k} = {float(v):.12g}: {out.status}")
+        self.J = out.jacobian
+        x, r0 = system.split(out.x)
+        self.base.r0 = r0
+        q = sv._quantities(ctx, self.base, x, out.evaluation)
+        self.solved.append((ctx.mpf(v), r0, q, list(out.x)))
+        return r0, q, list(out.x)
+
+    def guess(self, v):
+        """Linear interpolation in v between the two nearest solved points."""
+        pts = sorted(self.solved, key=lambda s: abs(s[0] - v))[:2]
+        if len(pts) == 1 or pts[0][0] == pts[1][0]:
+            return list(pts[0][3])
+        (v0, _r0, _q0, y0), (v1, _r1, _q1, y1) = pts
+        t = (v - v0) / (v1 - v0)
+        return [a + t * (b - a) for a, b in zip(y0, y1)]
+
+
+def _on_layout_of(constraint, cs, pts, i, idx):
+    """A copy of ``pts`` in which the points ``idx`` are re-expressed on point i's nodes
+    (the same shapes; the node states read off their dense profiles)."""
+    from . import branches as br
+    from . import continuation as co
+
+    out = list(pts)
+    lay = pts[i].layout
+    for j in idx:
+        p = pts[j]
+        if p.layout != lay:
+            system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, p.r0, p.layout)
+            x, _ = co._relayout(system, list(p.x), nodes=lay.nodes)
+            out[j] = br.BranchPoint(p.r0, x, sh.Layout(lay.nodes, lay.s0), p.q)
+    return out
+
+
+def _result(ctx, q, r0, dps, last_change, it, kind_extra=None):
+    digits = float(dps) if last_change == 0 else min(float(dps), max(
+        0.0, float(-ctx.log10(abs(last_change)))))
+    # mpf values at the working precision; ``BranchSet.to_json`` prints dps digits
+    out = {"r0": r0, "energy": q["energy"], "force": q["force"],
+           "theta_dot0": q["theta_dot0"], "z_pole": q["z_pole"], "refined": True,
+           "digits": round(digits, 1), "iterations": it}
+    if kind_extra:
+        out.update(kind_extra)
+    return out
+
+
+def refine_fold(constraint, cs, dps, pts, i, max_iter=25) -> dict:
+    """The fold bracketed by path points i-1, i, i+1, at the working precision."""
+    idx = [i - 1, i, i + 1]
+    pts = _on_layout_of(constraint, cs, pts, i, idx)
+    k = _head_index(pts[i - 1], pts[i + 1])
+    par = _Parametrised(constraint, cs, dps, pts[i], k)
+    ctx = par.ctx
+    try:
+        for j in idx:
+            par.solve(pts[j].x[k], par.y_of(pts[j]))
+        tol_v = ctx.mpf(10) ** (-(par.wp // 2 + 1))
+        last = None
+        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
+            three = sorted(par.solved, key=lambda s: s[1], reverse=pts[i].r0 > pts[i - 1].r0)
+            (v0, r0a, _, _), (v1, r0b, _, _), (v2, r0c, _, _) = sorted(three[:3])
+            # vertex of the parabola through (v, r0) at the three best points
+            num = (v1 - v0) ** 2 * (r0b - r0c) - (v1 - v2) ** 2 * (r0b - r0a)
+            den = (v1 - v0) * (r0b - r0c) - (v1 - v2) * (r0b - r0a)
+            if den == 0:
+                break
+            v_star = v1 - num / (2 * den)
+            r_star, q_star, _ = par.solve(v_star, par.guess(v_star))
+            change = r_star - (last if last is not None else r0b)
+            last = r_star
+            spread = max(abs(v0 - v_star), abs(v2 - v_star))
+            if abs(change) < ctx.mpf(10) ** (-(dps + 2)) or spread < tol_v:
+                break
+        best = max(par.solved, key=lambda s: s[1]) if pts[i].r0 > pts[i - 1].r0 else min(
+            par.solved, key=lambda s: s[1])
+        return _result(ctx, best[2], best[1], dps, change, it, {"parameter": k})
+    except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
+        return {"refined": False, "why": str(exc)}
+
+
+_EVENT_VALUE = {"theta_dot0_zero": "theta_dot0", "self_contact": "z_pole"}
+
+
+def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
+    """A zero of the event function between path points i and i+1."""
+    key = _EVENT_VALUE[kind]
+    pts = _on_layout_of(constraint, cs, pts, i, [i, i + 1])
+    k = _head_index(pts[i], pts[i + 1])
+    par = _Parametrised(constraint, cs, dps, pts[i], k)
+    ctx = par.ctx
+    tol = ctx.mpf(10) ** (-(dps + 2))
+    try:
+        a = (ctx.mpf(pts[i].x[k]),) + par.solve(pts[i].x[k], par.y_of(pts[i]))[:2]
+        b = (ctx.mpf(pts[i + 1].x[k]),) + par.solve(pts[i + 1].x[k], par.y_of(pts[i + 1]))[:2]
+        fa, fb = a[2][key], b[2][key]
+        if fa * fb > 0:
+            return {"refined": False, "why": "no sign change at the working precision"}
+        change = ctx.mpf(1)
+        side = 0
+        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
+            v = (a[0] * fb - b[0] * fa) / (fb - fa)  # regula falsi, Illinois variant
+            r0, q, _ = par.solve(v, par.guess(v))
+            f = q[key]
+            change = r0 - (a[1] if abs(v - a[0]) < abs(v - b[0]) else b[1])
+            if abs(f) < tol:
+                break
+            if f * fb < 0:
+                a, fa = b, fb
+                side = 0
+            else:
+                fa = fa / 2 if side == 1 else fa
+                side = 1
+            b, fb = (v, r0, q), f
+        return _result(ctx, q, r0, dps, change, it, {"parameter": k, "residual": f})
+    except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
+        return {"refined": False, "why": str(exc)}
+
+
+def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
+    """Solve at fixed r0 on a monotone piece (seeded by the nearest path point there)."""
+    i0, i1 = piece
+    j = min(range(i0, i1 + 1), key=lambda t: abs(pts[t].r0 - r0))
+    seed = pts[j]
+    key = (tuple(piece), seed.layout)
+    if key not in cache:
+        cache[key] = None
+    wp = dps + sv.guard_digits(constraint, float(r0))
+    ctx, system = sv._mp_system(constraint, cs, float(r0), seed.x, seed.layout.nodes, wp)
+    system.r0 = ctx.mpf(r0)
+    guess = cache[key] or seed.x
+    out = sh.newton(system, guess, dps + 2, None, max_iter=30)
+    if not out.converged:
+        raise RefineError(f"Newton at r0 = {float(r0):.10g}: {out.status}")
+    cache[key] = list(out.x)
+    return ctx, sv._quantities(ctx, system, out.x, out.evaluation)
+
+
+def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
+    """h_B equal on two pieces: secant in r0 on the energy difference."""
+    p1, p2 = crossing["piece_ranges"]
+    if crossing.get("in_gap"):
+        return {"refined": False, "why": "inside a vanishing-neck gap (no smooth shapes)"}
+    cache1, cache2 = {}, {}
+    r_a = crossing["r0"] * (1 - 2e-3)
+    r_b = crossing["r0"] * (1 + 2e-3)
+    try:
+        ctx, qa = _solve_at(constraint, cs, dps, pts, p1, r_a, cache1)
+        _, qa2 = _solve_at(constraint, cs, dps, pts, p2, r_a, cache2)
+        _, qb = _solve_at(constraint, cs, dps, pts, p1, r_b, cache1)
+        _, qb2 = _solve_at(constraint, cs, dps, pts, p2, r_b, cache2)
+        ra, rb = ctx.mpf(r_a), ctx.mpf(r_b)
+        fa, fb = qa["energy"] - qa2["energy"], qb["energy"] - qb2["energy"]
+        change = rb - ra
+        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
+            if fb == fa:
+                break
+            r = rb - fb * (rb - ra) / (fb - fa)
+            _, q1 = _solve_at(constraint, cs, dps, pts, p1, r, cache1)
+            _, q2 = _solve_at(constraint, cs, dps, pts, p2, r, cache2)
+            ra, fa, rb, fb = rb, fb, r, q1["energy"] - q2["energy"]
+            change = rb - ra
+            if abs(change) < ctx.mpf(10) ** (-(dps + 1)) or fb == 0:
+                break
+        return _result(ctx, q1, rb, dps, change, it)
+    except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
+        return {"refined": False, "why": str(exc)}
