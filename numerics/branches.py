@@ -54,7 +54,7 @@ DEFAULT_DISC_GAP = 0.03
 DEFAULT_NECK_THRESHOLD = 0.01
 QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
                  "total_mean_curvature", "energy", "force", "force_scaling", "z_pole",
-                 "neck_radius")
+                 "neck_radius", "z_contact")
 
 
 @dataclass
@@ -91,6 +91,8 @@ class BranchSet:
     cs: float
     dps: int
     branches: list
+    curves: list = field(default_factory=list)  # connected curves of points
+    pieces: list = field(default_factory=list)  # (i0, i1) in all_points, r0 monotone
     folds: list = field(default_factory=list)
     crossings: list = field(default_factory=list)
     events: list = field(default_factory=list)
@@ -108,6 +110,11 @@ class BranchSet:
         for b in up:
             pts.extend(b.points[1:] if pts else b.points)
         return pts
+
+    @property
+    def all_points(self):
+        """The curves concatenated (indices of folds, events and pieces refer to this)."""
+        return [p for c in self.curves for p in c]
 
     def to_json(self, points: bool = False) -> dict:
         """JSON-ready: refined numbers (mpf) as strings of dps digits, double-precision
@@ -146,34 +153,83 @@ def _json_value(v, dps):
 
 # -- quantities along the path (double precision) --------------------------------------
 
-def neck(system: sh.ShootingSystem, x, samples: int = 400) -> tuple[float, float]:
-    """(radius, ell) of the narrowest neck away from the ring; (inf, nan) if there is none.
+def profile_features(system: sh.ShootingSystem, x, samples: int = 400):
+    """(neck radius, its ell, lowest interior minimum of z) of a shape.
 
     A neck is a local minimum of r(ell) for 0 < ell < ell_p, where dr/dell = cos Theta
-    changes sign from - to +.  The ring itself (ell = 0) does not count: this is a
-    neck that forms away from the equator (the small necks of the second branch).
+    changes sign from - to +; (inf, nan) if there is none.  The ring itself (ell = 0)
+    does not count: this is a neck that forms away from the equator (the small necks
+    of the second branch).  The interior minima of z (dz/dell = sin Theta from - to +)
+    are where a lowered central region can touch its mirror image (self-contact away
+    from the poles); inf if there is none.
     """
-    ts, rs, cs = [], [], []
-    for key in system.segment_keys():
-        _y, seg = system.run_segment(key, x, dense=True)
+    ts, rs, cs, zs, ss, segs = [], [], [], [], [], []
+    # z is integrated per segment: from 0 at each segment's start (equator, interior
+    # nodes) and relative to the pole on the pole segment; shift to the height above
+    # the equatorial plane
+    keys = system.segment_keys()
+    runs = {key: system.run_segment(key, x, dense=True) for key in keys}
+    z_start, shift = {}, 0.0
+    for key in keys[:-1]:
+        z_start[key] = shift
+        shift += runs[key][0][pb.I_Z]
+    z_start["pole"] = shift - runs["pole"][0][pb.I_Z]  # = z(l_p), the pole height
+    for key in keys:
+        _y, seg = runs[key]
         if seg is None:
             continue
+        segs.append(seg)
         t = np.linspace(seg.t_min, seg.t_max, samples)
         y = np.asarray(seg(t))
         ts.append(t)
         rs.append(y[pb.I_R])
         cs.append(np.cos(y[pb.I_TH]))
-    t, r, c = (np.concatenate(v) for v in (ts, rs, cs))
+        zs.append(y[pb.I_Z] + z_start[key])
+        ss.append(np.sin(y[pb.I_TH]))
+    t, r, c, z, sn = (np.concatenate(v) for v in (ts, rs, cs, zs, ss))
     order = np.argsort(t, kind="stable")
-    t, r, c = t[order], r[order], c[order]
+    t, r, c, z, sn = t[order], r[order], c[order], z[order], sn[order]
+    z_low = math.inf
+    for i in range(len(t) - 1):
+        if sn[i] < 0 <= sn[i + 1] and t[i] > 0:
+            z_low = min(z_low, float(min(z[i], z[i + 1])))
     best, where = math.inf, math.nan
     for i in range(len(t) - 1):
         if c[i] < 0 <= c[i + 1] and t[i] > 0:
             w = c[i] / (c[i] - c[i + 1]) if c[i] != c[i + 1] else 0.0
             rn = float(r[i] + w * (r[i + 1] - r[i]))
-            if rn < best:
-                best, where = rn, float(t[i] + w * (t[i + 1] - t[i]))
-    return best, where
+            if rn < 2 * best:
+                tn, rn = _neck_refined(segs, t[i], t[i + 1], rn)
+                if rn < best:
+                    best, where = rn, tn
+    return best, where, z_low
+
+
+def _neck_refined(segs, a, b, r_guess):
+    """Locate cos Theta = 0 between a and b on the dense output (a neck narrower than
+    the sampling step would otherwise be missed by a factor of the step over its width)."""
+    from scipy.optimize import brentq
+
+    seg = next((g for g in segs if min(g.t_min, g.t_max) <= a and b <= max(g.t_min, g.t_max)),
+               None)
+    if seg is None:
+        return 0.5 * (a + b), r_guess
+
+    def cos_theta(ell):
+        return math.cos(float(seg(ell)[pb.I_TH]))
+
+    try:
+        t = brentq(cos_theta, a, b, xtol=1e-14, rtol=1e-12)
+    except ValueError:
+        return 0.5 * (a + b), r_guess
+    return t, float(seg(t)[pb.I_R])
+
+
+def _features(system, x, z_pole, with_neck):
+    if not with_neck:
+        return {"neck_radius": math.nan, "z_contact": z_pole}
+    radius, _ell, z_low = profile_features(system, x)
+    return {"neck_radius": radius, "z_contact": min(z_pole, z_low)}
 
 
 def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
@@ -189,25 +245,37 @@ def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
         "energy": tot[pb.I_E], "force": -4 * math.pi * Q0,
         "force_scaling": 4 * math.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m),
         "z_pole": tot[pb.I_Z],
-        "neck_radius": neck(system, x)[0] if with_neck else math.nan,
+        **_features(system, x, tot[pb.I_Z], with_neck),
     }
 
 
 # -- tracing ----------------------------------------------------------------------------
 
-def _run(constraint, cs, direction, *, r_min, disc_gap, ds_max, max_steps, progress):
-    x, layout = co.sphere_start(constraint, cs, co.BASE_FRACTIONS)
+def _run(constraint, cs, direction, *, r_min, disc_gap, ds_max, max_steps, progress,
+         neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere"):
+    """One continuation run in ln r0 from ``start`` = (r0, x, layout) (default: the sphere)."""
+    if start is None:
+        x, layout = co.sphere_start(constraint, cs, co.BASE_FRACTIONS)
+        start = (1.0, x, layout)
+    r_start, x, layout = start
     chart = co.Chart("r0", cs=cs, side=-1)
-    tr = co.Tracker(constraint, chart, x, layout, 0.0, float(direction), ds_max=ds_max)
-    pts = [BranchPoint(1.0, list(x), layout, point_quantities(constraint, cs, 1.0, x, layout))]
-    end = {"kind": "step_limit", "r0": 1.0, "message": f"{max_steps} steps taken"}
+    tr = co.Tracker(constraint, chart, x, layout, chart.eta(r_start), float(direction),
+                    ds_max=ds_max)
+    pts = [BranchPoint(r_start, list(x), layout,
+                       point_quantities(constraint, cs, r_start, x, layout))]
+    end = {"kind": "step_limit", "r0": r_start, "message": f"{max_steps} steps taken"}
     for _ in range(max_steps):
         y_new = tr.propose()
         if y_new is None or not tr.accept(y_new):
             if not tr.shrink():
-                r_here = pts[-1].r0
-                end = {"kind": "stalled", "r0": r_here,
-                       "message": tr.message + f"; neck radius {pts[-1].q['neck_radius']:.3g}"}
+                r_here, neck_here = pts[-1].r0, pts[-1].q["neck_radius"]
+                if neck_here < neck_threshold:
+                    end = {"kind": "neck_closes", "r0": r_here, "neck_radius": neck_here,
+                           "message": f"the neck radius falls to {neck_here:.3g} as r0 -> "
+                           f"{r_here:.7g}: the smooth branch ends where the neck pinches off"}
+                else:
+                    end = {"kind": "stalled", "r0": r_here,
+                           "message": tr.message + f"; neck radius {neck_here:.3g}"}
                 break
             continue
         r0 = tr.value
@@ -229,14 +297,17 @@ def _run(constraint, cs, direction, *, r_min, disc_gap, ds_max, max_steps, progr
             end = {"kind": "disc_limit", "r0": r0,
                    "message": f"sqrt(2) - r0 < {disc_gap:g}: the disc limit is reached"}
             break
-        if constraint == "volume" and q["z_pole"] < 0 < pts[-2].q["z_pole"]:
+        if constraint == "volume" and q["z_contact"] < 0 < pts[-2].q["z_contact"]:
+            where = "the poles have" if q["z_contact"] == q["z_pole"] else \
+                "the central region has"
             end = {"kind": "self_contact", "r0": r0,
-                   "message": "z(l_p) < 0: the poles have crossed (self-contact passed)"}
+                   "message": f"z < 0: {where} crossed the equatorial plane (self-contact "
+                   "passed)"}
             break
         if constraint == "volume" and r0 > pb.MAX_R0_VOLUME:
             end = {"kind": "range", "r0": r0, "message": f"r0 > {pb.MAX_R0_VOLUME:g}"}
             break
-    return Branch(constraint, cs, "sphere", direction, pts, end)
+    return Branch(constraint, cs, label, direction, pts, end)
 
 
 def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = True,
@@ -248,17 +319,40 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
 
     constraint, cs, _r0, dps = pb.check_inputs(constraint, cs, 1.0, dps)
     t0 = time.perf_counter()
-    runs = [_run(constraint, cs, d, r_min=r_min, disc_gap=disc_gap, ds_max=ds_max,
-                 max_steps=max_steps, progress=progress) for d in (-1, +1)]
+    kw = dict(r_min=r_min, disc_gap=disc_gap, ds_max=ds_max, max_steps=max_steps,
+              progress=progress, neck_threshold=neck_threshold)
+    runs = [_run(constraint, cs, d, **kw) for d in (-1, +1)]
     bs = BranchSet(constraint, cs, dps, runs)
-    curve = bs.points
-    bs.folds = _folds(curve)
-    bs.events = _events(curve, constraint, neck_threshold) + [
-        {"kind": b.end["kind"], "r0": b.end["r0"], "message": b.end["message"]}
-        for b in runs]
-    bs.crossings = _crossings(curve)
+    bs.curves = [bs.points]
+    if not any(b.end["kind"] == "max_constriction" for b in runs):
+        mc = _max_constriction_run(constraint, cs, kw)
+        runs.append(mc)
+        if len(mc.points) > 1:
+            bs.curves.append(mc.points)
+    pts = bs.all_points
+    offset = 0
+    for ci, curve in enumerate(bs.curves):
+        for f in _folds(curve):
+            bs.folds.append(dict(f, index=f["index"] + offset, curve=ci))
+        for e in _events(curve, constraint, neck_threshold):
+            bs.events.append(dict(e, index=e["index"] + offset, curve=ci))
+        for p0, p1 in pieces(curve):
+            bs.pieces.append((p0 + offset, p1 + offset))
+        offset += len(curve)
+    for b in runs:
+        e = {"kind": b.end["kind"], "r0": b.end["r0"], "message": b.end["message"],
+             "run": f"{b.start} {'+' if b.direction > 0 else '-'}"}
+        if e["kind"] == "self_contact":  # the run stopped past it; the event is refined
+            e["kind"], e["reason"] = "branch_end", "self_contact passed"
+        if e["kind"] == "neck_closes" and len(b.points) > 2:
+            # the run creeps up to the closure: its last steps bound the limit r0
+            e["digits"] = round(min(15.0, -math.log10(max(1e-16, abs(
+                b.points[-1].r0 - b.points[-2].r0)))), 1)
+            e["neck_radius"] = b.end["neck_radius"]
+        bs.events.append(e)
+    bs.crossings = _crossings(pts, bs.pieces)
     for c in bs.crossings:
-        for i, r_close, r_open in gaps(curve, neck_threshold):
+        for i, r_close, r_open in gaps(pts, neck_threshold):
             lo, hi = min(r_close, r_open), max(r_close, r_open)
             if any(p[0] <= i < p[1] for p in c["piece_ranges"]) and lo <= c["r0"] <= hi:
                 c["in_gap"] = True
@@ -266,15 +360,46 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
         from . import refine as rf
 
         for f in bs.folds:
-            f.update(rf.refine_fold(constraint, cs, dps, curve, f["index"]))
+            f.update(rf.refine_fold(constraint, cs, dps, pts, f["index"]))
         for e in bs.events:
-            if e["kind"] in ("theta_dot0_zero", "self_contact") and "index" in e:
-                e.update(rf.refine_event(constraint, cs, dps, curve, e["index"], e["kind"]))
+            if "index" in e and (e["kind"] == "theta_dot0_zero" or (
+                    e["kind"] == "self_contact" and e.get("where") == "poles")):
+                e.update(rf.refine_event(constraint, cs, dps, pts, e["index"], e["kind"]))
+            elif e["kind"] == "self_contact" and "index" in e:
+                e.update(rf.refine_contact(constraint, cs, pts, e["index"]))
         for c in bs.crossings:
-            c.update(rf.refine_crossing(constraint, cs, dps, curve, c))
+            c.update(rf.refine_crossing(constraint, cs, dps, pts, c))
     bs.events.sort(key=lambda e: e.get("index", -1))
     bs.seconds = time.perf_counter() - t0
     return bs
+
+
+# c_s up to which the curve through the sphere reaches r0 -> 0 without folds (Tables I,
+# IV: the folds appear above 2.7 for fixed area, above 2.25 for fixed volume)
+CS_SIMPLE = {"area": 2.0, "volume": 2.0}
+MC_START = 0.02  # r0 of the start on the maximum-constriction side
+
+
+def _max_constriction_run(constraint, cs, kw) -> Branch:
+    """The curve that reaches r0 -> 0, when it is not the one through the sphere: start
+    on the sphere's curve at c_s = CS_SIMPLE and r0 = MC_START, continue in c_s at fixed
+    r0 to the requested c_s, then follow it in r0 upwards."""
+    cs_lo = min(cs, CS_SIMPLE[constraint])
+    first = co.follow_to(constraint, cs_lo, MC_START)
+    why = None
+    if first.success:
+        second = co.follow_cs(constraint, MC_START, cs_lo, cs, first.point.x,
+                              first.point.layout)
+        if second.success:
+            p = second.point
+            return _run(constraint, cs, +1, start=(MC_START, p.x, p.layout),
+                        label="max_constriction", **kw)
+        why = second.message
+    else:
+        why = first.message
+    return Branch(constraint, cs, "max_constriction", +1, [], {
+        "kind": "not_started", "r0": MC_START,
+        "message": f"no start at r0 = {MC_START} on the maximum-constriction side: {why}"})
 
 
 # -- folds, events, crossings on the double-precision path ------------------------------
@@ -314,10 +439,12 @@ def _events(pts, constraint, neck_threshold):
         if a.theta_dot0 * b.theta_dot0 < 0:
             out.append({"kind": "theta_dot0_zero", "index": i, "refined": False,
                         "r0": a.r0 + t * (b.r0 - a.r0)})
-        if constraint == "volume" and a.z_pole * b.z_pole < 0:
-            t = a.z_pole / (a.z_pole - b.z_pole)
+        if constraint == "volume" and a.z_contact * b.z_contact < 0:
+            t = a.z_contact / (a.z_contact - b.z_contact)
+            at_pole = a.z_contact == a.z_pole and b.z_contact == b.z_pole
             out.append({"kind": "self_contact", "index": i, "refined": False,
-                        "r0": a.r0 + t * (b.r0 - a.r0)})
+                        "r0": a.r0 + t * (b.r0 - a.r0),
+                        "where": "poles" if at_pole else "central region"})
         na, nb = a.neck_radius, b.neck_radius
         if (na >= neck_threshold) != (nb >= neck_threshold):
             kind = "small_neck" if nb < neck_threshold else "neck_reopens"
@@ -382,11 +509,12 @@ def _interp(pts, piece, r0, key="energy"):
     return float(np.interp(r0, rs, vs))
 
 
-def _crossings(pts):
-    ps = pieces(pts)
+def _crossings(pts, ps):
     out = []
     for i in range(len(ps)):
-        for j in range(i + 2, len(ps)):  # adjacent pieces meet at a fold, not a crossing
+        for j in range(i + 1, len(ps)):
+            if ps[j][0] == ps[i][1]:
+                continue  # adjacent pieces meet at a fold, not a crossing
             ri = [pts[k].r0 for k in range(ps[i][0], ps[i][1] + 1)]
             rj = [pts[k].r0 for k in range(ps[j][0], ps[j][1] + 1)]
             lo, hi = max(min(ri), min(rj)), min(max(ri), max(rj))

@@ -59,6 +59,8 @@ class ContinuationOutcome:
 
 
 BASE_FRACTIONS = (0.4, 0.75)
+# Consecutive secants (in the arclength weights) must not turn by more than ~45 degrees.
+MIN_TANGENT_COSINE = 0.7
 # Digits a segment may lose to the growth of perturbations in double precision.
 FLOAT_GROWTH_DIGITS = 3.0
 
@@ -272,6 +274,11 @@ class Tracker:
             new_tangent /= np.linalg.norm(w * new_tangent)
         if not np.all(np.isfinite(new_tangent)):
             return False
+        if self.tangent is not None and float(np.dot(w * new_tangent, w * self.tangent)) < \
+                MIN_TANGENT_COSINE:
+            # the secant turned sharply: the corrector jumped (onto the far side of a
+            # fold and back along the curve, or to another curve) -- shorter step
+            return False
         self.w = w
         self.folded = (self.tangent is not None
                        and np.sign(new_tangent[-1]) != np.sign(self.tangent[-1]))
@@ -279,6 +286,7 @@ class Tracker:
             self.folds += 1
             self.fold_values.append(self.value)
         self.tangent = new_tangent
+        self.y_before = self.y
         self.y = y_new
         if _DEBUG:
             print("step", self.value, self.ds, self.last_iterations, len(self.layout.nodes))
@@ -296,10 +304,25 @@ class Tracker:
         want = fractions_for(self.y[:-1], self.constraint, self.fractions)
         if len(want) != len(self.layout.nodes) or abs(
                 self.layout.nodes[-1] / (want[-1] * ell_p) - 1) > 0.08:
-            xn, self.layout = _relayout(self.system(self.y[-1]), list(self.y[:-1]), want)
+            old = self.layout
+            xn, self.layout = _relayout(self.system(self.y[-1], old), list(self.y[:-1]), want)
             self.direction = float(np.sign(self.tangent[-1])) or self.direction
-            self.y = np.array(xn + [self.y[-1]])
+            y_new = np.array(xn + [self.y[-1]])
             self.tangent = None
+            if len(want) == len(old.nodes):
+                # keep the secant: the previous point re-expressed on the new nodes (a
+                # restart with a natural step would lose the direction along the curve,
+                # e.g. right after the secant stepped across a fold)
+                try:
+                    xp, _ = _relayout(self.system(self.y_before[-1], old),
+                                      list(self.y_before[:-1]), nodes=self.layout.nodes)
+                    t = y_new - np.array(xp + [self.y_before[-1]])
+                    t /= np.linalg.norm(self.w * t)
+                    if np.all(np.isfinite(t)):
+                        self.tangent = t
+                except (ArithmeticError, ValueError):
+                    pass
+            self.y = y_new
 
 
 def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3,
@@ -315,17 +338,48 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
     eta = chart.eta(1.0)
     tr = Tracker(constraint, chart, x, layout, eta, 1.0 if eta_t > eta else -1.0,
                  fractions=fractions, ds0=ds0, ds_max=ds_max, ds_min=ds_min)
-    path = [(1.0, list(x))]
-    layouts = [layout]
     r_max = pb.SQRT2 if constraint == "area" else pb.MAX_R0_VOLUME
+
+    def out_of_range(tr):
+        if 0 < tr.value < r_max:
+            return None
+        # the branch left the range where shapes exist (fixed volume: past r0 = 3 the
+        # profile self-intersects badly) without passing r0
+        turned = ", ".join(f"{v:.6g}" for v in tr.fold_values)
+        return (f"the branch from the sphere turns at r0 = {turned or 'none'} and leaves "
+                f"the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}")
+
+    return _follow(tr, r0_target, max_steps, progress, out_of_range,
+                   "continuation could not leave the sphere")
+
+
+def follow_cs(constraint, r0, cs_from, cs_to, x, layout, *, fractions=BASE_FRACTIONS,
+              ds0=0.05, ds_max=0.3, ds_min=1e-7, max_steps=2000) -> ContinuationOutcome:
+    """Continue a solution (x, layout) at fixed r0 in c_s, from cs_from to cs_to."""
+    chart = Chart("cs", r0=r0)
+    tr = Tracker(constraint, chart, x, layout, float(cs_from), 1.0 if cs_to > cs_from else -1.0,
+                 fractions=fractions, ds0=ds0, ds_max=ds_max, ds_min=ds_min)
+
+    def out_of_range(tr):
+        return None if abs(tr.value) <= 50 else f"c_s left |c_s| <= 50 (turns at " \
+            f"{tr.fold_values})"
+
+    return _follow(tr, float(cs_to), max_steps, None, out_of_range,
+                   "continuation in c_s could not start")
+
+
+def _follow(tr: Tracker, target, max_steps, progress, out_of_range, no_start):
+    """Step ``tr`` to the first passage through chart value ``target``."""
+    eta_t = tr.chart.eta(target)
+    path = [(tr.value, [float(v) for v in tr.y[:-1]])]
+    layouts = [tr.layout]
     steps = 0
     while steps < max_steps:
         steps += 1
         y_new = tr.propose()
         if y_new is None:
             if not tr.shrink():
-                msg = ("continuation could not leave the sphere" if tr.tangent is None
-                       and len(path) == 1 else tr.message)
+                msg = no_start if tr.tangent is None and len(path) == 1 else tr.message
                 return ContinuationOutcome(False, msg, None, tr.folds, steps, path, layouts)
             continue
         # crossed the target?
@@ -336,10 +390,10 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
             out = tr.natural(x_guess, eta_t)
             if out.converged:
                 xf = [float(v) for v in out.x]
-                path.append((r0_target, xf))
+                path.append((target, xf))
                 layouts.append(tr.layout)
                 return ContinuationOutcome(True, "reached", ContinuationPoint(
-                    r0_target, xf, tr.layout), tr.folds, steps, path, layouts)
+                    target, xf, tr.layout), tr.folds, steps, path, layouts)
             tr.ds /= 2
             continue
         if not tr.accept(y_new):
@@ -352,14 +406,8 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         if progress:
             progress(tr.value)
         tr.maybe_relayout()
-        r_now = tr.value
-        if not 0 < r_now < r_max:
-            # the branch left the range where shapes exist (fixed volume: past
-            # r0 = 3 the profile self-intersects badly) without passing r0
-            turned = ", ".join(f"{v:.6g}" for v in tr.fold_values)
-            return ContinuationOutcome(
-                False, f"the branch from the sphere turns at r0 = {turned or 'none'} and "
-                f"leaves the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}",
-                None, tr.folds, steps, path, layouts)
-    return ContinuationOutcome(False, "branch did not reach r0 (step limit or ended)", None,
+        why = out_of_range(tr)
+        if why:
+            return ContinuationOutcome(False, why, None, tr.folds, steps, path, layouts)
+    return ContinuationOutcome(False, "branch did not reach the target (step limit)", None,
                                tr.folds, steps, path, layouts)

@@ -22,6 +22,9 @@ digits (``solver.guard_digits``) on the same multiple-shooting system:
 
 from __future__ import annotations
 
+import math
+
+from . import problem as pb
 from . import shooting as sh
 from . import solver as sv
 
@@ -186,17 +189,15 @@ def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
     i0, i1 = piece
     j = min(range(i0, i1 + 1), key=lambda t: abs(pts[t].r0 - r0))
     seed = pts[j]
-    key = (tuple(piece), seed.layout)
-    if key not in cache:
-        cache[key] = None
     wp = dps + sv.guard_digits(constraint, float(r0))
     ctx, system = sv._mp_system(constraint, cs, float(r0), seed.x, seed.layout.nodes, wp)
     system.r0 = ctx.mpf(r0)
-    guess = cache[key] or seed.x
-    out = sh.newton(system, guess, dps + 2, None, max_iter=30)
+    # the last solution on this piece is the better start, if it has the same nodes
+    last = cache.get("x") if cache.get("nodes") == seed.layout.nodes else None
+    out = sh.newton(system, last or seed.x, dps + 2, cache.get("J"), max_iter=30)
     if not out.converged:
         raise RefineError(f"Newton at r0 = {float(r0):.10g}: {out.status}")
-    cache[key] = list(out.x)
+    cache.update(x=list(out.x), nodes=seed.layout.nodes, J=out.jacobian)
     return ctx, sv._quantities(ctx, system, out.x, out.evaluation)
 
 
@@ -227,5 +228,51 @@ def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
             if abs(change) < ctx.mpf(10) ** (-(dps + 1)) or fb == 0:
                 break
         return _result(ctx, q1, rb, dps, change, it)
+    except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
+        return {"refined": False, "why": str(exc)}
+
+
+def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
+    """Self-contact of the central region (an interior minimum of z reaches 0) between
+    path points i and i+1, by the secant method in r0 on double-precision solves.
+
+    Double precision only: the contact height is read off the dense profile (about ten
+    digits), which is plenty for the tables; ``digits`` says so.
+    """
+    from . import branches as br
+
+    pts = _on_layout_of(constraint, cs, pts, i, [i, i + 1])
+    a, b = pts[i], pts[i + 1]
+    lay = a.layout
+    backend = sh.FloatBackend()
+
+    def contact(r0, guess):
+        system = sh.ShootingSystem(backend, constraint, cs, r0, lay)
+        out = sh.newton(system, guess, 11.0, max_iter=20)
+        if not out.converged:
+            raise RefineError(f"Newton at r0 = {r0:.10g}: {out.status}")
+        x = [float(v) for v in out.x]
+        ev = system.evaluate(x)
+        _radius, _ell, z_low = br.profile_features(system, x)
+        return min(z_low, ev.totals[pb.I_Z]), x, ev
+
+    try:
+        ra, rb, fa, fb = a.r0, b.r0, a.z_contact, b.z_contact
+        xa, xb = list(a.x), list(b.x)
+        change = rb - ra
+        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
+            r = rb - fb * (rb - ra) / (fb - fa)
+            t = (r - ra) / (rb - ra)
+            guess = [u + t * (v - u) for u, v in zip(xa, xb)]
+            f, x, ev = contact(r, guess)
+            change = r - rb
+            ra, fa, xa, rb, fb, xb = rb, fb, xb, r, f, x
+            if abs(change) < 1e-11 or abs(f) < 1e-11:
+                break
+        q = br.point_quantities(constraint, cs, rb, xb, lay)
+        digits = min(10.0, max(0.0, -math.log10(abs(change)))) if change else 10.0
+        return {"r0": rb, "energy": q["energy"], "force": q["force"], "z_contact": fb,
+                "refined": True, "digits": round(digits, 1), "iterations": it,
+                "precision": "double"}
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}

@@ -1,42 +1,131 @@
-"""Folds of the branch from the sphere against the paper's Table I (printed, rounded)."""
+"""Branch tracing: folds against the paper's Table I (printed, rounded), continuity through
+folds, refinement at the working precision, events, and the `branches` command."""
+
+import json
+import math
 
 import pytest
 
-from numerics import branches
+from numerics import branches, refine
+from numerics import shooting as sh
 
 
 @pytest.fixture(scope="module")
-def branch_cs3():
-    return branches.trace("area", 3.0, 0.2)
+def area_cs3():
+    return branches.trace_branches("area", 3.0, dps=15, refine=True)
 
 
-def test_table_i_folds_at_cs_3(branch_cs3):
+def test_table_i_folds_at_cs_3(area_cs3):
     """Table I, c_s = 3 (printed to two decimals): r^a_01 = 0.55, r^a_02 = 1.17."""
-    folds = branch_cs3.folds
+    folds = sorted(area_cs3.folds, key=lambda f: float(f["r0"]))
     assert [f["kind"] for f in folds] == ["minimum of r0", "maximum of r0"]
-    assert round(folds[0]["r0"], 2) == 0.55
-    assert round(folds[1]["r0"], 2) == 1.17
+    assert all(f["refined"] for f in folds), folds
+    assert round(float(folds[0]["r0"]), 2) == 0.55
+    assert round(float(folds[1]["r0"]), 2) == 1.17
 
 
-def test_passing_a_fold_does_not_jump_branches(branch_cs3):
-    """Along the path, on both sides of both folds, h_B and f0 obey f0 = 8 pi dh_B/dr0
-    step by step (trapezoid rule): a jump to another branch would break it.  The two
-    steps that straddle a turn are left out: there h_B(r0) has a square-root cusp and
-    the trapezoid rule in r0 does not apply.  Elsewhere the rule's own error is
-    O(dr0^3) on the continuation's coarse steps (measured at most 0.11 relative, at
-    the first step off the sphere); a jump to another branch is an O(1) error."""
-    import math
+def test_refined_fold_is_the_extremum_of_the_path(area_cs3):
+    """A refined maximum of r0 is at least every path point near it (a minimum: at most),
+    and it moved from the double-precision quadratic fit by less than the path's spacing."""
+    pts = area_cs3.points
+    for f in area_cs3.folds:
+        i = f["index"]
+        near = [pts[j].r0 for j in (i - 1, i, i + 1)]
+        r = float(f["r0"])
+        if f["kind"] == "maximum of r0":
+            assert r >= max(near) - 1e-15
+        else:
+            assert r <= min(near) + 1e-15
+        assert abs(r - pts[i].r0) < max(abs(a - b) for a, b in zip(near, near[1:]))
 
-    pts = branch_cs3.points
-    worst = 0.0
+
+def test_passing_a_fold_does_not_jump_branches(area_cs3):
+    """Along the whole curve, h_B and f0 obey f0 = 8 pi dh_B/dr0 step by step (trapezoid
+    rule): a jump to another branch would break it.  The two steps that straddle a turn
+    are left out (there h_B(r0) has a square-root cusp), and so is the step across the
+    closing neck (the continuation steps over the singular family there).  Elsewhere the
+    rule's own error is O(dr0^3) on coarse steps (measured at most 0.11 relative); a jump
+    to another branch is an O(1) error."""
+    pts = area_cs3.points
     turns = {i for i in range(1, len(pts) - 1)
              if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0}
+    gap_steps = {i for i, _a, _b in branches.gaps(pts, branches.DEFAULT_NECK_THRESHOLD)}
+    assert len(gap_steps) == 1
+    worst = 0.0
     for k, (a, b) in enumerate(zip(pts, pts[1:])):
-        if k in turns or k + 1 in turns:
+        if k in turns or k + 1 in turns or k in gap_steps:
             continue
         dh = b.energy - a.energy
         trap = (a.force + b.force) / 2 / (8 * math.pi) * (b.r0 - a.r0)
         worst = max(worst, abs(dh - trap) / max(abs(dh), 1e-3))
     assert worst < 0.2, worst
     rs = [p.r0 for p in pts]
-    assert min(rs[: len(rs) // 2]) < 0.56 and max(rs) > 1.17 and rs[-1] <= 0.2 + 1e-12
+    assert min(rs) < 0.01 and max(rs) > 1.38  # both limits reached
+
+
+def test_curve_ends_and_events_at_cs_3(area_cs3):
+    ends = {e["kind"] for e in area_cs3.events}
+    assert {"max_constriction", "disc_limit", "theta_dot0_zero", "neck_closes",
+            "neck_opens"} <= ends
+    for e in area_cs3.events:
+        if e["kind"] == "theta_dot0_zero" and e.get("refined"):
+            assert abs(float(e["theta_dot0"])) < 1e-13
+    # the crossing of the energies lies in the closing-neck gap: flagged, not refined
+    assert area_cs3.crossings and all(c.get("in_gap") for c in area_cs3.crossings)
+
+
+def test_folds_agree_across_precisions(area_cs3):
+    """The maximum of r0 refined at dps 30 agrees with dps 15 to 15 digits."""
+    f = max(area_cs3.folds, key=lambda f: float(f["r0"]))
+    f30 = refine.refine_fold("area", 3.0, 30, area_cs3.points, f["index"])
+    assert f30["refined"] and f30["digits"] >= 25
+    assert abs(f30["r0"] - f["r0"]) < 1e-14
+    assert abs(f30["energy"] - f["energy"]) < 1e-13 * abs(f30["energy"])
+
+
+def test_fixed_unknown_system_at_the_sphere():
+    """Holding P0 at the sphere's value and solving for r0 gives r0 = 1 (to the working
+    precision), and the Jacobian columns other than the swapped one are the base system's."""
+    import mpmath
+
+    from numerics import continuation as co
+    from numerics import solver as sv
+
+    x, layout = co.sphere_start("area", 1.0, co.BASE_FRACTIONS)
+    ctx, base = sv._mp_system("area", 1.0, 0.9, x, layout.nodes, 30)
+    system = sh.FixedUnknownSystem(base, 0, ctx.mpf(1))  # P0 = kappa r0 = 1 at the sphere
+    y = list(x)
+    y[0] = 0.97  # r0 guess
+    out = sh.newton(system, y, 28)
+    assert out.converged
+    assert abs(out.x[0] - 1) < mpmath.mpf(10) ** -27
+    ev = system.evaluate(out.x)
+    J = system.jacobian(out.x, ev)
+    xb, r0 = system.split(out.x)
+    base.r0 = r0
+    Jb = base.jacobian(xb, base.evaluate(xb))
+    for i in range(len(J)):
+        for j in range(1, len(J)):
+            assert abs(J[i][j] - Jb[i][j]) < 1e-10 * max(1, abs(Jb[i][j]))
+
+
+def test_branches_command_json_and_cache(tmp_path, capsys):
+    """`ringvesicle branches --json`: folds/crossings/events with the documented keys; the
+    second run reads the cache and prints the same object."""
+    from numerics.cli import main
+
+    argv = ["branches", "--constraint", "area", "--cs", "0", "--no-refine", "--json",
+            "--cache", str(tmp_path)]
+    assert main(argv) == 0
+    first = json.loads(capsys.readouterr().out)
+    assert first["cached"] is False
+    for key in ("folds", "crossings", "events", "branches"):
+        assert isinstance(first[key], list)
+    assert first["folds"] == [] and first["crossings"] == []  # c_s = 0: one simple sequence
+    kinds = {e["kind"] for e in first["events"]}
+    assert {"max_constriction", "disc_limit", "theta_dot0_zero"} <= kinds
+    assert all("r0" in e for e in first["events"])
+    assert main(argv) == 0
+    second = json.loads(capsys.readouterr().out)
+    assert second.pop("cached") is True and first.pop("cached") is False
+    assert second == first
