@@ -251,8 +251,9 @@ def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
 
 # -- tracing ----------------------------------------------------------------------------
 
-def _run(constraint, cs, direction, *, r_min, disc_gap, ds_max, max_steps, progress,
-         neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere"):
+def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP,
+              ds_max=0.3, max_steps=2000, progress=None,
+              neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere") -> Branch:
     """One continuation run in ln r0 from ``start`` = (r0, x, layout) (default: the sphere)."""
     if start is None:
         x, layout = co.sphere_start(constraint, cs, co.BASE_FRACTIONS)
@@ -321,7 +322,7 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
     t0 = time.perf_counter()
     kw = dict(r_min=r_min, disc_gap=disc_gap, ds_max=ds_max, max_steps=max_steps,
               progress=progress, neck_threshold=neck_threshold)
-    runs = [_run(constraint, cs, d, **kw) for d in (-1, +1)]
+    runs = [trace_run(constraint, cs, d, **kw) for d in (-1, +1)]
     bs = BranchSet(constraint, cs, dps, runs)
     bs.curves = [bs.points]
     if not any(b.end["kind"] == "max_constriction" for b in runs):
@@ -374,29 +375,18 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
     return bs
 
 
-# c_s up to which the curve through the sphere reaches r0 -> 0 without folds (Tables I,
-# IV: the folds appear above 2.7 for fixed area, above 2.25 for fixed volume)
-CS_SIMPLE = {"area": 2.0, "volume": 2.0}
 MC_START = 0.02  # r0 of the start on the maximum-constriction side
 
 
 def _max_constriction_run(constraint, cs, kw) -> Branch:
-    """The curve that reaches r0 -> 0, when it is not the one through the sphere: start
-    on the sphere's curve at c_s = CS_SIMPLE and r0 = MC_START, continue in c_s at fixed
-    r0 to the requested c_s, then follow it in r0 upwards."""
-    cs_lo = min(cs, CS_SIMPLE[constraint])
-    first = co.follow_to(constraint, cs_lo, MC_START)
-    why = None
-    if first.success:
-        second = co.follow_cs(constraint, MC_START, cs_lo, cs, first.point.x,
-                              first.point.layout)
-        if second.success:
-            p = second.point
-            return _run(constraint, cs, +1, start=(MC_START, p.x, p.layout),
-                        label="max_constriction", **kw)
-        why = second.message
-    else:
-        why = first.message
+    """The curve that reaches r0 -> 0, when it is not the one through the sphere: from
+    r0 = MC_START (``continuation.follow_max_constriction``) upwards in r0."""
+    out = co.follow_max_constriction(constraint, cs, MC_START)
+    if out.success:
+        p = out.point
+        return trace_run(constraint, cs, +1, start=(MC_START, p.x, p.layout),
+                    label="max_constriction", **kw)
+    why = out.message
     return Branch(constraint, cs, "max_constriction", +1, [], {
         "kind": "not_started", "r0": MC_START,
         "message": f"no start at r0 = {MC_START} on the maximum-constriction side: {why}"})

@@ -353,6 +353,21 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
                    "continuation could not leave the sphere")
 
 
+# Below this c_s the curve through the sphere reaches r0 -> 0 without folds (the paper's
+# Tables I and IV: folds appear above 2.7 for fixed area, above 2.25 for fixed volume).
+CS_SIMPLE = 2.0
+
+
+def follow_max_constriction(constraint, cs, r0, progress=None) -> ContinuationOutcome:
+    """The curve that reaches r0 -> 0, at r0 (< 1): the sphere's curve at c_s =
+    min(c_s, CS_SIMPLE), continued in c_s at fixed r0 to the requested c_s."""
+    cs_lo = min(cs, CS_SIMPLE)
+    out = follow_to(constraint, cs_lo, r0, progress=progress)
+    if out.success and cs != cs_lo:
+        out = follow_cs(constraint, r0, cs_lo, cs, out.point.x, out.point.layout)
+    return out
+
+
 def follow_cs(constraint, r0, cs_from, cs_to, x, layout, *, fractions=BASE_FRACTIONS,
               ds0=0.05, ds_max=0.3, ds_min=1e-7, max_steps=2000) -> ContinuationOutcome:
     """Continue a solution (x, layout) at fixed r0 in c_s, from cs_from to cs_to."""

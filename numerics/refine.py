@@ -28,6 +28,10 @@ from . import problem as pb
 from . import shooting as sh
 from . import solver as sv
 
+# quantities of the shape at a refined fold or event (at the working precision)
+RESULT_KEYS = ("energy", "force", "theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area",
+               "volume", "z_pole")
+
 
 class RefineError(ArithmeticError):
     """A refinement step did not converge."""
@@ -104,9 +108,8 @@ def _result(ctx, q, r0, dps, last_change, it, kind_extra=None):
     digits = float(dps) if last_change == 0 else min(float(dps), max(
         0.0, float(-ctx.log10(abs(last_change)))))
     # mpf values at the working precision; ``BranchSet.to_json`` prints dps digits
-    out = {"r0": r0, "energy": q["energy"], "force": q["force"],
-           "theta_dot0": q["theta_dot0"], "z_pole": q["z_pole"], "refined": True,
-           "digits": round(digits, 1), "iterations": it}
+    out = {"r0": r0, "refined": True, "digits": round(digits, 1), "iterations": it}
+    out.update({k: q[k] for k in RESULT_KEYS})
     if kind_extra:
         out.update(kind_extra)
     return out

@@ -22,6 +22,7 @@ from . import shooting as sh
 from .result import MESSAGES, Shape, ShootingError
 from .taylor import StepLimitError, TaylorIntegrator
 
+BRANCHES = ("sphere", "max_constriction")
 GUARD_DIGITS = 10  # always kept beyond the requested digits
 CHECK_EXTRA_DIGITS = 10  # the precision-doubling check runs this much higher
 
@@ -169,7 +170,7 @@ class _Profile:
 
 def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool = True,
           check_digits: bool = True, guard: int | None = None, max_iter: int = 40,
-          progress=None) -> Shape:
+          progress=None, branch: str = "sphere") -> Shape:
     """Solve for the mirror-symmetric shape at ring radius ``r0``.
 
     Parameters
@@ -189,6 +190,12 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     check_digits : bool
         Re-solve at ``CHECK_EXTRA_DIGITS`` more digits and report how many
         digits agree (``correct_digits``).  Off, ``correct_digits`` is NaN.
+    branch : {"sphere", "max_constriction"}
+        "sphere" (default): the first passage through r0 of the curve through the
+        sphere r0 = 1.  "max_constriction": the curve that reaches r0 -> 0, found by
+        continuing the sphere's curve at c_s = min(c_s, 2) (no folds there) in c_s at
+        fixed r0 (use for r0 < 1 when the sphere's curve folds before r0 -> 0: fixed
+        area c_s > 2.7, fixed volume c_s > 2.25).
 
     Returns
     -------
@@ -219,7 +226,16 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     wp = dps + g
     notes = []
 
-    cont = co.follow_to(constraint, csf, r0f, progress=progress)
+    if branch not in BRANCHES:
+        raise pb.InputError("branch", "'sphere' or 'max_constriction'", branch)
+    if branch == "max_constriction" and r0f >= 1:
+        raise pb.InputError("r0", "r0 < 1 on the maximum-constriction curve", r0)
+    if branch == "sphere":
+        cont = co.follow_to(constraint, csf, r0f, progress=progress)
+    else:
+        cont = co.follow_max_constriction(constraint, csf, r0f, progress=progress)
+        notes.append("on the curve that reaches r0 -> 0 (continued in c_s at fixed r0 from "
+                     f"c_s = {min(csf, co.CS_SIMPLE):g})")
     if not cont.success:
         return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
                        t_start, throw)
@@ -230,7 +246,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         J0 = fsys.jacobian(xf, fsys.evaluate(xf))
     except (ArithmeticError, ValueError):
         J0 = None
-    if cont.folds:
+    if cont.folds and branch == "sphere":
         notes.append(f"the branch from the sphere turns {cont.folds} time(s) before r0; "
                      "this is its first passage through r0")
 
