@@ -83,6 +83,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="print one JSON object (numbers as strings with every digit)")
     sp.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision re-solve that counts correct digits")
+    sp.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
+                    help="sphere (default): first passage of the curve through the sphere; "
+                    "max_constriction: the curve that reaches r0 -> 0 (for r0 < 1, when the "
+                    "sphere's curve folds first: fixed area c_s > 2.7, volume c_s > 2.25)")
 
     sa = sub.add_parser(
         "asymptotic",
@@ -218,7 +222,7 @@ def _cmd_solve(ns) -> int:
 
     try:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
-                      check_digits=not ns.no_check)
+                      check_digits=not ns.no_check, branch=ns.branch)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("solve"))
         return EXIT_BAD_INPUT

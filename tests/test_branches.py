@@ -26,8 +26,9 @@ def test_table_i_folds_at_cs_3(area_cs3):
 
 def test_refined_fold_is_the_extremum_of_the_path(area_cs3):
     """A refined maximum of r0 is at least every path point near it (a minimum: at most),
-    and it moved from the double-precision quadratic fit by less than the path's spacing."""
-    pts = area_cs3.points
+    and it moved from the nearest path point by less than the path's spacing there."""
+    pts = area_cs3.all_points
+    assert len(area_cs3.folds) == 2
     for f in area_cs3.folds:
         i = f["index"]
         near = [pts[j].r0 for j in (i - 1, i, i + 1)]
@@ -40,44 +41,52 @@ def test_refined_fold_is_the_extremum_of_the_path(area_cs3):
 
 
 def test_passing_a_fold_does_not_jump_branches(area_cs3):
-    """Along the whole curve, h_B and f0 obey f0 = 8 pi dh_B/dr0 step by step (trapezoid
-    rule): a jump to another branch would break it.  The two steps that straddle a turn
-    are left out (there h_B(r0) has a square-root cusp), and so is the step across the
-    closing neck (the continuation steps over the singular family there).  Elsewhere the
-    rule's own error is O(dr0^3) on coarse steps (measured at most 0.11 relative); a jump
-    to another branch is an O(1) error."""
-    pts = area_cs3.points
-    turns = {i for i in range(1, len(pts) - 1)
-             if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0}
-    gap_steps = {i for i, _a, _b in branches.gaps(pts, branches.DEFAULT_NECK_THRESHOLD)}
-    assert len(gap_steps) == 1
+    """Along each curve, h_B and f0 obey f0 = 8 pi dh_B/dr0 step by step (trapezoid rule):
+    a jump to another branch would break it.  The two steps that straddle a turn are left
+    out (there h_B(r0) has a square-root cusp).  Elsewhere the rule's own error is
+    O(dr0^3) on coarse steps (measured at most 0.11 relative); a jump to another branch
+    is an O(1) error."""
     worst = 0.0
-    for k, (a, b) in enumerate(zip(pts, pts[1:])):
-        if k in turns or k + 1 in turns or k in gap_steps:
-            continue
-        dh = b.energy - a.energy
-        trap = (a.force + b.force) / 2 / (8 * math.pi) * (b.r0 - a.r0)
-        worst = max(worst, abs(dh - trap) / max(abs(dh), 1e-3))
+    for pts in area_cs3.curves:
+        turns = {i for i in range(1, len(pts) - 1)
+                 if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0}
+        for k, (a, b) in enumerate(zip(pts, pts[1:])):
+            if k in turns or k + 1 in turns or a.r0 == b.r0:
+                continue
+            dh = b.energy - a.energy
+            trap = (a.force + b.force) / 2 / (8 * math.pi) * (b.r0 - a.r0)
+            worst = max(worst, abs(dh - trap) / max(abs(dh), 1e-3))
     assert worst < 0.2, worst
-    rs = [p.r0 for p in pts]
-    assert min(rs) < 0.01 and max(rs) > 1.38  # both limits reached
 
 
-def test_curve_ends_and_events_at_cs_3(area_cs3):
-    ends = {e["kind"] for e in area_cs3.events}
-    assert {"max_constriction", "disc_limit", "theta_dot0_zero", "neck_closes",
-            "neck_opens"} <= ends
-    for e in area_cs3.events:
-        if e["kind"] == "theta_dot0_zero" and e.get("refined"):
-            assert abs(float(e["theta_dot0"])) < 1e-13
-    # the crossing of the energies lies in the closing-neck gap: flagged, not refined
-    assert area_cs3.crossings and all(c.get("in_gap") for c in area_cs3.crossings)
+def test_curves_and_events_at_cs_3(area_cs3):
+    """c_s = 3, fixed area: the curve through the sphere reaches the disc limit on one
+    side; on the other it turns twice and ends where its neck pinches off.  The curve
+    from r0 -> 0 is traced separately (it is not connected through smooth shapes) and
+    ends where its neck pinches off too.  The paper's infinitesimal-neck interval
+    0.77 < r0 < 0.95 and its r^a_04 = 0.85 (printed) lie between the two closures."""
+    assert len(area_cs3.curves) == 2
+    rs0 = [p.r0 for p in area_cs3.curves[0]]
+    rs1 = [p.r0 for p in area_cs3.curves[1]]
+    assert max(rs0) > 1.38 and min(rs1) <= 0.02
+    ends = {e["run"]: e for e in area_cs3.events if "run" in e}
+    assert ends["sphere +"]["kind"] == "disc_limit"
+    assert ends["sphere -"]["kind"] == "neck_closes"
+    assert ends["max_constriction +"]["kind"] == "neck_closes"
+    for curve in area_cs3.curves:  # the neck really closes: its radius falls below 1e-8
+        assert min(p.neck_radius for p in curve) < 1e-8
+    lo = ends["max_constriction +"]["r0"]
+    hi = ends["sphere -"]["r0"]
+    assert 0.77 < lo < 0.85 < hi < 0.95
+    zeros = [e for e in area_cs3.events if e["kind"] == "theta_dot0_zero" and e["refined"]]
+    assert zeros and all(abs(float(e["theta_dot0"])) < 1e-13 for e in zeros)
+    assert any(e["curve"] == 1 for e in zeros)  # where the neck leaves the equator
 
 
 def test_folds_agree_across_precisions(area_cs3):
     """The maximum of r0 refined at dps 30 agrees with dps 15 to 15 digits."""
     f = max(area_cs3.folds, key=lambda f: float(f["r0"]))
-    f30 = refine.refine_fold("area", 3.0, 30, area_cs3.points, f["index"])
+    f30 = refine.refine_fold("area", 3.0, 30, area_cs3.all_points, f["index"])
     assert f30["refined"] and f30["digits"] >= 25
     assert abs(f30["r0"] - f["r0"]) < 1e-14
     assert abs(f30["energy"] - f["energy"]) < 1e-13 * abs(f30["energy"])
@@ -129,3 +138,17 @@ def test_branches_command_json_and_cache(tmp_path, capsys):
     second = json.loads(capsys.readouterr().out)
     assert second.pop("cached") is True and first.pop("cached") is False
     assert second == first
+
+
+def test_self_contact_of_the_poles_at_dps_30():
+    """Fixed volume, c_s = 0: the stretched branch ends where the poles touch; refined at
+    dps 30 the pole height there is below 1e-10 (the paper's printed r^v_sc = 1.66)."""
+    run = branches.trace_run("volume", 0.0, +1)
+    assert run.end["kind"] == "self_contact"
+    ev = [e for e in branches._events(run.points, "volume", 0.01)
+          if e["kind"] == "self_contact"]
+    assert len(ev) == 1 and ev[0]["where"] == "poles"
+    sc = refine.refine_event("volume", 0.0, 30, run.points, ev[0]["index"], "self_contact")
+    assert sc["refined"], sc
+    assert abs(sc["z_pole"]) < 1e-10
+    assert round(float(sc["r0"]), 2) == 1.66

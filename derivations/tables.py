@@ -1,0 +1,471 @@
+"""The paper's Tables I-IV, every cell computed by the package.
+
+    python -m derivations.tables --out DIR [--dps N] [--quick] [--only table1 ...]
+
+writes ``table1.tex`` ... ``table4.tex`` (the paper's rounding), ``table1_full.tex`` ...
+(every computed digit, with the digit estimate of each cell), and ``comparison.md`` /
+``comparison.tex``: each cell beside the paper's printed value, flagged where they
+differ beyond the printed rounding, with the reason.
+
+How each cell is computed (fixed area: Tables I, II; fixed volume: III, IV):
+
+* folds (r^a_01, r^a_02, r^v_01, r^v_03): turning points of r0 along the traced
+  curves (``numerics.branches``), refined at the working precision;
+* r^a_03: dotTheta_0 = 0 on the curve from maximum constriction, where the neck of the
+  second branch merges into the equatorial waist -- our reading of the paper's "the
+  second branch merges with the original sequence" (the paper gives no criterion);
+* r^v_02: the central region of the first branch touches its mirror image (an
+  interior minimum of z reaches 0); r^v_sc: the poles touch (z(l_p) = 0);
+* r^v_05: the neck of the second branch closes (its radius, located on the dense
+  profile, falls below 1e-9 as r0 approaches this value);
+* energy crossings (r^a_04, r^v_06) where two computed pieces have equal h_B; when the
+  crossing lies in the interval where the smooth branch has pinched off (closed necks,
+  the paper's "vanishingly small necks"), it is not computed (limit shapes are not
+  implemented) and the table says so, with the interval;
+* maximum-constriction values: the closed forms (``asymptotics.limits``) beside the
+  numerics at r0 = 1e-5 on the curve that reaches r0 -> 0 (``solve(branch=
+  "max_constriction")``), which differ from the limit by O(r0 ln r0).
+
+Finished columns are cached on disk (atomic writes, keyed by table, c_s, dps and the
+package version), so an interrupted run resumes where it stopped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+import time
+
+PAPER_NOTE = ("The paper's printed values are typed in below for comparison only; no "
+              "computed cell uses them.")
+# The paper's printed (rounded) values, for the comparison file only.
+PAPER = {
+    "table1": {"cs": ["2.75", "2 sqrt2", "3"],
+               "r01": ["0.44", "0.49", "0.55"], "r02": ["1.14", "1.15", "1.17"],
+               "r03": ["0.36", "0.31", "0.26"], "r04": ["0.74", "0.78", "0.85"]},
+    "table2": {"cs": ["-1", "0", "1", "2", "2.7", "2.75", "2 sqrt2", "3"],
+               "mu": ["-1.91", "0", "0.91", "0.83", "0.17", "0.11", "0", "-0.26"],
+               "energy": ["3.66", "2", "0.84", "0.17", "0.004", "0.0015", "0", "0.0074"],
+               "force_over_4pi": ["-3.83", "-2.83", "-1.83", "-0.83", "-0.13", "-0.08", "0",
+                                  "0.17"]},
+    "table3": {"cs": ["-1", "0", "1", "2", "2.25", "2.4", "2^(4/3)", "2.55"],
+               "r0_sc": ["1.68", "1.66", "1.68", "1.74", "1.75", "1.76", "1.77", "1.78"],
+               "theta_dot0_sc": ["3.83", "3.62", "3.63", "3.93", "4.04", "4.11", "4.17",
+                                 "4.19"],
+               "theta_ddot0_sc": ["-4.17", "-2.74", "-2.38", "-3.08", "-3.45", "-3.69",
+                                  "-3.91", "-3.96"],
+               "p_mc": ["4.44", "0", "-1.91", "-1.3", "-0.76", "-0.36", "0", "0.1"],
+               "p_sc": ["-7.25", "-7.56", "-7.75", "-7.7", "-7.69", "-7.67", "-7.66", "-7.64"],
+               "ell_p_sc_2_over_pi": ["1.21", "1.20", "1.22", "1.23", "1.24", "1.25", "1.25",
+                                      "1.26"],
+               "area_sc": ["1.73", "1.71", "1.74", "1.83", "1.84", "1.86", "1.87", "1.88"],
+               "energy_mc": ["3.9", "2", "0.73", "0.08", "0.02", "0.004", "0", "0.0003"],
+               "energy_sc": ["4.25", "2.4", "1.51", "1.58", "1.74", "1.89", "2.03", "2.06"],
+               "force_over_4pi_mc": ["-3.52", "-2.52", "-1.52", "-0.52", "-0.27", "-0.12",
+                                     "0", "0.03"],
+               "force_over_4pi_sc": ["6.98", "4.56", "4", "5.36", "6.05", "6.52", "6.93",
+                                     "7.04"]},
+    "table4": {"cs": ["2.4", "2^(4/3)", "2.55"],
+               "r01": ["0.46", "0.5", "0.512"], "r02": ["1.89", "1.9", "1.91"],
+               "r03": ["0.4", "0.35", "0.34"], "r04": ["1.62", "1.63", "1.64"],
+               "r05": ["0.93", "0.86", "0.84"], "r06": ["0.8", "0.86", "0.87"]},
+}
+CS_VALUES = {
+    "table1": ["2.75", "2*sqrt(2)", "3"],
+    "table2": ["-1", "0", "1", "2", "2.7", "2.75", "2*sqrt(2)", "3"],
+    "table3": ["-1", "0", "1", "2", "2.25", "2.4", "2**(4/3)", "2.55"],
+    "table4": ["2.4", "2**(4/3)", "2.55"],
+}
+QUICK = {"table1": ["3"], "table2": ["0", "3"], "table3": ["0"], "table4": ["2**(4/3)"]}
+CS_LATEX = {"2*sqrt(2)": r"$2\sqrt{2}$", "2**(4/3)": r"$2^{4/3}$"}
+MC_R0 = "1e-5"  # where the maximum-constriction numerics are taken
+
+ROWS = {
+    "table1": [("r01", r"$\medbullet$ $r^a_{01}$ (fold, min)"),
+               ("r02", r"$\blacksquare$ $r^a_{02}$ (fold, max)"),
+               ("r03", r"$\blacktriangle$ $r^a_{03}$ ($\dot\Theta_0=0$)"),
+               ("r04", r"$\bigstar$ $r^a_{04}$ (energy crossing)"),
+               ("neck_closes_sphere", r"neck closes, branch from the sphere"),
+               ("neck_closes_mc", r"neck closes, branch from $r_0\to0$")],
+    "table2": [("mu", r"$\mu^a_{mc}$"), ("energy", r"$h^a_{B\,mc}$"),
+               ("force_over_4pi", r"$\frac{1}{4\pi}f^a_{0\,mc}$")],
+    "table3": [("r0_sc", r"$r^v_{0\,sc}$"), ("theta_dot0_sc", r"$\dot\Theta^v_{0\,sc}$"),
+               ("theta_ddot0_sc", r"$\ddot\Theta^v_{0\,sc}$"), ("p_mc", r"$\mathrm{p}^v_{mc}$"),
+               ("p_sc", r"$\mathrm{p}^v_{sc}$"),
+               ("ell_p_sc_2_over_pi", r"$\frac{2}{\pi}\ell^v_{p\,sc}$"),
+               ("area_sc", r"$a^v_{sc}$"), ("energy_mc", r"$h^v_{B\,mc}$"),
+               ("energy_sc", r"$h^v_{B\,sc}$"),
+               ("force_over_4pi_mc", r"$\frac{1}{4\pi}f^v_{0\,mc}$"),
+               ("force_over_4pi_sc", r"$\frac{1}{4\pi}f^v_{0\,sc}$")],
+    "table4": [("r01", r"$\medbullet$ $r^v_{01}$ (fold, min)"),
+               ("r02", r"$\blacksquare$ $r^v_{02}$ (central self-contact)"),
+               ("r03", r"$\blacktriangle$ $r^v_{03}$ (fold, max)"),
+               ("r04", r"$\Diamondblack$ $r^v_{04}$ (small necks in self-contact)"),
+               ("r05", r"$-$ $r^v_{05}$ (neck closes)"),
+               ("r06", r"$\bigstar$ $r^v_{06}$ (energy crossing)")],
+}
+CAPTIONS = {
+    "table1": "Fixed area: $r_0$ of folds, crossings and closing necks (computed).",
+    "table2": "Fixed area, maximum constriction: closed form / numerics at $r_0=10^{-5}$.",
+    "table3": "Fixed volume, maximum constriction (closed form / numerics at "
+              "$r_0=10^{-5}$) and self-contact (computed).",
+    "table4": "Fixed volume: $r_0$ of folds, self-contacts, closing necks and crossings "
+              "(computed).",
+}
+# Why a cell can differ from the paper's print, or cannot be computed.
+REASONS = {
+    ("table1", "r03"): "no criterion is given in the paper; ours is dotTheta_0 = 0 on the "
+    "curve from maximum constriction (where its neck merges into the equatorial waist)",
+    ("table1", "r04"): "the crossing lies where the smooth branches have pinched off (between "
+    "the two closing-neck values of the column): the shapes there are limit shapes with a "
+    "closed neck, which the package does not compute",
+    ("table4", "r04"): "on the closed-neck family (past r^v_05): limit shapes, not computed",
+    ("table4", "r06"): "the crossing lies past r^v_05 on the closed-neck family: limit "
+    "shapes, not computed",
+}
+
+
+def _cs_value(text: str, dps: int):
+    import mpmath
+
+    ctx = mpmath.MPContext()
+    ctx.dps = dps + 10
+    return ctx.mpf(eval(text, {"__builtins__": {}}, {"sqrt": ctx.sqrt}))  # noqa: S307
+
+
+def _cell(value, digits, note=""):
+    return {"value": None if value is None else str(value), "digits": digits, "note": note}
+
+
+def _num(x, dps):
+    ctx = getattr(x, "context", None)
+    return ctx.nstr(x, dps) if ctx is not None else repr(float(x))
+
+
+# -- the columns -----------------------------------------------------------------------
+
+def column_table1(cs_text, dps):
+    from numerics import branches
+
+    cs = float(_cs_value(cs_text, dps))
+    bs = branches.trace_branches("area", cs, dps=dps)
+    out = {}
+    f0 = [f for f in bs.folds if f["curve"] == 0 and f.get("refined")]
+    mins = [f for f in f0 if f["kind"] == "minimum of r0"]
+    maxs = [f for f in f0 if f["kind"] == "maximum of r0"]
+    out["r01"] = _cell(_num(mins[0]["r0"], dps), mins[0]["digits"]) if mins else _cell(
+        None, 0, "no fold on the curve through the sphere")
+    out["r02"] = _cell(_num(maxs[0]["r0"], dps), maxs[0]["digits"]) if maxs else _cell(
+        None, 0, "no fold on the curve through the sphere")
+    r01 = float(mins[0]["r0"]) if mins else 1.0
+    zeros = [e for e in bs.events if e["kind"] == "theta_dot0_zero" and e.get("refined")
+             and float(e["r0"]) < r01]
+    z = min(zeros, key=lambda e: float(e["r0"])) if zeros else None
+    out["r03"] = _cell(_num(z["r0"], dps), z["digits"]) if z else _cell(None, 0, "none")
+    closes = {e["run"]: e for e in bs.events if e["kind"] == "neck_closes"}
+    for key, run in (("neck_closes_sphere", "sphere -"), ("neck_closes_mc",
+                                                         "max_constriction +")):
+        e = closes.get(run)
+        out[key] = _cell(repr(round(float(e["r0"]), 8)), e.get("digits", 2.0)) if e else \
+            _cell(None, 0, "the neck does not close on this branch")
+    real = [c for c in bs.crossings if c.get("refined")]
+    if real:
+        out["r04"] = _cell(_num(real[0]["r0"], dps), real[0]["digits"])
+    elif closes:
+        lo = min(float(e["r0"]) for e in closes.values())
+        hi = max(float(e["r0"]) for e in closes.values())
+        out["r04"] = _cell(None, 0, f"in the closed-neck interval [{lo:.4f}, {hi:.4f}]: "
+                           "limit shapes, not computed")
+    else:
+        out["r04"] = _cell(None, 0, "no energy crossing between the computed branches")
+    out["seconds"] = round(bs.seconds, 1)
+    return out
+
+
+def _mc_cells(constraint, cs_text, dps):
+    """Closed form and numerics at r0 = MC_R0 of the maximum-constriction quantities."""
+    from asymptotics import _generated_asymptotic as gen
+    from asymptotics.predict import MPFunctions
+    from numerics import solve
+
+    fn = MPFunctions(dps + 10)
+    csm = _cs_value(cs_text, dps)
+    f = gen.max_constriction_area if constraint == "area" else gen.max_constriction_volume
+    mc = dict(zip(gen.MC_NAMES, f(fn.ctx.mpf(str(csm)), fn)))
+    shape = solve(constraint, fn.ctx.nstr(csm, dps + 5), MC_R0, dps, branch="max_constriction",
+                  throw=False)
+    lam = "mu" if constraint == "area" else "p"
+    pi4 = 4 * fn.pi
+    numeric = {lam: shape.mu if constraint == "area" else shape.p, "energy": shape.energy,
+               "force_over_4pi": shape.force / pi4}
+    closed = {lam: fn.ctx.mpf(mc[lam]), "energy": mc["energy"],
+              "force_over_4pi": mc["force_over_4pi"]}
+    cells = {}
+    for k in (lam, "energy", "force_over_4pi"):
+        note = (f"numerics at r0 = {MC_R0}: {_num(numeric[k], 8)}" if shape.success else
+                f"numerics at r0 = {MC_R0} failed: {shape.message}")
+        cells[k] = _cell(fn.ctx.nstr(closed[k], dps), float(dps), note)
+        cells[k]["numeric"] = _num(numeric[k], dps) if shape.success else None
+    return cells, shape
+
+
+def column_table2(cs_text, dps):
+    t0 = time.perf_counter()
+    cells, _shape = _mc_cells("area", cs_text, dps)
+    cells["seconds"] = round(time.perf_counter() - t0, 1)
+    return cells
+
+
+def column_table3(cs_text, dps):
+    from numerics import branches, refine
+
+    t0 = time.perf_counter()
+    cs = float(_cs_value(cs_text, dps))
+    run = branches.trace_run("volume", cs, +1)
+    evs = [e for e in branches._events(run.points, "volume", branches.DEFAULT_NECK_THRESHOLD)
+           if e["kind"] == "self_contact"]
+    out = {}
+    sc = None
+    if evs and evs[0].get("where") == "poles":
+        sc = refine.refine_event("volume", cs, dps, run.points, evs[0]["index"],
+                                 "self_contact")
+    if sc and sc.get("refined"):
+        import mpmath
+
+        d = sc["digits"]
+        half_pi = mpmath.pi / 2
+        out["r0_sc"] = _cell(_num(sc["r0"], dps), d)
+        out["theta_dot0_sc"] = _cell(_num(sc["theta_dot0"], dps), d)
+        out["theta_ddot0_sc"] = _cell(_num(sc["theta_ddot0"], dps), d)
+        out["p_sc"] = _cell(_num(sc["p"], dps), d)
+        out["ell_p_sc_2_over_pi"] = _cell(mpmath.nstr(mpmath.mpf(str(sc["ell_p"])) / half_pi,
+                                                      dps), d)
+        out["area_sc"] = _cell(_num(sc["area"], dps), d)
+        out["energy_sc"] = _cell(_num(sc["energy"], dps), d)
+        out["force_over_4pi_sc"] = _cell(mpmath.nstr(mpmath.mpf(str(sc["force"])) /
+                                                     (4 * mpmath.pi), dps), d)
+    else:
+        why = sc.get("why") if sc else f"no pole self-contact found ({run.end['message']})"
+        for k in ("r0_sc", "theta_dot0_sc", "theta_ddot0_sc", "p_sc", "ell_p_sc_2_over_pi",
+                  "area_sc", "energy_sc", "force_over_4pi_sc"):
+            out[k] = _cell(None, 0, why)
+    cells, _shape = _mc_cells("volume", cs_text, dps)
+    out["p_mc"], out["energy_mc"], out["force_over_4pi_mc"] = (
+        cells["p"], cells["energy"], cells["force_over_4pi"])
+    out["seconds"] = round(time.perf_counter() - t0, 1)
+    return out
+
+
+def column_table4(cs_text, dps):
+    from numerics import branches
+
+    cs = float(_cs_value(cs_text, dps))
+    bs = branches.trace_branches("volume", cs, dps=dps)
+    out = {}
+
+    def first(items, why):
+        if not items:
+            return _cell(None, 0, why)
+        it = items[0]
+        return _cell(_num(it["r0"], dps) if it.get("refined") else repr(float(it["r0"])),
+                     it.get("digits", 2.0))
+
+    out["r01"] = first([f for f in bs.folds if f["curve"] == 0 and
+                        f["kind"] == "minimum of r0"], "no fold on the curve through the sphere")
+    out["r02"] = first([e for e in bs.events if e["kind"] == "self_contact" and
+                        e.get("where") == "central region" and e.get("curve") == 0],
+                       "no central self-contact on the first branch")
+    out["r03"] = first([f for f in bs.folds if f["curve"] == 1 and
+                        f["kind"] == "maximum of r0"], "no fold on the curve from r0 -> 0")
+    out["r04"] = _cell(None, 0, "closed-neck family: limit shapes, not computed")
+    out["r05"] = first([e for e in bs.events if e["kind"] == "neck_closes" and
+                        e.get("run") == "max_constriction +"], "the neck does not close")
+    crossings = [c for c in bs.crossings if c.get("refined") and not (
+        c["piece_ranges"][0][0] >= len(bs.curves[0]) and
+        c["piece_ranges"][1][0] >= len(bs.curves[0]))]  # not within one curve's S-bend
+    out["r06"] = first(crossings, "past r^v_05 on the closed-neck family: limit shapes, "
+                       "not computed")
+    within = [c for c in bs.crossings if c.get("refined") and c not in crossings]
+    if within:
+        out["r06"]["note"] += (f"; a crossing inside the S-bend of the curve from r0 -> 0 at "
+                               f"{_num(within[0]['r0'], 6)} is not the paper's r^v_06")
+    out["seconds"] = round(bs.seconds, 1)
+    return out
+
+
+COLUMNS = {"table1": column_table1, "table2": column_table2, "table3": column_table3,
+           "table4": column_table4}
+
+
+# -- cache, rendering, comparison -----------------------------------------------------
+
+def _cached(cache: pathlib.Path, table, cs_text, dps, compute):
+    from numerics import __version__
+    from numerics.sweep import atomic_write
+
+    key = f"{table}-{cs_text}-{dps}-{__version__}".replace("/", "_").replace("*", "x")
+    path = cache / f"{key}.json"
+    if path.is_file():
+        return json.loads(path.read_text())
+    col = compute(cs_text, dps)
+    cache.mkdir(parents=True, exist_ok=True)
+    atomic_write(path, json.dumps(col, indent=1))
+    return col
+
+
+def _rounded(value: str | None, like: str) -> str:
+    """Our value at the paper's printed number of decimals."""
+    if value is None:
+        return "--"
+    decimals = len(like.split(".")[1]) if "." in like else 0
+    return f"{float(value):.{max(decimals, 2)}f}"
+
+
+def _latex(table, cols, full: bool) -> str:
+    cs_list = list(cols)
+    head = " & ".join(CS_LATEX.get(c, f"${c}$") for c in cs_list)
+    lines = [r"\begin{tabular}{||l|" + "c|" * len(cs_list) + "|}", r"\hline\hline",
+             rf"$c_s$ & {head} \\", r"\hline\hline"]
+    for key, label in ROWS[table]:
+        cells = []
+        for c in cs_list:
+            cell = cols[c].get(key, {"value": None})
+            like = _paper_value(table, key, c) or "0.00"
+            if cell["value"] is None:
+                cells.append("--")
+            elif full:
+                cells.append(f"{cell['value']} [{cell['digits']:.0f}]")
+            else:
+                cells.append(_rounded(cell["value"], like))
+        lines.append(f"{label} & " + " & ".join(cells) + r" \\ \hline")
+    lines.append(r"\hline\end{tabular}")
+    what = "every computed digit [correct-digit estimate]" if full else "the paper's rounding"
+    return ("% generated by python -m derivations.tables -- do not edit\n"
+            f"% {CAPTIONS[table]} ({what})\n" + "\n".join(lines) + "\n")
+
+
+def _paper_value(table, key, cs_text):
+    paper = PAPER[table]
+    names = {"2*sqrt(2)": "2 sqrt2", "2**(4/3)": "2^(4/3)"}
+    name = names.get(cs_text, cs_text)
+    if key not in paper or name not in paper["cs"]:
+        return None
+    return paper[key][paper["cs"].index(name)]
+
+
+def compare(tables: dict) -> list[dict]:
+    rows = []
+    for table, cols in tables.items():
+        for key, _label in ROWS[table]:
+            for c, col in cols.items():
+                cell = col.get(key)
+                if cell is None:
+                    continue
+                printed = _paper_value(table, key, c)
+                ours = cell["value"]
+                row = {"table": table, "row": key, "cs": c, "ours": ours, "paper": printed,
+                       "note": cell.get("note", "")}
+                if printed is None:
+                    row["status"] = "ours only"
+                elif ours is None:
+                    row["status"] = "not computed"
+                else:
+                    decimals = len(printed.split(".")[1]) if "." in printed else 0
+                    half = 0.5 * 10.0 ** (-decimals) + 1e-12
+                    diff = abs(float(ours) - float(printed))
+                    # a paper 0 printed without decimals stands for "vanishes"
+                    if printed in ("0", "-0"):
+                        half = 5e-3
+                    row["status"] = "agrees" if diff <= half else "DIFFERS"
+                    row["difference"] = f"{float(ours) - float(printed):+.3g}"
+                reason = REASONS.get((table, key))
+                if reason and row["status"] != "agrees":
+                    row["why"] = reason
+                elif row["status"] == "DIFFERS":
+                    row["why"] = "not explained yet"
+                rows.append(row)
+    return rows
+
+
+def _comparison_md(rows) -> str:
+    lines = ["# Tables I-IV: computed cells against the paper's printed values", "",
+             PAPER_NOTE, "",
+             "| table | row | c_s | ours | paper | status | why |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        ours = r["ours"] if r["ours"] is not None else "--"
+        why = "; ".join(t for t in (r.get("why", ""), r["note"]) if t)
+        lines.append(f"| {r['table']} | {r['row']} | {r['cs']} | {ours} | {r['paper'] or '--'} "
+                     f"| {r['status']} | {why} |")
+    return "\n".join(lines) + "\n"
+
+
+def _comparison_tex(rows) -> str:
+    def esc(t):
+        return (t or "--").replace("_", r"\_").replace("^", r"\^{}").replace("->", "$\\to$")
+
+    lines = ["% generated by python -m derivations.tables -- do not edit",
+             r"\begin{longtable}{llllll}", r"table & row & $c_s$ & ours & paper & status \\",
+             r"\hline"]
+    for r in rows:
+        ours = r["ours"][:12] if r["ours"] else "--"
+        lines.append(f"{esc(r['table'])} & {esc(r['row'])} & {esc(r['cs'])} & {esc(ours)} & "
+                     f"{esc(r['paper'])} & {esc(r['status'])} \\\\")
+    lines.append(r"\end{longtable}")
+    return "\n".join(lines) + "\n"
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="Compute the paper's Tables I-IV and compare "
+                                 "them with its printed values.")
+    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--dps", type=int, default=15, help="digits of the refined cells (15)")
+    ap.add_argument("--quick", action="store_true",
+                    help="one or two c_s columns per table (a few minutes)")
+    ap.add_argument("--only", nargs="+", choices=sorted(COLUMNS), help="only these tables")
+    ap.add_argument("--cache", type=pathlib.Path, help="cache directory (default "
+                    "$RINGVESICLE_CACHE or ./.ringvesicle-cache)/tables")
+    ns = ap.parse_args(argv)
+    if not 15 <= ns.dps <= 60:
+        sys.stderr.write(f"error: argument --dps: expected 15..60, got {ns.dps}\n")
+        return 2
+    try:
+        ns.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        sys.stderr.write(f"error: argument --out: cannot create {ns.out}: {exc.strerror}\n")
+        return 2
+    from derivations._out import write
+    from numerics.sweep import CACHE_ENV, DEFAULT_CACHE
+
+    cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE) / "tables"
+    chosen = ns.only or sorted(COLUMNS)
+    t_start = time.perf_counter()
+    tables = {}
+    for table in chosen:
+        cols = {}
+        for cs_text in (QUICK if ns.quick else CS_VALUES)[table]:
+            sys.stderr.write(f"{table}: c_s = {cs_text} ...\n")
+            sys.stderr.flush()
+            cols[cs_text] = _cached(cache, table, cs_text, ns.dps, COLUMNS[table])
+            sys.stderr.write(f"{table}: c_s = {cs_text} done "
+                             f"({cols[cs_text].get('seconds', 0)} s computing)\n")
+        tables[table] = cols
+        write(ns.out / f"{table}.tex", _latex(table, cols, full=False))
+        write(ns.out / f"{table}_full.tex", _latex(table, cols, full=True))
+    rows = compare(tables)
+    write(ns.out / "comparison.md", _comparison_md(rows))
+    write(ns.out / "comparison.tex", _comparison_tex(rows))
+    write(ns.out / "tables.json", json.dumps(tables, indent=1))
+    n_diff = sum(r["status"] == "DIFFERS" for r in rows)
+    print(f"{len(rows)} cells compared: {sum(r['status'] == 'agrees' for r in rows)} agree, "
+          f"{n_diff} differ beyond the printed rounding, "
+          f"{sum(r['status'] == 'not computed' for r in rows)} not computed; "
+          f"{time.perf_counter() - t_start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
