@@ -122,10 +122,19 @@ REASONS = {
     ("table1", "r04"): "the crossing lies where the smooth branches have pinched off (between "
     "the two closing-neck values of the column): the shapes there are limit shapes with a "
     "closed neck, which the package does not compute",
+    ("table3", "theta_dot0_sc", "0"): "the paper's self-contact values at c_s = 0 fit no "
+    "single r0 on the branch: dotTheta_0 = 3.62 would need r0 ~ 1.63, p = -7.56 r0 ~ 1.665, "
+    "(2/pi) l_p = 1.20 r0 ~ 1.654 (measured with `solve` at r0 = 1.64..1.662), while r0_sc, "
+    "a, h_B and f0 agree with ours; ours pass the residual checks (H, volume, the two "
+    "force expressions) and z(l_p) = 0 to the working precision",
     ("table4", "r04"): "on the closed-neck family (past r^v_05): limit shapes, not computed",
     ("table4", "r06"): "the crossing lies past r^v_05 on the closed-neck family: limit "
     "shapes, not computed",
 }
+
+
+for _k in ("p_sc", "ell_p_sc_2_over_pi"):
+    REASONS[("table3", _k, "0")] = REASONS[("table3", "theta_dot0_sc", "0")]
 
 
 def _cs_value(text: str, dps: int):
@@ -233,20 +242,17 @@ def column_table3(cs_text, dps):
         sc = refine.refine_event("volume", cs, dps, run.points, evs[0]["index"],
                                  "self_contact")
     if sc and sc.get("refined"):
-        import mpmath
-
+        ctx = sc["r0"].context  # the working precision of the refinement
         d = sc["digits"]
-        half_pi = mpmath.pi / 2
+        half_pi = ctx.pi / 2
         out["r0_sc"] = _cell(_num(sc["r0"], dps), d)
         out["theta_dot0_sc"] = _cell(_num(sc["theta_dot0"], dps), d)
         out["theta_ddot0_sc"] = _cell(_num(sc["theta_ddot0"], dps), d)
         out["p_sc"] = _cell(_num(sc["p"], dps), d)
-        out["ell_p_sc_2_over_pi"] = _cell(mpmath.nstr(mpmath.mpf(str(sc["ell_p"])) / half_pi,
-                                                      dps), d)
+        out["ell_p_sc_2_over_pi"] = _cell(ctx.nstr(sc["ell_p"] / half_pi, dps), d)
         out["area_sc"] = _cell(_num(sc["area"], dps), d)
         out["energy_sc"] = _cell(_num(sc["energy"], dps), d)
-        out["force_over_4pi_sc"] = _cell(mpmath.nstr(mpmath.mpf(str(sc["force"])) /
-                                                     (4 * mpmath.pi), dps), d)
+        out["force_over_4pi_sc"] = _cell(ctx.nstr(sc["force"] / (4 * ctx.pi), dps), d)
     else:
         why = sc.get("why") if sc else f"no pole self-contact found ({run.end['message']})"
         for k in ("r0_sc", "theta_dot0_sc", "theta_ddot0_sc", "p_sc", "ell_p_sc_2_over_pi",
@@ -381,7 +387,7 @@ def compare(tables: dict) -> list[dict]:
                         half = 5e-3
                     row["status"] = "agrees" if diff <= half else "DIFFERS"
                     row["difference"] = f"{float(ours) - float(printed):+.3g}"
-                reason = REASONS.get((table, key))
+                reason = REASONS.get((table, key, c)) or REASONS.get((table, key))
                 if reason and row["status"] != "agrees":
                     row["why"] = reason
                 elif row["status"] == "DIFFERS":

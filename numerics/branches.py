@@ -552,6 +552,10 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
     key = cache_key(constraint, csf, dps, refine, neck_threshold, r_min, disc_gap)
     root = pathlib.Path(cache_dir or os.environ.get(sw.CACHE_ENV) or sw.DEFAULT_CACHE)
     path = root / f"branches-{key}.json"
+    if use_cache:  # fail now, not after the trace, when the cache cannot be written
+        root.mkdir(parents=True, exist_ok=True)
+        if not os.access(root, os.W_OK):
+            raise PermissionError(f"cache directory {str(root)!r} is not writable")
     if use_cache and path.is_file():
         data = json.loads(path.read_text())
         data["cached"] = True
@@ -561,7 +565,6 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
                             progress=progress)
         data = bs.to_json(points=True)
         if use_cache:
-            root.mkdir(parents=True, exist_ok=True)
             sw.atomic_write(path, json.dumps(data, indent=1))
         data["cached"] = False
     if not points:

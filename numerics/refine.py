@@ -187,16 +187,32 @@ def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
         return {"refined": False, "why": str(exc)}
 
 
-def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
-    """Solve at fixed r0 on a monotone piece (seeded by the nearest path point there)."""
+def _seed(pts, piece, r0, cache):
     i0, i1 = piece
-    j = min(range(i0, i1 + 1), key=lambda t: abs(pts[t].r0 - r0))
-    seed = pts[j]
+    seed = pts[min(range(i0, i1 + 1), key=lambda t: abs(pts[t].r0 - r0))]
+    # the last solution on this piece is the better start, if it has the same nodes
+    last = cache.get("x") if cache.get("nodes") == seed.layout.nodes else None
+    return seed, last
+
+
+def _solve_double(constraint, cs, pts, piece, r0, cache):
+    """Double-precision solve at fixed r0 on a piece: (energy, x, nodes, Jacobian)."""
+    seed, last = _seed(pts, piece, r0, cache)
+    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0), seed.layout)
+    out = sh.newton(system, last or seed.x, 11.0, max_iter=20)
+    if not out.converged:
+        raise RefineError(f"double-precision Newton at r0 = {float(r0):.10g}: {out.status}")
+    x = [float(v) for v in out.x]
+    cache.update(x=x, nodes=seed.layout.nodes, J=out.jacobian)
+    return float(out.evaluation.totals[pb.I_E])
+
+
+def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
+    """Working-precision solve at fixed r0 on a piece, from the last solution there."""
+    seed, last = _seed(pts, piece, r0, cache)
     wp = dps + sv.guard_digits(constraint, float(r0))
     ctx, system = sv._mp_system(constraint, cs, float(r0), seed.x, seed.layout.nodes, wp)
     system.r0 = ctx.mpf(r0)
-    # the last solution on this piece is the better start, if it has the same nodes
-    last = cache.get("x") if cache.get("nodes") == seed.layout.nodes else None
     out = sh.newton(system, last or seed.x, dps + 2, cache.get("J"), max_iter=30)
     if not out.converged:
         raise RefineError(f"Newton at r0 = {float(r0):.10g}: {out.status}")
@@ -204,33 +220,47 @@ def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
     return ctx, sv._quantities(ctx, system, out.x, out.evaluation)
 
 
+def _secant(f, a, b, tol, max_iter):
+    """Secant iteration on f from a, b; returns (root, last change, iterations, value)."""
+    fa, fb = f(a), f(b)
+    change, it = b - a, 0
+    for it in range(1, max_iter + 1):  # noqa: B007 (it is returned)
+        if fb == fa:
+            break
+        c = b - fb * (b - a) / (fb - fa)
+        a, fa, b, fb = b, fb, c, f(c)
+        change = b - a
+        if abs(change) < tol or fb == 0:
+            break
+    return b, change, it, fb
+
+
 def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
-    """h_B equal on two pieces: secant in r0 on the energy difference."""
-    p1, p2 = crossing["piece_ranges"]
+    """h_B equal on two pieces: the secant method in r0 on the energy difference, first
+    on double-precision solves, then on working-precision solves from there."""
     if crossing.get("in_gap"):
         return {"refined": False, "why": "inside a vanishing-neck gap (no smooth shapes)"}
-    cache1, cache2 = {}, {}
-    r_a = crossing["r0"] * (1 - 2e-3)
-    r_b = crossing["r0"] * (1 + 2e-3)
+    p1, p2 = crossing["piece_ranges"]
+    c1, c2 = {}, {}
     try:
-        ctx, qa = _solve_at(constraint, cs, dps, pts, p1, r_a, cache1)
-        _, qa2 = _solve_at(constraint, cs, dps, pts, p2, r_a, cache2)
-        _, qb = _solve_at(constraint, cs, dps, pts, p1, r_b, cache1)
-        _, qb2 = _solve_at(constraint, cs, dps, pts, p2, r_b, cache2)
-        ra, rb = ctx.mpf(r_a), ctx.mpf(r_b)
-        fa, fb = qa["energy"] - qa2["energy"], qb["energy"] - qb2["energy"]
-        change = rb - ra
-        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
-            if fb == fa:
-                break
-            r = rb - fb * (rb - ra) / (fb - fa)
-            _, q1 = _solve_at(constraint, cs, dps, pts, p1, r, cache1)
-            _, q2 = _solve_at(constraint, cs, dps, pts, p2, r, cache2)
-            ra, fa, rb, fb = rb, fb, r, q1["energy"] - q2["energy"]
-            change = rb - ra
-            if abs(change) < ctx.mpf(10) ** (-(dps + 1)) or fb == 0:
-                break
-        return _result(ctx, q1, rb, dps, change, it)
+        r = crossing["r0"]
+        r_d, _chg, _it, _f = _secant(
+            lambda t: _solve_double(constraint, cs, pts, p1, t, c1)
+            - _solve_double(constraint, cs, pts, p2, t, c2),
+            r * (1 - 2e-3), r * (1 + 2e-3), 1e-10, max_iter)
+        last = {}
+
+        def diff(t):
+            ctx, q1 = _solve_at(constraint, cs, dps, pts, p1, t, c1)
+            _, q2 = _solve_at(constraint, cs, dps, pts, p2, t, c2)
+            last.update(ctx=ctx, q=q1)
+            return q1["energy"] - q2["energy"]
+
+        ctx0 = sv._context(dps + sv.guard_digits(constraint, r_d))
+        a = ctx0.mpf(repr(r_d))
+        root, change, it, _f = _secant(diff, a * (1 - ctx0.mpf("1e-7")), a,
+                                       ctx0.mpf(10) ** (-(dps + 1)), max_iter)
+        return _result(last["ctx"], last["q"], root, dps, change, it)
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}
 

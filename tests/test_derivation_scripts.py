@@ -29,3 +29,32 @@ def test_script_writes_latex(tmp_path, name, files, extra):
         assert "2 \\rho_{D}" in (tmp_path / "limits.tex").read_text()
     if name == "disc":
         assert "\\frac{1}{2 \\rho_{D}^{2}}" in (tmp_path / "disc.tex").read_text()
+
+
+def test_tables_quick_writes_every_file_and_compares(tmp_path):
+    """`python -m derivations.tables --quick --only table2 table3`: the tables at both
+    roundings and the comparison; the closed forms of Table II agree with the paper's
+    print, and the fixed-volume self-contact r0 at c_s = 0 too (printed 1.66)."""
+    import json
+
+    from derivations import tables
+
+    out = tmp_path / "t"
+    assert tables.main(["--out", str(out), "--quick", "--only", "table2", "table3",
+                        "--cache", str(tmp_path / "cache")]) == 0
+    for name in ("table2.tex", "table2_full.tex", "table3.tex", "table3_full.tex",
+                 "comparison.md", "comparison.tex", "tables.json"):
+        assert (out / name).stat().st_size > 0, name
+    data = json.loads((out / "tables.json").read_text())
+    rows = tables.compare(data)
+    status = {(r["table"], r["row"], r["cs"]): r["status"] for r in rows}
+    assert all(status[("table2", k, c)] == "agrees" for k in ("mu", "energy",
+               "force_over_4pi") for c in ("0", "3"))
+    assert status[("table3", "r0_sc", "0")] == "agrees"
+    # every cell that differs carries a reason
+    assert all(r.get("why") for r in rows if r["status"] == "DIFFERS")
+    # the numerics at r0 = 1e-5 sit within O(r0 ln r0) of the closed forms
+    for c in ("0", "3"):
+        cell = data["table2"][c]["mu"]
+        assert abs(float(cell["numeric"]) - float(cell["value"])) < 1e-3
+    assert tables.main(["--out", str(out), "--dps", "5"]) == 2

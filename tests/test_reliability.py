@@ -19,6 +19,14 @@ from numerics import InputError, ShootingError, cli, solve
 # -- 3. precision never leaks ------------------------------------------------------------
 
 
+def _refined_self_contact(dps):
+    from numerics import branches, refine
+
+    run = branches.trace_run("volume", 0.0, +1)
+    ev = [e for e in branches._events(run.points, "volume", 0.01) if e["kind"] == "self_contact"]
+    return refine.refine_event("volume", 0.0, dps, run.points, ev[0]["index"], "self_contact")
+
+
 def _entry_points():
     yield "solve", lambda: solve("area", 0, "0.5", dps=20, check_digits=False)
     yield "solve(bad)", lambda: solve("area", 0, -1, dps=20)
@@ -29,6 +37,9 @@ def _entry_points():
     yield "neck_profile", lambda: P.neck_profile("volume", 1, "1e-3", 2, 40)
     yield "cli asymptotic", lambda: cli.main(["asymptotic", "--regime", "disc", "--constraint",
                                               "area", "--cs", "0", "--r0", "1.4", "--dps", "40"])
+    yield "refine_event", lambda: _refined_self_contact(20)
+    yield "branches(cli bad)", lambda: cli.main(["branches", "--constraint", "area", "--cs",
+                                                 "0", "--dps", "2"])
     yield "cli solve(bad)", lambda: cli.main(["solve", "--constraint", "area", "--cs", "0",
                                               "--r0", "2", "--dps", "40"])
 
@@ -175,6 +186,13 @@ def test_fuzz_valid_asymptotic_inputs_give_a_result(r0, cs, constraint):
 @pytest.mark.parametrize("argv", [
     ["bench", "--dps", "5"], ["bench", "--repeats", "0"], ["bench", "--scene", "nowhere"],
     ["solve"], ["frobnicate"], [],
+    ["branches", "--constraint", "area", "--cs", "nan"],
+    ["branches", "--constraint", "area", "--cs", "0", "--dps", "5"],
+    ["branches", "--constraint", "area", "--cs", "0", "--neck-threshold", "-1"],
+    ["branches", "--constraint", "area", "--cs", "0", "--cache", "/proc/no-cache-here"],
+    ["solve", "--constraint", "area", "--cs", "0", "--r0", "0.5", "--branch", "other"],
+    ["solve", "--constraint", "area", "--cs", "3", "--r0", "1.2", "--branch",
+     "max_constriction"],
 ])
 def test_other_subcommands_bad_input(argv):
     _check_bad_input(argv)
