@@ -86,7 +86,7 @@ MC_R0 = "1e-5"  # where the maximum-constriction numerics are taken
 ROWS = {
     "table1": [("r01", r"$\medbullet$ $r^a_{01}$ (fold, min)"),
                ("r02", r"$\blacksquare$ $r^a_{02}$ (fold, max)"),
-               ("r03", r"$\blacktriangle$ $r^a_{03}$ ($\dot\Theta_0=0$)"),
+               ("r03", r"$\blacktriangle$ $r^a_{03}$ (S-bend fold or $\dot\Theta_0=0$)"),
                ("r04", r"$\bigstar$ $r^a_{04}$ (energy crossing)"),
                ("neck_closes_sphere", r"neck closes, branch from the sphere"),
                ("neck_closes_mc", r"neck closes, branch from $r_0\to0$")],
@@ -117,8 +117,11 @@ CAPTIONS = {
 }
 # Why a cell can differ from the paper's print, or cannot be computed.
 REASONS = {
-    ("table1", "r03"): "no criterion is given in the paper; ours is dotTheta_0 = 0 on the "
-    "curve from maximum constriction (where its neck merges into the equatorial waist)",
+    ("table1", "r03"): "the paper gives no criterion; ours: the maximum of r0 of the "
+    "S-bend through which the second branch joins the curve to r0 -> 0 (c_s = 2.75), or, "
+    "where the S-bend has unfolded (c_s = 3), dotTheta_0 = 0 on that curve (where its neck "
+    "merges into the equatorial waist); the paper's 0.26 at c_s = 3 may mark the steep "
+    "remnant of the S-bend (f0 drops by 4 between r0 = 0.262 and 0.272)",
     ("table1", "r04"): "the crossing lies where the smooth branches have pinched off (between "
     "the two closing-neck values of the column): the shapes there are limit shapes with a "
     "closed neck, which the package does not compute",
@@ -157,30 +160,51 @@ def _num(x, dps):
 # -- the columns -----------------------------------------------------------------------
 
 def column_table1(cs_text, dps):
+    """Fold, merge and crossing r0 of the fixed-area branches at one c_s.
+
+    On the curve through the sphere: r^a_02 is the largest maximum of r0, r^a_01 the
+    largest minimum below it (where the first branch begins).  r^a_03: the maximum of
+    r0 of the S-bend below r^a_01 when the curve has one (c_s = 2.75: the second
+    branch turns at its minimum, then at this maximum, and goes on to r0 -> 0);
+    otherwise dotTheta_0 = 0 on the curve that reaches r0 -> 0 (where its neck
+    merges into the equatorial waist).  r^a_04: an energy crossing between r^a_01
+    and r^a_02 (the second branch against the original sequence).
+    """
     from numerics import branches
 
     cs = float(_cs_value(cs_text, dps))
     bs = branches.trace_branches("area", cs, dps=dps)
     out = {}
-    f0 = [f for f in bs.folds if f["curve"] == 0 and f.get("refined")]
-    mins = [f for f in f0 if f["kind"] == "minimum of r0"]
-    maxs = [f for f in f0 if f["kind"] == "maximum of r0"]
-    out["r01"] = _cell(_num(mins[0]["r0"], dps), mins[0]["digits"]) if mins else _cell(
-        None, 0, "no fold on the curve through the sphere")
-    out["r02"] = _cell(_num(maxs[0]["r0"], dps), maxs[0]["digits"]) if maxs else _cell(
-        None, 0, "no fold on the curve through the sphere")
-    r01 = float(mins[0]["r0"]) if mins else 1.0
-    zeros = [e for e in bs.events if e["kind"] == "theta_dot0_zero" and e.get("refined")
-             and float(e["r0"]) < r01]
-    z = min(zeros, key=lambda e: float(e["r0"])) if zeros else None
-    out["r03"] = _cell(_num(z["r0"], dps), z["digits"]) if z else _cell(None, 0, "none")
+    folds = [f for f in bs.folds if f.get("refined")]
+    maxs = sorted((f for f in folds if f["kind"] == "maximum of r0"), key=lambda f: -f["r0"])
+    r02 = maxs[0] if maxs else None
+    mins = sorted((f for f in folds if f["kind"] == "minimum of r0" and (
+        r02 is None or f["r0"] < r02["r0"])), key=lambda f: -f["r0"])
+    r01 = mins[0] if mins else None
+    for key, f in (("r01", r01), ("r02", r02)):
+        out[key] = _cell(_num(f["r0"], dps), f["digits"]) if f else _cell(
+            None, 0, "no fold on the computed curves")
+    r01v = float(r01["r0"]) if r01 else 1.0
+    s_bend = [f for f in maxs if float(f["r0"]) < r01v]
+    zeros = sorted((e for e in bs.events if e["kind"] == "theta_dot0_zero" and
+                    e.get("refined") and float(e["r0"]) < r01v), key=lambda e: e["r0"])
+    if s_bend:
+        out["r03"] = _cell(_num(s_bend[0]["r0"], dps), s_bend[0]["digits"],
+                           "the maximum of r0 of the S-bend below r^a_01")
+    elif zeros:
+        out["r03"] = _cell(_num(zeros[0]["r0"], dps), zeros[0]["digits"],
+                           "no S-bend: dotTheta_0 = 0, where the neck merges into the waist")
+    else:
+        out["r03"] = _cell(None, 0, "no S-bend and no dotTheta_0 = 0 below r^a_01")
     closes = {e["run"]: e for e in bs.events if e["kind"] == "neck_closes"}
     for key, run in (("neck_closes_sphere", "sphere -"), ("neck_closes_mc",
                                                          "max_constriction +")):
         e = closes.get(run)
         out[key] = _cell(repr(round(float(e["r0"]), 8)), e.get("digits", 2.0)) if e else \
             _cell(None, 0, "the neck does not close on this branch")
-    real = [c for c in bs.crossings if c.get("refined")]
+    lo_hi = (r01v, float(r02["r0"]) if r02 else 0.0)
+    real = [c for c in bs.crossings if c.get("refined") and lo_hi[0] < float(c["r0"]) <
+            lo_hi[1]]
     if real:
         out["r04"] = _cell(_num(real[0]["r0"], dps), real[0]["digits"])
     elif closes:
@@ -279,19 +303,25 @@ def column_table4(cs_text, dps):
         return _cell(_num(it["r0"], dps) if it.get("refined") else repr(float(it["r0"])),
                      it.get("digits", 2.0))
 
-    out["r01"] = first([f for f in bs.folds if f["curve"] == 0 and
-                        f["kind"] == "minimum of r0"], "no fold on the curve through the sphere")
+    mins0 = sorted((f for f in bs.folds if f["curve"] == 0 and f["kind"] == "minimum of r0"),
+                   key=lambda f: -float(f["r0"]))
+    out["r01"] = first(mins0, "no fold on the curve through the sphere")
     out["r02"] = first([e for e in bs.events if e["kind"] == "self_contact" and
                         e.get("where") == "central region" and e.get("curve") == 0],
                        "no central self-contact on the first branch")
-    out["r03"] = first([f for f in bs.folds if f["curve"] == 1 and
-                        f["kind"] == "maximum of r0"], "no fold on the curve from r0 -> 0")
+    r01v = float(mins0[0]["r0"]) if mins0 else 1.0
+    # the fold where the second branch begins: on the curve from r0 -> 0 when that is a
+    # curve of its own, else the S-bend maximum below r^v_01 on the sphere's curve
+    maxs = [f for f in bs.folds if f["kind"] == "maximum of r0" and (
+        f["curve"] == 1 or float(f["r0"]) < r01v)]
+    out["r03"] = first(sorted(maxs, key=lambda f: -float(f["r0"])),
+                       "no fold below r^v_01 on the curves to r0 -> 0")
     out["r04"] = _cell(None, 0, "closed-neck family: limit shapes, not computed")
     out["r05"] = first([e for e in bs.events if e["kind"] == "neck_closes" and
                         e.get("run") == "max_constriction +"], "the neck does not close")
-    crossings = [c for c in bs.crossings if c.get("refined") and not (
-        c["piece_ranges"][0][0] >= len(bs.curves[0]) and
-        c["piece_ranges"][1][0] >= len(bs.curves[0]))]  # not within one curve's S-bend
+    r03v = max((float(f["r0"]) for f in maxs), default=0.0)
+    # a crossing within the S-bend (below r^v_03) is between pieces of the bend itself
+    crossings = [c for c in bs.crossings if c.get("refined") and float(c["r0"]) > r03v]
     out["r06"] = first(crossings, "past r^v_05 on the closed-neck family: limit shapes, "
                        "not computed")
     within = [c for c in bs.crossings if c.get("refined") and c not in crossings]

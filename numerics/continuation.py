@@ -395,6 +395,9 @@ def _follow(tr: Tracker, target, max_steps, progress, out_of_range, no_start):
         if y_new is None:
             if not tr.shrink():
                 msg = no_start if tr.tangent is None and len(path) == 1 else tr.message
+                if tr.fold_values:
+                    msg += ", after turning at " + ", ".join(
+                        f"{v:.6g}" for v in tr.fold_values)
                 return ContinuationOutcome(False, msg, None, tr.folds, steps, path, layouts)
             continue
         # crossed the target?

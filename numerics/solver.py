@@ -237,6 +237,9 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         notes.append("on the curve that reaches r0 -> 0 (continued in c_s at fixed r0 from "
                      f"c_s = {min(csf, co.CS_SIMPLE):g})")
     if not cont.success:
+        if branch == "sphere" and cont.folds and r0f < 1:
+            cont.message += ("; the curve that reaches r0 -> 0 is solve(..., "
+                             "branch='max_constriction')")
         return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
                        t_start, throw)
     xf, layout = cont.point.x, cont.point.layout

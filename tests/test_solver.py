@@ -156,15 +156,21 @@ def test_global_precision_restored_after_error():
     assert mpmath.mp.prec == before
 
 
-def test_first_passage_after_folds_is_reported():
-    """c_s = 3, a = 1: the branch from the sphere folds twice before it passes r0 = 0.4
-    (paper, printed and rounded: folds near r0 = 0.55 and 1.17, Table I)."""
+def test_folded_branch_and_the_curve_to_max_constriction():
+    """c_s = 3, a = 1: the branch from the sphere folds twice (paper, printed and
+    rounded: near r0 = 0.55 and 1.17, Table I) and then ends where its neck pinches off
+    (r0 -> 0.928), so it never passes r0 = 0.4: the solve fails and says where it
+    turned and which curve does reach r0 = 0.4.  That curve (branch="max_constriction")
+    converges there."""
     from numerics import continuation as co
 
     path = co.follow_to("area", 3.0, 0.4)
-    assert path.success and path.folds == 2
+    assert not path.success and path.folds == 2
     r_max = max(p[0] for p in path.path)
     assert 1.16 < r_max < 1.18  # sampled, not refined: the fold lies just above
-    s = solve("area", 3, "0.4", dps=20, check_digits=False)
-    assert s.success and s.folds_before == 2 and s.first_passage
-    assert any("first passage" in n for n in s.notes)
+    assert "after turning at 0.55" in path.message
+    s = solve("area", 3, "0.4", dps=20, check_digits=False, throw=False)
+    assert not s.success and s.status == "continuation_failed"
+    assert "branch='max_constriction'" in s.message
+    s = solve("area", 3, "0.4", dps=20, check_digits=False, branch="max_constriction")
+    assert s.success and s.residuals["force_agreement"] < 1e-18
