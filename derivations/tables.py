@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import pathlib
 import sys
@@ -130,6 +131,11 @@ REASONS = {
     "(2/pi) l_p = 1.20 r0 ~ 1.654 (measured with `solve` at r0 = 1.64..1.662), while r0_sc, "
     "a, h_B and f0 agree with ours; ours pass the residual checks (H, volume, the two "
     "force expressions) and z(l_p) = 0 to the working precision",
+    ("table3", "theta_ddot0_sc", "2"): "the paper's c_s = 2 self-contact column (ddotTheta_0 "
+    "= -3.08, a = 1.83, h_B = 1.58, f0/4pi = 5.36) matches our shapes at r0 ~ 1.741 "
+    "(measured with `solve` at r0 = 1.70..1.7355), just past the contact we find at "
+    "1.73559 (z(l_p) = 0 to the working precision): there the poles have crossed; the "
+    "printed r0 = 1.74 is consistent with both",
     ("table4", "r04"): "on the closed-neck family (past r^v_05): limit shapes, not computed",
     ("table4", "r06"): "the crossing lies past r^v_05 on the closed-neck family: limit "
     "shapes, not computed",
@@ -138,6 +144,8 @@ REASONS = {
 
 for _k in ("p_sc", "ell_p_sc_2_over_pi"):
     REASONS[("table3", _k, "0")] = REASONS[("table3", "theta_dot0_sc", "0")]
+for _k in ("area_sc", "energy_sc", "force_over_4pi_sc"):
+    REASONS[("table3", _k, "2")] = REASONS[("table3", "theta_ddot0_sc", "2")]
 
 
 def _cs_value(text: str, dps: int):
@@ -392,6 +400,26 @@ def _paper_value(table, key, cs_text):
     return paper[key][paper["cs"].index(name)]
 
 
+def agreement(ours: float, printed: str) -> str:
+    """How our value meets a printed one: "agrees" (rounds to it), "agrees truncated"
+    (the print cut the digits off instead of rounding), "one unit" (within one unit of
+    its last printed digit) or "DIFFERS".  A 0 printed without decimals means
+    "vanishes" (checked to 5e-3)."""
+    decimals = len(printed.split(".")[1]) if "." in printed else 0
+    unit = 10.0 ** (-decimals)
+    value = float(printed)
+    if printed.lstrip("-") == "0":
+        return "agrees" if abs(ours) < 5e-3 else "DIFFERS"
+    diff = abs(ours - value)
+    if diff <= 0.5 * unit * (1 + 1e-9):
+        return "agrees"
+    if math.trunc(ours / unit * (1 + 1e-12)) == round(value / unit):
+        return "agrees truncated"
+    if diff <= 1.5 * unit:
+        return "one unit"
+    return "DIFFERS"
+
+
 def compare(tables: dict) -> list[dict]:
     rows = []
     for table, cols in tables.items():
@@ -409,19 +437,14 @@ def compare(tables: dict) -> list[dict]:
                 elif ours is None:
                     row["status"] = "not computed"
                 else:
-                    decimals = len(printed.split(".")[1]) if "." in printed else 0
-                    half = 0.5 * 10.0 ** (-decimals) + 1e-12
-                    diff = abs(float(ours) - float(printed))
-                    # a paper 0 printed without decimals stands for "vanishes"
-                    if printed in ("0", "-0"):
-                        half = 5e-3
-                    row["status"] = "agrees" if diff <= half else "DIFFERS"
+                    row["status"] = agreement(float(ours), printed)
                     row["difference"] = f"{float(ours) - float(printed):+.3g}"
                 reason = REASONS.get((table, key, c)) or REASONS.get((table, key))
-                if reason and row["status"] != "agrees":
+                if reason and row["status"] not in ("agrees", "agrees truncated"):
                     row["why"] = reason
-                elif row["status"] == "DIFFERS":
-                    row["why"] = "not explained yet"
+                elif row["status"] in ("DIFFERS", "one unit"):
+                    row["why"] = ("within one unit of the printed last digit" if
+                                  row["status"] == "one unit" else "not explained yet")
                 rows.append(row)
     return rows
 
@@ -495,11 +518,10 @@ def main(argv=None) -> int:
     write(ns.out / "comparison.md", _comparison_md(rows))
     write(ns.out / "comparison.tex", _comparison_tex(rows))
     write(ns.out / "tables.json", json.dumps(tables, indent=1))
-    n_diff = sum(r["status"] == "DIFFERS" for r in rows)
-    print(f"{len(rows)} cells compared: {sum(r['status'] == 'agrees' for r in rows)} agree, "
-          f"{n_diff} differ beyond the printed rounding, "
-          f"{sum(r['status'] == 'not computed' for r in rows)} not computed; "
-          f"{time.perf_counter() - t_start:.0f} s")
+    counts = {k: sum(r["status"] == k for r in rows) for k in (
+        "agrees", "agrees truncated", "one unit", "DIFFERS", "not computed", "ours only")}
+    print(f"{len(rows)} cells: " + ", ".join(f"{v} {k}" for k, v in counts.items()) +
+          f"; {time.perf_counter() - t_start:.0f} s")
     return 0
 
 

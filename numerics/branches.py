@@ -52,6 +52,10 @@ from . import shooting as sh
 DEFAULT_R_MIN = 0.01
 DEFAULT_DISC_GAP = 0.03
 DEFAULT_NECK_THRESHOLD = 0.01
+# Largest arclength step of the tracer.  With 0.3 (the solver's value) the curve from
+# r0 -> 0 at fixed volume, c_s = 2.55, jumped onto another branch at r0 = 0.362
+# (dotTheta_0 from 0.07 to -0.22 in one step); 0.1 follows it to its closing neck.
+TRACE_DS_MAX = 0.1
 QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
                  "total_mean_curvature", "energy", "force", "force_scaling", "z_pole",
                  "neck_radius", "z_contact")
@@ -252,7 +256,7 @@ def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
 # -- tracing ----------------------------------------------------------------------------
 
 def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP,
-              ds_max=0.3, max_steps=2000, progress=None,
+              ds_max=TRACE_DS_MAX, max_steps=2000, progress=None,
               neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere") -> Branch:
     """One continuation run in ln r0 from ``start`` = (r0, x, layout) (default: the sphere)."""
     if start is None:
@@ -313,7 +317,7 @@ def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAUL
 
 def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = True,
                    r_min: float = DEFAULT_R_MIN, disc_gap: float = DEFAULT_DISC_GAP,
-                   neck_threshold: float = DEFAULT_NECK_THRESHOLD, ds_max: float = 0.3,
+                   neck_threshold: float = DEFAULT_NECK_THRESHOLD, ds_max: float = TRACE_DS_MAX,
                    max_steps: int = 2000, progress=None) -> BranchSet:
     """All of the solution curve through the sphere, with its folds, crossings and events."""
     import time
@@ -533,7 +537,8 @@ def cache_key(constraint, cs, dps, refine, neck_threshold, r_min, disc_gap) -> s
     blob = json.dumps({"v": __version__, "what": "branches", "constraint": constraint,
                        "cs": repr(float(cs)), "dps": dps, "refine": bool(refine),
                        "neck": repr(float(neck_threshold)), "r_min": repr(float(r_min)),
-                       "disc_gap": repr(float(disc_gap))}, sort_keys=True)
+                       "disc_gap": repr(float(disc_gap)), "ds_max": TRACE_DS_MAX},
+                      sort_keys=True)
     return hashlib.sha256(blob.encode()).hexdigest()[:24]
 
 
