@@ -131,7 +131,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="trace the solution curve through the sphere: folds, crossings, events",
         description="Follow the curve of shapes through the sphere r0 = 1 in both directions "
         "(double-precision pseudo-arclength continuation) to its limits (r0 -> 0, the disc "
-        "limit, self-contact), and print its folds (turning points in r0), energy crossings "
+        "limit, self-contact, a closing neck), and the curve that reaches r0 -> 0 when that is "
+        "another one; print their folds (turning points in r0), energy crossings "
         "and events (theta_dot0 = 0, self-contact, small or closing necks).  Folds, "
         "theta_dot0 = 0, self-contact and crossings are refined at --dps digits (plus guard "
         "digits).  A finished trace is cached on disk (--cache).  Exit status 0 traced, 1 "

@@ -77,6 +77,13 @@ class _Parametrised:
         self.solved.append((ctx.mpf(v), r0, q, list(out.x)))
         return r0, q, list(out.x)
 
+    def split_head(self, solved):
+        """Head unknowns (P0, Q0, lam, c_p, ell_p) of a solved entry."""
+        v, _r0, _q, y = solved
+        head = [float(t) for t in y[:sh.N_HEAD]]
+        head[self.k] = float(v)
+        return head
+
     def guess(self, v):
         """Linear interpolation in v between the two nearest solved points."""
         pts = sorted(self.solved, key=lambda s: abs(s[0] - v))[:2]
@@ -85,6 +92,20 @@ class _Parametrised:
         (v0, _r0, _q0, y0), (v1, _r1, _q1, y1) = pts
         t = (v - v0) / (v1 - v0)
         return [a + t * (b - a) for a, b in zip(y0, y1)]
+
+
+def _check_on_branch(bracket, head):
+    """The refined shape must lie on the traced branch between its bracketing points:
+    each head unknown within their range, widened by half of it.  Near a fold, an
+    unknown that is not monotone along the bracket can lead the parametrised Newton to
+    another part of the curve (or another curve); that must not be reported."""
+    for j in range(sh.N_HEAD):
+        vals = [p.x[j] for p in bracket]
+        lo, hi = min(vals), max(vals)
+        margin = max(0.5 * (hi - lo), 1e-6 * max(1.0, abs(hi)))
+        if not lo - margin <= head[j] <= hi + margin:
+            raise RefineError(f"the refinement left the traced branch (unknown {j}: "
+                              f"{head[j]:.6g} outside [{lo:.6g}, {hi:.6g}])")
 
 
 def _on_layout_of(constraint, cs, pts, i, idx):
@@ -142,8 +163,27 @@ def refine_fold(constraint, cs, dps, pts, i, max_iter=25) -> dict:
             spread = max(abs(v0 - v_star), abs(v2 - v_star))
             if abs(change) < ctx.mpf(10) ** (-(dps + 2)) or spread < tol_v:
                 break
-        best = max(par.solved, key=lambda s: s[1]) if pts[i].r0 > pts[i - 1].r0 else min(
+        best = par.solved[-1]  # the last vertex: the converged estimate
+        extreme = max(par.solved, key=lambda s: s[1]) if pts[i].r0 > pts[i - 1].r0 else min(
             par.solved, key=lambda s: s[1])
+        if abs(float(best[1]) - float(extreme[1])) > 1e-9 * max(1.0, abs(float(best[1]))):
+            raise RefineError("the parabolic iteration converged to a stationary point of "
+                              "r0 that is not the fold (it is not the extreme of the "
+                              "solutions around it)")
+        _check_on_branch([pts[j] for j in idx], par.split_head(best))
+        # the extremum property: a fold is beyond every path point around it (a false
+        # stationary point -- where x_k itself turns -- is not)
+        near = [pts[j].r0 for j in idx]
+        is_max = pts[i].r0 > pts[i - 1].r0
+        r_best = float(best[1])
+        slack = 1e-9 * max(1.0, r_best)
+        if (is_max and r_best < max(near) - slack) or (not is_max and
+                                                       r_best > min(near) + slack):
+            raise RefineError(f"the refined r0 = {r_best:.10g} is not an extremum beyond the "
+                              f"path points {', '.join(f'{v:.8g}' for v in near)}")
+        sides = {(s_[0] > best[0]) - (s_[0] < best[0]) for s_ in par.solved}
+        if not {-1, 1} <= sides:
+            raise RefineError("the refinement found no solutions on both sides of the fold")
         return _result(ctx, best[2], best[1], dps, change, it, {"parameter": k})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}
@@ -182,6 +222,7 @@ def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
                 fa = fa / 2 if side == 1 else fa
                 side = 1
             b, fb = (v, r0, q), f
+        _check_on_branch([pts[i], pts[i + 1]], par.split_head(par.solved[-1]))
         return _result(ctx, q, r0, dps, change, it, {"parameter": k, "residual": f})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}

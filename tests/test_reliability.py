@@ -196,3 +196,39 @@ def test_fuzz_valid_asymptotic_inputs_give_a_result(r0, cs, constraint):
 ])
 def test_other_subcommands_bad_input(argv):
     _check_bad_input(argv)
+
+
+# -- valid solves, fuzzed: a result or a failure with a reason, never a crash -----------
+
+VALID = st.tuples(st.sampled_from(["area", "volume"]),
+                  st.floats(-1.0, 2.2, allow_nan=False),
+                  st.floats(0.2, 1.3, allow_nan=False))
+
+
+def _check_valid_solve(case):
+    constraint, cs, r0 = case
+    s = solve(constraint, round(cs, 3), repr(round(r0, 3)), dps=15, check_digits=False,
+              throw=False)
+    if s.success:
+        assert all(v == v for v in s.residuals.values())  # never NaN when converged
+        eps = 1e-15
+        assert s.residuals["matching"] <= eps and s.residuals["constraint"] <= eps
+        assert abs(s.force - s.force_scaling) <= 10 * eps * max(1, abs(s.force)) / r0
+    else:
+        assert s.status in MESSAGES_KEYS and len(s.message) > 10, (case, s.status)
+
+
+MESSAGES_KEYS = set(__import__("numerics.result", fromlist=["MESSAGES"]).MESSAGES)
+
+
+@settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(VALID)
+def test_fuzz_valid_solves(case):
+    _check_valid_solve(case)
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(VALID)
+def test_fuzz_valid_solves_long_run(case):
+    _check_valid_solve(case)
