@@ -456,7 +456,9 @@ def _comparison_md(rows) -> str:
              "|---|---|---|---|---|---|---|"]
     for r in rows:
         ours = r["ours"] if r["ours"] is not None else "--"
-        why = "; ".join(t for t in (r.get("why", ""), r["note"]) if t)
+        # a cell's own note repeats the reason for cells that are not computed
+        note = "" if r["status"] == "not computed" and r.get("why") else r["note"]
+        why = "; ".join(t for t in (r.get("why", ""), note) if t)
         lines.append(f"| {r['table']} | {r['row']} | {r['cs']} | {ours} | {r['paper'] or '--'} "
                      f"| {r['status']} | {why} |")
     return "\n".join(lines) + "\n"
