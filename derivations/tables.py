@@ -149,11 +149,13 @@ for _k in ("area_sc", "energy_sc", "force_over_4pi_sc"):
 
 
 def _cs_value(text: str, dps: int):
+    """c_s of a column at dps + 10 digits: a decimal, 2*sqrt(2) or 2**(4/3)."""
     import mpmath
 
     ctx = mpmath.MPContext()
     ctx.dps = dps + 10
-    return ctx.mpf(eval(text, {"__builtins__": {}}, {"sqrt": ctx.sqrt}))  # noqa: S307
+    special = {"2*sqrt(2)": lambda: 2 * ctx.sqrt(2), "2**(4/3)": lambda: ctx.cbrt(16)}
+    return special[text]() if text in special else ctx.mpf(text)
 
 
 def _cell(value, digits, note=""):

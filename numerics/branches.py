@@ -157,7 +157,7 @@ def _json_value(v, dps):
 
 # -- quantities along the path (double precision) --------------------------------------
 
-def profile_features(system: sh.ShootingSystem, x, samples: int = 400):
+def profile_features(system: sh.ShootingSystem, x, samples: int = 400, runs=None):
     """(neck radius, its ell, lowest interior minimum of z) of a shape.
 
     A neck is a local minimum of r(ell) for 0 < ell < ell_p, where dr/dell = cos Theta
@@ -172,7 +172,8 @@ def profile_features(system: sh.ShootingSystem, x, samples: int = 400):
     # nodes) and relative to the pole on the pole segment; shift to the height above
     # the equatorial plane
     keys = system.segment_keys()
-    runs = {key: system.run_segment(key, x, dense=True) for key in keys}
+    if runs is None:  # {key: (end state, dense output)} of every segment
+        runs = {key: system.run_segment(key, x, dense=True) for key in keys}
     z_start, shift = {}, 0.0
     for key in keys[:-1]:
         z_start[key] = shift
@@ -229,17 +230,18 @@ def _neck_refined(segs, a, b, r_guess):
     return t, float(seg(t)[pb.I_R])
 
 
-def _features(system, x, z_pole, with_neck):
-    if not with_neck:
+def _features(system, x, z_pole, runs):
+    if runs is None:
         return {"neck_radius": math.nan, "z_contact": z_pole}
-    radius, _ell, z_low = profile_features(system, x)
+    radius, _ell, z_low = profile_features(system, x, runs=runs)
     return {"neck_radius": radius, "z_contact": min(z_pole, z_low)}
 
 
 def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
     system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
-    ev = system.evaluate(x)
-    tot = ev.totals
+    # one integration per segment, dense when the profile features are wanted
+    runs = {k: system.run_segment(k, x, dense=with_neck) for k in system.segment_keys()}
+    _res, tot = system.assemble(x, {k: r[0] for k, r in runs.items()})
     P0, Q0, lam = x[0], x[1], x[2]
     mu, p = (lam, 0.0) if constraint == "area" else (0.0, lam)
     a, v, m = tot[pb.I_A], tot[pb.I_V], tot[pb.I_M]
@@ -249,7 +251,7 @@ def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
         "energy": tot[pb.I_E], "force": -4 * math.pi * Q0,
         "force_scaling": 4 * math.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m),
         "z_pole": tot[pb.I_Z],
-        **_features(system, x, tot[pb.I_Z], with_neck),
+        **_features(system, x, tot[pb.I_Z], runs if with_neck else None),
     }
 
 

@@ -33,6 +33,9 @@ RESULT_KEYS = ("energy", "force", "theta_dot0", "theta_ddot0", "mu", "p", "ell_p
                "volume", "z_pole")
 
 
+CONTACT_DIGITS = 6.0  # what a central self-contact from the sampled profile is good for
+
+
 class RefineError(ArithmeticError):
     """A refinement step did not converge."""
 
@@ -310,8 +313,8 @@ def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
     """Self-contact of the central region (an interior minimum of z reaches 0) between
     path points i and i+1, by the secant method in r0 on double-precision solves.
 
-    Double precision only: the contact height is read off the dense profile (about ten
-    digits), which is plenty for the tables; ``digits`` says so.
+    Double precision only: the contact height is the lowest sampled minimum of z on the
+    dense profile, good to about 1e-7 in r0 (``CONTACT_DIGITS``), plenty for the tables.
     """
     from . import branches as br
 
@@ -319,33 +322,30 @@ def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
     a, b = pts[i], pts[i + 1]
     lay = a.layout
     backend = sh.FloatBackend()
+    solved = [(a.r0, list(a.x)), (b.r0, list(b.x))]
+    last = {}
 
-    def contact(r0, guess):
-        system = sh.ShootingSystem(backend, constraint, cs, r0, lay)
-        out = sh.newton(system, guess, 11.0, max_iter=20)
+    def contact(r0):
+        (r1, x1), (r2, x2) = solved[-2:]
+        t = (r0 - r1) / (r2 - r1) if r2 != r1 else 0.0
+        guess = [u + t * (v - u) for u, v in zip(x1, x2)]
+        out = sh.newton(sh.ShootingSystem(backend, constraint, cs, r0, lay), guess, 11.0,
+                        max_iter=20)
         if not out.converged:
             raise RefineError(f"Newton at r0 = {r0:.10g}: {out.status}")
         x = [float(v) for v in out.x]
-        ev = system.evaluate(x)
-        _radius, _ell, z_low = br.profile_features(system, x)
-        return min(z_low, ev.totals[pb.I_Z]), x, ev
+        solved.append((r0, x))
+        last["q"] = br.point_quantities(constraint, cs, r0, x, lay)
+        return last["q"]["z_contact"]
 
     try:
-        ra, rb, fa, fb = a.r0, b.r0, a.z_contact, b.z_contact
-        xa, xb = list(a.x), list(b.x)
-        change = rb - ra
-        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
-            r = rb - fb * (rb - ra) / (fb - fa)
-            t = (r - ra) / (rb - ra)
-            guess = [u + t * (v - u) for u, v in zip(xa, xb)]
-            f, x, ev = contact(r, guess)
-            change = r - rb
-            ra, fa, xa, rb, fb, xb = rb, fb, xb, r, f, x
-            if abs(change) < 1e-11 or abs(f) < 1e-11:
-                break
-        q = br.point_quantities(constraint, cs, rb, xb, lay)
-        digits = min(10.0, max(0.0, -math.log10(abs(change)))) if change else 10.0
-        return {"r0": rb, "energy": q["energy"], "force": q["force"], "z_contact": fb,
+        r, change, it, f = _secant(contact, a.r0, b.r0, 1e-11, max_iter)
+        q = last["q"]
+        # the contact height is the lowest sampled minimum of z (400 samples per segment):
+        # the secant and two paths with different node layouts agree to about 1e-7 in r0
+        digits = min(CONTACT_DIGITS, max(0.0, -math.log10(abs(change)))) if change else \
+            CONTACT_DIGITS
+        return {"r0": r, "energy": q["energy"], "force": q["force"], "z_contact": f,
                 "refined": True, "digits": round(digits, 1), "iterations": it,
                 "precision": "double"}
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
