@@ -137,8 +137,11 @@ class BranchSet:
         }
         if points:
             for b, d in zip(self.branches, out["branches"]):
-                d["points"] = [{"r0": p.r0, **{k: _json_value(v, 17) for k, v in p.q.items()}}
-                               for p in b.points]
+                # x and the layout let a point be re-solved (a shape on a chosen branch)
+                d["points"] = [{"r0": p.r0, **{k: _json_value(v, 17) for k, v in p.q.items()},
+                                "x": [float(t) for t in p.x],
+                                "nodes": [float(t) for t in p.layout.nodes],
+                                "s0": float(p.layout.s0)} for p in b.points]
         return out
 
 

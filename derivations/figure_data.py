@@ -1,0 +1,330 @@
+"""The numbers behind the figures: shapes, quantity curves, necks and the disc rim.
+
+Everything here is computed by the package (``numerics`` shapes and branch traces,
+``asymptotics`` generated functions) and returned as plain JSON-ready dicts of
+lists, so a figure can be cached, compared and redrawn without recomputing.  No
+matplotlib here (``derivations.figures`` draws).
+
+A shape on a chosen part of a folded solution curve is found from the traced
+curve (``numerics.branches.traced_json``): the curve is cut into pieces on which
+r0 is monotone, counted from the start of a run (``"sphere -"``, the run from the
+sphere towards smaller r0 first; ``"sphere +"``; ``"max_constriction +"``, the
+curve from r0 -> 0 upwards).  The two trace points bracketing r0 on that piece
+give the start of a double-precision Newton solve at r0 (``shooting.newton``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from numerics import problem as pb
+from numerics import shooting as sh
+
+#: samples per shooting segment of a drawn profile
+SAMPLES = 160
+#: a neck narrower than this (the branch tracer's small-neck threshold) is drawn dashed
+SMALL_NECK = 0.01
+
+
+def _finite(a):
+    """A float list for JSON (non-finite values as None)."""
+    return [float(v) if math.isfinite(v) else None for v in np.asarray(a, dtype=float)]
+
+
+# -- profiles ---------------------------------------------------------------------------
+
+def meridian(constraint, cs, r0, x, layout, samples=SAMPLES) -> dict:
+    """The profile (ell, r, z, mean curvature k, energy density) of the converged shape
+    with head/node unknowns ``x`` on ``layout``, from the equator (ell = 0, z = 0) to
+    the pole, by dense double-precision integration of each shooting segment.
+
+    Energy density: (k - c_s)^2 / 2, the bending energy per unit area in units of
+    k_B / R_S^2 (Eq. eq:HBscl).
+    """
+    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
+    keys = system.segment_keys()
+    runs = {k: system.run_segment(k, x, dense=True) for k in keys}
+    shift, parts = 0.0, []
+    for key in keys[:-1]:
+        parts.append((runs[key][1], shift))
+        shift += runs[key][0][pb.I_Z]
+    z_pole = shift - runs["pole"][0][pb.I_Z]
+    parts.append((runs["pole"][1], z_pole))
+    ells, rs, zs, kap = [], [], [], []
+    for seg, z0 in parts:
+        if seg is None:
+            continue
+        lo, hi = sorted((seg.t_min, seg.t_max))
+        t = np.linspace(lo, hi, samples)
+        if lo == 0.0 and r0 < 0.2:  # resolve a narrow neck at the ring
+            t = np.unique(np.concatenate([t, np.geomspace(r0 * 1e-3, hi, samples)]))
+        y = np.asarray(seg(t))
+        ells.append(t)
+        rs.append(y[pb.I_R])
+        zs.append(y[pb.I_Z] + z0)
+        kap.append(y[pb.I_P] / y[pb.I_R])
+    ell, r, z, kappa = (np.concatenate(v) for v in (ells, rs, zs, kap))
+    order = np.argsort(ell, kind="stable")
+    ell, r, z, kappa = ell[order], r[order], z[order], kappa[order]
+    # the pole itself (the series covers the last s0 of arclength): kappa = 2 c_p - c_s
+    kp = 2 * float(x[3]) - cs
+    ell, r = np.append(ell, float(x[4])), np.append(r, 0.0)
+    z, kappa = np.append(z, z_pole), np.append(kappa, kp)
+    return {"ell": _finite(ell), "r": _finite(r), "z": _finite(z),
+            "k": _finite(kappa + cs), "energy_density": _finite(kappa**2 / 2),
+            "ell_p": float(x[4]), "z_pole": float(z_pole)}
+
+
+def shape_from_solve(constraint, cs, r0, branch="sphere", dps=15) -> dict:
+    """A shape by ``numerics.solve`` (the sphere's curve, or the one from r0 -> 0)."""
+    from numerics import solve
+
+    s = solve(constraint, cs, r0, dps=dps, check_digits=False, throw=False, branch=branch)
+    if not s.success:
+        return {"r0": float(r0), "computed": False, "why": s.message}
+    layout = s.profile.system.layout
+    x = [float(v) for v in s.profile.x]
+    out = meridian(constraint, cs, float(r0), x, layout)
+    return {"r0": float(r0), "computed": True, "how": f"solve(branch={branch!r})",
+            "energy": float(s.energy), "force": float(s.force),
+            "theta_dot0": float(s.theta_dot0), **out}
+
+
+def runs_of(trace: dict) -> dict:
+    """{"sphere -": points, "sphere +": points, "max_constriction +": points}."""
+    out = {}
+    for b in trace["branches"]:
+        out[f"{b['start']} {'+' if b['direction'] > 0 else '-'}"] = b.get("points", [])
+    return out
+
+
+def curves_of(trace: dict) -> list:
+    """The connected curves of a trace, as point lists in order along the curve."""
+    runs = runs_of(trace)
+    down, up = runs.get("sphere -", []), runs.get("sphere +", [])
+    curves = [list(reversed(down)) + (up[1:] if down else up)]
+    if runs.get("max_constriction +"):
+        curves.append(runs["max_constriction +"])
+    return curves
+
+
+def monotone_pieces(points) -> list:
+    """Split a run into maximal pieces on which r0 is monotone (a fold ends a piece)."""
+    if len(points) < 2:
+        return [points]
+    pieces, cur, sign = [], [points[0]], 0
+    for p in points[1:]:
+        s = 1 if p["r0"] > cur[-1]["r0"] else -1
+        if sign and s != sign:
+            pieces.append(cur)
+            cur = [cur[-1]]
+        sign = s
+        cur.append(p)
+    pieces.append(cur)
+    return pieces
+
+
+def shape_on_piece(constraint, cs, trace, run, piece, r0) -> dict:
+    """The shape at r0 on piece number ``piece`` of ``run`` (see the module docstring)."""
+    pts = runs_of(trace).get(run, [])
+    pcs = monotone_pieces(pts) if pts else []
+    where = f"piece {piece} of run {run!r}"
+    if piece >= len(pcs):
+        return {"r0": float(r0), "computed": False,
+                "why": f"the traced curve has no {where} ({len(pcs)} pieces)"}
+    seq = pcs[piece]
+    lo, hi = min(p["r0"] for p in seq), max(p["r0"] for p in seq)
+    if not lo <= r0 <= hi:
+        return {"r0": float(r0), "computed": False,
+                "why": f"r0 = {r0:g} is outside {where}: [{lo:.4f}, {hi:.4f}]"}
+    i = min(range(len(seq) - 1), key=lambda j: abs(seq[j]["r0"] + seq[j + 1]["r0"] - 2 * r0))
+    a, b = seq[i], seq[i + 1]
+    near = a if abs(a["r0"] - r0) <= abs(b["r0"] - r0) else b
+    layout = sh.Layout(tuple(near["nodes"]), near["s0"])
+    if a["nodes"] == b["nodes"] and a["r0"] != b["r0"]:
+        w = (r0 - a["r0"]) / (b["r0"] - a["r0"])
+        x0 = [u + w * (v - u) for u, v in zip(a["x"], b["x"])]
+    else:
+        x0 = list(near["x"])
+    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0), layout)
+    out = sh.newton(system, x0, tol_digits=11)
+    if not out.converged:
+        return {"r0": float(r0), "computed": False,
+                "why": f"Newton from the trace did not converge ({out.status}) on {where}"}
+    x = [float(v) for v in out.x]
+    return {"r0": float(r0), "computed": True, "how": f"{where}, double-precision Newton",
+            "energy": None, **meridian(constraint, cs, float(r0), x, layout)}
+
+
+def shape_at_marker(constraint, cs, trace, marker) -> dict:
+    """The traced point nearest to a branch marker (a fold or an event), as it is: at a
+    fold r0 cannot be held fixed, so the converged trace point itself is drawn."""
+    pts = curves_of(trace)[marker["curve"]]
+    p = pts[marker["index"]]
+    layout = sh.Layout(tuple(p["nodes"]), p["s0"])
+    return {"r0": float(p["r0"]), "computed": True, "marker": marker["name"],
+            "marker_r0": marker["r0"], "how": "the traced point nearest to the marker",
+            "energy": p["energy"], **meridian(constraint, cs, float(p["r0"]), p["x"], layout)}
+
+
+# -- quantity curves --------------------------------------------------------------------
+
+QUANTITIES = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume", "energy",
+              "force", "neck_radius")
+
+
+def trace(constraint, cs, cache_dir=None, use_cache=True) -> dict:
+    """The double-precision branch trace (cached by ``numerics.branches``)."""
+    from numerics import branches
+
+    return branches.traced_json(constraint, cs, refine=False, points=True,
+                                cache_dir=cache_dir, use_cache=use_cache)
+
+
+def quantity_curves(tr: dict) -> dict:
+    """Every quantity along every curve of a trace, plus the paper's markers."""
+    curves = []
+    for pts in curves_of(tr):
+        curves.append({"r0": _finite([p["r0"] for p in pts]),
+                       **{q: _finite([p.get(q, math.nan) if p.get(q) is not None else math.nan
+                                      for p in pts]) for q in QUANTITIES}})
+    return {"constraint": tr["constraint"], "cs": tr["cs"], "curves": curves,
+            "markers": paper_markers(tr, curves)}
+
+
+def _value_near(curves, ci, r0, kind):
+    """Index of the point of curve ``ci`` nearest to r0 at an extremum (fold) or anywhere."""
+    c = curves[ci]["r0"]
+    idx = range(1, len(c) - 1) if kind == "fold" else range(len(c))
+    if kind == "fold":
+        idx = [i for i in idx if (c[i] - c[i - 1]) * (c[i + 1] - c[i]) <= 0] or list(idx)
+    return min(idx, key=lambda i: abs(c[i] - r0), default=None)
+
+
+def paper_markers(tr: dict, curves) -> list:
+    """The paper's branch symbols, chosen as in ``derivations.tables`` (Tables I, IV):
+    fixed area: circle r_01 (the largest minimum-of-r0 fold below r_02), square r_02
+    (the largest maximum), triangle r_03 (the S-bend maximum below r_01, else
+    dotTheta_0 = 0 below r_01), star r_04 (an energy crossing between r_01 and r_02);
+    fixed volume: circle r_01, square r_02 (the central self-contact), triangle r_03
+    (the maximum where the second branch begins), star r_06 (a crossing above r_03)."""
+    folds = tr["folds"]
+    maxs = sorted((f for f in folds if f["kind"] == "maximum of r0"), key=lambda f: -f["r0"])
+    out = []
+
+    def add(symbol, name, item, ci, kind="fold"):
+        i = _value_near(curves, ci, float(item["r0"]), kind)
+        if i is not None:
+            out.append({"symbol": symbol, "name": name, "r0": float(item["r0"]), "curve": ci,
+                        "index": i})
+
+    if tr["constraint"] == "area":
+        r02 = maxs[0] if maxs else None
+        mins = sorted((f for f in folds if f["kind"] == "minimum of r0" and (
+            r02 is None or f["r0"] < r02["r0"])), key=lambda f: -f["r0"])
+        if not (r02 and mins):
+            return out
+        r01 = mins[0]
+        add("o", "r_01", r01, r01.get("curve", 0))
+        add("s", "r_02", r02, r02.get("curve", 0))
+        bend = [f for f in maxs if f["r0"] < r01["r0"]]
+        zeros = [e for e in tr["events"] if e["kind"] == "theta_dot0_zero" and
+                 "curve" in e and e["r0"] < r01["r0"]]
+        if bend:
+            add("^", "r_03", bend[0], bend[0].get("curve", 0))
+        elif zeros:
+            add("^", "r_03", zeros[0], zeros[0]["curve"], "any")
+        for c in tr["crossings"]:
+            if r01["r0"] < c["r0"] < r02["r0"] and not c.get("in_gap"):
+                add("*", "r_04", c, 0, "any")
+        return out
+    mins0 = sorted((f for f in folds if f.get("curve", 0) == 0 and
+                    f["kind"] == "minimum of r0"), key=lambda f: -f["r0"])
+    if not mins0:
+        return out
+    add("o", "r_01", mins0[0], 0)
+    for e in tr["events"]:
+        if e["kind"] == "self_contact" and e.get("where") == "central region" and \
+                e.get("curve") == 0:
+            add("s", "r_02", e, 0, "any")
+            break
+    second = [f for f in maxs if f.get("curve", 0) == 1 or f["r0"] < mins0[0]["r0"]]
+    if second:
+        add("^", "r_03", second[0], second[0].get("curve", 0))
+        for c in tr["crossings"]:
+            if c["r0"] > second[0]["r0"] and not c.get("in_gap"):
+                add("*", "r_06", c, 0, "any")
+    return out
+
+
+# -- the neck and the disc rim ----------------------------------------------------------
+
+def neck_curvature(constraint, cs, r0, t_max=8.0, n=120) -> dict:
+    """Mean curvature k along ell/r0 near the neck: numerics (``solve``) against the
+    first-order theory k = k1/r0 (``asymptotics.predict.neck_profile``)."""
+    from asymptotics.predict import neck_profile, numpy_functions
+    from numerics import solve
+
+    s = solve(constraint, cs, r0, dps=15, check_digits=False, throw=False)
+    t = np.linspace(0.0, t_max, n)
+    theory = neck_profile(constraint, cs, r0, t, fn=numpy_functions())
+    out = {"cs": float(cs), "r0": float(r0), "t": _finite(t), "k_theory": _finite(theory["k"])}
+    if not s.success:
+        return {**out, "computed": False, "why": s.message}
+    k = [float(s.profile.quantities(r0 * float(tv))["k"]) for tv in t]
+    return {**out, "computed": True, "k_numerics": _finite(k)}
+
+
+def neck_shape(constraint, cs, r0, t_max=3.0, n=121) -> dict:
+    """The neck profile of a solved shape at small r0 against the catenoid r = r0 cosh(z/r0)."""
+    from numerics import solve
+
+    s = solve(constraint, cs, r0, dps=15, check_digits=False, throw=False)
+    if not s.success:
+        return {"r0": float(r0), "computed": False, "why": s.message}
+    r, z, e = [], [], []
+    for tv in np.linspace(0.0, t_max, n):
+        q = s.profile.quantities(r0 * float(tv))
+        r.append(float(q["r"]))
+        z.append(float(q["z"]))
+        e.append(float(q["energy_density"]))
+    zc = np.linspace(0.0, max(z), 80)
+    return {"r0": float(r0), "computed": True, "r": _finite(r), "z": _finite(z),
+            "energy_density": _finite(e), "z_catenoid": _finite(zc),
+            "r_catenoid": _finite(r0 * np.cosh(zc / r0))}
+
+
+def deformed_catenoid(constraint, cs, r0, amplify=1.0, t_max=2.5, n=121) -> dict:
+    """First-order deformed catenoid against the catenoid (theory only), the perturbation
+    multiplied by ``amplify`` for visibility (as the paper does in Fig. 17)."""
+    from asymptotics import _generated_asymptotic as gen
+    from asymptotics.predict import _mc, numpy_functions
+
+    fn = numpy_functions()
+    t = np.linspace(-t_max, t_max, n)
+    k_q = _mc(constraint, float(cs), fn)["k_q"]
+    tt = np.abs(t)
+    v = dict(zip(gen.NECK_NAMES, gen.neck(tt, k_q - cs, float(cs), fn)))
+    sign = np.sign(t)
+    r = r0 * (v["R0"] + amplify * r0 * v["R1"])
+    z = sign * r0 * (v["Z0"] + amplify * r0 * v["Z1"])
+    k = v["K1"] + cs
+    return {"cs": float(cs), "r0": float(r0), "amplify": float(amplify), "t": _finite(t),
+            "r": _finite(r), "z": _finite(z), "r_catenoid": _finite(r0 * v["R0"]),
+            "z_catenoid": _finite(sign * r0 * v["Z0"]), "k": _finite(k),
+            "energy_density": _finite((k - cs) ** 2 / 2)}
+
+
+def disc_rim(cs, r0) -> dict:
+    """The equatorial region near the disc limit with its osculating circle: radius
+    rho_D = 1/dotTheta_0 of the numerical shape, and the disc-limit prediction."""
+    from asymptotics.predict import predict
+
+    shp = shape_from_solve("area", cs, r0)
+    if not shp["computed"]:
+        return shp
+    rho_num = 1 / shp["theta_dot0"]
+    rho_theory = float(predict("disc", "area", cs, r0, dps=15)["rho_D"])
+    return {**shp, "rho_D": rho_num, "rho_D_theory": rho_theory}

@@ -1,0 +1,553 @@
+"""Every computed figure of the paper: ``python -m derivations.figures --out DIR``.
+
+Options ``--only NAME ...`` (fig01 ... fig28) draws only those.
+
+Each figure is drawn from values the package computes (``derivations.figure_data``:
+``numerics`` shapes and branch traces, ``asymptotics`` generated functions) and
+saved as ``figNN.pdf`` and ``figNN.png`` with its data in ``figNN.json``.  The
+paper's figure files are missing; its captions give what each figure shows and at
+which r0 (``derivations.captions``).  A panel whose shape the package does not
+compute (the limit shapes with a closed neck, docs/branches.md) says so in place
+of the shape.
+
+Options: ``--quick`` (a reduced set: fewer panels, c_s = 0 curves only),
+``--cache DIR`` (figure data and branch traces; default $RINGVESICLE_CACHE or
+./.ringvesicle-cache), ``--no-cache``.  Needs the ``plot`` extra (matplotlib).
+
+Fig. 5 (the schematic of the ring and the contour Gamma) is not a computed figure
+and is left out.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import math
+import os
+import pathlib
+import sys
+import time
+
+from derivations import figure_data as fd
+
+SQ2 = math.sqrt(2)
+CS_NAMES = {2 * SQ2: r"2\sqrt{2}", 2 ** (4 / 3): r"2^{4/3}"}
+AREA_CS = [-1.0, 0.0, 1.0, 2.0, 2.7, 2.75, 2 * SQ2, 3.0]
+VOLUME_CS = [-1.0, 0.0, 1.0, 2.0, 2.25, 2.4, 2 ** (4 / 3), 2.55]
+QUICK_CS = [0.0]
+
+
+def cs_tex(cs: float) -> str:
+    for v, name in CS_NAMES.items():
+        if abs(cs - v) < 1e-12:
+            return name
+    return f"{cs:g}"
+
+
+def _panels(*items):
+    """[(label, spec)] with labels (a), (b), ..."""
+    return [(f"({chr(97 + i)})", spec) for i, spec in enumerate(items)]
+
+
+def _r(*values, **kw):
+    return [dict(r0=v, **kw) for v in values]
+
+
+# -- the figures ------------------------------------------------------------------------
+# kind "shapes": constraint, cs, panels [(label, panel spec)]; a panel spec is
+#   {r0} (solve on the sphere's curve), {r0, branch} (numerics.solve branch),
+#   {r0, run, piece} (a piece of the traced curve), {marker} (a branch marker),
+#   {neck: r0} (the neck magnified against the catenoid), optional cs.
+# kind "curves": constraint, panels [(quantity, y label)], inset (near r0 -> 0).
+# kind "neck_k", "deformed_catenoid", "disc_rim": their own arguments.
+C2 = 2 * SQ2
+C43 = 2 ** (4 / 3)
+
+FIGURES = {
+    "fig01": dict(kind="shapes", constraint="area", cs=0.0, panels=_panels(
+        *_r(0.95, 0.845, 0.5, 0.1, 0.01), dict(neck=1e-3))),
+    "fig02": dict(kind="shapes", constraint="area", cs=0.0, panels=_panels(
+        *_r(1.1, 1.2, 1.3, 1.4))),
+    "fig03": dict(kind="shapes", constraint="volume", cs=0.0, panels=_panels(
+        *_r(1.1, 1.2, 1.3, 1.4, 1.5, 1.63))),
+    "fig04": dict(kind="shapes", constraint="area", cs=C2, panels=_panels(
+        *_r(0.313, 0.325, 0.5, 0.78, run="sphere -", piece=2),
+        dict(r0=0.85, cs=3.0, run="sphere -", piece=2))),
+    "fig06": dict(kind="shapes", constraint="area", cs=0.0, panels=_panels(
+        *_r(0.95, 0.845, 0.5, 0.1, 0.01), dict(neck=1e-3))),
+    "fig07": dict(kind="shapes", constraint="area", cs=0.0, panels=_panels(
+        *_r(1.05, 1.1, 1.2, 1.3, 1.38))),
+    "fig08": dict(kind="shapes", constraint="area", cs=C2, panels=_panels(
+        dict(marker="r_01"), *_r(0.6, 0.75, 1.0, 1.1, run="sphere -", piece=1),
+        dict(marker="r_02"))),
+    "fig09": dict(kind="shapes", constraint="area", cs=C2, panels=_panels(
+        *_r(1.0, 0.78, 0.5, 0.325, run="sphere -", piece=2), dict(marker="r_03"))),
+    "fig10": dict(kind="shapes", constraint="area", cs=3.0, panels=_panels(
+        dict(r0=0.77, run="max_constriction +", piece=-1),
+        dict(r0=0.85, run="sphere -", piece=2), dict(r0=0.95, run="sphere -", piece=2))),
+    "fig11": dict(kind="curves", constraint="area", panels=[
+        ("theta_dot0", r"$\dot\Theta_0$"), ("theta_ddot0", r"$\ddot\Theta_0$")]),
+    "fig12": dict(kind="curves", constraint="area", panels=[("mu", r"$\mu$")], inset=True),
+    "fig13": dict(kind="curves", constraint="area", panels=[
+        ("two_ell_p", r"$2\ell_p$"), ("volume", r"$v$")]),
+    "fig14": dict(kind="curves", constraint="area", panels=[("energy", r"$h_B$")]),
+    "fig15": dict(kind="curves", constraint="area", panels=[("force", r"$f_0$")]),
+    "fig16": dict(kind="neck_k", constraint="area", cs=[-1.0, 0.0, 1.0, 2.0], r0=0.01),
+    "fig17": dict(kind="deformed_catenoid", constraint="area", cs=0.0, r0=0.05, amplify=4.0),
+    "fig18": dict(kind="disc_rim", cs=0.0, r0=1.40),
+    "fig19": dict(kind="shapes", constraint="volume", cs=0.0, panels=_panels(
+        *_r(0.95, 0.8625, 0.5, 0.1, 0.01))),
+    "fig20": dict(kind="shapes", constraint="volume", cs=0.0, panels=_panels(
+        *_r(1.05, 1.1, 1.2, 1.3, 1.4, 1.5, 1.63))),
+    "fig21": dict(kind="shapes", constraint="volume", cs=C43, panels=_panels(
+        dict(marker="r_01"), *_r(0.6, 0.8, 1.0, 1.45, 1.8, run="sphere -", piece=1),
+        dict(marker="r_02"))),
+    "fig22": dict(kind="shapes", constraint="volume", cs=C43, panels=_panels(
+        dict(marker="r_03"), *_r(0.4, 0.6, 0.857, 1.2, 1.5, 1.63, run="max_constriction +",
+                                 piece=-1))),
+    "fig23": dict(kind="neck_k", constraint="volume", cs=[-1.0, 0.0, 1.0, 2.0], r0=0.01),
+    "fig24": dict(kind="curves", constraint="volume", panels=[
+        ("theta_dot0", r"$\dot\Theta_0$"), ("theta_ddot0", r"$\ddot\Theta_0$")]),
+    "fig25": dict(kind="curves", constraint="volume", panels=[("p", r"$\mathrm{p}$")]),
+    "fig26": dict(kind="curves", constraint="volume", panels=[
+        ("two_ell_p", r"$2\ell_p$"), ("area", r"$a$")]),
+    "fig27": dict(kind="curves", constraint="volume", panels=[("energy", r"$h_B$")]),
+    "fig28": dict(kind="curves", constraint="volume", panels=[("force", r"$f_0$")]),
+}
+#: the reduced set of ``--quick``: figure -> changes to its spec
+QUICK = {
+    "fig06": dict(panels=_panels(*_r(0.95, 0.5, 0.1))),
+    "fig11": {}, "fig14": {}, "fig15": {}, "fig24": {},
+    "fig16": dict(cs=[0.0]), "fig17": {}, "fig18": dict(r0=1.38),
+}
+LEFT_OUT = {"fig05": "a schematic of the ring and the contour Gamma, not a computed figure"}
+
+
+def spec_of(name: str, quick: bool = False) -> dict:
+    spec = dict(FIGURES[name])
+    if quick:
+        spec.update(QUICK.get(name, {}))
+        if spec["kind"] == "curves":
+            spec["cs_values"] = QUICK_CS
+    if spec["kind"] == "curves" and "cs_values" not in spec:
+        spec["cs_values"] = AREA_CS if spec["constraint"] == "area" else VOLUME_CS
+    return spec
+
+
+def names(quick: bool = False) -> list:
+    return sorted(QUICK) if quick else sorted(FIGURES)
+
+
+# -- computing a figure's data ----------------------------------------------------------
+
+class Context:
+    """Branch traces shared by the figures of one run (each also cached on disk)."""
+
+    def __init__(self, cache_dir=None, use_cache=True):
+        self.cache_dir, self.use_cache = cache_dir, use_cache
+        self._traces = {}
+
+    def trace(self, constraint, cs):
+        key = (constraint, float(cs))
+        if key not in self._traces:
+            self._traces[key] = fd.trace(constraint, cs, cache_dir=self.cache_dir,
+                                         use_cache=self.use_cache)
+        return self._traces[key]
+
+
+def _shape_panel(spec, p, ctx):
+    constraint, cs = spec["constraint"], p.get("cs", spec["cs"])
+    if "neck" in p:
+        return {"neck": True, **fd.neck_shape(constraint, cs, p["neck"])}
+    if "marker" in p:
+        tr = ctx.trace(constraint, cs)
+        marks = [m for m in fd.quantity_curves(tr)["markers"] if m["name"] == p["marker"]]
+        if not marks:
+            return {"computed": False, "r0": None,
+                    "why": f"no {p['marker']} on the traced curves at c_s = {cs:g}"}
+        return fd.shape_at_marker(constraint, cs, tr, marks[0])
+    if "run" in p:
+        tr = ctx.trace(constraint, cs)
+        piece = p["piece"]
+        if piece < 0:
+            piece += len(fd.monotone_pieces(fd.runs_of(tr).get(p["run"], [])))
+        d = fd.shape_on_piece(constraint, cs, tr, p["run"], piece, p["r0"])
+        closes = sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")
+        if not d["computed"] and len(closes) == 2 and closes[0] < p["r0"] < closes[1]:
+            d["why"] = (f"r0 lies between the closing necks of the traced curves "
+                        f"({closes[0]:.4f}, {closes[1]:.4f}): there are only limit shapes "
+                        "with a closed neck, which the package does not compute")
+        return d
+    return fd.shape_from_solve(constraint, cs, p["r0"], branch=p.get("branch", "sphere"))
+
+
+def compute(name: str, spec: dict, ctx: Context) -> dict:
+    kind = spec["kind"]
+    data = {"figure": name, "kind": kind}
+    if kind == "shapes":
+        data["constraint"] = spec["constraint"]
+        data["panels"] = []
+        for label, p in spec["panels"]:
+            d = _shape_panel(spec, p, ctx)
+            d.update(label=label, cs=p.get("cs", spec["cs"]))
+            data["panels"].append(d)
+    elif kind == "curves":
+        data["constraint"] = spec["constraint"]
+        data["series"] = [fd.quantity_curves(ctx.trace(spec["constraint"], cs))
+                          for cs in spec["cs_values"]]
+    elif kind == "neck_k":
+        data["constraint"] = spec["constraint"]
+        data["series"] = [fd.neck_curvature(spec["constraint"], cs, spec["r0"])
+                          for cs in spec["cs"]]
+    elif kind == "deformed_catenoid":
+        data.update(fd.deformed_catenoid(spec["constraint"], spec["cs"], spec["r0"],
+                                         spec["amplify"]))
+    elif kind == "disc_rim":
+        data.update(fd.disc_rim(spec["cs"], spec["r0"]))
+    else:
+        raise ValueError(f"unknown figure kind {kind!r}")
+    return data
+
+
+def cache_key(name: str, spec: dict) -> str:
+    from numerics import __version__
+
+    blob = json.dumps({"v": __version__, "figure": name, "spec": spec}, sort_keys=True,
+                      default=repr)
+    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+
+
+def figure_data(name: str, quick=False, ctx: Context | None = None, cache_dir=None,
+                use_cache=True) -> dict:
+    """A figure's data: computed, or read from the on-disk cache (atomic writes, keyed by
+    the figure's spec and the package version)."""
+    from numerics import sweep as sw
+
+    spec = spec_of(name, quick)
+    ctx = ctx or Context(cache_dir, use_cache)
+    root = pathlib.Path(cache_dir or os.environ.get(sw.CACHE_ENV) or sw.DEFAULT_CACHE)
+    path = root / "figures" / f"{name}-{cache_key(name, spec)}.json"
+    if use_cache and path.is_file():
+        return json.loads(path.read_text())
+    data = compute(name, spec, ctx)
+    if use_cache:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        sw.atomic_write(path, json.dumps(data))
+    return data
+
+
+# -- drawing ----------------------------------------------------------------------------
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _arr(v):
+    import numpy as np
+
+    return np.array([np.nan if t is None else t for t in v], dtype=float)
+
+
+def _colored(ax, x, z, c, norm, cmap, lw=2.0):
+    import numpy as np
+    from matplotlib.collections import LineCollection
+
+    pts = np.column_stack([x, z])
+    segs = np.stack([pts[:-1], pts[1:]], axis=1)
+    lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=lw)
+    lc.set_array(0.5 * (c[:-1] + c[1:]))
+    ax.add_collection(lc)
+    return lc
+
+
+def _meridian_quadrants(ax, r, z, e, norm, cmap, lw=2.0):
+    for sx in (1, -1):
+        for sz in (1, -1):
+            _colored(ax, sx * r, sz * z, e, norm, cmap, lw)
+
+
+def _energy_norm(panels):
+    import numpy as np
+    from matplotlib.colors import Normalize
+
+    vals = np.concatenate([_arr(p["energy_density"]) for p in panels if p.get("computed")]
+                          or [np.array([0.0, 1.0])])
+    vals = vals[np.isfinite(vals)]
+    return Normalize(0.0, float(np.percentile(vals, 99)) or 1.0)
+
+
+def _not_computed(ax, p):
+    import textwrap
+
+    ax.text(0.5, 0.5, "not computed:\n" + textwrap.fill(p.get("why", ""), 28),
+            ha="center", va="center", fontsize=7, transform=ax.transAxes)
+    ax.set_xticks([])
+    ax.set_yticks([])
+    ax.set_aspect("equal")
+
+
+def _panel_title(p):
+    if p.get("marker"):
+        sub = p["marker"].replace("r_", "")
+        return f"{p['label']} $r_{{{sub}}} = {p['r0']:.4g}$"
+    r0 = p.get("r0")
+    return f"{p['label']} $r_0 = {r0:g}$" if r0 is not None else p["label"]
+
+
+def draw_shapes(data, plt):
+    import numpy as np
+
+    panels = data["panels"]
+    n = len(panels)
+    fig, axes = plt.subplots(1, n, figsize=(2.2 * n + 1.2, 3.0), squeeze=False)
+    norm, cmap = _energy_norm(panels), "viridis"
+    for ax, p in zip(axes[0], panels):
+        ax.set_title(_panel_title(p) + (f"\n$c_s = {cs_tex(p['cs'])}$"
+                                        if p["cs"] != panels[0]["cs"] else ""), fontsize=8)
+        if not p.get("computed"):
+            _not_computed(ax, p)
+            continue
+        r, z, e = _arr(p["r"]), _arr(p["z"]), _arr(p["energy_density"])
+        _meridian_quadrants(ax, r, z, e, norm, cmap)
+        r0 = p["r0"]
+        if p.get("neck"):
+            rc, zc = _arr(p["r_catenoid"]), _arr(p["z_catenoid"])
+            for sx in (1, -1):
+                for sz in (1, -1):
+                    ax.plot(sx * rc, sz * zc, "k--", lw=0.8)
+            lim = 3 * r0
+            ax.set_xlim(-lim * 1.6, lim * 1.6)
+            ax.set_ylim(-lim, lim)
+        else:
+            ax.plot([r0, -r0], [0, 0], "o", color="crimson", ms=3)
+            ext = max(float(np.nanmax(r)), float(np.nanmax(np.abs(z)))) * 1.08
+            ax.set_xlim(-ext, ext)
+            ax.set_ylim(-ext, ext)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=6)
+    fig.subplots_adjust(left=0.5 / fig.get_figwidth(), right=1 - 1.0 / fig.get_figwidth(),
+                        top=0.82, bottom=0.08, wspace=0.3)
+    cax = fig.add_axes([1 - 0.8 / fig.get_figwidth(), 0.15, 0.12 / fig.get_figwidth(), 0.6])
+    sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+    fig.colorbar(sm, cax=cax, label="energy density $(k-c_s)^2/2$")
+    fig.suptitle(f"fixed {'area a = 1' if data['constraint'] == 'area' else 'volume v = 1'}, "
+                 f"$c_s = {cs_tex(panels[0]['cs'])}$", fontsize=9)
+    return fig
+
+
+CURVE_QUANTITY = {"two_ell_p": ("ell_p", 2.0)}
+MARKERS = {"o": "o", "s": "s", "^": "^", "*": "*", "D": "D"}
+
+
+def _curve_values(curve, q):
+    base, factor = CURVE_QUANTITY.get(q, (q, 1.0))
+    return _arr(curve[base]) * factor
+
+
+def _plot_curve(ax, x, y, small, color, label):
+    """Solid where the neck is open, dashed where it is smaller than SMALL_NECK."""
+    import numpy as np
+
+    first = True
+    i = 0
+    while i < len(x):
+        j = i
+        while j + 1 < len(x) and small[j + 1] == small[i]:
+            j += 1
+        k = min(j + 1, len(x) - 1)
+        ax.plot(x[i:k + 1], y[i:k + 1], "--" if small[i] else "-", color=color, lw=1.1,
+                label=label if first else None)
+        first = False
+        i = j + 1
+    return np.nanmin(y), np.nanmax(y)
+
+
+def draw_curves(data, spec, plt):
+    import numpy as np
+
+    panels = spec["panels"]
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.0), squeeze=False)
+    colors = plt.cm.plasma(np.linspace(0.0, 0.85, max(2, len(data["series"]))))
+    area = data["constraint"] == "area"
+    for ax, (q, ylabel) in zip(axes[0], panels):
+        lo, hi = [], []
+        for color, s in zip(colors, data["series"]):
+            for ci, c in enumerate(s["curves"]):
+                x, y = _arr(c["r0"]), _curve_values(c, q)
+                neck = _arr(c["neck_radius"])
+                small = np.where(np.isfinite(neck), neck < fd.SMALL_NECK, False)
+                _plot_curve(ax, x, y, small, color,
+                            f"$c_s = {cs_tex(s['cs'])}$" if ci == 0 else None)
+                keep = (x > 0.08) & (x < (1.36 if area else 2.1)) & np.isfinite(y)
+                if keep.any():
+                    lo.append(np.percentile(y[keep], 1))
+                    hi.append(np.percentile(y[keep], 99))
+            for m in s["markers"]:
+                c = s["curves"][m["curve"]]
+                ax.plot(c["r0"][m["index"]], _curve_values(c, q)[m["index"]],
+                        MARKERS[m["symbol"]], color="k", ms=5, mfc=color)
+        if lo:
+            pad = 0.08 * (max(hi) - min(lo) or 1.0)
+            ax.set_ylim(min(lo) - pad, max(hi) + pad)
+        ax.set_xlabel("$r_0$")
+        ax.set_ylabel(ylabel)
+        ax.set_xlim(0, SQ2 if area else None)
+        if spec.get("inset"):
+            ins = ax.inset_axes([0.08, 0.55, 0.35, 0.38])
+            for color, s in zip(colors, data["series"]):
+                for c in s["curves"]:
+                    x, y = _arr(c["r0"]), _curve_values(c, q)
+                    sel = x < 0.12
+                    ins.plot(x[sel], y[sel], color=color, lw=0.9)
+            ins.set_xlim(0, 0.12)
+            ins.tick_params(labelsize=6)
+    axes[0][0].legend(fontsize=7, loc="best")
+    fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}; dashed: neck radius "
+                 f"< {fd.SMALL_NECK}; markers: o r01, s r02, ^ r03, * crossing", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def draw_neck_k(data, plt):
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(5.2, 4.0))
+    colors = plt.cm.plasma(np.linspace(0.0, 0.85, max(2, len(data["series"]))))
+    for color, s in zip(colors, data["series"]):
+        t = _arr(s["t"])
+        if s.get("computed"):
+            ax.plot(t, _arr(s["k_numerics"]), "-", color=color,
+                    label=f"$c_s = {cs_tex(s['cs'])}$, numerics")
+        ax.plot(t, _arr(s["k_theory"]), "--", color=color, lw=1.0)
+    ax.set_xlabel(r"$\tilde\ell = \ell / r_0$")
+    ax.set_ylabel("$k$")
+    r0 = data["series"][0]["r0"]
+    ax.set_title(f"neck, $r_0 = {r0:g}$: solid numerics, dashed "
+                 r"$\tilde k_{(1)}/r_0$", fontsize=9)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def draw_deformed_catenoid(data, plt):
+    fig, ax = plt.subplots(figsize=(4.6, 4.4))
+    from matplotlib.colors import Normalize
+
+    e = _arr(data["energy_density"])
+    norm = Normalize(0.0, float(max(e.max(), 1e-12)))
+    for sx in (1, -1):
+        lc = _colored(ax, sx * _arr(data["r"]), _arr(data["z"]), e, norm, "viridis")
+        ax.plot(sx * _arr(data["r_catenoid"]), _arr(data["z_catenoid"]), "k--", lw=0.9)
+    fig.colorbar(lc, ax=ax, label="energy density $(k-c_s)^2/2$")
+    ax.set_aspect("equal")
+    ax.autoscale()
+    ax.set_xlabel("$r$")
+    ax.set_ylabel("$z$")
+    ax.set_title(f"first-order deformed catenoid, $r_0 = {data['r0']:g}$, $c_s = "
+                 f"{cs_tex(data['cs'])}$\nperturbation x{data['amplify']:g}; dashed: "
+                 "the catenoid", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def draw_disc_rim(data, plt):
+    import numpy as np
+    from matplotlib.colors import Normalize
+
+    fig, ax = plt.subplots(figsize=(4.6, 4.4))
+    if not data.get("computed"):
+        _not_computed(ax, data)
+        return fig
+    r, z, e = _arr(data["r"]), _arr(data["z"]), _arr(data["energy_density"])
+    rho, r0 = data["rho_D"], data["r0"]
+    sel = r > r0 - 6 * rho
+    norm = Normalize(0.0, float(np.nanmax(e[sel])))
+    for sz in (1, -1):
+        lc = _colored(ax, r[sel], sz * z[sel], e[sel], norm, "viridis", lw=2.5)
+    phi = np.linspace(0, 2 * np.pi, 200)
+    ax.plot(r0 - rho + rho * np.cos(phi), rho * np.sin(phi), "k--", lw=0.9)
+    fig.colorbar(lc, ax=ax, label="energy density $(k-c_s)^2/2$")
+    ax.set_aspect("equal")
+    ax.set_xlim(r0 - 5 * rho, r0 + 1.5 * rho)
+    ax.set_ylim(-3 * rho, 3 * rho)
+    ax.set_xlabel("$r$")
+    ax.set_ylabel("$z$")
+    ax.set_title(f"disc limit, $r_0 = {r0:g}$\n$\\rho_D = 1/\\dot\\Theta_0 = {rho:.5f}$ "
+                 f"(disc-limit theory {data['rho_D_theory']:.5f})", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def draw(name: str, data: dict, spec: dict):
+    plt = _plt()
+    kind = data["kind"]
+    fig = {"shapes": lambda: draw_shapes(data, plt),
+           "curves": lambda: draw_curves(data, spec, plt),
+           "neck_k": lambda: draw_neck_k(data, plt),
+           "deformed_catenoid": lambda: draw_deformed_catenoid(data, plt),
+           "disc_rim": lambda: draw_disc_rim(data, plt)}[kind]()
+    fig.text(0.005, 0.005, f"Fig. {int(name[3:])} (computed by ringvesicle)", fontsize=6)
+    return fig, plt
+
+
+def make(name: str, out: pathlib.Path, quick=False, ctx=None, cache_dir=None,
+         use_cache=True) -> list:
+    """Compute (or read) and draw one figure; returns the files written."""
+    from derivations._out import write
+
+    data = figure_data(name, quick, ctx, cache_dir, use_cache)
+    fig, plt = draw(name, data, spec_of(name, quick))
+    files = []
+    for ext in ("pdf", "png"):
+        path = out / f"{name}.{ext}"
+        tmp = path.with_suffix(".tmp." + ext)
+        fig.savefig(tmp, dpi=150 if ext == "png" else None)
+        tmp.replace(path)
+        files.append(path)
+    plt.close(fig)
+    write(out / f"{name}.json", json.dumps(data))
+    return files + [out / f"{name}.json"]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="Draw the paper's figures from computed values.")
+    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (fig01 ...)")
+    ap.add_argument("--quick", action="store_true", help="a reduced set (about a minute)")
+    ap.add_argument("--cache", type=pathlib.Path, help="cache directory (default "
+                    "$RINGVESICLE_CACHE or ./.ringvesicle-cache)")
+    ap.add_argument("--no-cache", action="store_true", help="compute everything afresh")
+    ns = ap.parse_args(argv)
+    chosen = ns.only or names(ns.quick)
+    unknown = [n for n in chosen if n not in FIGURES]
+    if unknown:
+        sys.stderr.write(f"error: argument --only: unknown figure {unknown[0]!r} "
+                         f"(choose from {', '.join(sorted(FIGURES))})\n")
+        return 2
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        sys.stderr.write("error: matplotlib is missing: install the plot extra "
+                         "(pip install -e \".[plot]\")\n")
+        return 2
+    try:
+        ns.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        sys.stderr.write(f"error: argument --out: cannot create {ns.out}: {exc.strerror}\n")
+        return 2
+    ctx = Context(ns.cache, not ns.no_cache)
+    for i, name in enumerate(chosen, 1):
+        t0 = time.perf_counter()
+        make(name, ns.out, ns.quick, ctx, ns.cache, not ns.no_cache)
+        sys.stderr.write(f"[{i}/{len(chosen)}] {name} ({time.perf_counter() - t0:.1f} s)\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,283 @@
+"""Reproduce the paper: ``python -m derivations.reproduce --out DIR [--quick]``.
+
+Makes every derived formula (catenoid, disc limit, limits, errata), every table
+(``derivations.tables``) and every computed figure (``derivations.figures``), and
+writes ``DIR/index.md``: each figure and table beside the paper's caption, with
+what was not computed and why.
+
+Resuming: every step writes its files atomically and then a stamp
+``DIR/.done/STEP.json`` (keyed by the package version and the options); a rerun
+skips the steps whose stamp and files are there.  The expensive parts (branch
+traces, table columns, figure data) are also cached on disk (``--cache``; default
+$RINGVESICLE_CACHE or ./.ringvesicle-cache), so an interrupted step loses only
+what it had not finished.  ``--quick``: a reduced set (formulas, Tables II and
+III at two c_s, eight figures at c_s = 0) in about a minute and a half on 2 cores.
+Progress goes to stderr, one line per step.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import sys
+import time
+
+FORMULAS = [  # (step, module, files, title)
+    ("catenoid", "derivations.catenoid", ["catenoid.tex"],
+     "The small neck at first order (catenoid perturbation)"),
+    ("disc", "derivations.disc", ["disc.tex"], "The disc limit"),
+    ("limits", "derivations.limits", ["limits.tex"], "Maximum-constriction and disc limits"),
+    ("errata", "derivations.errata", ["errata.tex"], "Where our derivation corrects the paper"),
+]
+TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
+                  "table4": "TableIV"}
+
+
+def steps(quick: bool) -> list:
+    """[(step name, callable(out) -> files)] in the order they run."""
+    from derivations import figures
+
+    out = []
+    for name, module, files, _title in FORMULAS:
+        argv_extra = ["--no-numerics"] if (quick and name == "limits") else []
+        out.append((name, _formula(module, files, argv_extra)))
+    out.append(("tables", _tables(quick)))
+    for fig in figures.names(quick):
+        out.append((fig, _figure(fig, quick)))
+    return out
+
+
+def _formula(module, files, extra):
+    def run(outdir, cache):
+        import importlib
+
+        rc = importlib.import_module(module).main(["--out", str(outdir), *extra])
+        if rc:
+            raise RuntimeError(f"{module} exited with {rc}")
+        produced = list(files)
+        if module == "derivations.limits" and not extra:
+            produced.append("limit_checks.tex")
+        return produced
+    return run
+
+
+def _tables(quick):
+    def run(outdir, cache):
+        from derivations import tables
+
+        argv = ["--out", str(outdir), "--cache", str(cache / "tables")]
+        if quick:
+            argv += ["--quick", "--only", "table2", "table3"]
+        if tables.main(argv):
+            raise RuntimeError("derivations.tables failed")
+        chosen = ["table2", "table3"] if quick else sorted(tables.COLUMNS)
+        return ([f"{t}.tex" for t in chosen] + [f"{t}_full.tex" for t in chosen] +
+                ["comparison.md", "comparison.tex", "tables.json"])
+    return run
+
+
+def _figure(name, quick):
+    def run(outdir, cache):
+        from derivations import figures
+
+        return [p.name for p in figures.make(name, outdir, quick, _CTX.get(cache), cache)]
+    return run
+
+
+class _Contexts:
+    """One figures.Context per cache directory (traces shared across figure steps)."""
+
+    def __init__(self):
+        self._by = {}
+
+    def get(self, cache):
+        from derivations import figures
+
+        return self._by.setdefault(str(cache), figures.Context(cache))
+
+
+_CTX = _Contexts()
+
+
+def _stamp_key(quick: bool) -> dict:
+    from numerics import __version__
+
+    return {"version": __version__, "quick": bool(quick)}
+
+
+def _done(outdir: pathlib.Path, step: str, quick: bool):
+    path = outdir / ".done" / f"{step}.json"
+    if not path.is_file():
+        return None
+    try:
+        stamp = json.loads(path.read_text())
+    except ValueError:
+        return None
+    if stamp.get("key") != _stamp_key(quick):
+        return None
+    if not all((outdir / f).is_file() for f in stamp.get("files", [])):
+        return None
+    return stamp
+
+
+def _mark(outdir: pathlib.Path, step: str, quick: bool, files, seconds):
+    from numerics.sweep import atomic_write
+
+    (outdir / ".done").mkdir(exist_ok=True)
+    atomic_write(outdir / ".done" / f"{step}.json", json.dumps(
+        {"key": _stamp_key(quick), "files": list(files), "seconds": round(seconds, 2)}))
+
+
+# -- the index ----------------------------------------------------------------------------
+
+def _table_md(rows, table) -> str:
+    sel = [r for r in rows if r["table"] == table]
+    if not sel:
+        return ""
+    lines = ["| row | c_s | ours | paper (printed) | status |", "|---|---|---|---|---|"]
+    for r in sel:
+        lines.append(f"| {r['row']} | {r['cs']} | {r.get('ours') or '—'} | "
+                     f"{r.get('paper') or '—'} | {r['status']} |")
+    return "\n".join(lines)
+
+
+def _figure_notes(outdir: pathlib.Path, name: str) -> list:
+    try:
+        data = json.loads((outdir / f"{name}.json").read_text())
+    except (OSError, ValueError):
+        return []
+    notes = []
+    for p in data.get("panels", []):
+        if not p.get("computed"):
+            notes.append(f"panel {p['label']}: not computed: {p.get('why', '')}")
+        elif p.get("marker"):
+            notes.append(f"panel {p['label']}: the traced point nearest to {p['marker']} "
+                         f"= {p['marker_r0']:.6g} (r0 = {p['r0']:.6g})")
+    for s in data.get("series", []):
+        if "computed" in s and not s["computed"]:
+            notes.append(f"c_s = {s['cs']:g}: numerics not computed: {s.get('why', '')}")
+    return notes
+
+
+def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -> pathlib.Path:
+    from derivations import figures, tables
+    from derivations._out import write
+    from derivations.captions import CAPTIONS
+    from numerics import __version__
+
+    lines = ["# The paper reproduced by ringvesicle", "",
+             f"ringvesicle {__version__}; {'quick set' if quick else 'full set'}; "
+             f"{seconds:.0f} s for the steps run this time.",
+             "Captions are quoted from the paper; every number, table and figure below is "
+             "computed by the package.", "", "## Derived formulas", ""]
+    for step, _module, _files, title in FORMULAS:
+        if step in done:
+            links = ", ".join(f"[{f}]({f})" for f in done[step]["files"])
+            lines.append(f"- {title}: {links}")
+    lines += ["", "## Tables", ""]
+    if "tables" in done:
+        tj = json.loads((outdir / "tables.json").read_text())
+        rows = tables.compare(tj)
+        for t in sorted(tj):
+            num = TABLE_CAPTIONS[t].replace("Table", "")
+            lines += [f"### Table {num}", "", f"> {CAPTIONS[TABLE_CAPTIONS[t]]}", "",
+                      f"LaTeX: [{t}.tex]({t}.tex) (paper rounding), [{t}_full.tex]"
+                      f"({t}_full.tex) (all digits).", "", _table_md(rows, t), ""]
+        lines += ["Full comparison with the reasons for every difference: "
+                  "[comparison.md](comparison.md).", ""]
+    lines += ["## Figures", ""]
+    for name in figures.names(quick):
+        if name not in done:
+            continue
+        num = int(name[3:])
+        lines += [f"### Fig. {num}", "", f"> {CAPTIONS[f'fig:{num}']}", "",
+                  f"![Fig. {num}]({name}.png)", "",
+                  f"[{name}.pdf]({name}.pdf), data: [{name}.json]({name}.json)", ""]
+        lines += [f"- {n}" for n in _figure_notes(outdir, name)]
+        lines.append("")
+    for name, why in figures.LEFT_OUT.items():
+        num = int(name[3:])
+        lines += [f"### Fig. {num}: left out", "", f"> {CAPTIONS[f'fig:{num}']}", "",
+                  f"Not drawn: {why}.", ""]
+    if quick:
+        lines += ["The quick set leaves out Tables I and IV, the figures at c_s != 0 and the "
+                  "limit checks' numerics; run without --quick for all of them.", ""]
+    path = outdir / "index.md"
+    write(path, "\n".join(lines))
+    return path
+
+
+def main(argv=None) -> int:
+    import os
+
+    ap = argparse.ArgumentParser(description="Reproduce the paper's formulas, tables and "
+                                 "figures, with an index beside the paper's captions.")
+    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--quick", action="store_true", help="a reduced set (about 1.5 minutes)")
+    ap.add_argument("--only", nargs="+", metavar="STEP", help="only these steps")
+    ap.add_argument("--cache", type=pathlib.Path, help="cache directory (default "
+                    "$RINGVESICLE_CACHE or ./.ringvesicle-cache)")
+    ap.add_argument("--redo", action="store_true", help="ignore the stamps of finished steps")
+    ns = ap.parse_args(argv)
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        sys.stderr.write("error: matplotlib is missing: install the plot extra "
+                         "(pip install -e \".[plot]\")\n")
+        return 2
+    from numerics.sweep import CACHE_ENV, DEFAULT_CACHE
+
+    cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE)
+    all_steps = steps(ns.quick)
+    if ns.only:
+        known = {s for s, _ in all_steps}
+        bad = [s for s in ns.only if s not in known]
+        if bad:
+            sys.stderr.write(f"error: argument --only: unknown step {bad[0]!r} (choose from "
+                             f"{', '.join(s for s, _ in all_steps)})\n")
+            return 2
+        all_steps = [(s, f) for s, f in all_steps if s in ns.only]
+    try:
+        ns.out.mkdir(parents=True, exist_ok=True)
+        cache.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        sys.stderr.write(f"error: argument --out/--cache: cannot create a directory: "
+                         f"{exc}\n")
+        return 2
+    t_start = time.perf_counter()
+    done, failed = {}, []
+    for i, (step, run) in enumerate(all_steps, 1):
+        stamp = None if ns.redo else _done(ns.out, step, ns.quick)
+        if stamp is not None:
+            done[step] = stamp
+            sys.stderr.write(f"[{i}/{len(all_steps)}] {step}: done before, kept\n")
+            continue
+        sys.stderr.write(f"[{i}/{len(all_steps)}] {step} ...\n")
+        sys.stderr.flush()
+        t0 = time.perf_counter()
+        try:
+            files = run(ns.out, cache)
+        except Exception as exc:  # a failed step is reported, the others still run
+            failed.append(step)
+            sys.stderr.write(f"[{i}/{len(all_steps)}] {step}: FAILED: "
+                             f"{type(exc).__name__}: {exc}\n")
+            continue
+        dt = time.perf_counter() - t0
+        _mark(ns.out, step, ns.quick, files, dt)
+        done[step] = {"files": files, "seconds": dt}
+        sys.stderr.write(f"[{i}/{len(all_steps)}] {step}: {dt:.1f} s "
+                         f"(total {time.perf_counter() - t_start:.0f} s)\n")
+    for step, _run in steps(ns.quick):  # steps finished in earlier runs, for the index
+        if step not in done:
+            stamp = _done(ns.out, step, ns.quick)
+            if stamp is not None:
+                done[step] = stamp
+    index = write_index(ns.out, ns.quick, done, time.perf_counter() - t_start)
+    sys.stderr.write(f"index: {index}; {len(done)} steps done, "
+                     f"{len(failed)} failed{': ' + ', '.join(failed) if failed else ''}\n")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,171 @@
+"""Figures and the reproduction (issue 6): the data come from the package, the files exist,
+the images are real, an interrupted reproduction resumes without recomputing."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+pytest.importorskip("matplotlib")
+
+from derivations import figure_data as fd  # noqa: E402
+from derivations import figures  # noqa: E402
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+
+
+def _env(cache):
+    return {**os.environ, "RINGVESICLE_CACHE": str(cache), "PYTHONPATH": ROOT}
+
+
+def test_sphere_profile_is_the_unit_sphere():
+    """r0 = 1 is the sphere: the drawn profile lies on r^2 + z^2 = 1 and its energy
+    density is (k - c_s)^2 / 2 with k = 2 (exact solution)."""
+    d = fd.shape_from_solve("area", 0.5, 1.0)
+    assert d["computed"]
+    r, z = np.array(d["r"]), np.array(d["z"])
+    assert np.max(np.abs(r**2 + z**2 - 1)) < 1e-9
+    assert np.allclose(d["k"], 2.0, atol=1e-8)
+    assert np.allclose(d["energy_density"], (2.0 - 0.5) ** 2 / 2, atol=1e-8)
+    assert d["z_pole"] == pytest.approx(1.0, abs=1e-10)
+
+
+def test_figure_data_change_with_the_input():
+    """A figure's numbers are computed: another r0 or c_s gives other data."""
+    spec = dict(figures.FIGURES["fig06"], panels=figures._panels(*figures._r(0.5)))
+    a = figures.compute("fig06", spec, figures.Context(use_cache=False))
+    spec["panels"] = figures._panels(*figures._r(0.6))
+    b = figures.compute("fig06", spec, figures.Context(use_cache=False))
+    pa, pb_ = a["panels"][0], b["panels"][0]
+    assert pa["computed"] and pb_["computed"]
+    assert pa["r"][0] == pytest.approx(0.5) and pb_["r"][0] == pytest.approx(0.6)
+    assert abs(pa["z_pole"] - pb_["z_pole"]) > 1e-3
+    # the neck curvature: k at the ring is c_s (kissing condition, to O(r0))
+    k0 = fd.neck_curvature("area", 0.0, 0.01, n=5)
+    k1 = fd.neck_curvature("area", 1.0, 0.01, n=5)
+    assert abs(k0["k_numerics"][0] - 0.0) < 0.01 and abs(k1["k_numerics"][0] - 1.0) < 0.01
+    assert k0["k_numerics"] != k1["k_numerics"] and k0["k_theory"] != k1["k_theory"]
+
+
+def test_deformed_catenoid_reduces_to_the_catenoid():
+    d0 = fd.deformed_catenoid("area", 0.0, 0.05, amplify=0.0)
+    assert d0["r"] == d0["r_catenoid"] and d0["z"] == d0["z_catenoid"]
+    d1 = fd.deformed_catenoid("area", 0.0, 0.05, amplify=1.0)
+    assert max(abs(u - v) for u, v in zip(d1["r"], d1["r_catenoid"])) > 1e-4
+
+
+def test_monotone_pieces_and_an_r0_off_the_piece():
+    pts = [{"r0": v} for v in (1.0, 0.8, 0.5, 0.6, 0.9, 0.7)]
+    pieces = fd.monotone_pieces(pts)
+    assert [[p["r0"] for p in q] for q in pieces] == [[1.0, 0.8, 0.5], [0.5, 0.6, 0.9],
+                                                      [0.9, 0.7]]
+    tr = {"branches": [{"start": "sphere", "direction": -1, "points": pts}]}
+    d = fd.shape_on_piece("area", 0.0, tr, "sphere -", 2, 0.95)
+    assert not d["computed"] and "outside piece 2" in d["why"] and "0.9000" in d["why"]
+    d = fd.shape_on_piece("area", 0.0, tr, "sphere -", 5, 0.95)
+    assert not d["computed"] and "3 pieces" in d["why"]
+
+
+def _png_ok(path):
+    import matplotlib.image as mpimg
+
+    with open(path, "rb") as fh:
+        assert fh.read(8) == b"\x89PNG\r\n\x1a\n", path
+    img = mpimg.imread(path)
+    assert img.shape[0] > 100 and img.shape[1] > 100
+    assert float(np.std(img[..., :3])) > 0.01, f"{path} is blank"
+
+
+def test_quick_reproduction_writes_every_file_of_its_index(tmp_path):
+    """The CI form of the reproduction: every file the index names exists, every PNG
+    is a real image, the disc-rim data agree with the disc-limit theory, and a rerun
+    keeps every finished step."""
+    out, cache = tmp_path / "paper", tmp_path / "cache"
+    cmd = [sys.executable, "-m", "derivations.reproduce", "--out", str(out), "--quick",
+           "--cache", str(cache)]
+    run = subprocess.run(cmd, capture_output=True, text=True, timeout=900, env=_env(cache))
+    assert run.returncode == 0, run.stderr[-3000:]
+    index = (out / "index.md").read_text()
+    linked = set(re.findall(r"\]\(([^)]+)\)", index))
+    assert linked, index[:500]
+    for name in linked:
+        assert (out / name).is_file(), name
+        assert (out / name).stat().st_size > 0, name
+    for name in figures.names(quick=True):
+        assert f"{name}.png" in linked and f"{name}.pdf" in linked
+        _png_ok(out / f"{name}.png")
+        assert (out / f"{name}.pdf").read_bytes()[:5] == b"%PDF-"
+    for tex in ("catenoid.tex", "disc.tex", "limits.tex", "errata.tex", "table2.tex"):
+        assert tex in linked
+    assert "Fig. 5: left out" in index and "Table II" in index
+    rim = json.loads((out / "fig18.json").read_text())
+    assert abs(rim["rho_D"] - rim["rho_D_theory"]) < 0.03 * rim["rho_D"]
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=_env(cache))
+    assert again.returncode == 0, again.stderr[-2000:]
+    n_steps = len(re.findall(r"^\[\d+/\d+\]", again.stderr, re.M))
+    assert again.stderr.count("done before, kept") == n_steps > 8
+
+
+def test_killed_reproduction_resumes_without_recomputing(tmp_path):
+    """SIGKILL the reproduction after its first figure step, restart it: the finished step
+    is kept (its stamp untouched) and the results equal those of an uninterrupted run."""
+    steps = ["fig16", "fig17", "fig18"]
+    out, cache = tmp_path / "a", tmp_path / "cache_a"
+    cmd = [sys.executable, "-m", "derivations.reproduce", "--quick", "--cache", str(cache),
+           "--only", *steps, "--out"]
+    proc = subprocess.Popen(cmd + [str(out)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, env=_env(cache))
+    stamp = out / ".done" / "fig16.json"
+    t0 = time.time()
+    while not stamp.is_file() and time.time() - t0 < 300 and proc.poll() is None:
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert stamp.is_file()
+    assert not (out / ".done" / "fig18.json").is_file(), "killed too late to test resuming"
+    mtime = stamp.stat().st_mtime_ns
+    rerun = subprocess.run(cmd + [str(out)], capture_output=True, text=True, timeout=300,
+                           env=_env(cache))
+    assert rerun.returncode == 0, rerun.stderr[-2000:]
+    assert "fig16: done before, kept" in rerun.stderr
+    assert stamp.stat().st_mtime_ns == mtime
+    ref, cache_b = tmp_path / "b", tmp_path / "cache_b"
+    clean = subprocess.run([sys.executable, "-m", "derivations.reproduce", "--quick",
+                            "--cache", str(cache_b), "--only", *steps, "--out", str(ref)],
+                           capture_output=True, text=True, timeout=300, env=_env(cache_b))
+    assert clean.returncode == 0, clean.stderr[-2000:]
+    for s in steps:
+        assert json.loads((out / f"{s}.json").read_text()) == json.loads(
+            (ref / f"{s}.json").read_text()), s
+
+
+def test_figures_command_line_errors(tmp_path):
+    run = subprocess.run([sys.executable, "-m", "derivations.figures", "--out",
+                          str(tmp_path), "--only", "fig99"], capture_output=True, text=True,
+                         env=_env(tmp_path / "c"))
+    assert run.returncode == 2
+    assert run.stderr.count("\n") == 1 and "--only" in run.stderr and "fig99" in run.stderr
+    run = subprocess.run([sys.executable, "-m", "derivations.reproduce", "--out",
+                          str(tmp_path), "--only", "nope"], capture_output=True, text=True,
+                         env=_env(tmp_path / "c"))
+    assert run.returncode == 2 and run.stderr.count("\n") == 1 and "nope" in run.stderr
+
+
+@pytest.mark.slow
+def test_closed_neck_panel_says_why(tmp_path):
+    """Fig. 4(e) (c_s = 3, r0 = 0.85) lies between the closing necks: not computed, with
+    the reason; the other panels of Fig. 4 are on the second branch at c_s = 2 sqrt 2."""
+    data = figures.figure_data("fig04", cache_dir=tmp_path)
+    panels = data["panels"]
+    assert all(p["computed"] for p in panels[:4])
+    assert not panels[4]["computed"] and "closed neck" in panels[4]["why"]
+    assert math.isfinite(panels[0]["z_pole"])
