@@ -159,10 +159,20 @@ def shape_on_piece(constraint, cs, trace, run, piece, r0) -> dict:
 
 
 def shape_at_marker(constraint, cs, trace, marker) -> dict:
-    """The traced point nearest to a branch marker (a fold or an event), as it is: at a
-    fold r0 cannot be held fixed, so the converged trace point itself is drawn."""
+    """The shape at a branch marker.  At a fold r0 cannot be held fixed, so the converged
+    trace point nearest to it is drawn; at an event (a self-contact, dotTheta_0 = 0, a
+    crossing) the shape is solved at the marker's r0 from that point."""
     pts = curves_of(trace)[marker["curve"]]
     p = pts[marker["index"]]
+    if not marker.get("fold", True):
+        layout = sh.Layout(tuple(p["nodes"]), p["s0"])
+        system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, marker["r0"], layout)
+        out = sh.newton(system, p["x"], tol_digits=11)
+        if out.converged:
+            x = [float(v) for v in out.x]
+            return {"r0": marker["r0"], "computed": True, "marker": marker["name"],
+                    "marker_r0": marker["r0"], "how": "solved at the marker's r0",
+                    "energy": None, **meridian(constraint, cs, marker["r0"], x, layout)}
     layout = sh.Layout(tuple(p["nodes"]), p["s0"])
     return {"r0": float(p["r0"]), "computed": True, "marker": marker["name"],
             "marker_r0": marker["r0"], "how": "the traced point nearest to the marker",
@@ -218,7 +228,7 @@ def paper_markers(tr: dict, curves) -> list:
         i = _value_near(curves, ci, float(item["r0"]), kind)
         if i is not None:
             out.append({"symbol": symbol, "name": name, "r0": float(item["r0"]), "curve": ci,
-                        "index": i})
+                        "index": i, "fold": kind == "fold"})
 
     if tr["constraint"] == "area":
         r02 = maxs[0] if maxs else None

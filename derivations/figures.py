@@ -173,13 +173,25 @@ def _shape_panel(spec, p, ctx):
         if piece < 0:
             piece += len(fd.monotone_pieces(fd.runs_of(tr).get(p["run"], [])))
         d = fd.shape_on_piece(constraint, cs, tr, p["run"], piece, p["r0"])
-        closes = sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")
-        if not d["computed"] and len(closes) == 2 and closes[0] < p["r0"] < closes[1]:
-            d["why"] = (f"r0 lies between the closing necks of the traced curves "
-                        f"({closes[0]:.4f}, {closes[1]:.4f}): there are only limit shapes "
-                        "with a closed neck, which the package does not compute")
+        if not d["computed"]:
+            d["why"] = _closed_neck_reason(tr, p["run"], p["r0"]) or d["why"]
         return d
     return fd.shape_from_solve(constraint, cs, p["r0"], branch=p.get("branch", "sphere"))
+
+
+def _closed_neck_reason(tr, run, r0):
+    """Why r0 has no shape on ``run`` when the neck closes there (docs/branches.md)."""
+    closes = {e["run"]: e["r0"] for e in tr["events"] if e["kind"] == "neck_closes"}
+    limit = ("there are only limit shapes with a closed neck, which the package does not "
+             "compute")
+    if len(closes) == 2:
+        lo, hi = sorted(closes.values())
+        if lo < r0 < hi:
+            return (f"r0 lies between the closing necks of the traced curves ({lo:.4f}, "
+                    f"{hi:.4f}): {limit}")
+    if run in closes and r0 > closes[run]:
+        return f"past r0 = {closes[run]:.4f}, where the neck of this branch closes: {limit}"
+    return None
 
 
 def compute(name: str, spec: dict, ctx: Context) -> dict:
@@ -289,6 +301,8 @@ def _not_computed(ax, p):
             ha="center", va="center", fontsize=7, transform=ax.transAxes)
     ax.set_xticks([])
     ax.set_yticks([])
+    ax.set_xlim(-1, 1)
+    ax.set_ylim(-1, 1)
     ax.set_aspect("equal")
 
 
@@ -382,9 +396,10 @@ def draw_curves(data, spec, plt):
                 x, y = _arr(c["r0"]), _curve_values(c, q)
                 neck = _arr(c["neck_radius"])
                 small = np.where(np.isfinite(neck), neck < fd.SMALL_NECK, False)
-                _plot_curve(ax, x, y, small, color,
-                            f"$c_s = {cs_tex(s['cs'])}$" if ci == 0 else None)
-                keep = (x > 0.08) & (x < (1.36 if area else 2.1)) & np.isfinite(y)
+                if ci == 0:  # a solid legend entry, whatever the curve starts with
+                    ax.plot([], [], "-", color=color, label=f"$c_s = {cs_tex(s['cs'])}$")
+                _plot_curve(ax, x, y, small, color, None)
+                keep = (x > 0.08) & (x < (1.3 if area else 2.1)) & np.isfinite(y)
                 if keep.any():
                     lo.append(np.percentile(y[keep], 1))
                     hi.append(np.percentile(y[keep], 99))

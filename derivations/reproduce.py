@@ -135,10 +135,12 @@ def _table_md(rows, table) -> str:
     sel = [r for r in rows if r["table"] == table]
     if not sel:
         return ""
-    lines = ["| row | c_s | ours | paper (printed) | status |", "|---|---|---|---|---|"]
+    lines = ["| row | c_s | ours | paper (printed) | status | why |",
+             "|---|---|---|---|---|---|"]
     for r in sel:
         lines.append(f"| {r['row']} | {r['cs']} | {r.get('ours') or '—'} | "
-                     f"{r.get('paper') or '—'} | {r['status']} |")
+                     f"{r.get('paper') or '—'} | {r['status']} | "
+                     f"{r.get('why') or r.get('note') or ''} |")
     return "\n".join(lines)
 
 
@@ -194,6 +196,12 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
         lines += [f"### Fig. {num}", "", f"> {CAPTIONS[f'fig:{num}']}", "",
                   f"![Fig. {num}]({name}.png)", "",
                   f"[{name}.pdf]({name}.pdf), data: [{name}.json]({name}.json)", ""]
+        if quick and figures.QUICK.get(name):
+            lines.append(f"- quick set: reduced ({', '.join(figures.QUICK[name])} changed); "
+                         "the full run draws the figure as captioned")
+        if quick and figures.FIGURES[name]["kind"] == "curves":
+            lines.append(f"- quick set: c_s = {', '.join(f'{c:g}' for c in figures.QUICK_CS)}"
+                         " only")
         lines += [f"- {n}" for n in _figure_notes(outdir, name)]
         lines.append("")
     for name, why in figures.LEFT_OUT.items():
