@@ -30,11 +30,16 @@ import sys
 import time
 
 from derivations import figure_data as fd
+from derivations.tables import _cs_value
 
 SQ2 = math.sqrt(2)
-CS_NAMES = {2 * SQ2: r"2\sqrt{2}", 2 ** (4 / 3): r"2^{4/3}"}
-AREA_CS = [-1.0, 0.0, 1.0, 2.0, 2.7, 2.75, 2 * SQ2, 3.0]
-VOLUME_CS = [-1.0, 0.0, 1.0, 2.0, 2.25, 2.4, 2 ** (4 / 3), 2.55]
+# the doubles nearest to 2 sqrt 2 and 2^(4/3), as derivations.tables reads them (so the
+# figures and the tables share their traced runs)
+C2 = 2 * SQ2
+C43 = float(_cs_value("2**(4/3)", 15))
+CS_NAMES = {C2: r"2\sqrt{2}", C43: r"2^{4/3}"}
+AREA_CS = [-1.0, 0.0, 1.0, 2.0, 2.7, 2.75, C2, 3.0]
+VOLUME_CS = [-1.0, 0.0, 1.0, 2.0, 2.25, 2.4, C43, 2.55]
 QUICK_CS = [0.0]
 
 
@@ -61,9 +66,6 @@ def _r(*values, **kw):
 #   {neck: r0} (the neck magnified against the catenoid), optional cs.
 # kind "curves": constraint, panels [(quantity, y label)], inset (near r0 -> 0).
 # kind "neck_k", "deformed_catenoid", "disc_rim": their own arguments.
-C2 = 2 * SQ2
-C43 = 2 ** (4 / 3)
-
 FIGURES = {
     "fig01": dict(kind="shapes", constraint="area", cs=0.0, panels=_panels(
         *_r(0.95, 0.845, 0.5, 0.1, 0.01), dict(neck=1e-3))),

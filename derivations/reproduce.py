@@ -156,6 +156,16 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
         elif p.get("marker"):
             notes.append(f"panel {p['label']}: the traced point nearest to {p['marker']} "
                          f"= {p['marker_r0']:.6g} (r0 = {p['r0']:.6g})")
+    if data.get("kind") == "deformed_catenoid":
+        import math
+
+        z, r, r0 = data["z"][-1], data["r"][-1], data["r0"]
+        cat = r0 * math.cosh(z / r0)
+        notes.append(f"at height z = {z:.4g} the deformed neck has r = {r:.4g}, the "
+                     f"catenoid {cat:.4g} (perturbation x{data['amplify']:g}): at equal height "
+                     f"the deformed neck is "
+                     f"{'narrower' if r < cat else 'wider'} (the paper's text says "
+                     "\"slightly wider\"; see docs/figures.md)")
     for s in data.get("series", []):
         if "computed" in s and not s["computed"]:
             notes.append(f"c_s = {s['cs']:g}: numerics not computed: {s.get('why', '')}")

@@ -183,7 +183,8 @@ def column_table1(cs_text, dps):
     from numerics import branches
 
     cs = float(_cs_value(cs_text, dps))
-    bs = branches.trace_branches("area", cs, dps=dps)
+    bs = branches.trace_branches("area", cs, dps=dps,
+                                 runs_cache=branches.shared_runs("area", cs))
     out = {}
     folds = [f for f in bs.folds if f.get("refined")]
     maxs = sorted((f for f in folds if f["kind"] == "maximum of r0"), key=lambda f: -f["r0"])
@@ -303,7 +304,8 @@ def column_table4(cs_text, dps):
     from numerics import branches
 
     cs = float(_cs_value(cs_text, dps))
-    bs = branches.trace_branches("volume", cs, dps=dps)
+    bs = branches.trace_branches("volume", cs, dps=dps,
+                                 runs_cache=branches.shared_runs("volume", cs))
     out = {}
 
     def first(items, why):

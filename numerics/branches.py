@@ -323,19 +323,34 @@ def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAUL
 def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = True,
                    r_min: float = DEFAULT_R_MIN, disc_gap: float = DEFAULT_DISC_GAP,
                    neck_threshold: float = DEFAULT_NECK_THRESHOLD, ds_max: float = TRACE_DS_MAX,
-                   max_steps: int = 2000, progress=None) -> BranchSet:
-    """All of the solution curve through the sphere, with its folds, crossings and events."""
+                   max_steps: int = 2000, progress=None, runs_cache=None) -> BranchSet:
+    """All of the solution curve through the sphere, with its folds, crossings and events.
+
+    ``runs_cache``: a ``RunCache`` (or None); each finished continuation run is stored
+    there and read back instead of being traced again (an interrupted trace resumes
+    at the first unfinished run)."""
     import time
 
     constraint, cs, _r0, dps = pb.check_inputs(constraint, cs, 1.0, dps)
     t0 = time.perf_counter()
     kw = dict(r_min=r_min, disc_gap=disc_gap, ds_max=ds_max, max_steps=max_steps,
               progress=progress, neck_threshold=neck_threshold)
-    runs = [trace_run(constraint, cs, d, **kw) for d in (-1, +1)]
+
+    def run(label, make):
+        if runs_cache is None:
+            return make()
+        got = runs_cache.get(label)
+        if got is None:
+            got = make()
+            runs_cache.put(label, got)
+        return got
+
+    runs = [run(f"sphere{d:+d}", lambda d=d: trace_run(constraint, cs, d, **kw))
+            for d in (-1, +1)]
     bs = BranchSet(constraint, cs, dps, runs)
     bs.curves = [bs.points]
     if not any(b.end["kind"] == "max_constriction" for b in runs):
-        mc = _max_constriction_run(constraint, cs, kw)
+        mc = run("max_constriction", lambda: _max_constriction_run(constraint, cs, kw))
         runs.append(mc)
         if len(mc.points) > 1:
             bs.curves.append(mc.points)
@@ -533,6 +548,67 @@ def _crossings(pts, ps):
 
 # -- cached tracing and the command line -----------------------------------------------
 
+def shared_runs(constraint, cs, cache_dir=None, neck_threshold=DEFAULT_NECK_THRESHOLD,
+                r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP) -> RunCache:
+    """The run cache shared by every trace of (constraint, c_s) whatever its dps and
+    refinement (the runs are double precision): under ``cache_dir`` or
+    $RINGVESICLE_CACHE or ./.ringvesicle-cache."""
+    import os
+
+    from . import sweep as sw
+
+    root = cache_dir or os.environ.get(sw.CACHE_ENV) or sw.DEFAULT_CACHE
+    return RunCache(root, cache_key(constraint, float(cs), 15, False, neck_threshold, r_min,
+                                    disc_gap))
+
+
+class RunCache:
+    """Finished continuation runs of one trace on disk: ``DIR/branch-runs/KEY-LABEL.json``
+    (atomic writes; the key is the trace's cache key, so inputs and version)."""
+
+    def __init__(self, root, key):
+        import pathlib
+
+        self.dir = pathlib.Path(root) / "branch-runs"
+        self.key = key
+
+    def path(self, label):
+        return self.dir / f"{self.key}-{label}.json"
+
+    def get(self, label):
+        import json
+
+        p = self.path(label)
+        if not p.is_file():
+            return None
+        d = json.loads(p.read_text())
+        pts = [BranchPoint(q["r0"], q["x"], sh.Layout(tuple(q["nodes"]), q["s0"]),
+                           {k: float(v) for k, v in q["q"].items()}) for q in d["points"]]
+        end = {k: (float(v) if k in ("r0", "neck_radius") else v) for k, v in d["end"].items()}
+        return Branch(d["constraint"], d["cs"], d["start"], d["direction"], pts, end)
+
+    def put(self, label, b: Branch):
+        import json
+
+        from . import sweep as sw
+
+        def num(v):
+            return float(v) if math.isfinite(v) else repr(float(v))  # inf, nan as text
+
+        self.dir.mkdir(parents=True, exist_ok=True)
+        d = {"constraint": b.constraint, "cs": b.cs, "start": b.start,
+             "direction": b.direction,
+             "end": {k: (num(v) if isinstance(v, float) else v) for k, v in b.end.items()},
+             "points": [{"r0": float(p.r0), "x": [float(t) for t in p.x],
+                         "nodes": [float(t) for t in p.layout.nodes],
+                         "s0": float(p.layout.s0),
+                         "q": {k: num(float(v)) for k, v in p.q.items()}} for p in b.points]}
+        sw.atomic_write(self.path(label), json.dumps(d))
+
+    def clear(self):
+        for p in self.dir.glob(f"{self.key}-*.json"):
+            p.unlink()
+
 def cache_key(constraint, cs, dps, refine, neck_threshold, r_min, disc_gap) -> str:
     import hashlib
     import json
@@ -570,9 +646,11 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
         data = json.loads(path.read_text())
         data["cached"] = True
     else:
+        runs = shared_runs(constraint, csf, root, neck_threshold, r_min, disc_gap) \
+            if use_cache else None
         bs = trace_branches(constraint, csf, dps=dps, refine=refine,
                             neck_threshold=neck_threshold, r_min=r_min, disc_gap=disc_gap,
-                            progress=progress)
+                            progress=progress, runs_cache=runs)
         data = bs.to_json(points=True)
         if use_cache:
             sw.atomic_write(path, json.dumps(data, indent=1))

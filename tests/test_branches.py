@@ -3,6 +3,11 @@ folds, refinement at the working precision, events, and the `branches` command."
 
 import json
 import math
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import pytest
 
@@ -152,3 +157,42 @@ def test_self_contact_of_the_poles_at_dps_30():
     assert sc["refined"], sc
     assert abs(sc["z_pole"]) < 1e-10
     assert round(float(sc["r0"]), 2) == 1.66
+
+
+def _branches_cmd(cache):
+    return [sys.executable, "-m", "numerics.cli", "branches", "--constraint", "volume",
+            "--cs", "0", "--no-refine", "--json", "--points", "--cache", str(cache)]
+
+
+def _trace_json(text):
+    d = json.loads(text)
+    d.pop("seconds"), d.pop("cached")
+    return d
+
+
+def test_killed_branch_trace_resumes_at_its_first_unfinished_run(tmp_path):
+    """SIGKILL a trace after its first continuation run is stored: the rerun reads that
+    run back (file untouched), traces only the rest, and gives the uninterrupted result."""
+    ref = subprocess.run(_branches_cmd(tmp_path / "ref"), capture_output=True, text=True,
+                         timeout=600)
+    assert ref.returncode == 0, ref.stderr[-2000:]
+    cache = tmp_path / "cache"
+    p = subprocess.Popen(_branches_cmd(cache), stdout=subprocess.DEVNULL,
+                         stderr=subprocess.DEVNULL)
+    runs = cache / "branch-runs"
+    deadline = time.time() + 300
+    while time.time() < deadline and p.poll() is None:
+        if runs.is_dir() and list(runs.glob("*-sphere-1.json")):
+            break
+        time.sleep(0.02)
+    os.kill(p.pid, signal.SIGKILL)
+    p.wait()
+    done = list(runs.glob("*-sphere-1.json"))
+    assert len(done) == 1 and not list(runs.glob("*-sphere+1.json")), "killed too late"
+    assert not list(cache.glob("branches-*.json"))
+    before, mtime = done[0].read_text(), done[0].stat().st_mtime_ns
+    again = subprocess.run(_branches_cmd(cache), capture_output=True, text=True, timeout=600)
+    assert again.returncode == 0, again.stderr[-2000:]
+    assert done[0].read_text() == before and done[0].stat().st_mtime_ns == mtime
+    assert list(runs.glob("*-sphere+1.json"))
+    assert _trace_json(again.stdout) == _trace_json(ref.stdout)

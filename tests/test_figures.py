@@ -169,3 +169,21 @@ def test_closed_neck_panel_says_why(tmp_path):
     assert all(p["computed"] for p in panels[:4])
     assert not panels[4]["computed"] and "closed neck" in panels[4]["why"]
     assert math.isfinite(panels[0]["z_pole"])
+
+
+def test_the_neck_is_narrower_than_the_catenoid_at_the_same_height():
+    """Fig. 17: at a given height z the first-order neck lies inside the catenoid
+    r0 cosh(z/r0), and so does the numerical neck (r0 = 0.003, c_s = 0), by the same
+    amount to 5% at z = 1.5 r0.  The paper's caption text calls the deformed neck
+    "slightly wider"; at equal height it is narrower (docs/figures.md)."""
+    r0 = 0.003
+    theory = fd.deformed_catenoid("area", 0.0, r0, amplify=1.0, t_max=3.0, n=1201)
+    numer = fd.neck_shape("area", 0.0, r0, t_max=3.0, n=601)
+    z = np.array([1.0, 1.25, 1.5]) * r0
+    r_cat = r0 * np.cosh(z / r0)
+    zt, rt = np.array(theory["z"]), np.array(theory["r"])
+    up = zt > 0
+    d_theory = np.interp(z, zt[up], rt[up]) - r_cat
+    d_numer = np.interp(z, np.array(numer["z"]), np.array(numer["r"])) - r_cat
+    assert np.all(d_theory < 0) and np.all(d_numer < 0)
+    assert d_numer[-1] / d_theory[-1] == pytest.approx(1.0, abs=0.05)
