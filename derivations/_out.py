@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
-import argparse
+import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import pathlib
 import sys
 
+from numerics.cli import OneLineParser
+
 
 def parse_out(description: str, argv=None) -> pathlib.Path:
-    ap = argparse.ArgumentParser(description=description)
+    ap = OneLineParser(description=description)
     ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
     ns = ap.parse_args(argv)
     try:

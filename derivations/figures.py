@@ -20,7 +20,7 @@ and is left out.
 
 from __future__ import annotations
 
-import argparse
+import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import hashlib
 import json
 import math
@@ -31,6 +31,7 @@ import time
 
 from derivations import figure_data as fd
 from derivations.tables import _cs_value
+from numerics.cli import OneLineParser
 
 SQ2 = math.sqrt(2)
 # the doubles nearest to 2 sqrt 2 and 2^(4/3), as derivations.tables reads them (so the
@@ -533,7 +534,7 @@ def make(name: str, out: pathlib.Path, quick=False, ctx=None, cache_dir=None,
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Draw the paper's figures from computed values.")
+    ap = OneLineParser(description="Draw the paper's figures from computed values.")
     ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (fig01 ...)")
     ap.add_argument("--quick", action="store_true", help="a reduced set (about a minute)")

@@ -17,11 +17,13 @@ Progress goes to stderr, one line per step.
 
 from __future__ import annotations
 
-import argparse
+import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import json
 import pathlib
 import sys
 import time
+
+from numerics.cli import OneLineParser
 
 FORMULAS = [  # (step, module, files, title)
     ("catenoid", "derivations.catenoid", ["catenoid.tex"],
@@ -229,7 +231,7 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
 def main(argv=None) -> int:
     import os
 
-    ap = argparse.ArgumentParser(description="Reproduce the paper's formulas, tables and "
+    ap = OneLineParser(description="Reproduce the paper's formulas, tables and "
                                  "figures, with an index beside the paper's captions.")
     ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
     ap.add_argument("--quick", action="store_true", help="a reduced set (about 1.5 minutes)")

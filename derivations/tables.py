@@ -32,13 +32,15 @@ package version), so an interrupted run resumes where it stopped.
 
 from __future__ import annotations
 
-import argparse
+import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import json
 import math
 import os
 import pathlib
 import sys
 import time
+
+from numerics.cli import OneLineParser
 
 PAPER_NOTE = ("The paper's printed values are typed in below for comparison only; no "
               "computed cell uses them.")
@@ -484,7 +486,7 @@ def _comparison_tex(rows) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description="Compute the paper's Tables I-IV and compare "
+    ap = OneLineParser(description="Compute the paper's Tables I-IV and compare "
                                  "them with its printed values.")
     ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
     ap.add_argument("--dps", type=int, default=15, help="digits of the refined cells (15)")

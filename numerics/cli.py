@@ -32,6 +32,9 @@ class _OneLineParser(argparse.ArgumentParser):
         sys.exit(EXIT_BAD_INPUT)
 
 
+OneLineParser = _OneLineParser  # for the derivation scripts
+
+
 def _real(text: str) -> str:
     """A real number given as text; kept as text so its decimal digits are exact."""
     try:

@@ -232,3 +232,40 @@ def test_fuzz_valid_solves(case):
 @given(VALID)
 def test_fuzz_valid_solves_long_run(case):
     _check_valid_solve(case)
+
+
+# -- the derivation commands (figures, reproduce, tables): bad input, one line, exit 2 -------
+
+_BAD_ARGS = {
+    "derivations.figures": [["--only", "fig5"], ["--only", "fig99", "fig01"], ["--only", ""],
+                            ["--out", "/proc/nowhere/x"], ["--bogus"], []],
+    "derivations.reproduce": [["--only", "tables", "nope"], ["--only", "fig05"],
+                              ["--cache", "/proc/nowhere/c"], ["--quick", "--frob"], []],
+    "derivations.tables": [["--dps", "3"], ["--dps", "abc"], ["--only", "table9"],
+                           ["--out", "/proc/nowhere/x"]],
+}
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(data=st.data())
+def test_fuzz_derivation_commands_bad_input(tmp_path_factory, data):
+    """Random bad option sets for the derivation commands: exit 2 with one line on stderr,
+    before any computing (each case has one invalid element, the rest may be valid)."""
+    import importlib
+
+    module = data.draw(st.sampled_from(sorted(_BAD_ARGS)))
+    bad = data.draw(st.sampled_from(_BAD_ARGS[module]))
+    out = tmp_path_factory.mktemp("out")
+    extra = data.draw(st.sampled_from([[], ["--quick"]])) if module != "derivations.tables" \
+        else []
+    argv = (["--out", str(out)] if "--out" not in bad and bad else []) + extra + bad
+    main = importlib.import_module(module).main
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        try:
+            rc = main(argv)
+        except SystemExit as exc:
+            rc = exc.code
+    assert rc == 2, (module, argv, err.getvalue())
+    assert err.getvalue().count("\n") == 1, (module, argv, err.getvalue())
+    assert "Traceback" not in err.getvalue()
