@@ -425,7 +425,7 @@ def draw_curves(data, spec, plt):
                     ins.plot(x[sel], y[sel], color=color, lw=0.9)
             ins.set_xlim(0, 0.12)
             ins.tick_params(labelsize=6)
-    axes[0][0].legend(fontsize=7, loc="best")
+    axes[0][0].legend(fontsize=7, loc="lower right" if spec.get("inset") else "best")
     fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}; dashed: neck radius "
                  f"< {fd.SMALL_NECK}; markers: o r01, s r02, ^ r03, * crossing", fontsize=8)
     fig.tight_layout()
