@@ -201,7 +201,8 @@ def quantity_curves(tr: dict) -> dict:
                        **{q: _finite([p.get(q, math.nan) if p.get(q) is not None else math.nan
                                       for p in pts]) for q in QUANTITIES}})
     return {"constraint": tr["constraint"], "cs": tr["cs"], "curves": curves,
-            "markers": paper_markers(tr, curves)}
+            "markers": paper_markers(tr, curves),
+            "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")}
 
 
 def _value_near(curves, ci, r0, kind):

@@ -225,11 +225,20 @@ def compute(name: str, spec: dict, ctx: Context) -> dict:
     return data
 
 
+def _source_digest() -> str:
+    """The figure code itself (this module and figure_data): an edit invalidates the cached
+    figure data even without a version bump.  (Traces stay keyed by the version.)"""
+    h = hashlib.sha256()
+    for mod in (sys.modules[__name__], fd):
+        h.update(pathlib.Path(mod.__file__).read_bytes())
+    return h.hexdigest()[:16]
+
+
 def cache_key(name: str, spec: dict) -> str:
     from numerics import __version__
 
-    blob = json.dumps({"v": __version__, "figure": name, "spec": spec}, sort_keys=True,
-                      default=repr)
+    blob = json.dumps({"v": __version__, "code": _source_digest(), "figure": name,
+                       "spec": spec}, sort_keys=True, default=repr)
     return hashlib.sha256(blob.encode()).hexdigest()[:20]
 
 
@@ -348,6 +357,8 @@ def draw_shapes(data, plt):
             ax.set_ylim(-ext, ext)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=6)
+        ax.set_xlabel("$r$", fontsize=7)
+    axes[0][0].set_ylabel("$z$", fontsize=7)
     fig.subplots_adjust(left=0.5 / fig.get_figwidth(), right=1 - 1.0 / fig.get_figwidth(),
                         top=0.82, bottom=0.08, wspace=0.3)
     cax = fig.add_axes([1 - 0.8 / fig.get_figwidth(), 0.15, 0.12 / fig.get_figwidth(), 0.6])

@@ -169,6 +169,12 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
                      f"{'narrower' if r < cat else 'wider'} (the paper's text says "
                      "\"slightly wider\"; see docs/figures.md)")
     for s in data.get("series", []):
+        if s.get("neck_closes"):
+            at = ", ".join(f"{r:.4f}" for r in s["neck_closes"])
+            diamond = ("; the paper's diamond r^v_04 lies on that family" if
+                       data.get("constraint") == "volume" else "")
+            notes.append(f"c_s = {s['cs']:.6g}: the neck closes at r0 = {at}; the shapes with "
+                         f"a closed neck beyond are not computed{diamond}")
         if "computed" in s and not s["computed"]:
             notes.append(f"c_s = {s['cs']:g}: numerics not computed: {s.get('why', '')}")
     return notes

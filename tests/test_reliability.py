@@ -40,6 +40,10 @@ def _entry_points():
     yield "refine_event", lambda: _refined_self_contact(20)
     yield "branches(cli bad)", lambda: cli.main(["branches", "--constraint", "area", "--cs",
                                                  "0", "--dps", "2"])
+    yield "figure shape", lambda: __import__("derivations.figure_data").figure_data \
+        .shape_from_solve("area", 0, 0.9)
+    yield "figure neck", lambda: __import__("derivations.figure_data").figure_data \
+        .neck_curvature("volume", 1.0, 0.02, n=3)
     yield "cli solve(bad)", lambda: cli.main(["solve", "--constraint", "area", "--cs", "0",
                                               "--r0", "2", "--dps", "40"])
 
