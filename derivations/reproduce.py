@@ -147,6 +147,8 @@ def _table_md(rows, table) -> str:
 
 
 def _figure_notes(outdir: pathlib.Path, name: str) -> list:
+    from derivations import figures
+
     try:
         data = json.loads((outdir / f"{name}.json").read_text())
     except (OSError, ValueError):
@@ -173,8 +175,8 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
             at = ", ".join(f"{r:.4f}" for r in s["neck_closes"])
             diamond = ("; the paper's diamond r^v_04 lies on that family" if
                        data.get("constraint") == "volume" else "")
-            notes.append(f"c_s = {s['cs']:.6g}: the neck closes at r0 = {at}; the shapes with "
-                         f"a closed neck beyond are not computed{diamond}")
+            notes.append(f"c_s = {figures.cs_tex(s['cs'])}: the neck closes at r0 = {at}; "
+                         f"the shapes with a closed neck beyond are not computed{diamond}")
         if "computed" in s and not s["computed"]:
             notes.append(f"c_s = {s['cs']:g}: numerics not computed: {s.get('why', '')}")
     return notes

@@ -371,7 +371,10 @@ def _rounded(value: str | None, like: str) -> str:
     if value is None:
         return "--"
     decimals = len(like.split(".")[1]) if "." in like else 0
-    return f"{float(value):.{max(decimals, 2)}f}"
+    text = f"{float(value):.{max(decimals, 2)}f}"
+    # a value that rounds to zero is printed 0.00, not -0.00 (a closed form that vanishes,
+    # e.g. p^v_mc at c_s = 2^(4/3), comes out as -7e-25 at the working precision)
+    return text[1:] if text.startswith("-") and float(text) == 0 else text
 
 
 def _latex(table, cols, full: bool) -> str:

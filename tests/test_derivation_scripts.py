@@ -58,3 +58,12 @@ def test_tables_quick_writes_every_file_and_compares(tmp_path):
         cell = data["table2"][c]["mu"]
         assert abs(float(cell["numeric"]) - float(cell["value"])) < 1e-3
     assert tables.main(["--out", str(out), "--dps", "5"]) == 2
+
+
+def test_table_rounding_prints_no_negative_zero():
+    from derivations.tables import _rounded
+
+    assert _rounded("-6.6e-25", "0.00") == "0.00"  # a vanishing closed form at wp
+    assert _rounded("-0.126", "0.12") == "-0.13"
+    assert _rounded("0.0041", "0.004") == "0.004"
+    assert _rounded(None, "1.0") == "--"
