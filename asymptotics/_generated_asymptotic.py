@@ -10,6 +10,7 @@ NECK_NAMES = ('R0', 'Z0', 'Theta0', 'K1', 'R1', 'Z1', 'Theta1', 'dTheta1', 'ddTh
 MC_NAMES = ('radius', 'k_q', 'mu', 'p', 'force_over_4pi', 'area', 'volume', 'total_mean_curvature', 'energy', 'ell_p')
 DISC_NAMES = ('rho_D', 'theta_dot0', 'theta_ddot0', 'mu', 'force_over_4pi', 'energy', 'ell_p', 'z_far')
 DISC_NEXT_NAMES = ('mu', 'theta_ddot0', 'force_over_4pi', 'energy')
+PAIR_NAMES = ('area', 'volume', 'total_mean_curvature', 'energy', 'ell_p')
 
 def neck(t, C, c_s, fn):
     """Catenoid (R0, Z0, Theta0) and first-order terms (per unit r0) at t = ell/r0;
@@ -80,6 +81,31 @@ def max_constriction_volume(c_s, fn):
         t_0,
         (fn.q(1, 8))*((c_s*t_0 - 4)*(c_s*t_0 - 4)),
         fn.pi*t_1,
+    )
+
+def free_quasisphere_area(mu, c_s, fn):
+    """Radius of a free sphere with multiplier mu (p = 0): (R,)."""
+    return (
+        2*c_s/(((c_s)*(c_s)) + 2*mu),
+    )
+
+def free_quasisphere_volume(p, c_s, fn):
+    """Radii of a free sphere with pressure p (mu = 0): (R regular at p -> 0, the other)."""
+    t_0 = ((c_s)*(c_s)) + fn.sqrt(c_s*(((c_s)*(c_s)*(c_s)) - 8*p))
+    return (
+        4*c_s/t_0,
+        (fn.q(1, 2))*t_0/p,
+    )
+
+def quasisphere_pair(R, c_s, fn):
+    """a, v, m, h_B and the half-vesicle length of two spheres of radius R
+    (order as in PAIR_NAMES)."""
+    return (
+        2*((R)*(R)),
+        2*((R)*(R)*(R)),
+        2*R,
+        (fn.q(1, 2))*((R*c_s - 2)*(R*c_s - 2)),
+        fn.pi*R,
     )
 
 def disc(r0, fn):

@@ -82,6 +82,34 @@ def quasisphere_radius(constraint: str) -> sp.Expr:
     return sp.nsimplify(sp.simplify(sols[0]))
 
 
+@functools.cache
+def free_quasisphere_radii(constraint: str) -> tuple[sp.Expr, ...]:
+    """Radii R of a free sphere (no ring) sharing the multiplier of the vesicle: the roots
+    of ``sphere_relation`` with p = 0 (fixed area: one root, in mu) or mu = 0 (fixed
+    volume: two roots, in p; the first is the one that stays finite as p -> 0).
+
+    These are the quasispheres of a limit shape with a closed neck (``numerics.
+    limit_shapes``): a central part held by the ring, joined through vanishing necks to
+    two free spheres above and below (the paper's r_s, Secs. on c_s > 2.7 and
+    c_s > 2.25)."""
+    if constraint == "area":
+        sols = sp.solve(sphere_relation().subs(se.p, 0), Rq)
+    else:
+        sols = sp.solve(sphere_relation().subs(se.mu, 0), Rq)
+        # order: the root regular at p -> 0 first, written without the cancellation
+        # (c_s^2 - sqrt(...))/(2p) that loses every digit as p -> 0
+        sols = sorted(sols, key=lambda s: 0 if sp.limit(s, se.p, 0).is_finite else 1)
+        num, den = sp.fraction(sp.together(sols[0]))
+        root = next(a for a in sp.preorder_traversal(num) if isinstance(a, sp.Pow)
+                    and a.exp == sp.Rational(1, 2))
+        conj = num.subs(root, -root)
+        stable = sp.simplify(sp.expand(num * conj)) / sp.simplify(den * conj)
+        assert sp.simplify(stable - sols[0]) == 0, stable
+        sols[0] = stable
+    assert len(sols) == (1 if constraint == "area" else 2), sols
+    return tuple(sp.simplify(s) for s in sols)
+
+
 def scaling_relation_lhs(a, v, m, mu, p, cs):
     """(c_s^2 + 2 mu) a - p v - 2 c_s m = f0 r0 / (4 pi)  (Eq. eq:phif0)."""
     return (cs**2 + 2 * mu) * a - p * v - 2 * cs * m

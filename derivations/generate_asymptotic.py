@@ -28,6 +28,7 @@ NECK_NAMES = ("R0", "Z0", "Theta0", "K1", "R1", "Z1", "Theta1", "dTheta1", "ddTh
 MC_NAMES = ("radius", "k_q", "mu", "p", "force_over_4pi", "area", "volume",
             "total_mean_curvature", "energy", "ell_p")
 DISC_NEXT_NAMES = ("mu", "theta_ddot0", "force_over_4pi", "energy")
+PAIR_NAMES = ("area", "volume", "total_mean_curvature", "energy", "ell_p")
 DISC_NAMES = ("rho_D", "theta_dot0", "theta_ddot0", "mu", "force_over_4pi", "energy", "ell_p",
               "z_far")
 
@@ -58,6 +59,9 @@ def render() -> str:
     }
     disc = [sp.nsimplify(sp.simplify(disc_exprs[n].subs(dl.rho, sp.Symbol("rho_D")))
                          .subs(sp.Symbol("rho_D"), rho)) for n in DISC_NAMES]
+    qs = {c: [_plain(r, {ct.cs: "c_s", lim.se.mu: "mu", lim.se.p: "p"})
+              for r in lim.free_quasisphere_radii(c)] for c in ("area", "volume")}
+    pair = [_plain(lim.sphere_integrals()[n], {lim.Rq: "R", ct.cs: "c_s"}) for n in PAIR_NAMES]
     nxt = dl.next_order()
     disc_next = [_plain(nxt[n], {dl.rho: "rho_D", ct.cs: "c_s"}) for n in DISC_NEXT_NAMES]
     del t, C, cs
@@ -71,6 +75,7 @@ def render() -> str:
         f"MC_NAMES = {MC_NAMES!r}",
         f"DISC_NAMES = {DISC_NAMES!r}",
         f"DISC_NEXT_NAMES = {DISC_NEXT_NAMES!r}",
+        f"PAIR_NAMES = {PAIR_NAMES!r}",
         "",
         codegen.namespace_function(
             "neck", "t, C, c_s", neck,
@@ -82,6 +87,16 @@ def render() -> str:
         codegen.namespace_function(
             "max_constriction_volume", "c_s", mc["volume"],
             "Limit r0 -> 0, fixed volume (order as in MC_NAMES)."),
+        codegen.namespace_function(
+            "free_quasisphere_area", "mu, c_s", qs["area"],
+            "Radius of a free sphere with multiplier mu (p = 0): (R,)."),
+        codegen.namespace_function(
+            "free_quasisphere_volume", "p, c_s", qs["volume"],
+            "Radii of a free sphere with pressure p (mu = 0): (R regular at p -> 0, the other)."),
+        codegen.namespace_function(
+            "quasisphere_pair", "R, c_s", pair,
+            "a, v, m, h_B and the half-vesicle length of two spheres of radius R\n"
+            "    (order as in PAIR_NAMES)."),
         codegen.namespace_function(
             "disc", "r0", disc,
             "Disc limit (fixed area, r0 -> sqrt 2) at leading order, rho_D from r0 at\n"

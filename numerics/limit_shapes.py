@@ -1,0 +1,381 @@
+"""Limit shapes with a closed neck: a ring-held central part and two free quasispheres.
+
+Where a traced branch ends because its neck closes (``branches``: ``neck_closes``,
+docs/branches.md), the vesicle has become a central part, held at its equator by the
+ring, joined through vanishing necks to two free spheres, one above and one below.
+Such a limit shape is computed here as
+
+* the central part: the usual mirror-symmetric shooting problem (``shooting``), from the
+  ring to a regular pole on the axis (the neck point), with the same multiplier mu (fixed
+  area) or p (fixed volume) as the spheres;
+* the spheres: free spheres of radius R sharing that multiplier (``asymptotics.limits.
+  free_quasisphere_radii``, generated into ``asymptotics._generated_asymptotic``);
+* the constraint on the whole: a_central + a_pair = 1 (or v), with the pair's integrals
+  from ``quasisphere_pair``.
+
+That is as many equations as unknowns, so limit shapes form a one-parameter family in r0
+at fixed c_s.  The family starts at the closure point of the smooth branch (from its last
+traced point) and is followed in r0 (``continuation.Tracker``) until
+
+* ``kissing``: k_central(pole) + k_sphere - 2 c_s changes sign.  Smooth shapes end on the
+  family only where this vanishes (the kissing condition of Juelicher and Lipowsky for a
+  free neck; it is measured here, not imposed: at the start it is ~1e-5), so a second zero
+  is where another smooth branch ends (fixed area, c_s = 3: from 0.9280 down to 0.7809);
+* ``self_contact``: fixed volume, the central pole reaches the equatorial plane (the two
+  necks touch: the paper's r^v_04);
+* ``stalled`` / ``range``: the continuation stops, with its message.
+
+Force and energy: the spheres are free (the scaling relation's pair terms vanish by the
+sphere relation), so f0 is the central part's and both force expressions are checked on
+it; h_B adds the pair's energy (the vanishing necks carry none).  Double precision.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import branches as br
+from . import continuation as co
+from . import problem as pb
+from . import shooting as sh
+
+
+def _fn():
+    from asymptotics.predict import numpy_functions
+
+    return numpy_functions()
+
+
+def sphere_radius(constraint, cs, lam, root=0):
+    """Radius of a free sphere with the vesicle's multiplier lam (mu or p)."""
+    from asymptotics import _generated_asymptotic as gen
+
+    fn = _fn()
+    if constraint == "area":
+        (R,) = gen.free_quasisphere_area(lam, cs, fn)
+    else:
+        if cs * (cs**3 - 8 * lam) < 0:
+            raise ArithmeticError(f"no free sphere: c_s (c_s^3 - 8 p) < 0 at p = {lam:.6g}")
+        R = gen.free_quasisphere_volume(lam, cs, fn)[root]
+    R = float(R)
+    if not (math.isfinite(R) and R > 0):
+        raise ArithmeticError(f"no free sphere of positive radius (R = {R:.6g})")
+    return R
+
+
+def pair(cs, R) -> dict:
+    from asymptotics import _generated_asymptotic as gen
+
+    return {k: float(v) for k, v in zip(gen.PAIR_NAMES, gen.quasisphere_pair(R, cs, _fn()))}
+
+
+class LimitSystem(sh.ShootingSystem):
+    """The central part's shooting system with the constraint on the whole limit shape."""
+
+    def __init__(self, backend, constraint, cs, r0, layout, root=0):
+        super().__init__(backend, constraint, cs, r0, layout)
+        self.cs_float, self.root = float(cs), root
+
+    def assemble(self, x, ends):
+        res, totals = super().assemble(x, ends)
+        R = sphere_radius(self.constraint, self.cs_float, float(x[2]), self.root)
+        res[-1] = res[-1] + pair(self.cs_float, R)[
+            "area" if self.constraint == "area" else "volume"]
+        return res, totals
+
+
+class LimitTracker(co.Tracker):
+    def __init__(self, *args, root=0, **kw):
+        super().__init__(*args, **kw)
+        self.root = root
+
+    def system(self, eta, layout=None):
+        r0, cs = self.chart.params(eta)
+        return LimitSystem(self.b, self.constraint, cs, r0, layout or self.layout, self.root)
+
+
+def quantities(constraint, cs, r0, x, layout, root=0) -> dict:
+    """Every quantity of a limit shape (the totals include the pair of spheres)."""
+    q = br.point_quantities(constraint, cs, r0, x, layout, with_neck=False)
+    lam = x[2]
+    R = sphere_radius(constraint, cs, lam, root)
+    pr = pair(cs, R)
+    k_central = 2 * x[3]  # mean curvature at the central pole (kappa = 2 c_p - c_s)
+    out = dict(q)
+    out.update({
+        "area": q["area"] + pr["area"], "volume": q["volume"] + pr["volume"],
+        "total_mean_curvature": q["total_mean_curvature"] + pr["total_mean_curvature"],
+        "energy": q["energy"] + pr["energy"], "ell_p": x[4] + pr["ell_p"],
+        "central_area": q["area"], "central_volume": q["volume"], "central_energy": q["energy"],
+        "sphere_radius": R, "k_central": k_central, "k_sphere": 2 / R,
+        "kissing": k_central + 2 / R - 2 * cs,
+        "z_neck": q["z_pole"], "z_pole": q["z_pole"] + 2 * R,
+        "neck_radius": 0.0, "z_contact": q["z_pole"],
+    })
+    return out
+
+
+def _sphere_root(constraint, cs, lam, R_seen):
+    if constraint == "area":
+        return 0
+    radii = []
+    for k in (0, 1):
+        try:
+            radii.append(abs(sphere_radius(constraint, cs, lam, k) - R_seen))
+        except ArithmeticError:
+            radii.append(math.inf)
+    return int(np.argmin(radii))
+
+
+def start_at_closure(constraint, cs, point: dict):
+    """(x, layout, root) of the limit shape at the closure point of a smooth branch, from
+    its last traced point (``figure_data``-style dict with r0, x, nodes, s0)."""
+    r0 = point["r0"]
+    layout = sh.Layout(tuple(point["nodes"]), point["s0"])
+    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
+    radius, ell_n, _z = br.profile_features(system, point["x"])
+    if not (radius < 1e-3 and math.isfinite(ell_n)):
+        raise ArithmeticError(f"no closing neck at the start (neck radius {radius:.3g})")
+    runs = {k: system.run_segment(k, point["x"], dense=True) for k in system.segment_keys()}
+    bounds = [0.0, *layout.nodes]
+    keys = system.segment_keys()
+
+    def state(ell):
+        for j, key in enumerate(keys[:-1]):
+            if bounds[j] <= ell <= bounds[j + 1]:
+                return runs[key][1](ell)
+        return runs["pole"][1](ell)
+
+    # curvature of the central part just below the neck (a few hundred neck radii away)
+    below = state(ell_n - max(1e-3, 1e3 * radius))
+    k_central = below[pb.I_P] / below[pb.I_R] + cs
+    above = state(ell_n + max(1e-3, 1e3 * radius))
+    R_seen = 2 / (above[pb.I_P] / above[pb.I_R] + cs)
+    x = [point["x"][0], point["x"][1], point["x"][2], k_central / 2, ell_n]
+    keep = [v for v in layout.nodes if v < 0.85 * ell_n]
+    nodes = tuple(keep[:-1]) + (keep[-1],) if keep else (0.6 * ell_n,)
+    for v in nodes[:-1]:
+        s = state(v)
+        x.extend(s[i] for i in pb.DYNAMIC)
+    root = _sphere_root(constraint, cs, point["x"][2], R_seen)
+    lay = sh.Layout(nodes, min(layout.s0, 0.05 * ell_n))
+    ls = LimitSystem(sh.FloatBackend(), constraint, cs, r0, lay, root)
+    out = sh.newton(ls, x, tol_digits=11)
+    if not out.converged:
+        raise ArithmeticError(f"the limit shape at r0 = {r0:.7g} did not converge "
+                              f"({out.status})")
+    xn, lay = co._relayout(ls, [float(v) for v in out.x], co.BASE_FRACTIONS)
+    out = sh.newton(LimitSystem(sh.FloatBackend(), constraint, cs, r0, lay, root), xn,
+                    tol_digits=11)
+    if not out.converged:
+        raise ArithmeticError(f"the limit shape at r0 = {r0:.7g} did not converge after "
+                              f"moving its nodes ({out.status})")
+    return [float(v) for v in out.x], lay, root
+
+
+@dataclass
+class Family:
+    constraint: str
+    cs: float
+    start: str  # the run whose closing neck it starts from
+    root: int
+    points: list = field(default_factory=list)  # BranchPoint
+    end: dict = field(default_factory=dict)
+
+
+def trace_family(constraint, cs, start_run: str, point: dict, direction: int, *,
+                 ds_max=br.TRACE_DS_MAX, max_steps=600) -> Family:
+    """Follow the limit-shape family from a closure point in the direction of r0 the
+    smooth run was going (``direction``: +1 increasing r0)."""
+    x, layout, root = start_at_closure(constraint, cs, point)
+    r_start = point["r0"]
+    fam = Family(constraint, cs, start_run, root)
+    chart = co.Chart("r0", cs=cs, side=-1)
+    tr = LimitTracker(constraint, chart, x, layout, chart.eta(r_start), float(direction),
+                      ds_max=ds_max, root=root)
+    fam.points.append(br.BranchPoint(r_start, list(x), layout,
+                                     quantities(constraint, cs, r_start, x, layout, root)))
+    sign0 = None
+    fam.end = {"kind": "step_limit", "r0": r_start, "message": f"{max_steps} steps taken"}
+    for _ in range(max_steps):
+        try:
+            y_new = tr.propose()
+            ok = y_new is not None and tr.accept(y_new)
+        except ArithmeticError as exc:
+            fam.end = {"kind": "stalled", "r0": fam.points[-1].r0,
+                       "message": f"no free sphere or integration failed: {exc}"}
+            break
+        if not ok:
+            if not tr.shrink():
+                fam.end = {"kind": "stalled", "r0": fam.points[-1].r0, "message": tr.message}
+                break
+            continue
+        r0 = tr.value
+        xs = [float(v) for v in tr.y[:-1]]
+        try:
+            q = quantities(constraint, cs, r0, xs, tr.layout, root)
+        except ArithmeticError as exc:
+            fam.end = {"kind": "stalled", "r0": r0, "message": f"evaluation failed: {exc}"}
+            break
+        fam.points.append(br.BranchPoint(r0, xs, tr.layout, q))
+        tr.maybe_relayout()
+        kiss = q["kissing"]
+        if sign0 is None and abs(kiss) > 1e-3:
+            sign0 = math.copysign(1.0, kiss)
+        elif sign0 is not None and kiss * sign0 < 0:
+            fam.end = {"kind": "kissing", "r0": r0,
+                       "message": "the kissing condition holds again: another smooth branch "
+                                  "ends here"}
+            break
+        if constraint == "volume" and q["z_neck"] < 0:
+            fam.end = {"kind": "self_contact", "r0": r0,
+                       "message": "the central pole crossed the equatorial plane: the necks "
+                                  "touch (self-contact passed)"}
+            break
+        if not (br.DEFAULT_R_MIN < r0 < (pb.SQRT2 if constraint == "area" else
+                                          pb.MAX_R0_VOLUME)):
+            fam.end = {"kind": "range", "r0": r0, "message": "r0 left the range"}
+            break
+    return fam
+
+
+def families(trace: dict, ds_max=br.TRACE_DS_MAX) -> list:
+    """Every limit-shape family that starts where a run of ``trace`` (``branches.
+    traced_json``) ends with a closing neck; a family already reached from another
+    closure (its ``kissing`` end) is not traced twice."""
+    constraint, cs = trace["constraint"], float(trace["cs"])
+    out = []
+    for b in trace["branches"]:
+        if b["end"]["kind"] != "neck_closes" or len(b.get("points", [])) < 2:
+            continue
+        pts = b["points"]
+        if any(f.end.get("kind") == "kissing" and abs(f.end["r0"] - pts[-1]["r0"]) < 1e-3
+               for f in out):
+            continue
+        direction = 1 if pts[-1]["r0"] > pts[-2]["r0"] else -1
+        label = f"{b['start']} {'+' if b['direction'] > 0 else '-'}"
+        out.append(trace_family(constraint, cs, label, pts[-1], direction, ds_max=ds_max))
+    return out
+
+
+# -- events on a family, refined in double precision -------------------------------------
+
+DOUBLE_DIGITS = 8.0
+
+
+def _newton_at(system_of, pts, r0):
+    """Converged (x, layout) at r0 from the two points of ``pts`` (BranchPoint or traced
+    dicts, r0 monotone) that bracket it."""
+    def get(p, k):
+        return p[k] if isinstance(p, dict) else getattr(p, k)
+
+    def lay(p):
+        return (sh.Layout(tuple(p["nodes"]), p["s0"]) if isinstance(p, dict) else p.layout)
+
+    rs = [get(p, "r0") for p in pts]
+    i = min(range(len(pts) - 1), key=lambda j: abs(rs[j] + rs[j + 1] - 2 * r0))
+    a, b = pts[i], pts[i + 1]
+    la, lb = lay(a), lay(b)
+    near, ln = (a, la) if abs(rs[i] - r0) <= abs(rs[i + 1] - r0) else (b, lb)
+    xa, xb = list(get(a, "x")), list(get(b, "x"))
+    if la.nodes == lb.nodes and rs[i] != rs[i + 1]:
+        w = (r0 - rs[i]) / (rs[i + 1] - rs[i])
+        x0 = [u + w * (v - u) for u, v in zip(xa, xb)]
+    else:
+        x0 = list(get(near, "x"))
+    out = sh.newton(system_of(r0, ln), x0, tol_digits=12)
+    if not out.converged:
+        raise ArithmeticError(f"Newton failed at r0 = {r0:.10g} ({out.status})")
+    return [float(v) for v in out.x], ln
+
+
+def family_at(fam: Family, r0):
+    """Quantities of the family's limit shape at r0."""
+    x, lay = _newton_at(lambda r, L: LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r,
+                                                 L, fam.root), fam.points, r0)
+    return quantities(fam.constraint, fam.cs, r0, x, lay, fam.root)
+
+
+def smooth_at(constraint, cs, pts, r0):
+    """Quantities of the smooth shape at r0 on a monotone piece of traced points."""
+    x, lay = _newton_at(lambda r, L: sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, L),
+                        pts, r0)
+    return br.point_quantities(constraint, cs, r0, x, lay, with_neck=False)
+
+
+def _secant_root(g, a, b, ga, gb, tol=1e-12, max_iter=40):
+    """Illinois regula falsi on [a, b] with g(a) g(b) < 0; (root, |last step|)."""
+    side = 0
+    for _ in range(max_iter):
+        c = b - gb * (b - a) / (gb - ga)
+        gc = g(c)
+        if gc * gb < 0:
+            a, ga = b, gb
+            side_new = 0
+        else:
+            ga = ga / 2 if side == 1 else ga
+            side_new = 1
+        b, gb, side = c, gc, side_new
+        if abs(b - a) < tol * max(1.0, abs(b)) or gc == 0:
+            break
+    return b, abs(b - a)
+
+
+def _refined(kind, g, pts_r, vals, **extra):
+    """Events where ``vals`` (g at the path points pts_r) changes sign, refined."""
+    out = []
+    for i in range(len(vals) - 1):
+        if vals[i] * vals[i + 1] < 0:
+            try:
+                r, step = _secant_root(g, pts_r[i], pts_r[i + 1], vals[i], vals[i + 1])
+                # the secant's last step, capped at 8: the shapes are double-precision
+                # solves (rtol 1e-12, finite-difference Jacobians)
+                digits = round(min(DOUBLE_DIGITS, -math.log10(max(step, 1e-16))), 1)
+                out.append({"kind": kind, "r0": float(r), "digits": digits, "refined": True,
+                            **extra})
+            except ArithmeticError as exc:
+                out.append({"kind": kind, "r0": 0.5 * (pts_r[i] + pts_r[i + 1]),
+                            "refined": False, "why": str(exc), **extra})
+    return out
+
+
+def family_events(fam: Family, trace: dict) -> list:
+    """The family's kissing points (its ends on smooth branches), the necks' self-contact
+    (fixed volume) and its energy crossings with the original sequence (the run from the
+    sphere towards smaller r0, before its first fold), each refined in double precision (digits: the
+    secant's last step, capped at ``DOUBLE_DIGITS``)."""
+    rs = [p.r0 for p in fam.points]
+    # a kissing zero next to the start is the closure point itself, refined (the traced
+    # run only creeps up to it); another one is where a second smooth branch ends
+    events = _refined("kissing", lambda r: family_at(fam, r)["kissing"], rs,
+                      [p.q["kissing"] for p in fam.points])
+    for e in events:
+        e["at"] = "start" if abs(e["r0"] - rs[0]) < abs(e["r0"] - rs[-1]) else "end"
+    if fam.constraint == "volume":
+        events += _refined("self_contact", lambda r: family_at(fam, r)["z_neck"], rs,
+                           [p.q["z_neck"] for p in fam.points], where="necks")
+    runs = {f"{b['start']} {'+' if b['direction'] > 0 else '-'}": b.get("points", [])
+            for b in trace["branches"]}
+    down = runs.get("sphere -", [])
+    piece = [down[0]] if down else []
+    for p in down[1:]:  # the original sequence: from the sphere to its first fold
+        if p["r0"] > piece[-1]["r0"]:
+            break
+        piece.append(p)
+    if len(piece) > 2:
+        lo, hi = piece[-1]["r0"], piece[0]["r0"]
+        inside = [p for p in fam.points if lo < p.r0 < hi]
+        if len(inside) >= 2:
+            seq = sorted(piece, key=lambda p: p["r0"])
+
+            def gap(r):
+                return family_at(fam, r)["energy"] - smooth_at(fam.constraint, fam.cs, seq,
+                                                               r)["energy"]
+            vals = [p.q["energy"] - smooth_at(fam.constraint, fam.cs, seq, p.r0)["energy"]
+                    for p in inside]
+            events += _refined("crossing", gap, [p.r0 for p in inside], vals,
+                               against="the original sequence (sphere -, piece 0)")
+    return events

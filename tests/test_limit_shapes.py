@@ -1,0 +1,101 @@
+"""Limit shapes with a closed neck (numerics.limit_shapes): the family that joins the
+closing necks, checked by laws it is not built to satisfy (the kissing condition at its
+ends, energy continuity with the smooth branches, the two force expressions) and against
+the paper's printed (rounded) r^a_04, r^v_04, r^v_06."""
+
+import math
+
+import pytest
+
+from numerics import branches
+from numerics import limit_shapes as ls
+
+
+@pytest.fixture(scope="module")
+def area3(tmp_path_factory):
+    tr = branches.traced_json("area", 3.0, refine=False, cache_dir=tmp_path_factory.mktemp("c"))
+    fams = ls.families(tr)
+    return tr, fams
+
+
+@pytest.fixture(scope="module")
+def volume243(tmp_path_factory):
+    cs = 2 ** (4 / 3)
+    tr = branches.traced_json("volume", cs, refine=False,
+                              cache_dir=tmp_path_factory.mktemp("c"))
+    return tr, ls.families(tr)
+
+
+def _closures(tr):
+    return {e["run"]: e["r0"] for e in tr["events"] if e["kind"] == "neck_closes"}
+
+
+def test_area_cs3_family_joins_the_two_closing_necks(area3):
+    tr, fams = area3
+    closes = _closures(tr)
+    assert len(fams) == 1  # the second closure is reached by the first family
+    fam = fams[0]
+    assert fam.start == "sphere -" and fam.end["kind"] == "kissing"
+    # the kissing condition k_central + k_sphere = 2 c_s is not imposed: it holds at the
+    # start (the closure of the sphere's curve) and again where the curve from r0 -> 0
+    # closes its neck
+    assert abs(fam.points[0].q["kissing"]) < 1e-3
+    events = ls.family_events(fam, tr)
+    end = [e for e in events if e["kind"] == "kissing" and e["at"] == "end"]
+    assert len(end) == 1 and end[0]["r0"] == pytest.approx(closes["max_constriction +"],
+                                                           abs=1e-5)
+    # energy and area continue those of the smooth branches at both ends
+    runs = {f"{b['start']} {'+' if b['direction'] > 0 else '-'}": b["points"]
+            for b in tr["branches"]}
+    for run, r0 in (("sphere -", fam.points[0].r0), ("max_constriction +", end[0]["r0"])):
+        smooth_end = runs[run][-1]
+        q = ls.family_at(fam, r0)
+        assert q["energy"] == pytest.approx(smooth_end["energy"], abs=1e-4), run
+        assert q["volume"] == pytest.approx(smooth_end["volume"], abs=1e-4), run
+    for p in fam.points:
+        q = p.q
+        assert q["area"] == pytest.approx(1.0, abs=1e-10)
+        assert q["force"] == pytest.approx(q["force_scaling"], rel=1e-8)
+        assert q["central_area"] < 1 and q["sphere_radius"] > 0
+    # the paper's r^a_04 (printed 0.85): the energy crossing with the original sequence
+    cross = [e for e in events if e["kind"] == "crossing"]
+    assert len(cross) == 1 and round(cross[0]["r0"], 2) == 0.85
+
+
+def test_volume_family_self_contact_and_crossing(volume243):
+    tr, fams = volume243
+    assert len(fams) == 1
+    fam = fams[0]
+    assert fam.start == "max_constriction +" and fam.end["kind"] == "self_contact"
+    events = {e["kind"]: e for e in ls.family_events(fam, tr)}
+    # the refined kissing zero next to the start is the closure of the traced run
+    assert events["kissing"]["at"] == "start"
+    assert events["kissing"]["r0"] == pytest.approx(_closures(tr)["max_constriction +"],
+                                                    abs=1e-6)
+    # the paper's printed r^v_04 = 1.63 (necks touch) and r^v_06 = 0.86 (crossing)
+    assert round(events["self_contact"]["r0"], 2) == 1.63
+    assert round(events["crossing"]["r0"], 2) == 0.86
+    for p in fam.points:
+        assert p.q["volume"] == pytest.approx(1.0, abs=1e-8)  # the corrector tolerance
+        assert p.q["force"] == pytest.approx(p.q["force_scaling"], rel=1e-8)
+        assert math.isfinite(p.q["energy"])
+
+
+def test_free_sphere_radii_solve_the_sphere_relation():
+    """The generated radii against the sphere relation -p/2 + (c_s^2/2 + mu)/R - c_s/R^2
+    (evaluated here from asymptotics.limits, SymPy)."""
+    import sympy as sp
+
+    from asymptotics import limits as lim
+    from asymptotics import shape_equations as se
+
+    rel = sp.lambdify((lim.Rq, se.mu, se.p, se.cs), lim.sphere_relation())
+    for cs, mu in ((3.0, 2.7), (2.0, -0.5), (1.0, 0.3)):
+        R = ls.sphere_radius("area", cs, mu)
+        assert abs(rel(R, mu, 0.0, cs)) < 1e-12
+    for cs, p in ((2.52, 0.05), (2.4, -1.0), (2.55, 1e-12)):
+        R = ls.sphere_radius("volume", cs, p, 0)
+        assert abs(rel(R, 0.0, p, cs)) < 1e-12
+        assert R == pytest.approx(4 * cs / (cs**2 + math.sqrt(cs * (cs**3 - 8 * p))))
+    with pytest.raises(ArithmeticError):
+        ls.sphere_radius("volume", 2.0, 5.0)  # c_s^3 < 8 p: no free sphere
