@@ -257,6 +257,9 @@ def main(argv=None) -> int:
     from numerics.sweep import CACHE_ENV, DEFAULT_CACHE
 
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE)
+    # every cache of the run (branch runs and traces, table columns, figure data) under one
+    # directory, so a table column and a figure share the runs they both trace
+    os.environ[CACHE_ENV] = str(cache)
     all_steps = steps(ns.quick)
     if ns.only:
         known = {s for s, _ in all_steps}

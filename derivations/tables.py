@@ -125,9 +125,10 @@ REASONS = {
     "where the S-bend has unfolded (c_s = 3), dotTheta_0 = 0 on that curve (where its neck "
     "merges into the equatorial waist); the paper's 0.26 at c_s = 3 may mark the steep "
     "remnant of the S-bend (f0 drops by 4 between r0 = 0.262 and 0.272)",
-    ("table1", "r04"): "the crossing lies where the smooth branches have pinched off (between "
-    "the two closing-neck values of the column): the shapes there are limit shapes with a "
-    "closed neck, which the package does not compute",
+    ("table1", "r04"): "where the smooth branches have pinched off (between the two "
+    "closing-neck values of the column) the second branch is the family of limit shapes "
+    "with a closed neck (numerics.limit_shapes, double precision): r^a_04 is its energy "
+    "crossing with the original sequence",
     ("table3", "theta_dot0_sc", "0"): "the paper's self-contact values at c_s = 0 fit no "
     "single r0 on the branch: dotTheta_0 = 3.62 would need r0 ~ 1.63, p = -7.56 r0 ~ 1.665, "
     "(2/pi) l_p = 1.20 r0 ~ 1.654 (measured with `solve` at r0 = 1.64..1.662), while r0_sc, "
@@ -138,9 +139,11 @@ REASONS = {
     "(measured with `solve` at r0 = 1.70..1.7355), just past the contact we find at "
     "1.73559 (z(l_p) = 0 to the working precision): there the poles have crossed; the "
     "printed r0 = 1.74 is consistent with both",
-    ("table4", "r04"): "on the closed-neck family (past r^v_05): limit shapes, not computed",
-    ("table4", "r06"): "the crossing lies past r^v_05 on the closed-neck family: limit "
-    "shapes, not computed",
+    ("table4", "r04"): "on the family of limit shapes with a closed neck (past r^v_05; "
+    "numerics.limit_shapes, double precision): where the central pole reaches the "
+    "equatorial plane and the two necks touch",
+    ("table4", "r06"): "the energy crossing of the limit-shape family (past r^v_05; "
+    "numerics.limit_shapes, double precision) with the original sequence",
 }
 
 
@@ -223,12 +226,27 @@ def column_table1(cs_text, dps):
     elif closes:
         lo = min(float(e["r0"]) for e in closes.values())
         hi = max(float(e["r0"]) for e in closes.values())
-        out["r04"] = _cell(None, 0, f"in the closed-neck interval [{lo:.4f}, {hi:.4f}]: "
-                           "limit shapes, not computed")
+        cross = [e for e in _limit_events("area", cs) if e["kind"] == "crossing" and
+                 e.get("refined") and lo_hi[0] < e["r0"] < lo_hi[1]]
+        out["r04"] = _cell(repr(cross[0]["r0"]), cross[0]["digits"],
+                           f"on the limit-shape family between the closing necks "
+                           f"[{lo:.4f}, {hi:.4f}] (double precision)") if cross else _cell(
+            None, 0, f"in the closed-neck interval [{lo:.4f}, {hi:.4f}]: no energy crossing "
+            "on the limit-shape family")
     else:
         out["r04"] = _cell(None, 0, "no energy crossing between the computed branches")
     out["seconds"] = round(bs.seconds, 1)
     return out
+
+
+def _limit_events(constraint, cs):
+    """Refined events of the limit-shape families of a column (``numerics.limit_shapes``;
+    the trace's runs come from the shared run cache, so this re-traces nothing)."""
+    from numerics import branches
+    from numerics import limit_shapes as ls
+
+    tr = branches.traced_json(constraint, cs, refine=False, points=True)
+    return [e for fam in ls.families(tr) for e in ls.family_events(fam, tr)]
 
 
 def _mc_cells(constraint, cs_text, dps):
@@ -330,14 +348,25 @@ def column_table4(cs_text, dps):
         f["curve"] == 1 or float(f["r0"]) < r01v)]
     out["r03"] = first(sorted(maxs, key=lambda f: -float(f["r0"])),
                        "no fold below r^v_01 on the curves to r0 -> 0")
-    out["r04"] = _cell(None, 0, "closed-neck family: limit shapes, not computed")
+    lim_ev = _limit_events("volume", cs)
+    out["r04"] = first([e for e in lim_ev if e["kind"] == "self_contact"],
+                       "the necks of the limit-shape family do not touch")
+    if out["r04"]["value"] is not None:
+        out["r04"]["note"] = "limit-shape family: the necks touch (double precision)"
     out["r05"] = first([e for e in bs.events if e["kind"] == "neck_closes" and
                         e.get("run") == "max_constriction +"], "the neck does not close")
     r03v = max((float(f["r0"]) for f in maxs), default=0.0)
     # a crossing within the S-bend (below r^v_03) is between pieces of the bend itself
     crossings = [c for c in bs.crossings if c.get("refined") and float(c["r0"]) > r03v]
-    out["r06"] = first(crossings, "past r^v_05 on the closed-neck family: limit shapes, "
-                       "not computed")
+    if not crossings:
+        crossings = [e for e in lim_ev if e["kind"] == "crossing" and e.get("refined")]
+        out["r06"] = first(crossings, "no energy crossing on the smooth curves or the "
+                           "limit-shape family")
+        if out["r06"]["value"] is not None:
+            out["r06"]["note"] = ("limit-shape family against the original sequence "
+                                  "(double precision)")
+    else:
+        out["r06"] = first(crossings, "")
     within = [c for c in bs.crossings if c.get("refined") and c not in crossings]
     if within:
         out["r06"]["note"] += (f"; a crossing inside the S-bend of the curve from r0 -> 0 at "
