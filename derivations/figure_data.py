@@ -194,15 +194,56 @@ def trace(constraint, cs, cache_dir=None, use_cache=True) -> dict:
 
 
 def quantity_curves(tr: dict) -> dict:
-    """Every quantity along every curve of a trace, plus the paper's markers."""
+    """Every quantity along every curve of a trace, the limit-shape families that continue
+    its closing necks (``numerics.limit_shapes``; flagged ``limit``), and the paper's
+    markers."""
+    from numerics import limit_shapes as ls
+
     curves = []
     for pts in curves_of(tr):
         curves.append({"r0": _finite([p["r0"] for p in pts]),
                        **{q: _finite([p.get(q, math.nan) if p.get(q) is not None else math.nan
                                       for p in pts]) for q in QUANTITIES}})
+    markers = paper_markers(tr, curves)
+    limit_events = []
+    for fam in ls.families(tr):
+        curves.append({"r0": _finite([p.r0 for p in fam.points]), "limit": True,
+                       **{q: _finite([p.q.get(q, math.nan) for p in fam.points])
+                          for q in QUANTITIES}})
+        ci = len(curves) - 1
+        for e in ls.family_events(fam, tr):
+            limit_events.append(e)
+            sym = {"crossing": ("*", "r_04" if tr["constraint"] == "area" else "r_06"),
+                   "self_contact": ("D", "r_04")}.get(e["kind"])
+            if sym and e.get("refined"):
+                i = _value_near(curves, ci, e["r0"], "any")
+                markers.append({"symbol": sym[0], "name": sym[1], "r0": e["r0"], "curve": ci,
+                                "index": i, "fold": False, "limit": True})
     return {"constraint": tr["constraint"], "cs": tr["cs"], "curves": curves,
-            "markers": paper_markers(tr, curves),
+            "markers": markers, "limit_events": limit_events,
             "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")}
+
+
+def limit_shape_at(constraint, cs, trace, r0) -> dict | None:
+    """The limit shape at r0 (central part plus two spheres) when a limit-shape family of
+    the trace covers r0; None otherwise."""
+    from numerics import limit_shapes as ls
+
+    for fam in ls.families(trace):
+        rs = [p.r0 for p in fam.points]
+        if min(rs) <= r0 <= max(rs):
+            q = ls.family_at(fam, r0)
+            x, layout = ls._newton_at(
+                lambda r, L, root=fam.root: ls.LimitSystem(sh.FloatBackend(), constraint, cs, r,
+                                                           L, root), fam.points, r0)
+            m = meridian(constraint, cs, float(r0), x, layout)
+            R = q["sphere_radius"]
+            return {"r0": float(r0), "computed": True, "limit": True,
+                    "how": "limit shape: the central part and two free spheres "
+                           "(numerics.limit_shapes)",
+                    "energy": q["energy"], **m, "sphere_radius": R, "z_neck": q["z_neck"],
+                    "sphere_energy_density": (2 / R - cs) ** 2 / 2}
+    return None
 
 
 def _value_near(curves, ci, r0, kind):

@@ -177,7 +177,9 @@ def _shape_panel(spec, p, ctx):
             piece += len(fd.monotone_pieces(fd.runs_of(tr).get(p["run"], [])))
         d = fd.shape_on_piece(constraint, cs, tr, p["run"], piece, p["r0"])
         if not d["computed"]:
-            d["why"] = _closed_neck_reason(tr, p["run"], p["r0"]) or d["why"]
+            reason = _closed_neck_reason(tr, p["run"], p["r0"])
+            if reason:  # past a closing neck: the limit shape, when a family covers r0
+                return fd.limit_shape_at(constraint, cs, tr, p["r0"]) or {**d, "why": reason}
         return d
     return fd.shape_from_solve(constraint, cs, p["r0"], branch=p.get("branch", "sphere"))
 
@@ -323,7 +325,8 @@ def _panel_title(p):
         sub = p["marker"].replace("r_", "")
         return f"{p['label']} $r_{{{sub}}} = {p['r0']:.4g}$"
     r0 = p.get("r0")
-    return f"{p['label']} $r_0 = {r0:g}$" if r0 is not None else p["label"]
+    tag = " (limit shape)" if p.get("limit") else ""
+    return f"{p['label']} $r_0 = {r0:g}${tag}" if r0 is not None else p["label"]
 
 
 def draw_shapes(data, plt):
@@ -342,6 +345,15 @@ def draw_shapes(data, plt):
         r, z, e = _arr(p["r"]), _arr(p["z"]), _arr(p["energy_density"])
         _meridian_quadrants(ax, r, z, e, norm, cmap)
         r0 = p["r0"]
+        if p.get("limit"):  # the two free spheres on the closed necks
+            import numpy as np
+
+            R, zc = p["sphere_radius"], p["z_neck"] + p["sphere_radius"]
+            phi = np.linspace(0, 2 * np.pi, 200)
+            ec = np.full(200, p["sphere_energy_density"])
+            for sz in (1, -1):
+                _colored(ax, R * np.cos(phi), sz * zc + R * np.sin(phi), ec, norm, cmap)
+            z = np.append(z, zc + R)
         if p.get("neck"):
             rc, zc = _arr(p["r_catenoid"]), _arr(p["z_catenoid"])
             for sx in (1, -1):
@@ -438,7 +450,8 @@ def draw_curves(data, spec, plt):
             ins.tick_params(labelsize=6)
     axes[0][0].legend(fontsize=7, loc="lower right" if spec.get("inset") else "best")
     fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}; dashed: neck radius "
-                 f"< {fd.SMALL_NECK}; markers: o r01, s r02, ^ r03, * crossing", fontsize=8)
+                 f"< {fd.SMALL_NECK} or closed (limit shapes); markers: o r01, s r02, ^ r03, "
+                 f"* crossing{', D necks touch' if not area else ''}", fontsize=8)
     fig.tight_layout()
     return fig
 

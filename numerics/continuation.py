@@ -101,8 +101,18 @@ def sphere_start(constraint, cs, fractions):
     layout = default_layout(u["ell_p"], s0, fractions)
     x = [u["P0"], u["Q0"], u["lam"], u["c_p"], u["ell_p"]]
     kappa = 2.0 - cs
+    p = u["lam"] if constraint == "volume" else 0.0
     for ell in layout.nodes[:-1]:  # sphere of radius 1: r = cos ell, Theta = ell + pi/2
-        x.extend([math.cos(ell), ell + math.pi / 2, kappa * math.cos(ell), 0.0])
+        # Q on the sphere: -(p/2) r sin(ell).  Until 0.4.0 the nodes had Q = 0, exact only
+        # for p = 0: at fixed volume with c_s != 0 (p = c_s (c_s - 2)) the start was off
+        # (c_s = -1: residual 1.1 at the pole match), and the traced curve's first point,
+        # the sphere, carried a wrong h_B (2.342 for 2.25).
+        x.extend([math.cos(ell), ell + math.pi / 2, kappa * math.cos(ell),
+                  -0.5 * p * math.cos(ell) * math.sin(ell)])
+    system = sh.ShootingSystem(b, constraint, cs, 1.0, layout)
+    res = b.norm(system.evaluate(x).residual)
+    if not res < 1e-11:
+        raise ArithmeticError(f"the sphere start is not a solution (residual {res:.2g})")
     return x, layout
 
 

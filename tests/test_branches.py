@@ -51,8 +51,12 @@ def test_passing_a_fold_does_not_jump_branches(area_cs3):
     out (there h_B(r0) has a square-root cusp).  Elsewhere the rule's own error is
     O(dr0^3) on coarse steps (measured at most 0.11 relative); a jump to another branch
     is an O(1) error."""
+    assert _worst_trapezoid(area_cs3.curves) < 0.2
+
+
+def _worst_trapezoid(curves):
     worst = 0.0
-    for pts in area_cs3.curves:
+    for pts in curves:
         turns = {i for i in range(1, len(pts) - 1)
                  if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0}
         for k, (a, b) in enumerate(zip(pts, pts[1:])):
@@ -61,7 +65,22 @@ def test_passing_a_fold_does_not_jump_branches(area_cs3):
             dh = b.energy - a.energy
             trap = (a.force + b.force) / 2 / (8 * math.pi) * (b.r0 - a.r0)
             worst = max(worst, abs(dh - trap) / max(abs(dh), 1e-3))
-    assert worst < 0.2, worst
+    return worst
+
+
+@pytest.mark.parametrize("cs", [-1.0, 1.0])
+def test_fixed_volume_curve_starts_at_the_exact_sphere(cs):
+    """The first point of every run is the sphere itself: its h_B is (2 - c_s)^2 / 4 and
+    the steps away from it obey f0 = 8 pi dh_B/dr0.  (Until 0.4.0 the fixed-volume start
+    had the momenta of p = 0 at its nodes: at c_s = -1 the recorded sphere had h_B = 2.342
+    and the first steps broke this law by O(1).)"""
+    bs = branches.trace_branches("volume", cs, refine=False)
+    for b in bs.branches[:2]:
+        assert b.points[0].r0 == 1.0
+        assert b.points[0].energy == pytest.approx((2 - cs) ** 2 / 4, abs=1e-10)
+        assert b.points[0].force == pytest.approx(0.0, abs=1e-9)
+    near = [[p for p in c if abs(p.r0 - 1) < 0.3] for c in bs.curves[:1]]
+    assert _worst_trapezoid(near) < 0.2
 
 
 def test_curves_and_events_at_cs_3(area_cs3):
