@@ -193,12 +193,25 @@ def trace(constraint, cs, cache_dir=None, use_cache=True) -> dict:
                                 cache_dir=cache_dir, use_cache=use_cache)
 
 
+_FAMILIES: dict = {}
+
+
+def families_of(tr: dict):
+    """[(family, its refined events)] of a trace, computed once per trace and process."""
+    from numerics import limit_shapes as ls
+
+    key = (tr["constraint"], float(tr["cs"]), tuple(
+        (b["start"], b["direction"], len(b.get("points", [])), b["end"].get("r0"))
+        for b in tr["branches"]))
+    if key not in _FAMILIES:
+        _FAMILIES[key] = [(f, ls.family_events(f, tr)) for f in ls.families(tr)]
+    return _FAMILIES[key]
+
+
 def quantity_curves(tr: dict) -> dict:
     """Every quantity along every curve of a trace, the limit-shape families that continue
     its closing necks (``numerics.limit_shapes``; flagged ``limit``), and the paper's
     markers."""
-    from numerics import limit_shapes as ls
-
     curves = []
     for pts in curves_of(tr):
         curves.append({"r0": _finite([p["r0"] for p in pts]),
@@ -206,12 +219,12 @@ def quantity_curves(tr: dict) -> dict:
                                       for p in pts]) for q in QUANTITIES}})
     markers = paper_markers(tr, curves)
     limit_events = []
-    for fam in ls.families(tr):
+    for fam, events in families_of(tr):
         curves.append({"r0": _finite([p.r0 for p in fam.points]), "limit": True,
                        **{q: _finite([p.q.get(q, math.nan) for p in fam.points])
                           for q in QUANTITIES}})
         ci = len(curves) - 1
-        for e in ls.family_events(fam, tr):
+        for e in events:
             limit_events.append(e)
             sym = {"crossing": ("*", "r_04" if tr["constraint"] == "area" else "r_06"),
                    "self_contact": ("D", "r_04")}.get(e["kind"])
@@ -229,7 +242,7 @@ def limit_shape_at(constraint, cs, trace, r0) -> dict | None:
     the trace covers r0; None otherwise."""
     from numerics import limit_shapes as ls
 
-    for fam in ls.families(trace):
+    for fam, _events in families_of(trace):
         rs = [p.r0 for p in fam.points]
         if min(rs) <= r0 <= max(rs):
             q = ls.family_at(fam, r0)

@@ -161,13 +161,22 @@ def test_figures_command_line_errors(tmp_path):
 
 
 @pytest.mark.slow
-def test_closed_neck_panel_says_why(tmp_path):
-    """Fig. 4(e) (c_s = 3, r0 = 0.85) lies between the closing necks: not computed, with
-    the reason; the other panels of Fig. 4 are on the second branch at c_s = 2 sqrt 2."""
+def test_closed_neck_panel_is_a_limit_shape(tmp_path):
+    """Fig. 4(e) (c_s = 3, r0 = 0.85) lies between the closing necks: it is drawn as the
+    limit shape there (central part plus two free spheres), whose energy lies on the
+    limit-shape family; the other panels are smooth shapes on the second branch at
+    c_s = 2 sqrt 2."""
+    from numerics import limit_shapes as ls
+
     data = figures.figure_data("fig04", cache_dir=tmp_path)
     panels = data["panels"]
-    assert all(p["computed"] for p in panels[:4])
-    assert not panels[4]["computed"] and "closed neck" in panels[4]["why"]
+    assert all(p["computed"] and not p.get("limit") for p in panels[:4])
+    e = panels[4]
+    assert e["computed"] and e["limit"] and e["r0"] == 0.85
+    tr = fd.trace("area", 3.0, cache_dir=tmp_path)
+    fam = ls.families(tr)[0]
+    assert e["energy"] == pytest.approx(ls.family_at(fam, 0.85)["energy"], abs=1e-9)
+    assert e["z_neck"] + 2 * e["sphere_radius"] > e["z_neck"] > 0
     assert math.isfinite(panels[0]["z_pole"])
 
 
