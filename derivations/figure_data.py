@@ -139,21 +139,15 @@ def shape_on_piece(constraint, cs, trace, run, piece, r0) -> dict:
     if not lo <= r0 <= hi:
         return {"r0": float(r0), "computed": False,
                 "why": f"r0 = {r0:g} is outside {where}: [{lo:.4f}, {hi:.4f}]"}
-    i = min(range(len(seq) - 1), key=lambda j: abs(seq[j]["r0"] + seq[j + 1]["r0"] - 2 * r0))
-    a, b = seq[i], seq[i + 1]
-    near = a if abs(a["r0"] - r0) <= abs(b["r0"] - r0) else b
-    layout = sh.Layout(tuple(near["nodes"]), near["s0"])
-    if a["nodes"] == b["nodes"] and a["r0"] != b["r0"]:
-        w = (r0 - a["r0"]) / (b["r0"] - a["r0"])
-        x0 = [u + w * (v - u) for u, v in zip(a["x"], b["x"])]
-    else:
-        x0 = list(near["x"])
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0), layout)
-    out = sh.newton(system, x0, tol_digits=11)
-    if not out.converged:
+    from numerics import branches as br
+
+    try:
+        x, layout = br.solve_between(
+            lambda r, L: sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, L), seq,
+            float(r0), tol_digits=11)
+    except ArithmeticError as exc:
         return {"r0": float(r0), "computed": False,
-                "why": f"Newton from the trace did not converge ({out.status}) on {where}"}
-    x = [float(v) for v in out.x]
+                "why": f"Newton from the trace did not converge on {where}: {exc}"}
     return {"r0": float(r0), "computed": True, "how": f"{where}, double-precision Newton",
             "energy": None, **meridian(constraint, cs, float(r0), x, layout)}
 
@@ -240,13 +234,14 @@ def quantity_curves(tr: dict) -> dict:
 def limit_shape_at(constraint, cs, trace, r0) -> dict | None:
     """The limit shape at r0 (central part plus two spheres) when a limit-shape family of
     the trace covers r0; None otherwise."""
+    from numerics import branches as br
     from numerics import limit_shapes as ls
 
     for fam, _events in families_of(trace):
         rs = [p.r0 for p in fam.points]
         if min(rs) <= r0 <= max(rs):
             q = ls.family_at(fam, r0)
-            x, layout = ls._newton_at(
+            x, layout = br.solve_between(
                 lambda r, L, root=fam.root: ls.LimitSystem(sh.FloatBackend(), constraint, cs, r,
                                                            L, root), fam.points, r0)
             m = meridian(constraint, cs, float(r0), x, layout)

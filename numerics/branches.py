@@ -546,6 +546,35 @@ def _crossings(pts, ps):
     return out
 
 
+def solve_between(system_of, pts, r0, tol_digits=12):
+    """Converged (x, layout) at r0 on a piece of a curve: a double-precision Newton solve
+    of ``system_of(r0, layout)`` started from the two points of ``pts`` (BranchPoint or
+    traced JSON dicts, r0 monotone) that bracket r0, interpolated when they share their
+    nodes.  Raises ArithmeticError when Newton fails."""
+    def get(p, k):
+        return p[k] if isinstance(p, dict) else getattr(p, k)
+
+    def lay(p):
+        return (sh.Layout(tuple(p["nodes"]), p["s0"]) if isinstance(p, dict) else p.layout)
+
+    rs = [get(p, "r0") for p in pts]
+    i = min(range(len(pts) - 1), key=lambda j: abs(rs[j] + rs[j + 1] - 2 * r0))
+    a, b = pts[i], pts[i + 1]
+    la, lb = lay(a), lay(b)
+    near, ln = (a, la) if abs(rs[i] - r0) <= abs(rs[i + 1] - r0) else (b, lb)
+    xa, xb = list(get(a, "x")), list(get(b, "x"))
+    if la.nodes == lb.nodes and rs[i] != rs[i + 1]:
+        w = (r0 - rs[i]) / (rs[i + 1] - rs[i])
+        x0 = [u + w * (v - u) for u, v in zip(xa, xb)]
+    else:
+        x0 = list(get(near, "x"))
+    out = sh.newton(system_of(r0, ln), x0, tol_digits=tol_digits)
+    if not out.converged:
+        raise ArithmeticError(f"Newton failed at r0 = {r0:.10g} ({out.status})")
+    return [float(v) for v in out.x], ln
+
+
+
 # -- cached tracing and the command line -----------------------------------------------
 
 def shared_runs(constraint, cs, cache_dir=None, neck_threshold=DEFAULT_NECK_THRESHOLD,

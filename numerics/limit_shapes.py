@@ -266,43 +266,21 @@ def families(trace: dict, ds_max=br.TRACE_DS_MAX) -> list:
 DOUBLE_DIGITS = 8.0
 
 
-def _newton_at(system_of, pts, r0):
-    """Converged (x, layout) at r0 from the two points of ``pts`` (BranchPoint or traced
-    dicts, r0 monotone) that bracket it."""
-    def get(p, k):
-        return p[k] if isinstance(p, dict) else getattr(p, k)
-
-    def lay(p):
-        return (sh.Layout(tuple(p["nodes"]), p["s0"]) if isinstance(p, dict) else p.layout)
-
-    rs = [get(p, "r0") for p in pts]
-    i = min(range(len(pts) - 1), key=lambda j: abs(rs[j] + rs[j + 1] - 2 * r0))
-    a, b = pts[i], pts[i + 1]
-    la, lb = lay(a), lay(b)
-    near, ln = (a, la) if abs(rs[i] - r0) <= abs(rs[i + 1] - r0) else (b, lb)
-    xa, xb = list(get(a, "x")), list(get(b, "x"))
-    if la.nodes == lb.nodes and rs[i] != rs[i + 1]:
-        w = (r0 - rs[i]) / (rs[i + 1] - rs[i])
-        x0 = [u + w * (v - u) for u, v in zip(xa, xb)]
-    else:
-        x0 = list(get(near, "x"))
-    out = sh.newton(system_of(r0, ln), x0, tol_digits=12)
-    if not out.converged:
-        raise ArithmeticError(f"Newton failed at r0 = {r0:.10g} ({out.status})")
-    return [float(v) for v in out.x], ln
-
-
 def family_at(fam: Family, r0):
     """Quantities of the family's limit shape at r0."""
-    x, lay = _newton_at(lambda r, L: LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r,
-                                                 L, fam.root), fam.points, r0)
+    def system_of(r, layout):
+        return LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r, layout, fam.root)
+
+    x, lay = br.solve_between(system_of, fam.points, r0)
     return quantities(fam.constraint, fam.cs, r0, x, lay, fam.root)
 
 
 def smooth_at(constraint, cs, pts, r0):
     """Quantities of the smooth shape at r0 on a monotone piece of traced points."""
-    x, lay = _newton_at(lambda r, L: sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, L),
-                        pts, r0)
+    def system_of(r, layout):
+        return sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, layout)
+
+    x, lay = br.solve_between(system_of, pts, r0)
     return br.point_quantities(constraint, cs, r0, x, lay, with_neck=False)
 
 
