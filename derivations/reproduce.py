@@ -157,6 +157,10 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
     for p in data.get("panels", []):
         if not p.get("computed"):
             notes.append(f"panel {p['label']}: not computed: {p.get('why', '')}")
+        elif p.get("limit"):
+            notes.append(f"panel {p['label']}: a limit shape (the central part and two free "
+                         f"spheres of radius {p['sphere_radius']:.4f} on closed necks; "
+                         "docs/limit_shapes.md)")
         elif p.get("marker"):
             notes.append(f"panel {p['label']}: the traced point nearest to {p['marker']} "
                          f"= {p['marker_r0']:.6g} (r0 = {p['r0']:.6g})")
@@ -173,10 +177,11 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
     for s in data.get("series", []):
         if s.get("neck_closes"):
             at = ", ".join(f"{r:.4f}" for r in s["neck_closes"])
-            diamond = ("; the paper's diamond r^v_04 lies on that family" if
-                       data.get("constraint") == "volume" else "")
+            found = "; ".join(f"{e['kind']} at {e['r0']:.6f}" for e in s.get("limit_events", [])
+                              if e.get("refined"))
             notes.append(f"c_s = {figures.cs_tex(s['cs'])}: the neck closes at r0 = {at}; "
-                         f"the shapes with a closed neck beyond are not computed{diamond}")
+                         f"beyond, the dashed limit-shape family ({found or 'no events'}; "
+                         "docs/limit_shapes.md)")
         if "computed" in s and not s["computed"]:
             notes.append(f"c_s = {s['cs']:g}: numerics not computed: {s.get('why', '')}")
     return notes
