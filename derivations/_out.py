@@ -13,12 +13,21 @@ def parse_out(description: str, argv=None) -> pathlib.Path:
     ap = OneLineParser(description=description)
     ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
     ns = ap.parse_args(argv)
-    try:
-        ns.out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        sys.stderr.write(f"error: argument --out: cannot create {ns.out}: {exc.strerror}\n")
+    if not make_dir(ns.out):
         sys.exit(2)
     return ns.out
+
+
+def make_dir(path: pathlib.Path, option: str = "--out") -> bool:
+    """Create an output directory; on failure print the one-line error naming the option
+    (the caller then exits with status 2)."""
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        sys.stderr.write(f"error: argument {option}: cannot create {path}: "
+                         f"{exc.strerror or exc}\n")
+        return False
+    return True
 
 
 def write(path: pathlib.Path, text: str) -> None:

@@ -578,10 +578,9 @@ def main(argv=None) -> int:
         sys.stderr.write("error: matplotlib is missing: install the plot extra "
                          "(pip install -e \".[plot]\")\n")
         return 2
-    try:
-        ns.out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        sys.stderr.write(f"error: argument --out: cannot create {ns.out}: {exc.strerror}\n")
+    from derivations._out import make_dir
+
+    if not make_dir(ns.out):
         return 2
     ctx = Context(ns.cache, not ns.no_cache)
     for i, name in enumerate(chosen, 1):

@@ -274,12 +274,9 @@ def main(argv=None) -> int:
                              f"{', '.join(s for s, _ in all_steps)})\n")
             return 2
         all_steps = [(s, f) for s, f in all_steps if s in ns.only]
-    try:
-        ns.out.mkdir(parents=True, exist_ok=True)
-        cache.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        sys.stderr.write(f"error: argument --out/--cache: cannot create a directory: "
-                         f"{exc}\n")
+    from derivations._out import make_dir
+
+    if not (make_dir(ns.out) and make_dir(cache, "--cache")):
         return 2
     t_start = time.perf_counter()
     done, failed = {}, []

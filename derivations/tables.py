@@ -531,12 +531,10 @@ def main(argv=None) -> int:
     if not 15 <= ns.dps <= 60:
         sys.stderr.write(f"error: argument --dps: expected 15..60, got {ns.dps}\n")
         return 2
-    try:
-        ns.out.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        sys.stderr.write(f"error: argument --out: cannot create {ns.out}: {exc.strerror}\n")
+    from derivations._out import make_dir, write
+
+    if not make_dir(ns.out):
         return 2
-    from derivations._out import write
     from numerics.sweep import CACHE_ENV, DEFAULT_CACHE
 
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE) / "tables"
