@@ -242,11 +242,12 @@ def column_table1(cs_text, dps):
 def _limit_events(constraint, cs):
     """Refined events of the limit-shape families of a column (``numerics.limit_shapes``;
     the trace's runs come from the shared run cache, so this re-traces nothing)."""
+    from derivations.figure_data import families_of
     from numerics import branches
-    from numerics import limit_shapes as ls
 
     tr = branches.traced_json(constraint, cs, refine=False, points=True)
-    return [e for fam in ls.families(tr) for e in ls.family_events(fam, tr)]
+    # families_of keeps them for the process: the reproduction's figures reuse them
+    return [e for _fam, events in families_of(tr) for e in events]
 
 
 def _mc_cells(constraint, cs_text, dps):

@@ -136,10 +136,11 @@ def start_at_closure(constraint, cs, point: dict):
     r0 = point["r0"]
     layout = sh.Layout(tuple(point["nodes"]), point["s0"])
     system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
-    radius, ell_n, _z = br.profile_features(system, point["x"])
+    # one dense integration serves the neck search and the states read off below
+    runs = {k: system.run_segment(k, point["x"], dense=True) for k in system.segment_keys()}
+    radius, ell_n, _z = br.profile_features(system, point["x"], runs=runs)
     if not (radius < 1e-3 and math.isfinite(ell_n)):
         raise ArithmeticError(f"no closing neck at the start (neck radius {radius:.3g})")
-    runs = {k: system.run_segment(k, point["x"], dense=True) for k in system.segment_keys()}
     bounds = [0.0, *layout.nodes]
     keys = system.segment_keys()
 
