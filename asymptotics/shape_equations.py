@@ -32,6 +32,10 @@ STATE_NAMES = ("r", "z", "Theta", "P_Theta", "P_R", "area", "volume", "mean_curv
 mu, p, cs = sp.symbols("mu p c_s", real=True)
 PARAMS = (mu, p, cs)
 ell = sp.Symbol("ell", real=True)
+# What the right-hand side depends on: the dynamic state (z and the running
+# integrals never feed back) and the parameters.  The variational equations of
+# the shooting Jacobian differentiate with respect to these.
+JACOBIAN_VARIABLES = (r, Theta, P, Q, mu, p, cs)
 
 
 @functools.cache

@@ -30,6 +30,10 @@ def render(pole_order: int = DEFAULT_POLE_ORDER) -> str:
     symmap.update({se.mu: sp.Symbol("mu"), se.p: sp.Symbol("p"), se.cs: sp.Symbol("c_s")})
     rhs = se.full_rhs()
     ops, consts, outputs, nslots = codegen.build_tape(se.STATE + se.PARAMS, rhs)
+    # Jacobian of the right-hand side with respect to the variables it depends on
+    # (the dynamic state and the parameters; z and the integrals never feed back):
+    # the variational equations S' = (df/dy) S + df/dparams of the shooting Jacobian.
+    jac = [sp.diff(f, w) for f in rhs for w in se.JACOBIAN_VARIABLES]
     ham = se.hamiltonian_pz0()
     series = se.pole_series(pole_order)
     pole_exprs = []
@@ -52,6 +56,13 @@ def render(pole_order: int = DEFAULT_POLE_ORDER) -> str:
         "",
         codegen.straight_line_function(
             "rhs", ARGS, rhs, symmap, "d/d ell of the nine state components (Appendix B)."),
+        "# columns of rhs_jacobian: d/d " + ", ".join(map(str, se.JACOBIAN_VARIABLES)),
+        f"JACOBIAN_VARIABLES = {tuple(str(w) for w in se.JACOBIAN_VARIABLES)!r}",
+        "",
+        codegen.straight_line_function(
+            "rhs_jacobian", ARGS, jac, symmap,
+            "d rhs_i / d w_j, row-major: nine rows (STATE_NAMES), one column per\n"
+            "    JACOBIAN_VARIABLES (the dynamic state, then mu, p, c_s)."),
         codegen.straight_line_function(
             "hamiltonian", ARGS, [ham], symmap,
             "Hamiltonian density with P_Z = 0 (Eq. def:AxisymHam); vanishes on solutions."),

@@ -35,6 +35,93 @@ def rhs(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, q):
         (q(1, 4))*t2*t5,
     )
 
+# columns of rhs_jacobian: d/d r, Theta, P_Theta, P_R, mu, p, c_s
+JACOBIAN_VARIABLES = ('r', 'Theta', 'P_Theta', 'P_R', 'mu', 'p', 'c_s')
+
+def rhs_jacobian(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, q):
+    """d rhs_i / d w_j, row-major: nine rows (STATE_NAMES), one column per
+    JACOBIAN_VARIABLES (the dynamic state, then mu, p, c_s)."""
+    t0 = sin(Theta)
+    t1 = -t0
+    t2 = cos(Theta)
+    t3 = 1/((r))
+    t4 = ((r)*(r))
+    t5 = 1/((t4))
+    t6 = t2*t3
+    t7 = P_Theta*t5
+    t8 = -p*r*t2 - t2*t7
+    t9 = P_Theta*t3
+    t10 = p*t0
+    t11 = t2*t4
+    t12 = ((P_Theta)*(P_Theta))
+    t13 = 1/((r)*(r)*(r))
+    t14 = r*t0
+    return (
+        0,
+        t1,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        t2,
+        0,
+        0,
+        0,
+        0,
+        0,
+        c_s*t3 - t5*(P_Theta + c_s*r + t1),
+        -t6,
+        t3,
+        0,
+        0,
+        0,
+        1,
+        t8,
+        P_R*t2 - t0*t9 + (q(1, 2))*t10*t4,
+        t6,
+        t0,
+        0,
+        -q(1, 2)*t11,
+        0,
+        2*P_Theta*t0*t13 - t10 - t12*t13,
+        t8,
+        -t0*t5 + t7,
+        0,
+        1,
+        -t14,
+        0,
+        1,
+        0,
+        0,
+        0,
+        0,
+        0,
+        0,
+        3*t14,
+        (q(3, 2))*t11,
+        0,
+        0,
+        0,
+        0,
+        0,
+        (q(1, 2))*c_s,
+        0,
+        q(1, 2),
+        0,
+        0,
+        0,
+        (q(1, 2))*r,
+        -q(1, 4)*t12*t5,
+        0,
+        (q(1, 2))*t9,
+        0,
+        0,
+        0,
+        0,
+    )
+
 def hamiltonian(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, q):
     """Hamiltonian density with P_Z = 0 (Eq. def:AxisymHam); vanishes on solutions."""
     t0 = 1/((r))

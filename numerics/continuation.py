@@ -170,6 +170,12 @@ class Chart:
     def value(self, eta: float) -> float:
         return self.params(eta)[0 if self.kind == "r0" else 1]
 
+    def dvalue_deta(self, eta: float) -> float:
+        """d r0 / d eta (kind "r0") or d c_s / d eta (= 1)."""
+        if self.kind == "cs" or self.side == 1:
+            return 1.0
+        return math.exp(eta) if self.side < 0 else math.exp(-eta)
+
 
 class Tracker:
     """Pseudo-arclength continuation in double precision along one curve F(x, eta) = 0.
@@ -225,16 +231,7 @@ class Tracker:
                 # chord: keep the Jacobian while it contracts the residual well
                 if J is None or fn > 0.2 * last:
                     J = np.zeros((n + 1, n + 1))
-                    J[:n, :n] = np.array(system.jacobian(list(y[:n]), ev))
-                    h = 1e-7 * max(1.0, abs(y[n]))
-                    sys2 = self.system(y[n] + h)
-                    if self.chart.kind == "r0":  # r0 enters the equator segment only
-                        ends = dict(ev.ends)
-                        ends["eq"] = sys2.seg_equator(list(y[:n]))[0]
-                        res2, _ = sys2.assemble(list(y[:n]), ends)
-                    else:
-                        res2 = sys2.evaluate(list(y[:n])).residual
-                    J[:n, n] = (np.array(res2) - np.array(ev.residual)) / h
+                    J[:n, :n], J[:n, n] = self.linearisation(system, y)
                     J[n, :] = w * w * tangent
                 last = fn
                 dy = np.linalg.solve(J, -F)
@@ -244,6 +241,12 @@ class Tracker:
             if np.max(np.abs(dy) / np.maximum(1.0, np.abs(y))) < 1e-11:
                 return y, it
         return None, max_iter
+
+    def linearisation(self, system, y):
+        """(dF/dx, dF/d eta) at y = (x, eta), from the variational equations."""
+        name = "r0" if self.chart.kind == "r0" else "cs"
+        _ev, J, extra = system.linearise(list(y[:-1]), extra=(name,))
+        return J, extra[name] * self.chart.dvalue_deta(y[-1])
 
     def natural(self, x, eta, max_iter=15):
         """Newton at fixed eta (double precision)."""

@@ -81,10 +81,20 @@ class LimitSystem(sh.ShootingSystem):
 
     def assemble(self, x, ends):
         res, totals = super().assemble(x, ends)
-        R = sphere_radius(self.constraint, self.cs_float, float(x[2]), self.root)
-        res[-1] = res[-1] + pair(self.cs_float, R)[
-            "area" if self.constraint == "area" else "volume"]
+        res[-1] = res[-1] + self._pair_constraint(float(x[2]))
         return res, totals
+
+    def _pair_constraint(self, lam):
+        R = sphere_radius(self.constraint, self.cs_float, lam, self.root)
+        return pair(self.cs_float, R)["area" if self.constraint == "area" else "volume"]
+
+    def adjust_linearisation(self, x, J, index):
+        # the pair's share of the constraint depends on the multiplier only, in closed
+        # form: its derivative by a central difference (no integration involved)
+        lam = float(x[2])
+        h = 1e-6 * max(1.0, abs(lam))
+        J[-1, index[2]] += (self._pair_constraint(lam + h)
+                            - self._pair_constraint(lam - h)) / (2 * h)
 
 
 class LimitTracker(co.Tracker):
