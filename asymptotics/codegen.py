@@ -63,10 +63,24 @@ def _function_source(name, args, exprs, printer, prefix, doc) -> str:
     return "\n".join(lines) + "\n"
 
 
-def straight_line_function(name: str, args: str, exprs, symbols_map: dict, doc: str) -> str:
-    """Python source of a function returning a tuple of ``exprs`` (after CSE)."""
+class _TypedPrinter(_GenericPrinter):
+    """Integers as q(n, 1) too, so every value has the caller's number type (a
+    compiled caller needs a tuple of one type)."""
+
+    def _print_Integer(self, expr):
+        return f"q({expr.p}, 1)"
+
+
+def straight_line_function(name: str, args: str, exprs, symbols_map: dict, doc: str,
+                           uniform: bool = False) -> str:
+    """Python source of a function returning a tuple of ``exprs`` (after CSE).
+
+    ``uniform``: integer constants are printed as ``q(n, 1)`` (one number type in the
+    returned tuple).
+    """
     exprs = [sp.sympify(e).subs(symbols_map) for e in exprs]
-    return _function_source(name, args, exprs, _GenericPrinter(), "t", doc)
+    printer = _TypedPrinter() if uniform else _GenericPrinter()
+    return _function_source(name, args, exprs, printer, "t", doc)
 
 
 class TapeBuilder:

@@ -33,7 +33,9 @@ def render(pole_order: int = DEFAULT_POLE_ORDER) -> str:
     # Jacobian of the right-hand side with respect to the variables it depends on
     # (the dynamic state and the parameters; z and the integrals never feed back):
     # the variational equations S' = (df/dy) S + df/dparams of the shooting Jacobian.
-    jac = [sp.diff(f, w) for f in rhs for w in se.JACOBIAN_VARIABLES]
+    jac = [(i, j, sp.diff(f, w)) for i, f in enumerate(rhs)
+           for j, w in enumerate(se.JACOBIAN_VARIABLES)]
+    jac = [(i, j, e) for i, j, e in jac if e != 0]
     ham = se.hamiltonian_pz0()
     series = se.pole_series(pole_order)
     pole_exprs = []
@@ -56,13 +58,15 @@ def render(pole_order: int = DEFAULT_POLE_ORDER) -> str:
         "",
         codegen.straight_line_function(
             "rhs", ARGS, rhs, symmap, "d/d ell of the nine state components (Appendix B)."),
-        "# columns of rhs_jacobian: d/d " + ", ".join(map(str, se.JACOBIAN_VARIABLES)),
+        "# the variables the right-hand side depends on, and the nonzero entries",
+        "# (row in STATE_NAMES, column in JACOBIAN_VARIABLES) of its Jacobian",
         f"JACOBIAN_VARIABLES = {tuple(str(w) for w in se.JACOBIAN_VARIABLES)!r}",
+        f"JACOBIAN_NONZERO = {tuple((i, j) for i, j, _ in jac)!r}",
         "",
         codegen.straight_line_function(
-            "rhs_jacobian", ARGS, jac, symmap,
-            "d rhs_i / d w_j, row-major: nine rows (STATE_NAMES), one column per\n"
-            "    JACOBIAN_VARIABLES (the dynamic state, then mu, p, c_s)."),
+            "rhs_jacobian", ARGS, [e for _, _, e in jac], symmap,
+            "The nonzero entries d rhs_i / d w_j in JACOBIAN_NONZERO order (integer\n"
+            "    constants as q(n, 1): one number type throughout).", uniform=True),
         codegen.straight_line_function(
             "hamiltonian", ARGS, [ham], symmap,
             "Hamiltonian density with P_Z = 0 (Eq. def:AxisymHam); vanishes on solutions."),

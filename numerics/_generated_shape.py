@@ -35,12 +35,14 @@ def rhs(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, q):
         (q(1, 4))*t2*t5,
     )
 
-# columns of rhs_jacobian: d/d r, Theta, P_Theta, P_R, mu, p, c_s
+# the variables the right-hand side depends on, and the nonzero entries
+# (row in STATE_NAMES, column in JACOBIAN_VARIABLES) of its Jacobian
 JACOBIAN_VARIABLES = ('r', 'Theta', 'P_Theta', 'P_R', 'mu', 'p', 'c_s')
+JACOBIAN_NONZERO = ((0, 1), (1, 1), (2, 0), (2, 1), (2, 2), (2, 6), (3, 0), (3, 1), (3, 2), (3, 3), (3, 5), (4, 0), (4, 1), (4, 2), (4, 4), (4, 5), (5, 0), (6, 0), (6, 1), (7, 0), (7, 2), (7, 6), (8, 0), (8, 2))
 
 def rhs_jacobian(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, q):
-    """d rhs_i / d w_j, row-major: nine rows (STATE_NAMES), one column per
-    JACOBIAN_VARIABLES (the dynamic state, then mu, p, c_s)."""
+    """The nonzero entries d rhs_i / d w_j in JACOBIAN_NONZERO order (integer
+    constants as q(n, 1): one number type throughout)."""
     t0 = sin(Theta)
     t1 = -t0
     t2 = cos(Theta)
@@ -57,69 +59,30 @@ def rhs_jacobian(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, 
     t13 = 1/((r)*(r)*(r))
     t14 = r*t0
     return (
-        0,
         t1,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
         t2,
-        0,
-        0,
-        0,
-        0,
-        0,
         c_s*t3 - t5*(P_Theta + c_s*r + t1),
         -t6,
         t3,
-        0,
-        0,
-        0,
-        1,
+        q(1, 1),
         t8,
         P_R*t2 - t0*t9 + (q(1, 2))*t10*t4,
         t6,
         t0,
-        0,
         -q(1, 2)*t11,
-        0,
-        2*P_Theta*t0*t13 - t10 - t12*t13,
+        q(2, 1)*P_Theta*t0*t13 - t10 - t12*t13,
         t8,
         -t0*t5 + t7,
-        0,
-        1,
+        q(1, 1),
         -t14,
-        0,
-        1,
-        0,
-        0,
-        0,
-        0,
-        0,
-        0,
-        3*t14,
+        q(1, 1),
+        q(3, 1)*t14,
         (q(3, 2))*t11,
-        0,
-        0,
-        0,
-        0,
-        0,
         (q(1, 2))*c_s,
-        0,
         q(1, 2),
-        0,
-        0,
-        0,
         (q(1, 2))*r,
         -q(1, 4)*t12*t5,
-        0,
         (q(1, 2))*t9,
-        0,
-        0,
-        0,
-        0,
     )
 
 def hamiltonian(r, z, Theta, P_Theta, P_R, a, v, m, h_B, mu, p, c_s, sin, cos, q):

@@ -338,7 +338,7 @@ def _one_solve(constraint, cs, r0, method, dps, start):
     if method == "odefun-mp":
         return _values(run_odefun(constraint, cs, r0, dps, start))
     if method in ("dop853", "radau"):
-        scipy_name = "DOP853" if method == "dop853" else "Radau"
+        scipy_name = "scipy-DOP853" if method == "dop853" else "Radau"
         return _values(run_scipy_shooting(constraint, cs, r0, scipy_name, start))
     if method == "solve_bvp":
         return _values(run_solve_bvp(constraint, cs, r0, start))

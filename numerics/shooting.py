@@ -67,13 +67,19 @@ class MPBackend:
 
 
 class FloatBackend:
-    """Double precision, scipy DOP853 on the generated right-hand side."""
+    """Double precision on the generated right-hand side.
+
+    ``method``: "DOP853" (default) the compiled Dormand-Prince 8(5,3) of
+    ``numerics.dop853`` (dense output from scipy's); "scipy-DOP853" and "Radau"
+    scipy's solvers stepped from Python (the benchmark's peers).
+    """
 
     digits = 15
+    METHODS = ("DOP853", "scipy-DOP853", "Radau")
 
     def __init__(self, rtol=1e-12, atol=1e-13, method="DOP853"):
-        if method not in ("DOP853", "Radau"):
-            raise ValueError(f"method: expected 'DOP853' or 'Radau', got {method!r}")
+        if method not in self.METHODS:
+            raise ValueError(f"method: expected one of {self.METHODS}, got {method!r}")
         self.rtol, self.atol, self.method = rtol, atol, method
         self.num = float
         self.sin, self.cos = math.sin, math.cos
@@ -91,6 +97,8 @@ class FloatBackend:
     MAX_STEPS = 20000
 
     def integrate(self, y0, t0, t1, params, dense=False):
+        if self.method == "DOP853" and not dense:
+            return list(self._compiled(y0, t0, t1, params, False)), None
         sin, cos = math.sin, math.cos
 
         def f(t, y):
@@ -111,7 +119,7 @@ class FloatBackend:
         # overflow in a trial step is a failed integration (checked below), not a warning
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            cls = DOP853 if self.method == "DOP853" else Radau
+            cls = Radau if self.method == "Radau" else DOP853
             solver = cls(f, float(t0), Y0, float(t1), rtol=self.rtol, atol=self.atol)
             for _ in range(self.MAX_STEPS):
                 msg = solver.step()
@@ -146,10 +154,13 @@ class FloatBackend:
         dyn = list(pb.DYNAMIC)
         ny = pb.N_STATE
 
+        rows, cols = np.array(gen.JACOBIAN_NONZERO).T
+
         def f(t, Y):
             y = Y[:ny]
             fy = gen.rhs(*y, *params, sin, cos, q)
-            Jf = np.array(gen.rhs_jacobian(*y, *params, sin, cos, q)).reshape(ny, nv)
+            Jf = np.zeros((ny, nv))
+            Jf[rows, cols] = gen.rhs_jacobian(*y, *params, sin, cos, q)
             S = Y[ny:].reshape(ny, nv)
             dS = Jf[:, :4] @ S[dyn, :]
             dS[:, 4:] += Jf[:, 4:]
@@ -159,8 +170,22 @@ class FloatBackend:
         for j, i in enumerate(dyn):
             S0[i, j] = 1.0
         Y0 = np.concatenate((np.array([float(v) for v in y0]), S0.ravel()))
-        Y1 = self._run(f, t0, t1, Y0, False)[0]
+        if self.method == "DOP853":
+            Y1 = self._compiled(Y0, t0, t1, params, True)
+        else:
+            Y1 = self._run(f, t0, t1, Y0, False)[0]
         return list(Y1[:ny]), Y1[ny:].reshape(ny, nv)
+
+    def _compiled(self, Y0, t0, t1, params, variational):
+        """The compiled DOP853 (``numerics.dop853``): same method, no interpreter in
+        the loop."""
+        from . import dop853  # numba is imported (and the kernel loaded) on first use
+
+        y1, status, _steps = dop853.run(Y0, t0, t1, params, self.rtol, self.atol,
+                                        self.MAX_STEPS, variational)
+        if status != dop853.OK:
+            raise ArithmeticError(f"DOP853 integration failed: {dop853.STATUS[status]}")
+        return y1
 
     def solve(self, J, F):
         return list(np.linalg.solve(np.array(J, dtype=float), np.array(F, dtype=float)))
@@ -477,6 +502,11 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
                 dx = b.solve(J, [-f for f in ev.residual])
         except (ArithmeticError, ValueError, ZeroDivisionError):
             return NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
+        # the Newton step estimates the error of x: below tol, x is the answer and
+        # its evaluation is in hand (no further residual needed)
+        size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
+        if size <= tol and fnorm <= tol * 1000:
+            return NewtonOutcome(x, ev, True, it, "converged", size, J)
         t = b.num(1)
         accepted = False
         for _ in range(12):
@@ -515,6 +545,63 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         else:
             fresh = False
     return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
+
+
+# Digits a chord step with the double-precision Jacobian is assumed to gain before
+# one has been measured (the exact Jacobian is good to ~1e-13; cond ~1e2 is common).
+CHORD_GAIN_DIGITS = 10.0
+# Digits the residual of a rung is computed beyond the digits the step should reach.
+RUNG_GUARD_DIGITS = 6
+
+
+def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
+                  start_digits: float = 12.0, max_iter: int = 40) -> NewtonOutcome:
+    """Newton climbing in precision: chord steps with the double-precision ``J0``
+    whose residuals are computed at only the digits the step can reach, then
+    ``newton`` at the working precision ``wp`` for the last digits.
+
+    ``make_system(dps)`` builds the shooting system at ``dps`` digits.  A chord step
+    from x with d correct digits reaches about d + g (g measured from successive
+    steps), so its residual is computed at d + g + RUNG_GUARD_DIGITS: the early
+    rungs cost a fraction of a working-precision pass (the Taylor order and the
+    integer sizes both shrink with the digits).
+    """
+    import scipy.linalg
+
+    x = list(x0)
+    digits = start_digits
+    gain = CHORD_GAIN_DIGITS
+    lu = scipy.linalg.lu_factor(np.array(J0, dtype=float)) if J0 is not None else None
+    last_size = None
+    rungs = 0
+    while lu is not None and rungs < max_iter:
+        p = int(math.ceil(digits + gain + RUNG_GUARD_DIGITS))
+        if digits + gain + 2 >= tol_digits or p >= wp:
+            break
+        system = make_system(p)
+        b = system.b
+        xs = [b.num(v) for v in x]
+        try:
+            ev = system.evaluate(xs)
+        except (ArithmeticError, ValueError, OverflowError):
+            break
+        rhs = np.array([float(-f) for f in ev.residual])
+        dx = scipy.linalg.lu_solve(lu, rhs)
+        size = float(np.max(np.abs(dx) / np.maximum(1.0, np.abs(np.array(
+            [float(v) for v in xs])))))
+        if not np.isfinite(size) or size > 1e-4:
+            break  # not in the chord's basin: leave it to the full Newton
+        if last_size is not None:
+            if size >= last_size * 1e-2:
+                break  # the chord gains too little here (ill-conditioned)
+            gain = -math.log10(size / last_size)
+        rungs += 1
+        x = [xi + b.num(float(d)) for xi, d in zip(xs, dx)]
+        last_size = size
+        digits = (-math.log10(size) if size > 0 else digits) + gain
+    out = newton(make_system(wp), x, tol_digits, J0, max_iter=max_iter)
+    out.iterations += rungs
+    return out
 
 
 class FixedUnknownSystem:

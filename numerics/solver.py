@@ -254,8 +254,15 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                      "this is its first passage through r0")
 
     ctx, system = _mp_system(constraint, cs, r0, xf, layout.nodes, wp)
+    systems = {wp: system}
+
+    def system_at(digits):
+        if digits not in systems:
+            systems[digits] = _mp_system(constraint, cs, r0, xf, layout.nodes, digits)[1]
+        return systems[digits]
+
     try:
-        out = sh.newton(system, xf, dps + 2, J0, max_iter=max_iter)
+        out = sh.newton_ladder(system_at, xf, dps + 2, wp, J0, max_iter=max_iter)
     except StepLimitError as exc:
         return _failed(constraint, cs, r0, dps, wp, "integration_failed", str(exc), t_start,
                        throw)
