@@ -19,6 +19,11 @@ from dataclasses import dataclass
 
 from . import _generated_shape as gen
 
+try:  # GMP integers: the kernel's dot products run 1.6-4x faster than on Python ints
+    from gmpy2 import mpz as _fixed_int
+except ImportError:  # pragma: no cover - gmpy2 is a dependency; plain ints still work
+    _fixed_int = int
+
 
 @dataclass(frozen=True)
 class TaylorSegment:
@@ -37,8 +42,8 @@ class TaylorSegment:
         t = ctx.mpf(t)
         j = self._locate(t)
         F = self.fbits
-        T = int(ctx.ldexp((t - self.starts[j]) / self.scales[j], F))
-        return [ctx.ldexp(ctx.mpf(_horner_fix(c, T, F)), -F) for c in self.coefs[j]]
+        T = _fixed_int(int(ctx.ldexp((t - self.starts[j]) / self.scales[j], F)))
+        return [ctx.ldexp(ctx.mpf(int(_horner_fix(c, T, F))), -F) for c in self.coefs[j]]
 
     def _locate(self, t):
         """Index of the step containing t (steps run in one direction)."""
@@ -89,7 +94,7 @@ class TaylorIntegrator:
         self.fbits = ctx.prec + 64
         self._const_vals = {k: ctx.mpf(p) / q for k, (p, q) in gen.TAPE_CONSTS}
         with ctx.workprec(self.fbits + 10):
-            self._const_fix = {k: int(ctx.ldexp(ctx.mpf(p) / q, self.fbits))
+            self._const_fix = {k: _fixed_int(int(ctx.ldexp(ctx.mpf(p) / q, self.fbits)))
                                for k, (p, q) in gen.TAPE_CONSTS}
         # Slots that never change along a step: parameters, constants and
         # every result computed from them only.
@@ -112,10 +117,10 @@ class TaylorIntegrator:
 
     # -- Taylor coefficients (fixed point) ---------------------------------------
     def _to_fix(self, x):
-        return int(self.ctx.ldexp(x, self.fbits))
+        return _fixed_int(int(self.ctx.ldexp(x, self.fbits)))
 
     def _from_fix(self, n):
-        return self.ctx.ldexp(self.ctx.mpf(n), -self.fbits)
+        return self.ctx.ldexp(self.ctx.mpf(int(n)), -self.fbits)
 
     def coefficients_fixed(self, y0, params, scale, order):
         """Scaled Taylor coefficients y_k * scale^k of the nine components.
