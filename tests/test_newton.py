@@ -1,0 +1,69 @@
+"""The compiled double-precision integrator, the precision ladder and the digit check."""
+
+import mpmath
+import numpy as np
+import pytest
+
+from numerics import ShootingError, solve
+from numerics import continuation as co
+from numerics import shooting as sh
+from numerics import solver
+
+
+@pytest.mark.parametrize("constraint, cs, r0", [("area", 0.0, 0.5), ("area", 0.5, 1.40),
+                                                ("volume", 2.0, 0.3)])
+def test_compiled_dop853_agrees_with_scipy(constraint, cs, r0):
+    out = co.follow_to(constraint, cs, r0)
+    x, layout = out.point.x, out.point.layout
+    ours = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout).evaluate(x)
+    scipy = sh.ShootingSystem(sh.FloatBackend(method="scipy-DOP853"), constraint, cs, r0,
+                              layout).evaluate(x)
+    for key in ours.ends:
+        a, b = np.array(ours.ends[key]), np.array(scipy.ends[key])
+        assert np.max(np.abs(a - b) / np.maximum(1.0, np.abs(b))) < 1e-10, key
+    # and the residual of the converged point is double-precision small in both
+    assert max(abs(v) for v in ours.residual) < 1e-10
+
+
+def test_compiled_dop853_reports_failure():
+    """A state that blows up is a failed integration (ArithmeticError), not NaNs."""
+    b = sh.FloatBackend()
+    y0 = [1e-300, 0, 1.0, 1e3, 1e3, 0, 0, 0, 0]
+    with pytest.raises(ArithmeticError):
+        b.integrate(y0, 0.0, 5.0, (1e6, 0.0, 0.0))
+
+
+def test_ladder_agrees_with_a_direct_solve_at_working_precision(monkeypatch):
+    laddered = solve("volume", 1, "0.6", dps=60, check_digits=False)
+
+    def direct(make_system, x0, tol_digits, wp, J0, **kw):
+        return sh.newton(make_system(wp), x0, tol_digits, J0, max_iter=kw.get("max_iter", 40))
+
+    monkeypatch.setattr(sh, "newton_ladder", direct)
+    plain = solve("volume", 1, "0.6", dps=60, check_digits=False)
+    tol = mpmath.mpf(10) ** -58
+    for k in ("theta_dot0", "theta_ddot0", "p", "ell_p", "energy", "force", "area"):
+        x, y = getattr(laddered, k), getattr(plain, k)
+        assert abs(x - y) <= tol * max(1, abs(y)), k
+
+
+def test_a_wrong_check_makes_correct_digits_fail(monkeypatch):
+    """The check at dps + 10 is an independent Newton solve that can disagree: given a
+    problem that differs in the 20th digit (c_s + 1e-20) it converges elsewhere, and
+    the solve reports too few correct digits instead of passing."""
+    real = solver._mp_system
+    dps = 30
+
+    def spoiled(constraint, cs, r0, x, nodes, wp):
+        ctx, system = real(constraint, cs, r0, x, nodes, wp)
+        if wp >= dps + solver.guard_digits(constraint, 0.5) + solver.CHECK_EXTRA_DIGITS:
+            system.params = type(system.params)(constraint, system.params.cs
+                                                + ctx.mpf("1e-20"))
+        return ctx, system
+
+    monkeypatch.setattr(solver, "_mp_system", spoiled)
+    s = solve("area", 0, "0.5", dps=dps, throw=False)
+    assert not s.success and s.status == "digits_short"
+    assert s.correct_digits < dps - 3
+    with pytest.raises(ShootingError):
+        solve("area", 0, "0.5", dps=dps)
