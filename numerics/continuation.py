@@ -96,8 +96,9 @@ def sphere_start(constraint, cs, fractions):
     """Unknowns and layout of the sphere r0 = 1 (exact)."""
     b = sh.FloatBackend()
     u = pb.sphere_unknowns(constraint, cs)
-    coefs = pb.pole_coefficients(u["c_p"], pb.Params(constraint, cs)(u["lam"], 0.0), b.q)
-    s0 = pb.pole_offset(coefs, 16, u["ell_p"])
+    par = pb.Params(constraint, cs)(u["lam"], 0.0)
+    coefs = pb.pole_coefficients(u["c_p"], par, b.q)
+    s0 = pb.pole_offset(coefs, 16, u["ell_p"], pb.pole_sensitivity_coefficients(u["c_p"], par))
     layout = default_layout(u["ell_p"], s0, fractions)
     x = [u["P0"], u["Q0"], u["lam"], u["c_p"], u["ell_p"]]
     kappa = 2.0 - cs
@@ -143,7 +144,8 @@ def _relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
         st = state_at(ell)
         xn.extend(st[i] for i in pb.DYNAMIC)
     coefs = pb.pole_coefficients(x[3], system._par(x), b.q)
-    s0 = pb.pole_offset(coefs, b.digits + 1, ell_p)
+    s0 = pb.pole_offset(coefs, b.digits + 1, ell_p,
+                        pb.pole_sensitivity_coefficients(x[3], system._par(x)))
     return xn, sh.Layout(new_nodes, s0)
 
 

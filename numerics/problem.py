@@ -105,20 +105,36 @@ def pole_coefficients(c_p, params, q):
     return [flat[i * n:(i + 1) * n] for i in range(N_STATE)]
 
 
-def pole_offset(coefs, digits: float, ell_p: float) -> float:
+def pole_offset(coefs, digits: float, ell_p: float, dcoefs=None) -> float:
     """Distance s0 from the pole at which the truncated series is good to 10^-digits.
 
     The tail is estimated as |c_N| s0^N + |c_{N-1}| s0^(N-1) with the last
     two nonzero coefficients of the dynamic components (a geometric tail).
+    ``dcoefs`` (``pole_sensitivity_coefficients``): the series of d/dc_p too,
+    for a Jacobian built on the series.  On a flat pole (c_p ~ 0: the disc
+    limit) every coefficient is ~c_p and the value's tail says nothing, while
+    the sensitivity grows like exp(sqrt(mu) s): bounding only the value put
+    s0 outside the sensitivity's radius, and the c_p column of the Jacobian
+    was wrong by a factor of 4 at rho_D = 0.01.
     """
     N = gen.POLE_ORDER
     s0 = 0.25 * float(ell_p)
-    for comp in (I_R, I_TH, I_P, I_Q):
-        for k in (N, N - 1, N - 2):
-            ck = abs(float(coefs[comp][k]))
-            if ck > 0:
-                s0 = min(s0, (10.0 ** (-digits) / ck) ** (1.0 / k))
+    for series in (coefs,) if dcoefs is None else (coefs, dcoefs):
+        for comp in (I_R, I_TH, I_P, I_Q):
+            for k in (N, N - 1, N - 2):
+                ck = abs(float(series[comp][k]))
+                if ck > 0:
+                    s0 = min(s0, (10.0 ** (-digits) / ck) ** (1.0 / k))
     return s0
+
+
+def pole_sensitivity_coefficients(c_p, params):
+    """Series coefficients of d(pole state)/d c_p in double precision, by a complex
+    step (the coefficients are polynomials in c_p: exact to rounding)."""
+    h = 1e-30
+    coefs = pole_coefficients(complex(float(c_p), h), tuple(float(v) for v in params),
+                              lambda n, d: n / d)
+    return [[complex(c).imag / h for c in comp] for comp in coefs]
 
 
 def pole_state(coefs, s0, pi):

@@ -538,7 +538,10 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         # digits a step, or more than five steps still to go at this rate
         to_go = (math.log10(float(fnorm / tol)) / -math.log10(float(gain))
                  if 0 < gain < 1 and fnorm > tol else 0.0)
-        if (gain > 1e-2 or to_go > 5) and not fresh:
+        # (a working-precision Jacobian of more than DENSE_WP_LIMIT unknowns would be
+        # factored in double, no better than the exact double J0: the chord goes on)
+        refresh_pays = system.n <= DENSE_WP_LIMIT or hasattr(b, "integrate_variational")
+        if (gain > 1e-2 or to_go > 5) and not fresh and refresh_pays:
             J = system.jacobian(x, ev)
             lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
             fresh = True
