@@ -569,11 +569,12 @@ def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
                 # conditioning: 2-norm condition number of the double-precision
                 # shooting Jacobian at the solution (the growth multiple shooting tames)
                 from . import continuation as co
+                from . import linear
 
                 cont = co.follow_to(constraint, cs, float(r0))
                 fs = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0),
                                        cont.point.layout)
-                J = np.array(fs.jacobian(cont.point.x, fs.evaluate(cont.point.x)))
+                J = linear.dense(fs.jacobian(cont.point.x, fs.evaluate(cont.point.x)))
                 rec["cond"] = float(np.linalg.cond(J))
                 rec["statement"] = (f"converges at dps {dps} with {s.n_nodes} nodes, "
                                     f"{s.correct_digits:.0f} digits checked")

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import linear
 from . import problem as pb
 from . import shooting as sh
 
@@ -232,11 +233,10 @@ class Tracker:
                     return y, it
                 # chord: keep the Jacobian while it contracts the residual well
                 if J is None or fn > 0.2 * last:
-                    J = np.zeros((n + 1, n + 1))
-                    J[:n, :n], J[:n, n] = self.linearisation(system, y)
-                    J[n, :] = w * w * tangent
+                    Jx, Jeta = self.linearisation(system, y)
+                    J = linear.Factor(linear.bordered(Jx, Jeta, w * w * tangent))
                 last = fn
-                dy = np.linalg.solve(J, -F)
+                dy = J.solve(-F)
             except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
                 return None, it
             y = y + dy

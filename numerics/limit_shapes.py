@@ -88,13 +88,13 @@ class LimitSystem(sh.ShootingSystem):
         R = sphere_radius(self.constraint, self.cs_float, lam, self.root)
         return pair(self.cs_float, R)["area" if self.constraint == "area" else "volume"]
 
-    def adjust_linearisation(self, x, J, index):
+    def adjust_linearisation(self, x, add, index):
         # the pair's share of the constraint depends on the multiplier only, in closed
         # form: its derivative by a central difference (no integration involved)
         lam = float(x[2])
         h = 1e-6 * max(1.0, abs(lam))
-        J[-1, index[2]] += (self._pair_constraint(lam + h)
-                            - self._pair_constraint(lam - h)) / (2 * h)
+        add(self.n - 1, 2, (self._pair_constraint(lam + h)
+                            - self._pair_constraint(lam - h)) / (2 * h))
 
 
 class LimitTracker(co.Tracker):

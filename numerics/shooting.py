@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _generated_shape as gen
+from . import linear
 from . import problem as pb
 
 N_HEAD = 5  # P0, Q0, lam, c_p, ell_p
@@ -188,7 +189,7 @@ class FloatBackend:
         return y1
 
     def solve(self, J, F):
-        return list(np.linalg.solve(np.array(J, dtype=float), np.array(F, dtype=float)))
+        return list(linear.solve(J, np.array(F, dtype=float)))
 
     def fd_step(self, x):
         return 2e-6 * max(1.0, abs(x))
@@ -197,7 +198,7 @@ class FloatBackend:
         return max(abs(t) for t in v) if len(v) else 0.0
 
     def cond(self, J):
-        return float(np.linalg.cond(np.array(J, dtype=float)))
+        return float(np.linalg.cond(linear.dense(J)))
 
 
 @dataclass
@@ -386,41 +387,59 @@ class ShootingSystem:
     def linearise(self, x, extra=()):
         """(Evaluation, J, {name: dF/dname}) at x from one variational pass.
 
-        ``extra`` names parameter columns wanted besides J ("r0", "cs").
+        ``extra`` names parameter columns wanted besides J ("r0", "cs").  J is a
+        dense ndarray, or sparse above ``linear.SPARSE_MIN`` unknowns.
         """
         segs = self.segment_sensitivities(x)
         ends = {k: v[0] for k, v in segs.items()}
         res, totals = self.assemble(x, ends)
         n = self.n
         names = list(extra)
-        width = n + len(names)
-        index = {c: c for c in range(n)} | {name: n + i for i, name in enumerate(names)}
-        J = np.zeros((n, width))
-        keys = self.segment_keys()
-        K = self.layout.n_interior
+        index = {name: n + i for i, name in enumerate(names)}
+        rows, cols, vals = [], [], []
+
+        def add(row, col, value):
+            rows.append(row)
+            cols.append(col)
+            vals.append(value)
 
         def add_rows(row0, key, comps, sign):
             for c, vec in segs[key][1].items():
-                if c in index:
-                    J[row0:row0 + len(comps), index[c]] += sign * vec[comps]
+                col = index.get(c, c) if not isinstance(c, str) else index.get(c)
+                if col is None:
+                    continue
+                for m, comp in enumerate(comps):
+                    if vec[comp] != 0:
+                        add(row0 + m, col, sign * vec[comp])
 
+        keys = self.segment_keys()
+        K = self.layout.n_interior
         dyn = list(pb.DYNAMIC)
         for j in range(K):
             add_rows(4 * j, keys[j], dyn, 1.0)
             for m in range(4):
-                J[4 * j + m, N_HEAD + 4 * j + m] -= 1.0
+                add(4 * j + m, N_HEAD + 4 * j + m, -1.0)
         add_rows(4 * K, keys[K], dyn, 1.0)
         add_rows(4 * K, "pole", dyn, -1.0)
         ic = [self.i_constraint]
         for key in keys[:-1]:
             add_rows(4 * K + 4, key, ic, 1.0)
         add_rows(4 * K + 4, "pole", ic, -1.0)
-        self.adjust_linearisation(x, J, index)
-        return Evaluation(res, ends, totals), J[:, :n], {
-            name: J[:, index[name]] for name in names}
+        self.adjust_linearisation(x, add, index)
+        rows, cols, vals = (np.array(v) for v in (rows, cols, vals))
+        main = cols < n
+        J = linear.from_triplets(rows[main], cols[main], vals[main], (n, n))
+        out = {}
+        for name in names:
+            col = np.zeros(n)
+            sel = cols == index[name]
+            np.add.at(col, rows[sel], vals[sel])
+            out[name] = col
+        return Evaluation(res, ends, totals), J, out
 
-    def adjust_linearisation(self, x, J, index):
-        """Hook for systems whose residual adds terms outside the segments."""
+    def adjust_linearisation(self, x, add, index):
+        """Hook for systems whose residual adds terms outside the segments:
+        ``add(row, column, value)``; ``index`` maps names of extra columns."""
 
 
 def _fd_jacobian(system, x, base: Evaluation):
@@ -451,10 +470,16 @@ class NewtonOutcome:
 DENSE_WP_LIMIT = 40
 
 
-def _double_lu(J):
-    import scipy.linalg
+def _size(J) -> int:
+    return J.shape[0] if hasattr(J, "shape") else len(J)
 
-    return scipy.linalg.lu_factor(np.array([[float(v) for v in row] for row in J]))
+
+def _double_lu(J):
+    """LU in double of a Jacobian at any precision (dense list of rows, ndarray or
+    sparse)."""
+    if linear.issparse(J) or isinstance(J, np.ndarray):
+        return linear.Factor(J)
+    return linear.Factor(np.array([[float(v) for v in row] for row in J]))
 
 
 def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
@@ -479,25 +504,19 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
     # a working-precision Jacobian is used at wp.
     lu = None
     if J0 is not None:
-        import numpy as np
-        import scipy.linalg
-
-        lu = scipy.linalg.lu_factor(np.array(J0, dtype=float))
+        lu = _double_lu(J0)
         J = J0
         fresh = False
     else:
         J = system.jacobian(x, ev)
-        lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
+        lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
         fresh = True
     step = None
     for it in range(1, max_iter + 1):
         try:
             if lu is not None:
-                import numpy as np
-                import scipy.linalg
-
                 rhs = np.array([float(-f) for f in ev.residual])
-                dx = [b.num(float(v)) for v in scipy.linalg.lu_solve(lu, rhs)]
+                dx = [b.num(float(v)) for v in lu.solve(rhs)]
             else:
                 dx = b.solve(J, [-f for f in ev.residual])
         except (ArithmeticError, ValueError, ZeroDivisionError):
@@ -526,7 +545,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
             if fresh:
                 return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
             J = system.jacobian(x, ev)
-            lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
+            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
             fresh = True
             continue
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
@@ -543,7 +562,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         refresh_pays = system.n <= DENSE_WP_LIMIT or hasattr(b, "integrate_variational")
         if (gain > 1e-2 or to_go > 5) and not fresh and refresh_pays:
             J = system.jacobian(x, ev)
-            lu = _double_lu(J) if len(J) > DENSE_WP_LIMIT else None
+            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
             fresh = True
         else:
             fresh = False
@@ -569,12 +588,10 @@ def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
     rungs cost a fraction of a working-precision pass (the Taylor order and the
     integer sizes both shrink with the digits).
     """
-    import scipy.linalg
-
     x = list(x0)
     digits = start_digits
     gain = CHORD_GAIN_DIGITS
-    lu = scipy.linalg.lu_factor(np.array(J0, dtype=float)) if J0 is not None else None
+    lu = _double_lu(J0) if J0 is not None else None
     last_size = None
     rungs = 0
     while lu is not None and rungs < max_iter:
@@ -589,7 +606,10 @@ def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
         except (ArithmeticError, ValueError, OverflowError):
             break
         rhs = np.array([float(-f) for f in ev.residual])
-        dx = scipy.linalg.lu_solve(lu, rhs)
+        try:
+            dx = lu.solve(rhs)
+        except np.linalg.LinAlgError:
+            break
         size = float(np.max(np.abs(dx) / np.maximum(1.0, np.abs(np.array(
             [float(v) for v in xs])))))
         if not np.isfinite(size) or size > 1e-4:
@@ -649,7 +669,5 @@ class FixedUnknownSystem:
         if hasattr(self.b, "integrate_variational"):
             x, self.base.r0 = self.split(y)
             _ev, J, extra = self.base.linearise(x, extra=("r0",))
-            J = np.array(J)
-            J[:, self.k] = extra["r0"]
-            return J
+            return linear.with_column(J, self.k, extra["r0"])
         return _fd_jacobian(self, y, ev)

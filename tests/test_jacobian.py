@@ -71,3 +71,32 @@ def test_fixed_unknown_and_many_node_jacobians():
     fdf = np.array(sh._fd_jacobian(fixed, y, fixed.evaluate(y)))
     assert np.abs(Jf[:, 1] - fdf[:, 1]).max() / np.abs(fdf[:, 1]).max() < 1e-4
     assert np.abs(Jf - fdf).max() / np.abs(Jf).max() < 1e-4
+
+
+def test_sparse_factor_matches_dense(monkeypatch):
+    """The sparse LU (used above linear.SPARSE_MIN unknowns) solves the same systems
+    as the dense one: the Jacobian, its bordered continuation form, a replaced column."""
+    from numerics import linear
+
+    out = co.follow_to("area", 0.5, 1.40)
+    x, layout = out.point.x, out.point.layout
+    system = sh.ShootingSystem(sh.FloatBackend(), "area", 0.5, 1.40, layout)
+    _ev, Jd, extra = system.linearise(x, extra=("r0",))
+    monkeypatch.setattr(linear, "SPARSE_MIN", 0)
+    _ev, Js, extra_s = system.linearise(x, extra=("r0",))
+    assert linear.issparse(Js) and not linear.issparse(Jd)
+    scale = np.abs(Jd).max()
+    assert np.abs(linear.dense(Js) - Jd).max() < 1e-14 * scale  # duplicates summed
+    rng = np.random.default_rng(1)
+    b = rng.standard_normal(Jd.shape[0])
+    xd = np.linalg.solve(Jd, b)
+    assert np.abs(linear.solve(Js, b) - xd).max() < 1e-9 * np.abs(xd).max()
+    row = rng.standard_normal(Jd.shape[0] + 1)
+    Bd, Bs = linear.bordered(Jd, extra["r0"], row), linear.bordered(Js, extra_s["r0"], row)
+    b1 = rng.standard_normal(Jd.shape[0] + 1)
+    y = np.linalg.solve(linear.dense(Bd), b1)
+    assert np.abs(linear.Factor(Bs).solve(b1) - y).max() < 1e-9 * np.abs(y).max()
+    Cd, Cs = linear.with_column(Jd, 2, extra["r0"]), linear.with_column(Js, 2, extra["r0"])
+    assert np.abs(linear.dense(Cs) - Cd).max() < 1e-14 * scale
+    with pytest.raises(np.linalg.LinAlgError):
+        linear.Factor(linear.with_column(Js, 2, np.zeros(Jd.shape[0]))).solve(b)

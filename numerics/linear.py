@@ -1,0 +1,114 @@
+"""Linear algebra of the multiple-shooting Jacobian, in double precision.
+
+The Jacobian is block-bidiagonal (each node's 4 x 4 blocks: its own segment's
+sensitivity and -I) plus a few dense columns (P0, Q0, the multiplier, c_p,
+l_p) and the constraint row.  Up to ``SPARSE_MIN`` unknowns it is a dense
+ndarray and LAPACK's LU is fastest; above, it is kept as a scipy sparse
+matrix and factored by SuperLU, whose fill-in on this pattern stays linear
+in the number of nodes (a thousand nodes: 4,000 unknowns in milliseconds,
+where the dense LU takes seconds and ~130 MB).
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import scipy.linalg
+import scipy.sparse
+import scipy.sparse.linalg
+
+SPARSE_MIN = 400
+
+
+def from_triplets(rows, cols, vals, shape):
+    """The matrix with entries vals at (rows, cols), duplicates summed."""
+    rows = np.asarray(rows, dtype=np.int64)
+    cols = np.asarray(cols, dtype=np.int64)
+    vals = np.asarray(vals, dtype=float)
+    if shape[0] > SPARSE_MIN:
+        return scipy.sparse.csc_matrix((vals, (rows, cols)), shape=shape)
+    out = np.zeros(shape)
+    np.add.at(out, (rows, cols), vals)
+    return out
+
+
+def issparse(J) -> bool:
+    return scipy.sparse.issparse(J)
+
+
+def dense(J) -> np.ndarray:
+    return J.toarray() if issparse(J) else np.asarray(J, dtype=float)
+
+
+def column(J, k) -> np.ndarray:
+    return J[:, [k]].toarray().ravel() if issparse(J) else np.asarray(J)[:, k]
+
+
+def with_column(J, k, col):
+    """J with column k replaced by ``col`` (a copy, same format)."""
+    if not issparse(J):
+        out = np.array(J, dtype=float)
+        out[:, k] = col
+        return out
+    coo = J.tocoo()
+    keep = coo.col != k
+    nz = np.flatnonzero(col)
+    return scipy.sparse.csc_matrix(
+        (np.concatenate((coo.data[keep], np.asarray(col)[nz])),
+         (np.concatenate((coo.row[keep], nz)), np.concatenate((coo.col[keep],
+                                                               np.full(nz.size, k))))),
+        shape=J.shape)
+
+
+def bordered(J, col, row):
+    """[[J, col], [row]]: the system of a continuation step (J n x n, row n + 1)."""
+    n = J.shape[0]
+    if issparse(J) or n + 1 > SPARSE_MIN:
+        return scipy.sparse.bmat([[scipy.sparse.csc_matrix(J),
+                                   scipy.sparse.csc_matrix(np.reshape(col, (n, 1)))],
+                                  [scipy.sparse.csc_matrix(np.reshape(row, (1, n + 1)))
+                                   [:, :n], scipy.sparse.csc_matrix([[row[n]]])]],
+                                 format="csc")
+    out = np.zeros((n + 1, n + 1))
+    out[:n, :n] = J
+    out[:n, n] = col
+    out[n, :] = row
+    return out
+
+
+class Factor:
+    """LU factors of J (dense: LAPACK with partial pivoting; sparse: SuperLU)."""
+
+    def __init__(self, J):
+        if issparse(J):
+            try:
+                self._lu = scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(J))
+            except RuntimeError as exc:  # "Factor is exactly singular"
+                raise np.linalg.LinAlgError(str(exc)) from None
+            self._dense = None
+        else:
+            A = np.asarray(J, dtype=float)
+            if not np.all(np.isfinite(A)):
+                raise ValueError("the Jacobian has non-finite entries")
+            with warnings.catch_warnings():
+                warnings.simplefilter("error", scipy.linalg.LinAlgWarning)
+                try:
+                    self._dense = scipy.linalg.lu_factor(A, check_finite=False)
+                except scipy.linalg.LinAlgWarning as exc:  # an exactly zero pivot
+                    raise np.linalg.LinAlgError(str(exc)) from None
+        self.n = J.shape[0]
+
+    def solve(self, b) -> np.ndarray:
+        b = np.asarray(b, dtype=float)
+        if self._dense is not None:
+            x = scipy.linalg.lu_solve(self._dense, b, check_finite=False)
+        else:
+            x = self._lu.solve(b)
+        if not np.all(np.isfinite(x)):
+            raise np.linalg.LinAlgError("singular Jacobian")
+        return x
+
+
+def solve(J, b) -> np.ndarray:
+    return Factor(J).solve(b)
