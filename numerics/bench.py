@@ -38,7 +38,8 @@ SCENES = {
 }
 FULL_DPS = (15, 30, 50, 100, 200)
 QUICK = {"scenes": ("area-0.5",), "dps": (15, 30), "repeats": 1, "odefun_max_dps": 15,
-         "methods": ("taylor-mp", "odefun-mp", "dop853", "radau", "solve_bvp")}
+         "methods": ("taylor-mp", "odefun-mp", "dop853-compiled", "dop853", "radau",
+                     "solve_bvp")}
 
 
 @dataclass
@@ -112,7 +113,7 @@ def run_scipy_shooting(constraint, cs, r0, method, start):
 
     b = sh.FloatBackend(method=method)
     system = sh.ShootingSystem(b, constraint, float(cs), float(r0), start.layout)
-    out = sh.newton(system, start.x, 12.0, max_iter=30)
+    out = sh.newton(system, start.x, PEER_TOL_DIGITS, max_iter=30)
     if not out.converged:
         raise RuntimeError(f"{method} Newton: {out.status}")
     return _quantities_float(system, out.x, out.evaluation, constraint)
@@ -300,7 +301,7 @@ def run_heyoka(constraint, cs, r0, start):
 
     b = HeyokaBackend()
     system = sh.ShootingSystem(b, constraint, float(cs), float(r0), start.layout)
-    out = sh.newton(system, start.x, 12.0, max_iter=30)
+    out = sh.newton(system, start.x, PEER_TOL_DIGITS, max_iter=30)
     if not out.converged:
         raise RuntimeError(f"heyoka Newton: {out.status}")
     return _quantities_float(system, out.x, out.evaluation, constraint)
@@ -327,6 +328,9 @@ def reference(scene, dps):
 
 
 MP_METHODS = ("taylor-mp", "odefun-mp")
+# Newton tolerance of the double-precision peers: below the continuation start's own
+# accuracy (~1e-12), so each peer converges with its own integrator.
+PEER_TOL_DIGITS = 13.5
 
 
 def _one_solve(constraint, cs, r0, method, dps, start):
@@ -337,14 +341,63 @@ def _one_solve(constraint, cs, r0, method, dps, start):
         return _values(solve(constraint, cs, r0, dps=dps, check_digits=False))
     if method == "odefun-mp":
         return _values(run_odefun(constraint, cs, r0, dps, start))
-    if method in ("dop853", "radau"):
-        scipy_name = "scipy-DOP853" if method == "dop853" else "Radau"
-        return _values(run_scipy_shooting(constraint, cs, r0, scipy_name, start))
+    if method in ("dop853", "radau", "dop853-compiled"):
+        name = {"dop853": "scipy-DOP853", "radau": "Radau", "dop853-compiled": "DOP853"}
+        return _values(run_scipy_shooting(constraint, cs, r0, name[method], start))
     if method == "solve_bvp":
         return _values(run_solve_bvp(constraint, cs, r0, start))
     if method == "heyoka":
         return _values(run_heyoka(constraint, cs, r0, start))
     raise ValueError(f"method: unknown {method!r}")
+
+
+# Runs ``solve`` in another checkout of the package (``--before PATH``): the same solve
+# as ``taylor-mp`` before a change, timed the same way (one warm-up, median of repeats).
+_BEFORE_DRIVER = r"""
+import json, sys, time
+import numerics
+from numerics import solve
+c, cs, r0, dps, repeats = json.loads(sys.argv[1])
+solve(c, cs, r0, dps=dps, check_digits=False)
+ts = []
+for _ in range(repeats):
+    t = time.perf_counter()
+    s = solve(c, cs, r0, dps=dps, check_digits=False)
+    ts.append(time.perf_counter() - t)
+lam = s.mu if c == "area" else s.p
+vals = dict(theta_dot0=s.theta_dot0, theta_ddot0=s.theta_ddot0, lam=lam, energy=s.energy,
+            force=s.force)
+version = getattr(numerics, "__version__", "?")
+print(json.dumps({"seconds": sorted(ts)[len(ts) // 2], "version": version,
+                  "values": {k: str(v) for k, v in vals.items()}}))
+"""
+
+
+def run_before(path, constraint, cs, r0, dps, repeats):
+    """(seconds, values, version) of ``solve`` in the checkout at ``path``."""
+    import os
+    import subprocess
+
+    env = dict(os.environ, PYTHONPATH=str(path))
+    proc = subprocess.run([sys.executable, "-c", _BEFORE_DRIVER,
+                           json.dumps([constraint, cs, r0, dps, repeats])],
+                          capture_output=True, text=True, env=env, cwd=str(path), check=False)
+    if proc.returncode != 0:
+        raise RuntimeError(proc.stderr.strip().splitlines()[-1] if proc.stderr else
+                           f"exit status {proc.returncode}")
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    return out["seconds"], out["values"], out["version"]
+
+
+def _measure_before(scene, path, dps, ref, repeats) -> Row:
+    constraint, cs, r0 = SCENES[scene]
+    try:
+        secs, vals, version = run_before(path, constraint, cs, r0, dps, repeats)
+    except Exception as exc:  # reported, not fatal
+        return Row(scene, "before", dps, math.nan, math.nan, False,
+                   f"{type(exc).__name__}: {exc}"[:160])
+    return Row(scene, "before", dps, _rel_error(vals, ref), secs, True,
+               f"taylor-mp of version {version} at {path}")
 
 
 def _measure(scene, method, dps, start, ref, repeats) -> Row:
@@ -362,9 +415,10 @@ def _measure(scene, method, dps, start, ref, repeats) -> Row:
 
 
 def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
-        odefun_max_dps=30) -> dict:
+        odefun_max_dps=30, before=None, before_max_dps=100) -> dict:
     scenes = scenes or tuple(SCENES)
-    methods = methods or ("taylor-mp", "odefun-mp", "dop853", "radau", "solve_bvp")
+    methods = methods or ("taylor-mp", "odefun-mp", "dop853-compiled", "dop853", "radau",
+                          "solve_bvp")
     if heyoka_available() and "heyoka" not in methods:
         methods = (*methods, "heyoka")
     rows: list[Row] = []
@@ -385,6 +439,12 @@ def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
                     continue
                 say(f"{scene}: {method}" + (f" dps {dps}" if dps else ""))
                 rows.append(_measure(scene, method, dps, start, ref, repeats))
+        if before:
+            for dps in dps_list:
+                if dps > before_max_dps:
+                    continue
+                say(f"{scene}: before ({before}) dps {dps}")
+                rows.append(_measure_before(scene, before, dps, ref, repeats))
     if not heyoka_available():
         notes.append("heyoka is not installed: its rows are absent (optional peer: "
                      "pip install 'ringvesicle[heyoka]')")
@@ -427,12 +487,12 @@ def machine() -> dict:
 
 
 def render_table(report) -> str:
-    lines = [f"{'scene':<16} {'method':<10} {'dps':>4} {'error':>10} {'seconds':>9}  note"]
+    lines = [f"{'scene':<16} {'method':<16} {'dps':>4} {'error':>10} {'seconds':>9}  note"]
     for r in report["rows"]:
         dps = "-" if r["dps"] is None else str(r["dps"])
         err = "failed" if not r["ok"] else f"{r['error']:.2e}"
         sec = "-" if not r["ok"] else f"{r['seconds']:.3f}"
-        lines.append(f"{r['scene']:<16} {r['method']:<10} {dps:>4} {err:>10} {sec:>9}  "
+        lines.append(f"{r['scene']:<16} {r['method']:<16} {dps:>4} {err:>10} {sec:>9}  "
                      f"{r['note']}")
     lines.append("")
     for s in report["summary"]:
@@ -504,7 +564,7 @@ def main(ns) -> int:
         opts["repeats"] = ns.repeats
     report = run(opts["scenes"], opts["dps"], opts["methods"], opts["repeats"],
                  progress=lambda m: print(m, file=sys.stderr, flush=True),
-                 odefun_max_dps=opts["odefun_max_dps"])
+                 odefun_max_dps=opts["odefun_max_dps"], before=ns.before)
     if ns.stability:
         report["stability"] = stability(quick=ns.quick,
                                         progress=lambda m: print(m, file=sys.stderr, flush=True))
@@ -538,6 +598,10 @@ def stability_cases(quick=False):
         r0 = repr(math.sqrt(2) - 2 * (math.sqrt(2) - 1) * rho)
         cases.append((f"disc rho_D~{rho:g}", "area", 0.0, r0, "disc"))
     if not quick:
+        # the extremes of issue 13: rho_D = 1e-3 and 1e-4 (r0 = sqrt2 - 8.28e-5)
+        for rho in (0.001, 0.0001):
+            r0 = repr(math.sqrt(2) - 2 * (math.sqrt(2) - 1) * rho)
+            cases.append((f"disc rho_D~{rho:g}", "area", 0.0, r0, "disc"))
         cases.append(("self-contact volume r0=1.66", "volume", 0.0, "1.66", "other"))
         cases.append(("folds area c_s=3 r0=0.4", "area", 3.0, "0.4", "other"))
     return cases

@@ -53,6 +53,14 @@ def _int(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
+def _existing_dir(text: str) -> str:
+    import os
+
+    if not os.path.isdir(text):
+        raise argparse.ArgumentTypeError(f"expected an existing directory, got {text!r}")
+    return os.path.abspath(text)
+
+
 def _shape_arguments(parser) -> None:
     """--constraint and --cs, the same for every subcommand that names a shape."""
     parser.add_argument("--constraint", required=True, choices=("area", "volume"),
@@ -162,8 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Benchmark: for reference scenes and dps in {15, 30, 50, 100, 200}, the "
         "error of theta_dot0, theta_ddot0, mu or p, h_B and f0 against a higher-precision "
         "reference, and the wall time (median of repeats after a warm-up), for our Taylor/"
-        "mpmath solver, the mpmath.odefun baseline, scipy DOP853/Radau shooting and scipy "
-        "solve_bvp (heyoka when installed).  The full run takes hours; --quick takes minutes.",
+        "mpmath solver, the mpmath.odefun baseline, our compiled DOP853 and scipy's "
+        "DOP853/Radau shooting and scipy solve_bvp (heyoka when installed).  The full run "
+        "takes about an hour; --quick under a minute.",
     )
     sb.add_argument("--quick", action="store_true",
                     help="small smoke version: one scene, dps 15 and 30, one repeat")
@@ -176,8 +185,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="timed repeats after the warm-up (default 3; --quick: 1)")
     sb.add_argument("--stability", action="store_true",
                     help="also the stability report: r0 = 1e-2..1e-6 (both constraints), "
-                    "rho_D = 0.1..0.003 (fixed area), self-contact, the folds at c_s = 3; "
+                    "rho_D = 0.1..1e-4 (fixed area), self-contact, the folds at c_s = 3; "
                     "smallest dps converging, nodes, conditioning, time, fitted growth")
+    sb.add_argument("--before", metavar="DIR", type=_existing_dir,
+                    help="also time `solve` (as taylor-mp, up to dps 100) in the checkout "
+                    "DIR of an earlier version, in a subprocess: the same solve before a "
+                    "change, in the same run")
     sb.add_argument("--json", action="store_true",
                     help="print one JSON object with a list `rows` (scene, method, dps, "
                     "error, seconds)")
