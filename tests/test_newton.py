@@ -4,10 +4,9 @@ import mpmath
 import numpy as np
 import pytest
 
-from numerics import ShootingError, solve
+from numerics import ShootingError, solve, solver
 from numerics import continuation as co
 from numerics import shooting as sh
-from numerics import solver
 
 
 @pytest.mark.parametrize("constraint, cs, r0", [("area", 0.0, 0.5), ("area", 0.5, 1.40),
