@@ -61,6 +61,21 @@ QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volum
                  "neck_radius", "z_contact")
 
 
+def closure_digits(points) -> float:
+    """Digits of the r0 where a neck closes: the change of r0 over the last decade of
+    the neck radius.  The trace stops where double precision can follow the pinch no
+    further, not at the limit; until 0.5.0 the claim was the last step in r0 (8
+    digits), and two tracers that stopped at different radii disagreed in the 6th-7th
+    digit (c_s = 3 fixed area: 0.92802542 and 0.92802763)."""
+    last = points[-1]
+    radius = last.q["neck_radius"]
+    for p in reversed(points[:-1]):
+        if math.isfinite(p.q["neck_radius"]) and p.q["neck_radius"] >= 10 * radius:
+            change = abs(last.r0 - p.r0)
+            return round(min(15.0, -math.log10(max(1e-16, change))), 1)
+    return 2.0
+
+
 @dataclass
 class BranchPoint:
     """One point of a traced branch (double precision)."""
@@ -370,9 +385,7 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
         if e["kind"] == "self_contact":  # the run stopped past it; the event is refined
             e["kind"], e["reason"] = "branch_end", "self_contact passed"
         if e["kind"] == "neck_closes" and len(b.points) > 2:
-            # the run creeps up to the closure: its last steps bound the limit r0
-            e["digits"] = round(min(15.0, -math.log10(max(1e-16, abs(
-                b.points[-1].r0 - b.points[-2].r0)))), 1)
+            e["digits"] = closure_digits(b.points)
             e["neck_radius"] = b.end["neck_radius"]
         bs.events.append(e)
     bs.crossings = _crossings(pts, bs.pieces)

@@ -213,3 +213,27 @@ def run(y0, t0, t1, params, rtol, atol, max_steps, variational=False):
     return integrate(np.asarray(y0, dtype=np.float64), float(t0), float(t1), mu, p, cs,
                      float(rtol), float(atol), int(max_steps), bool(variational),
                      _A, _B, _C, _E3, _E5, _NZ, _DYN)
+
+
+@njit(cache=True)
+def integrate_many(Y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
+                   A, B, C, E3, E5, nz, dyn):
+    """``integrate`` for each row of Y0 over [t0[i], t1[i]]: (Y1, statuses)."""
+    m = Y0.shape[0]
+    out = np.empty_like(Y0)
+    status = np.zeros(m, dtype=np.int64)
+    for i in range(m):
+        y, st, _steps = integrate(Y0[i], t0[i], t1[i], mu, p, cs, rtol, atol, max_steps,
+                                  variational, A, B, C, E3, E5, nz, dyn)
+        out[i] = y
+        status[i] = st
+    return out, status
+
+
+def run_many(Y0, t0, t1, params, rtol, atol, max_steps, variational=False):
+    """Many segments in one compiled call (the interior segments of a layout)."""
+    mu, p, cs = (float(v) for v in params)
+    return integrate_many(np.ascontiguousarray(Y0, dtype=np.float64),
+                          np.asarray(t0, dtype=np.float64), np.asarray(t1, dtype=np.float64),
+                          mu, p, cs, float(rtol), float(atol), int(max_steps),
+                          bool(variational), _A, _B, _C, _E3, _E5, _NZ, _DYN)

@@ -177,6 +177,31 @@ class FloatBackend:
             Y1 = self._run(f, t0, t1, Y0, False)[0]
         return list(Y1[:ny]), Y1[ny:].reshape(ny, nv)
 
+    def integrate_interior(self, y0s, t0s, t1s, params, variational=False):
+        """All interior segments in one compiled call (the DOP853 method only).
+
+        Returns (ends (m, 9), S (m, 9, 7) or None); raises ArithmeticError if any
+        segment failed.
+        """
+        from . import dop853
+
+        ny, nv = pb.N_STATE, len(gen.JACOBIAN_VARIABLES)
+        Y0 = np.asarray(y0s, dtype=float)
+        if variational:
+            S0 = np.zeros((Y0.shape[0], ny, nv))
+            for j, i in enumerate(pb.DYNAMIC):
+                S0[:, i, j] = 1.0
+            Y0 = np.concatenate((Y0, S0.reshape(Y0.shape[0], -1)), axis=1)
+        Y1, status = dop853.run_many(Y0, t0s, t1s, params, self.rtol, self.atol,
+                                     self.MAX_STEPS, variational)
+        bad = np.flatnonzero(status != dop853.OK)
+        if bad.size:
+            raise ArithmeticError("DOP853 integration failed: "
+                                  f"{dop853.STATUS[int(status[bad[0]])]}")
+        if not variational:
+            return Y1, None
+        return Y1[:, :ny], Y1[:, ny:].reshape(-1, ny, nv)
+
     def _compiled(self, Y0, t0, t1, params, variational):
         """The compiled DOP853 (``numerics.dop853``): same method, no interpreter in
         the loop."""
@@ -296,9 +321,27 @@ class ShootingSystem:
         return res, totals
 
     def evaluate(self, x):
-        ends = {k: self.run_segment(k, x)[0] for k in self.segment_keys()}
+        if self._batched():
+            ends = {"eq": self.seg_equator(x)[0]}
+            E, _S = self._interior_batch(x, False)
+            ends.update({("in", j): list(E[j]) for j in range(len(E))})
+            ends["pole"] = self.seg_pole(x)[0]
+        else:
+            ends = {k: self.run_segment(k, x)[0] for k in self.segment_keys()}
         res, totals = self.assemble(x, ends)
         return Evaluation(res, ends, totals)
+
+    def _batched(self) -> bool:
+        """Interior segments in one compiled call (double precision, several nodes)."""
+        return self.layout.n_interior > 1 and getattr(self.b, "method", None) == "DOP853"
+
+    def _interior_batch(self, x, variational):
+        K = self.layout.n_interior
+        lay = np.asarray(self.layout.nodes, dtype=float)
+        nodes = np.asarray([float(v) for v in x[N_HEAD:N_HEAD + 4 * K]]).reshape(K, 4)
+        y0 = np.zeros((K, pb.N_STATE))
+        y0[:, list(pb.DYNAMIC)] = nodes
+        return self.b.integrate_interior(y0, lay[:-1], lay[1:], self._par(x), variational)
 
     def column(self, x, base: Evaluation, i: int, h):
         """Residual after x[i] += h, re-integrating only the segments x[i] enters."""
@@ -328,7 +371,12 @@ class ShootingSystem:
         i_lam = 4 if self.constraint == "area" else 5  # mu or p in JACOBIAN_VARIABLES
         ny = pb.N_STATE
         out = {}
-        for key in self.segment_keys():
+        keys = self.segment_keys()
+        if self._batched():
+            E, S = self._interior_batch(x, True)
+            out["interior"] = (E, S, i_lam)
+            keys = ["eq", "pole"]
+        for key in keys:
             if key == "pole":
                 out[key] = self._pole_sensitivities(x, par, i_lam)
                 continue
@@ -348,7 +396,7 @@ class ShootingSystem:
             cols[2] = S[:, i_lam].copy()
             cols["cs"] = S[:, 6].copy()
             out[key] = (y1, cols)
-        assert all(len(v) == ny for v, _ in out.values())
+        assert all(len(out[k][0]) == ny for k in ("eq", "pole"))
         return out
 
     def _pole_sensitivities(self, x, par, i_lam):
@@ -391,7 +439,10 @@ class ShootingSystem:
         dense ndarray, or sparse above ``linear.SPARSE_MIN`` unknowns.
         """
         segs = self.segment_sensitivities(x)
+        block = segs.pop("interior", None)
         ends = {k: v[0] for k, v in segs.items()}
+        if block is not None:
+            ends.update({("in", j): list(block[0][j]) for j in range(len(block[0]))})
         res, totals = self.assemble(x, ends)
         n = self.n
         names = list(extra)
@@ -404,6 +455,8 @@ class ShootingSystem:
             vals.append(value)
 
         def add_rows(row0, key, comps, sign):
+            if key not in segs:
+                return  # an interior segment of the block (added below)
             for c, vec in segs[key][1].items():
                 col = index.get(c, c) if not isinstance(c, str) else index.get(c)
                 if col is None:
@@ -427,6 +480,10 @@ class ShootingSystem:
         add_rows(4 * K + 4, "pole", ic, -1.0)
         self.adjust_linearisation(x, add, index)
         rows, cols, vals = (np.array(v) for v in (rows, cols, vals))
+        if block is not None:
+            r2, c2, v2 = self._interior_triplets(block, index)
+            rows, cols, vals = (np.concatenate(p) for p in ((rows, r2), (cols, c2),
+                                                               (vals, v2)))
         main = cols < n
         J = linear.from_triplets(rows[main], cols[main], vals[main], (n, n))
         out = {}
@@ -436,6 +493,32 @@ class ShootingSystem:
             np.add.at(col, rows[sel], vals[sel])
             out[name] = col
         return Evaluation(res, ends, totals), J, out
+
+    def _interior_triplets(self, block, index):
+        """Triplets of the interior segments' sensitivities (vectorised): segment j
+        ends at node j + 1 (rows 4(j+1) .. 4(j+1)+3) and adds to the constraint row."""
+        _E, S, i_lam = block
+        K = S.shape[0]
+        j = np.arange(K)
+        dyn = list(pb.DYNAMIC)
+        # rows: the four matched components, then the constraint
+        row_of = np.concatenate((4 * (j[:, None] + 1) + np.arange(4)[None, :],
+                                 np.full((K, 1), 4 * K + 4)), axis=1)  # (K, 5)
+        comps = dyn + [self.i_constraint]
+        Sr = S[:, comps, :]  # (K, 5, 7)
+        rows, cols, vals = [], [], []
+        node_cols = N_HEAD + 4 * j[:, None] + np.arange(4)[None, :]  # (K, 4)
+        rows.append(np.repeat(row_of[:, :, None], 4, axis=2).ravel())
+        cols.append(np.repeat(node_cols[:, None, :], 5, axis=1).ravel())
+        vals.append(Sr[:, :, :4].ravel())
+        for name, c in ((2, i_lam), ("cs", 6)):
+            col = index.get(name, name) if name == 2 else index.get(name)
+            if col is None:
+                continue
+            rows.append(row_of.ravel())
+            cols.append(np.full(row_of.size, col))
+            vals.append(Sr[:, :, c].ravel())
+        return np.concatenate(rows), np.concatenate(cols), np.concatenate(vals)
 
     def adjust_linearisation(self, x, add, index):
         """Hook for systems whose residual adds terms outside the segments:
@@ -468,6 +551,12 @@ class NewtonOutcome:
 # precision (an O(n^3) LU in mpmath would dominate); the residual stays at wp,
 # so this is iterative refinement gaining ~(16 - log10 cond) digits a step.
 DENSE_WP_LIMIT = 40
+
+
+def _scale(x):
+    """Residual scale: the largest unknown, at least 1 (at the disc limit mu ~ 1/rho_D^2
+    and the residuals of an exact solution are that times the rounding error)."""
+    return max(1, max(abs(v) for v in x[:N_HEAD]))
 
 
 def _size(J) -> int:
@@ -524,7 +613,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         # the Newton step estimates the error of x: below tol, x is the answer and
         # its evaluation is in hand (no further residual needed)
         size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
-        if size <= tol and fnorm <= tol * 1000:
+        if size <= tol and fnorm <= tol * 1000 * _scale(x):
             return NewtonOutcome(x, ev, True, it, "converged", size, J)
         t = b.num(1)
         accepted = False
@@ -551,7 +640,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
         gain = ft / fnorm if fnorm > 0 else 0
         x, ev, fnorm = xt, evt, ft
-        if step <= tol and fnorm <= tol * 1000:
+        if step <= tol and fnorm <= tol * 1000 * _scale(x):
             return NewtonOutcome(x, ev, True, it, "converged", step, J)
         # refresh the Jacobian when the chord gains too slowly: fewer than two
         # digits a step, or more than five steps still to go at this rate

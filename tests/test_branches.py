@@ -215,3 +215,18 @@ def test_killed_branch_trace_resumes_at_its_first_unfinished_run(tmp_path):
     assert done[0].read_text() == before and done[0].stat().st_mtime_ns == mtime
     assert list(runs.glob("*-sphere+1.json"))
     assert _trace_json(again.stdout) == _trace_json(ref.stdout)
+
+
+def test_closure_digits_come_from_the_last_decade_of_the_neck_radius():
+    """A closing neck's r0 is claimed to the change of r0 while the neck radius fell
+    by the last factor of ten, not to the last (tiny) continuation step."""
+    from numerics.branches import BranchPoint, closure_digits
+
+    # r0 -> 0.9 like 1e-3 * (neck radius)^(1/4): the last step is ~1e-8, the limit is
+    # still ~1e-6 away at radius 1e-12
+    radii = [10.0 ** -k for k in range(2, 13)] + [0.9e-12, 0.85e-12]
+    pts = [BranchPoint(0.9 - 1e-3 * r ** 0.25, [], None, {"neck_radius": r}) for r in radii]
+    assert abs(pts[-1].r0 - pts[-2].r0) < 2e-8  # the old claim: 7.9 digits
+    d = closure_digits(pts)
+    assert 5.6 < d < 6.6  # r0 moved 8.2e-7 while the radius fell from 1e-11
+    assert closure_digits(pts[-2:]) == 2.0  # no decade traced: no claim beyond 2 digits
