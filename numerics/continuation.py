@@ -62,6 +62,9 @@ class ContinuationOutcome:
 BASE_FRACTIONS = (0.4, 0.75)
 # Consecutive secants (in the arclength weights) must not turn by more than ~45 degrees.
 MIN_TANGENT_COSINE = 0.7
+# The corrector keeps its Jacobian while each step shrinks the residual by this factor
+# (a chord step costs one evaluation, a fresh exact Jacobian about three).
+CHORD_CONTRACTION = 0.2
 # Digits a segment may lose to the growth of perturbations in double precision.
 FLOAT_GROWTH_DIGITS = 3.0
 
@@ -232,7 +235,7 @@ class Tracker:
                 if fn < 1e-10 * max(1.0, float(np.max(np.abs(y)))):
                     return y, it
                 # chord: keep the Jacobian while it contracts the residual well
-                if J is None or fn > 0.2 * last:
+                if J is None or fn > CHORD_CONTRACTION * last:
                     Jx, Jeta = self.linearisation(system, y)
                     J = linear.Factor(linear.bordered(Jx, Jeta, w * w * tangent))
                 last = fn
@@ -324,19 +327,21 @@ class Tracker:
             self.direction = float(np.sign(self.tangent[-1])) or self.direction
             y_new = np.array(xn + [self.y[-1]])
             self.tangent = None
-            if len(want) == len(old.nodes):
-                # keep the secant: the previous point re-expressed on the new nodes (a
-                # restart with a natural step would lose the direction along the curve,
-                # e.g. right after the secant stepped across a fold)
-                try:
-                    xp, _ = _relayout(self.system(self.y_before[-1], old),
-                                      list(self.y_before[:-1]), nodes=self.layout.nodes)
-                    t = y_new - np.array(xp + [self.y_before[-1]])
-                    t /= np.linalg.norm(self.w * t)
-                    if np.all(np.isfinite(t)):
-                        self.tangent = t
-                except (ArithmeticError, ValueError):
-                    pass
+            # keep the secant: the previous point re-expressed on the new nodes (a restart
+            # with a natural step would lose the direction along the curve, e.g. right
+            # after the secant stepped across a fold; and at the disc, where nodes are
+            # added every ~20 steps, a natural step took 9-15 Newton iterations)
+            w = np.zeros(len(y_new))  # the weights: head unknowns and eta only
+            w[:sh.N_HEAD], w[-1] = self.w[:sh.N_HEAD], self.w[-1]
+            try:
+                xp, _ = _relayout(self.system(self.y_before[-1], old),
+                                  list(self.y_before[:-1]), nodes=self.layout.nodes)
+                t = y_new - np.array(xp + [self.y_before[-1]])
+                t /= np.linalg.norm(w * t)
+                if np.all(np.isfinite(t)):
+                    self.tangent, self.w = t, w
+            except (ArithmeticError, ValueError):
+                pass
             self.y = y_new
 
 
