@@ -553,9 +553,13 @@ class NewtonOutcome:
 DENSE_WP_LIMIT = 40
 
 
-def _scale(x):
-    """Residual scale: the largest unknown, at least 1 (at the disc limit mu ~ 1/rho_D^2
-    and the residuals of an exact solution are that times the rounding error)."""
+def _scale(b, x):
+    """Residual scale in double precision: the largest head unknown, at least 1 (at the
+    disc limit mu ~ 1/rho_D^2, and the residual of an exact solution is that times the
+    rounding error).  At working precision 1: the guard digits absorb the magnitude,
+    and the solver's residual checks are absolute."""
+    if isinstance(b, MPBackend):
+        return 1
     return max(1, max(abs(v) for v in x[:N_HEAD]))
 
 
@@ -613,7 +617,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         # the Newton step estimates the error of x: below tol, x is the answer and
         # its evaluation is in hand (no further residual needed)
         size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
-        if size <= tol and fnorm <= tol * 1000 * _scale(x):
+        if size <= tol and fnorm <= tol * _scale(b, x):
             return NewtonOutcome(x, ev, True, it, "converged", size, J)
         t = b.num(1)
         accepted = False
@@ -640,7 +644,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
         gain = ft / fnorm if fnorm > 0 else 0
         x, ev, fnorm = xt, evt, ft
-        if step <= tol and fnorm <= tol * 1000 * _scale(x):
+        if step <= tol and fnorm <= tol * 1000 * _scale(b, x):
             return NewtonOutcome(x, ev, True, it, "converged", step, J)
         # refresh the Jacobian when the chord gains too slowly: fewer than two
         # digits a step, or more than five steps still to go at this rate

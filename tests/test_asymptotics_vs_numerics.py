@@ -137,3 +137,48 @@ def test_disc_limit_next_order_raises_the_order(disc_data):
         assert all(abs(a) < abs(b) for a, b in zip(e_next[k], e_lead[k])), k
     # mu has no 1/rho term (M1 = 0): its leading-order error is already O(rho^2)
     assert slope(rhos, e_lead["mu"]) > 1.7
+
+
+def test_disc_constant_terms_by_richardson():
+    """The O(1) term of h_B derived by SymPy (asymptotics.disc_limit.next_order) is what
+    the numerics extrapolate to (Richardson in rho_D over 2e-2 .. 2.5e-3, 20 digits).
+    The O(1) term of f0/(4 pi) is not derived: the numerics give -0.2322330470..., which
+    is 5 sqrt2/4 - 2 to the digits the extrapolation has (identified, not derived)."""
+    from numerics.limit_checks import disc_constants
+
+    c = disc_constants()
+    lead = P.disc_at_rho(c["rho_D"][0], 0, dps=30)["energy"]
+    derived = lead[1] - lead[0]  # the O(1) term of the next-order h_B
+    e = c["energy"]
+    assert e["error"] < 1e-6
+    assert abs(e["constant"] - derived) < 10 * e["error"] + 1e-12
+    # and without the derived 1/rho_D terms the remainder would not converge at all
+    assert abs(e["remainders"][0] - derived) > 1e3 * e["error"]
+    f = c["force_over_4pi"]
+    assert f["error"] < 1e-5
+    assert abs(f["constant"] - (5 * mpmath.sqrt(2) / 4 - 2)) < 10 * f["error"] + 1e-12
+
+
+@pytest.mark.slow
+def test_disc_next_order_slope_over_two_decades():
+    """rho_D = 1e-2, 1e-3, 1e-4 (the last: 1600 nodes, ~5 min): through the next order the
+    relative errors of ddotTheta_0, f0 and h_B fall like rho_D^2 (h_B with its derived O(1)
+    term: like rho_D^2 too), fitted over two decades."""
+    from numerics import solve
+    from numerics.limit_checks import r0_of_rho_D
+
+    rhos, errs = [], {}
+    for rho in (1e-2, 1e-3, 1e-4):
+        s = solve("area", 0, r0_of_rho_D(rho), dps=20)
+        assert s.success and s.correct_digits >= 17
+        r = 1 / s.theta_dot0
+        rhos.append(float(r))
+        pred = P.disc_at_rho(r, 0, dps=30)
+        num = {"theta_ddot0": s.theta_ddot0, "energy": s.energy,
+               "force_over_4pi": s.force / (4 * mpmath.pi)}
+        for k, v in num.items():
+            errs.setdefault(k, []).append(float(v / pred[k][1] - 1))
+    for k in ("theta_ddot0", "force_over_4pi"):
+        assert 1.8 < slope(rhos, errs[k]) < 2.2, (k, slope(rhos, errs[k]))
+    # h_B ~ 1/rho: with its O(1) term the remainder is O(rho), relative O(rho^2)
+    assert 1.8 < slope(rhos, errs["energy"]) < 2.2, slope(rhos, errs["energy"])
