@@ -638,8 +638,10 @@ def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
                 cont = co.follow_to(constraint, cs, float(r0))
                 fs = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0),
                                        cont.point.layout)
-                J = linear.dense(fs.jacobian(cont.point.x, fs.evaluate(cont.point.x)))
-                rec["cond"] = float(np.linalg.cond(J))
+                J = fs.jacobian(cont.point.x, fs.evaluate(cont.point.x))
+                # the 2-norm condition needs an SVD: skipped above 2000 unknowns
+                if J.shape[0] <= 2000:
+                    rec["cond"] = float(np.linalg.cond(linear.dense(J)))
                 rec["statement"] = (f"converges at dps {dps} with {s.n_nodes} nodes, "
                                     f"{s.correct_digits:.0f} digits checked")
                 break
