@@ -10,4 +10,4 @@ from .result import MESSAGES, Shape, ShootingError
 from .solver import guard_digits, solve
 
 __all__ = ["solve", "Shape", "ShootingError", "InputError", "MESSAGES", "guard_digits"]
-__version__ = "0.4.1"
+__version__ = "0.5.0"
