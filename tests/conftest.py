@@ -8,3 +8,10 @@ def global_precision_unchanged():
     before = (mpmath.mp.prec, mpmath.mp.dps)
     yield
     assert (mpmath.mp.prec, mpmath.mp.dps) == before
+
+
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path, monkeypatch):
+    """Each test's default cache is its own folder: the tests run in parallel
+    (pytest-xdist) and none reads what another wrote."""
+    monkeypatch.setenv("RINGVESICLE_CACHE", str(tmp_path / "default-cache"))
