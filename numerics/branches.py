@@ -62,18 +62,23 @@ QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volum
 
 
 def closure_digits(points) -> float:
-    """Digits of the r0 where a neck closes: the change of r0 over the last decade of
-    the neck radius.  The trace stops where double precision can follow the pinch no
-    further, not at the limit; until 0.5.0 the claim was the last step in r0 (8
-    digits), and two tracers that stopped at different radii disagreed in the 6th-7th
-    digit (c_s = 3 fixed area: 0.92802542 and 0.92802763)."""
+    """Digits of the r0 where a neck closes: from the change of r0 over the last decade
+    of the neck radius, less CLOSURE_SAFETY_DIGITS.  The trace stops where double
+    precision can follow the pinch no further, not at the limit; until 0.5.0 the claim
+    was the last step in r0 (8 digits), and two tracers that stopped at different radii
+    disagreed by 2.2e-6 (c_s = 3 fixed area: 0.92802542 and 0.92802763), where the last
+    decade's change alone would claim 7 digits."""
     last = points[-1]
     radius = last.q["neck_radius"]
     for p in reversed(points[:-1]):
         if math.isfinite(p.q["neck_radius"]) and p.q["neck_radius"] >= 10 * radius:
             change = abs(last.r0 - p.r0)
-            return round(min(15.0, -math.log10(max(1e-16, change))), 1)
+            return round(max(1.0, min(15.0, -math.log10(max(1e-16, change)))
+                             - CLOSURE_SAFETY_DIGITS), 1)
     return 2.0
+
+
+CLOSURE_SAFETY_DIGITS = 1.5
 
 
 @dataclass

@@ -228,5 +228,5 @@ def test_closure_digits_come_from_the_last_decade_of_the_neck_radius():
     pts = [BranchPoint(0.9 - 1e-3 * r ** 0.25, [], None, {"neck_radius": r}) for r in radii]
     assert abs(pts[-1].r0 - pts[-2].r0) < 2e-8  # the old claim: 7.9 digits
     d = closure_digits(pts)
-    assert 5.6 < d < 6.6  # r0 moved 8.2e-7 while the radius fell from 1e-11
+    assert 4.1 < d < 5.1  # r0 moved 8.2e-7 while the radius fell from 1e-11 (less 1.5)
     assert closure_digits(pts[-2:]) == 2.0  # no decade traced: no claim beyond 2 digits
