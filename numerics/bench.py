@@ -603,7 +603,10 @@ def stability_cases(quick=False):
             r0 = repr(math.sqrt(2) - 2 * (math.sqrt(2) - 1) * rho)
             cases.append((f"disc rho_D~{rho:g}", "area", 0.0, r0, "disc"))
         cases.append(("self-contact volume r0=1.66", "volume", 0.0, "1.66", "other"))
-        cases.append(("folds area c_s=3 r0=0.4", "area", 3.0, "0.4", "other"))
+        # the sphere's curve turns twice at c_s = 3 and its neck closes at 0.928 before
+        # reaching 0.4: the folded case is on the curve from r0 -> 0
+        cases.append(("folds area c_s=3 r0=0.4 (curve from r0->0)", "area", 3.0, "0.4",
+                      "folds"))
     return cases
 
 
@@ -624,7 +627,8 @@ def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
         tried = []
         for dps in dps_ladder:
             t = time.perf_counter()
-            s = solve(constraint, cs, r0, dps=dps, throw=False)
+            branch = "max_constriction" if kind == "folds" else "sphere"
+            s = solve(constraint, cs, r0, dps=dps, throw=False, branch=branch)
             secs = time.perf_counter() - t
             tried.append(f"dps {dps}: {s.status}")
             if s.success:
@@ -635,7 +639,9 @@ def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
                 from . import continuation as co
                 from . import linear
 
-                cont = co.follow_to(constraint, cs, float(r0))
+                cont = (co.follow_max_constriction(constraint, cs, float(r0))
+                        if branch == "max_constriction" else
+                        co.follow_to(constraint, cs, float(r0)))
                 fs = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0),
                                        cont.point.layout)
                 J = fs.jacobian(cont.point.x, fs.evaluate(cont.point.x))
