@@ -275,7 +275,7 @@ class HeyokaBackend:
 
         self._fb = FloatBackend()
         for name in ("num", "sin", "cos", "pi", "half_pi", "zero", "digits", "q", "solve",
-                     "fd_step", "norm", "cond"):
+                     "fd_step", "norm", "cond", "residual_scale"):
             setattr(self, name, getattr(self._fb, name))
         xs = hy.make_vars(*gen.STATE_NAMES)
         pars = [hy.par[0], hy.par[1], hy.par[2]]

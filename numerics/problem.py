@@ -128,13 +128,23 @@ def pole_offset(coefs, digits: float, ell_p: float, dcoefs=None) -> float:
     return s0
 
 
-def pole_sensitivity_coefficients(c_p, params):
-    """Series coefficients of d(pole state)/d c_p in double precision, by a complex
-    step (the coefficients are polynomials in c_p: exact to rounding)."""
+def pole_coefficient_derivatives(c_p, params, wrt: int = 0):
+    """d(pole-series coefficients)/d(c_p, mu, p or c_s) in double precision, by a
+    complex step (the coefficients are polynomials: exact to rounding).
+
+    ``wrt``: 0 for c_p, 1, 2, 3 for mu, p, c_s.  Evaluate with ``pole_state(...,
+    pi=0)`` for the derivative of the start state.
+    """
     h = 1e-30
-    coefs = pole_coefficients(complex(float(c_p), h), tuple(float(v) for v in params),
-                              lambda n, d: n / d)
+    args = [float(c_p)] + [float(v) for v in params]
+    args[wrt] = complex(args[wrt], h)
+    coefs = pole_coefficients(args[0], tuple(args[1:]), lambda n, d: n / d)
     return [[complex(c).imag / h for c in comp] for comp in coefs]
+
+
+def pole_sensitivity_coefficients(c_p, params):
+    """Series coefficients of d(pole state)/d c_p (for ``pole_offset``)."""
+    return pole_coefficient_derivatives(c_p, params, 0)
 
 
 def pole_state(coefs, s0, pi):

@@ -59,12 +59,27 @@ class MPBackend:
     def norm(self, v):
         return max(abs(t) for t in v) if len(v) else self.zero
 
+    @staticmethod
+    def residual_scale(x):
+        """1: the guard digits absorb the unknowns' magnitude, and the solver's
+        residual checks are absolute."""
+        return 1
+
     def cond(self, J):
         ctx = self.ctx
         try:
             return float(ctx.mnorm(ctx.matrix(J), 1) * ctx.mnorm(ctx.inverse(ctx.matrix(J)), 1))
         except ZeroDivisionError:
             return math.inf
+
+
+def _sensitivity_start(m):
+    """(m, 9, 7) initial sensitivities: unit vectors of the dynamic components, zero
+    for the parameters."""
+    S0 = np.zeros((m, pb.N_STATE, len(gen.JACOBIAN_VARIABLES)))
+    for j, i in enumerate(pb.DYNAMIC):
+        S0[:, i, j] = 1.0
+    return S0
 
 
 class FloatBackend:
@@ -167,10 +182,7 @@ class FloatBackend:
             dS[:, 4:] += Jf[:, 4:]
             return np.concatenate((fy, dS.ravel()))
 
-        S0 = np.zeros((ny, nv))
-        for j, i in enumerate(dyn):
-            S0[i, j] = 1.0
-        Y0 = np.concatenate((np.array([float(v) for v in y0]), S0.ravel()))
+        Y0 = np.concatenate((np.array([float(v) for v in y0]), _sensitivity_start(1)[0].ravel()))
         if self.method == "DOP853":
             Y1 = self._compiled(Y0, t0, t1, params, True)
         else:
@@ -183,14 +195,12 @@ class FloatBackend:
         Returns (ends (m, 9), S (m, 9, 7) or None); raises ArithmeticError if any
         segment failed.
         """
-        from . import dop853
+        from . import dop853  # numba is imported on first use (import numerics stays light)
 
         ny, nv = pb.N_STATE, len(gen.JACOBIAN_VARIABLES)
         Y0 = np.asarray(y0s, dtype=float)
         if variational:
-            S0 = np.zeros((Y0.shape[0], ny, nv))
-            for j, i in enumerate(pb.DYNAMIC):
-                S0[:, i, j] = 1.0
+            S0 = _sensitivity_start(Y0.shape[0])
             Y0 = np.concatenate((Y0, S0.reshape(Y0.shape[0], -1)), axis=1)
         Y1, status = dop853.run_many(Y0, t0s, t1s, params, self.rtol, self.atol,
                                      self.MAX_STEPS, variational)
@@ -221,6 +231,12 @@ class FloatBackend:
 
     def norm(self, v):
         return max(abs(t) for t in v) if len(v) else 0.0
+
+    @staticmethod
+    def residual_scale(x):
+        """The largest head unknown, at least 1: the residual of an exact solution is
+        that times the rounding error (at the disc limit mu ~ 1/rho_D^2)."""
+        return max(1.0, max(abs(float(v)) for v in x[:N_HEAD]))
 
     def cond(self, J):
         return float(np.linalg.cond(linear.dense(J)))
@@ -416,17 +432,11 @@ class ShootingSystem:
             out[dyn] = 0.0
             return out + S[:, :4] @ np.asarray(v, dtype=float)[dyn]
 
-        h = 1e-30
-        lam, cs = x[2], self.params.cs
+        def dstart(wrt):  # d(start state)/d(c_p, mu, p, c_s)[wrt]
+            coefs = pb.pole_coefficient_derivatives(x[3], par, wrt)
+            return np.array(pb.pole_state(coefs, float(s0), 0.0), dtype=float)
 
-        def dstart(c_p, lam_, cs_):
-            p2 = pb.Params(self.constraint, cs_)(lam_, 0.0)
-            st = pb.pole_state(pb.pole_coefficients(c_p, p2, b.q), complex(s0), b.pi)
-            return np.array([v.imag for v in st]) / h
-
-        d_cp = dstart(complex(float(x[3]), h), float(lam), float(cs))
-        d_lam = dstart(float(x[3]), complex(float(lam), h), float(cs))
-        d_cs = dstart(float(x[3]), float(lam), complex(float(cs), h))
+        d_cp, d_lam, d_cs = dstart(0), dstart(1 if self.constraint == "area" else 2), dstart(3)
         f0 = np.array(gen.rhs(*y0, *par, math.sin, math.cos, b.q), dtype=float)
         cols = {3: phi(d_cp), 2: phi(d_lam) + S[:, i_lam], "cs": phi(d_cs) + S[:, 6],
                 4: -phi(f0)}
@@ -553,16 +563,6 @@ class NewtonOutcome:
 DENSE_WP_LIMIT = 40
 
 
-def _scale(b, x):
-    """Residual scale in double precision: the largest head unknown, at least 1 (at the
-    disc limit mu ~ 1/rho_D^2, and the residual of an exact solution is that times the
-    rounding error).  At working precision 1: the guard digits absorb the magnitude,
-    and the solver's residual checks are absolute."""
-    if isinstance(b, MPBackend):
-        return 1
-    return max(1, max(abs(v) for v in x[:N_HEAD]))
-
-
 def _size(J) -> int:
     return J.shape[0] if hasattr(J, "shape") else len(J)
 
@@ -617,7 +617,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         # the Newton step estimates the error of x: below tol, x is the answer and
         # its evaluation is in hand (no further residual needed)
         size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
-        if size <= tol and fnorm <= tol * _scale(b, x):
+        if size <= tol and fnorm <= tol * b.residual_scale(x):
             return NewtonOutcome(x, ev, True, it, "converged", size, J)
         t = b.num(1)
         accepted = False
@@ -644,7 +644,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
         gain = ft / fnorm if fnorm > 0 else 0
         x, ev, fnorm = xt, evt, ft
-        if step <= tol and fnorm <= tol * 1000 * _scale(b, x):
+        if step <= tol and fnorm <= tol * 1000 * b.residual_scale(x):
             return NewtonOutcome(x, ev, True, it, "converged", step, J)
         # refresh the Jacobian when the chord gains too slowly: fewer than two
         # digits a step, or more than five steps still to go at this rate
