@@ -687,7 +687,7 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
     path = root / f"branches-{key}.json"
     if use_cache:  # fail now, not after the trace, when the cache cannot be written
         root.mkdir(parents=True, exist_ok=True)
-        if not os.access(root, os.W_OK):
+        if not sw.writable_dir(root):
             raise PermissionError(f"cache directory {str(root)!r} is not writable")
     if use_cache and path.is_file():
         data = json.loads(path.read_text())

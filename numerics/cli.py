@@ -14,6 +14,7 @@ import re
 import sys
 
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_INTERRUPTED = 130  # 128 + SIGINT
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -318,6 +319,10 @@ def main(argv=None) -> int:
     if ns.command in commands:
         try:
             return commands[ns.command](ns)
+        except KeyboardInterrupt:  # Ctrl-C: one line, the shell's status for SIGINT;
+            # caches hold only finished results (atomic writes)
+            sys.stderr.write(f"ringvesicle {ns.command}: interrupted\n")
+            return EXIT_INTERRUPTED
         except BrokenPipeError:  # the reader went away (e.g. `| head`): no traceback
             import os
 

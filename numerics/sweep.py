@@ -34,6 +34,19 @@ FIELDS = ("constraint", "cs", "r0", "dps", "converged", "theta_dot0", "theta_ddo
           "z_pole", "correct_digits", "status", "message", "seconds")
 
 
+def writable_dir(path) -> bool:
+    """True if a file can be created in the directory ``path`` (a probe file, removed
+    at once: permission bits do not tell, e.g. /proc is "writable" for root)."""
+    try:
+        fd, tmp = tempfile.mkstemp(dir=path, prefix=".ringvesicle-probe.")
+    except OSError:
+        return False
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(tmp)
+    return True
+
+
 def atomic_write(path: pathlib.Path, text: str) -> None:
     """Write ``text`` to ``path`` so that a reader sees the old file or the whole new one."""
     path = pathlib.Path(path)
@@ -92,7 +105,7 @@ def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
         cache.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise pb.InputError("cache", "a writable directory", str(cache)) from exc
-    if not os.access(cache, os.W_OK):
+    if not writable_dir(cache):
         raise pb.InputError("cache", "a writable directory", str(cache))
     rows = []
     r0s = grid(r_from, r_to, points)
@@ -138,7 +151,7 @@ def main(ns) -> int:
         sys.stderr.write("ringvesicle sweep: error: argument --out: expected a file name "
                          f"ending in .csv or .json, got {ns.out!r}\n")
         return 2
-    if out is not None and not (out.parent.is_dir() and os.access(out.parent, os.W_OK)):
+    if out is not None and not (out.parent.is_dir() and writable_dir(out.parent)):
         sys.stderr.write("ringvesicle sweep: error: argument --out: directory "
                          f"{str(out.parent)!r} does not exist or is not writable\n")
         return 2

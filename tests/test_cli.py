@@ -121,3 +121,21 @@ def test_negative_exponent_numbers_are_values(capsys):
     rc = cli.main(["asymptotic", "--regime", "neck", "--constraint", "area", "--cs", "-1e-3",
                    "--r0", "1e-2", "--dps", "15", "--json"])
     assert rc == 0 and json.loads(capsys.readouterr().out)["cs"] == "-1e-3"
+
+
+def test_ctrl_c_ends_with_one_line_and_status_130(tmp_path):
+    """SIGINT during a long solve: one line on stderr, exit status 130, no traceback."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "numerics.cli", "solve", "--constraint",
+                          "area", "--cs", "0", "--r0", "0.9", "--dps", "300"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         cwd=tmp_path)
+    time.sleep(4)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err

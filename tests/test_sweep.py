@@ -70,6 +70,7 @@ def test_sweep_csv_and_bad_inputs(tmp_path):
     (["--out", "x.txt"], "--out"),
     (["--points", "0"], "--points"),
     (["--cache", "/proc/forbidden"], "--cache"),
+    (["--out", "/proc/x.csv"], "--out"),  # permission bits say writable (root): probed
 ])
 def test_sweep_bad_input_one_line(tmp_path, extra, arg):
     cmd = [sys.executable, "-m", "numerics.cli", "sweep", "--constraint", "area", "--cs", "0",
