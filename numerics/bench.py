@@ -490,7 +490,8 @@ def render_table(report) -> str:
     lines = [f"{'scene':<16} {'method':<16} {'dps':>4} {'error':>10} {'seconds':>9}  note"]
     for r in report["rows"]:
         dps = "-" if r["dps"] is None else str(r["dps"])
-        err = "failed" if not r["ok"] else f"{r['error']:.2e}"
+        err = f"{r['error']:.2e}" if r["ok"] else (
+            "not run" if r["note"].startswith("not run") else "failed")
         sec = "-" if not r["ok"] else f"{r['seconds']:.3f}"
         lines.append(f"{r['scene']:<16} {r['method']:<16} {dps:>4} {err:>10} {sec:>9}  "
                      f"{r['note']}")
