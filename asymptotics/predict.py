@@ -22,19 +22,18 @@ precision is never read or changed), or numpy arrays with ``fn=NUMPY``.
 from __future__ import annotations
 
 import functools
-import math
 
 from . import _generated_asymptotic as gen
+from .inputs import InputError, check_inputs
 
 REGIMES = ("neck", "disc")
-SQRT2 = math.sqrt(2.0)
 
 
 class MPFunctions:
     """The namespace the generated functions use, on a private mpmath context."""
 
     def __init__(self, dps: int):
-        import mpmath
+        import mpmath  # one namespace needs mpmath, the other numpy: each loads its own
 
         self.ctx = ctx = mpmath.MPContext()
         ctx.dps = dps
@@ -54,7 +53,7 @@ class NumpyFunctions:
     """The same namespace on numpy (double precision, arrays)."""
 
     def __init__(self):
-        import numpy as np
+        import numpy as np  # see MPFunctions: each namespace loads its own library
 
         self.pi = np.pi
         self.sqrt, self.asinh, self.atan, self.log, self.exp = (
@@ -73,8 +72,6 @@ class NumpyFunctions:
 
 
 def _check(regime, constraint, cs, r0, dps):
-    from numerics.problem import InputError, check_inputs
-
     if regime not in REGIMES:
         raise InputError("regime", "'neck' or 'disc'", regime)
     constraint, csf, r0f, dps = check_inputs(constraint, cs, r0, dps)

@@ -6,7 +6,7 @@ import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import pathlib
 import sys
 
-from numerics.cli import OneLineParser
+from numerics.support.arguments import OneLineParser
 
 
 def parse_out(description: str, argv=None) -> pathlib.Path:

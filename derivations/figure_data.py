@@ -19,8 +19,12 @@ import math
 
 import numpy as np
 
+from asymptotics import _generated_asymptotic as gen
+from asymptotics.predict import _mc, neck_profile, numpy_functions, predict
+from numerics import branches, solve
 from numerics import problem as pb
 from numerics import shooting as sh
+from numerics.branches import limit_shapes as ls
 
 #: samples per shooting segment of a drawn profile
 SAMPLES = 160
@@ -79,8 +83,6 @@ def meridian(constraint, cs, r0, x, layout, samples=SAMPLES) -> dict:
 
 def shape_from_solve(constraint, cs, r0, branch="sphere", dps=15) -> dict:
     """A shape by ``numerics.solve`` (the sphere's curve, or the one from r0 -> 0)."""
-    from numerics import solve
-
     s = solve(constraint, cs, r0, dps=dps, check_digits=False, throw=False, branch=branch)
     if not s.success:
         return {"r0": float(r0), "computed": False, "why": s.message}
@@ -139,10 +141,9 @@ def shape_on_piece(constraint, cs, trace, run, piece, r0) -> dict:
     if not lo <= r0 <= hi:
         return {"r0": float(r0), "computed": False,
                 "why": f"r0 = {r0:g} is outside {where}: [{lo:.4f}, {hi:.4f}]"}
-    from numerics import branches as br
 
     try:
-        x, layout = br.solve_between(
+        x, layout = branches.solve_between(
             lambda r, L: sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, L), seq,
             float(r0), tol_digits=11)
     except ArithmeticError as exc:
@@ -181,8 +182,6 @@ QUANTITIES = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
 
 def trace(constraint, cs, cache_dir=None, use_cache=True) -> dict:
     """The double-precision branch trace (cached by ``numerics.branches``)."""
-    from numerics import branches
-
     return branches.traced_json(constraint, cs, refine=False, points=True,
                                 cache_dir=cache_dir, use_cache=use_cache)
 
@@ -192,8 +191,6 @@ _FAMILIES: dict = {}
 
 def families_of(tr: dict):
     """[(family, its refined events)] of a trace, computed once per trace and process."""
-    from numerics import limit_shapes as ls
-
     key = (tr["constraint"], float(tr["cs"]), tuple(
         (b["start"], b["direction"], len(b.get("points", [])), b["end"].get("r0"))
         for b in tr["branches"]))
@@ -204,7 +201,7 @@ def families_of(tr: dict):
 
 def quantity_curves(tr: dict) -> dict:
     """Every quantity along every curve of a trace, the limit-shape families that continue
-    its closing necks (``numerics.limit_shapes``; flagged ``limit``), and the paper's
+    its closing necks (``numerics.branches.limit_shapes``; flagged ``limit``), and the paper's
     markers."""
     curves = []
     for pts in curves_of(tr):
@@ -234,21 +231,18 @@ def quantity_curves(tr: dict) -> dict:
 def limit_shape_at(constraint, cs, trace, r0) -> dict | None:
     """The limit shape at r0 (central part plus two spheres) when a limit-shape family of
     the trace covers r0; None otherwise."""
-    from numerics import branches as br
-    from numerics import limit_shapes as ls
-
     for fam, _events in families_of(trace):
         rs = [p.r0 for p in fam.points]
         if min(rs) <= r0 <= max(rs):
             q = ls.family_at(fam, r0)
-            x, layout = br.solve_between(
+            x, layout = branches.solve_between(
                 lambda r, L, root=fam.root: ls.LimitSystem(sh.FloatBackend(), constraint, cs, r,
                                                            L, root), fam.points, r0)
             m = meridian(constraint, cs, float(r0), x, layout)
             R = q["sphere_radius"]
             return {"r0": float(r0), "computed": True, "limit": True,
                     "how": "limit shape: the central part and two free spheres "
-                           "(numerics.limit_shapes)",
+                           "(numerics.branches.limit_shapes)",
                     "energy": q["energy"], **m, "sphere_radius": R, "z_neck": q["z_neck"],
                     "sphere_energy_density": (2 / R - cs) ** 2 / 2}
     return None
@@ -324,9 +318,6 @@ def paper_markers(tr: dict, curves) -> list:
 def neck_curvature(constraint, cs, r0, t_max=8.0, n=120) -> dict:
     """Mean curvature k along ell/r0 near the neck: numerics (``solve``) against the
     first-order theory k = k1/r0 (``asymptotics.predict.neck_profile``)."""
-    from asymptotics.predict import neck_profile, numpy_functions
-    from numerics import solve
-
     s = solve(constraint, cs, r0, dps=15, check_digits=False, throw=False)
     t = np.linspace(0.0, t_max, n)
     theory = neck_profile(constraint, cs, r0, t, fn=numpy_functions())
@@ -339,8 +330,6 @@ def neck_curvature(constraint, cs, r0, t_max=8.0, n=120) -> dict:
 
 def neck_shape(constraint, cs, r0, t_max=3.0, n=121) -> dict:
     """The neck profile of a solved shape at small r0 against the catenoid r = r0 cosh(z/r0)."""
-    from numerics import solve
-
     s = solve(constraint, cs, r0, dps=15, check_digits=False, throw=False)
     if not s.success:
         return {"r0": float(r0), "computed": False, "why": s.message}
@@ -359,9 +348,6 @@ def neck_shape(constraint, cs, r0, t_max=3.0, n=121) -> dict:
 def deformed_catenoid(constraint, cs, r0, amplify=1.0, t_max=2.5, n=121) -> dict:
     """First-order deformed catenoid against the catenoid (theory only), the perturbation
     multiplied by ``amplify`` for visibility (as the paper does in Fig. 17)."""
-    from asymptotics import _generated_asymptotic as gen
-    from asymptotics.predict import _mc, numpy_functions
-
     fn = numpy_functions()
     t = np.linspace(-t_max, t_max, n)
     k_q = _mc(constraint, float(cs), fn)["k_q"]
@@ -380,8 +366,6 @@ def deformed_catenoid(constraint, cs, r0, amplify=1.0, t_max=2.5, n=121) -> dict
 def disc_rim(cs, r0) -> dict:
     """The equatorial region near the disc limit with its osculating circle: radius
     rho_D = 1/dotTheta_0 of the numerical shape, and the disc-limit prediction."""
-    from asymptotics.predict import predict
-
     shp = shape_from_solve("area", cs, r0)
     if not shp["computed"]:
         return shp

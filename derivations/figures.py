@@ -21,17 +21,20 @@ and is left out.
 from __future__ import annotations
 
 import argparse  # noqa: F401  (OneLineParser is an argparse parser)
-import hashlib
 import json
 import math
-import os
 import pathlib
 import sys
+import textwrap
 import time
 
+import numpy as np
+
 from derivations import figure_data as fd
+from derivations._out import make_dir, write
 from derivations.tables import _cs_value
-from numerics.cli import OneLineParser
+from numerics.support import cache
+from numerics.support.arguments import OneLineParser
 
 SQ2 = math.sqrt(2)
 # the doubles nearest to 2 sqrt 2 and 2^(4/3), as derivations.tables reads them (so the
@@ -227,39 +230,28 @@ def compute(name: str, spec: dict, ctx: Context) -> dict:
     return data
 
 
-def _source_digest() -> str:
-    """The figure code itself (this module and figure_data): an edit invalidates the cached
-    figure data even without a version bump.  (Traces stay keyed by the version.)"""
-    h = hashlib.sha256()
-    for mod in (sys.modules[__name__], fd):
-        h.update(pathlib.Path(mod.__file__).read_bytes())
-    return h.hexdigest()[:16]
-
-
 def cache_key(name: str, spec: dict) -> str:
-    from numerics import __version__
-
-    blob = json.dumps({"v": __version__, "code": _source_digest(), "figure": name,
-                       "spec": spec}, sort_keys=True, default=repr)
-    return hashlib.sha256(blob.encode()).hexdigest()[:20]
+    """The figure's spec, the library's code digest (``numerics.support.cache.key``) and
+    the figure code itself (this module and figure_data): an edit to any of them
+    invalidates the cached figure data even without a version bump."""
+    return cache.key("figure", {"figure": name, "spec": spec},
+                     sources=(__file__, fd.__file__), length=20)
 
 
 def figure_data(name: str, quick=False, ctx: Context | None = None, cache_dir=None,
                 use_cache=True) -> dict:
     """A figure's data: computed, or read from the on-disk cache (atomic writes, keyed by
     the figure's spec and the package version)."""
-    from numerics import sweep as sw
-
     spec = spec_of(name, quick)
     ctx = ctx or Context(cache_dir, use_cache)
-    root = pathlib.Path(cache_dir or os.environ.get(sw.CACHE_ENV) or sw.DEFAULT_CACHE)
-    path = root / "figures" / f"{name}-{cache_key(name, spec)}.json"
-    if use_cache and path.is_file():
-        return json.loads(path.read_text())
+    path = cache.root(cache_dir) / "figures" / f"{name}-{cache_key(name, spec)}.json"
+    data = cache.read_json(path) if use_cache else None
+    if data is not None:
+        return data
     data = compute(name, spec, ctx)
     if use_cache:
         path.parent.mkdir(parents=True, exist_ok=True)
-        sw.atomic_write(path, json.dumps(data))
+        cache.atomic_write(path, json.dumps(data))
     return data
 
 
@@ -275,13 +267,10 @@ def _plt():
 
 
 def _arr(v):
-    import numpy as np
-
     return np.array([np.nan if t is None else t for t in v], dtype=float)
 
 
 def _colored(ax, x, z, c, norm, cmap, lw=2.0):
-    import numpy as np
     from matplotlib.collections import LineCollection
 
     pts = np.column_stack([x, z])
@@ -299,7 +288,6 @@ def _meridian_quadrants(ax, r, z, e, norm, cmap, lw=2.0):
 
 
 def _energy_norm(panels):
-    import numpy as np
     from matplotlib.colors import Normalize
 
     vals = np.concatenate([_arr(p["energy_density"]) for p in panels if p.get("computed")]
@@ -309,8 +297,6 @@ def _energy_norm(panels):
 
 
 def _not_computed(ax, p):
-    import textwrap
-
     ax.text(0.5, 0.5, "not computed:\n" + textwrap.fill(p.get("why", ""), 28),
             ha="center", va="center", fontsize=7, transform=ax.transAxes)
     ax.set_xticks([])
@@ -330,8 +316,6 @@ def _panel_title(p):
 
 
 def draw_shapes(data, plt):
-    import numpy as np
-
     panels = data["panels"]
     n = len(panels)
     fig, axes = plt.subplots(1, n, figsize=(2.2 * n + 1.2, 3.0), squeeze=False)
@@ -346,7 +330,6 @@ def draw_shapes(data, plt):
         _meridian_quadrants(ax, r, z, e, norm, cmap)
         r0 = p["r0"]
         if p.get("limit"):  # the two free spheres on the closed necks
-            import numpy as np
 
             R, zc = p["sphere_radius"], p["z_neck"] + p["sphere_radius"]
             phi = np.linspace(0, 2 * np.pi, 200)
@@ -392,8 +375,6 @@ def _curve_values(curve, q):
 
 def _plot_curve(ax, x, y, small, color, label):
     """Solid where the neck is open, dashed where it is smaller than SMALL_NECK."""
-    import numpy as np
-
     first = True
     i = 0
     while i < len(x):
@@ -409,8 +390,6 @@ def _plot_curve(ax, x, y, small, color, label):
 
 
 def draw_curves(data, spec, plt):
-    import numpy as np
-
     panels = spec["panels"]
     fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.0), squeeze=False)
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, max(2, len(data["series"]))))
@@ -457,8 +436,6 @@ def draw_curves(data, spec, plt):
 
 
 def draw_neck_k(data, plt):
-    import numpy as np
-
     fig, ax = plt.subplots(figsize=(5.2, 4.0))
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, max(2, len(data["series"]))))
     for color, s in zip(colors, data["series"]):
@@ -499,7 +476,6 @@ def draw_deformed_catenoid(data, plt):
 
 
 def draw_disc_rim(data, plt):
-    import numpy as np
     from matplotlib.colors import Normalize
 
     fig, ax = plt.subplots(figsize=(4.6, 4.4))
@@ -541,8 +517,6 @@ def draw(name: str, data: dict, spec: dict):
 def make(name: str, out: pathlib.Path, quick=False, ctx=None, cache_dir=None,
          use_cache=True) -> list:
     """Compute (or read) and draw one figure; returns the files written."""
-    from derivations._out import write
-
     data = figure_data(name, quick, ctx, cache_dir, use_cache)
     fig, plt = draw(name, data, spec_of(name, quick))
     files = []
@@ -578,7 +552,6 @@ def main(argv=None) -> int:
         sys.stderr.write("error: matplotlib is missing: install the plot extra "
                          "(pip install -e \".[plot]\")\n")
         return 2
-    from derivations._out import make_dir
 
     if not make_dir(ns.out):
         return 2

@@ -18,12 +18,20 @@ Progress goes to stderr, one line per step.
 from __future__ import annotations
 
 import argparse  # noqa: F401  (OneLineParser is an argparse parser)
+import importlib
 import json
+import math
+import os
 import pathlib
 import sys
 import time
 
-from numerics.cli import OneLineParser
+from derivations import figures, tables
+from derivations._out import make_dir, write
+from derivations.captions import CAPTIONS
+from numerics import __version__
+from numerics.support.arguments import OneLineParser
+from numerics.support.cache import CACHE_ENV, DEFAULT_CACHE, atomic_write
 
 FORMULAS = [  # (step, module, files, title)
     ("catenoid", "derivations.catenoid", ["catenoid.tex"],
@@ -38,8 +46,6 @@ TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
 
 def steps(quick: bool) -> list:
     """[(step name, callable(out) -> files)] in the order they run."""
-    from derivations import figures
-
     out = []
     for name, module, files, _title in FORMULAS:
         argv_extra = ["--no-numerics"] if (quick and name == "limits") else []
@@ -52,8 +58,6 @@ def steps(quick: bool) -> list:
 
 def _formula(module, files, extra):
     def run(outdir, cache):
-        import importlib
-
         rc = importlib.import_module(module).main(["--out", str(outdir), *extra])
         if rc:
             raise RuntimeError(f"{module} exited with {rc}")
@@ -66,8 +70,6 @@ def _formula(module, files, extra):
 
 def _tables(quick):
     def run(outdir, cache):
-        from derivations import tables
-
         argv = ["--out", str(outdir), "--cache", str(cache / "tables")]
         if quick:
             argv += ["--quick", "--only", "table2", "table3"]
@@ -81,8 +83,6 @@ def _tables(quick):
 
 def _figure(name, quick):
     def run(outdir, cache):
-        from derivations import figures
-
         return [p.name for p in figures.make(name, outdir, quick, _CTX.get(cache), cache)]
     return run
 
@@ -94,8 +94,6 @@ class _Contexts:
         self._by = {}
 
     def get(self, cache):
-        from derivations import figures
-
         return self._by.setdefault(str(cache), figures.Context(cache))
 
 
@@ -103,8 +101,6 @@ _CTX = _Contexts()
 
 
 def _stamp_key(quick: bool) -> dict:
-    from numerics import __version__
-
     return {"version": __version__, "quick": bool(quick)}
 
 
@@ -124,8 +120,6 @@ def _done(outdir: pathlib.Path, step: str, quick: bool):
 
 
 def _mark(outdir: pathlib.Path, step: str, quick: bool, files, seconds):
-    from numerics.sweep import atomic_write
-
     (outdir / ".done").mkdir(exist_ok=True)
     atomic_write(outdir / ".done" / f"{step}.json", json.dumps(
         {"key": _stamp_key(quick), "files": list(files), "seconds": round(seconds, 2)}))
@@ -147,8 +141,6 @@ def _table_md(rows, table) -> str:
 
 
 def _figure_notes(outdir: pathlib.Path, name: str) -> list:
-    from derivations import figures
-
     try:
         data = json.loads((outdir / f"{name}.json").read_text())
     except (OSError, ValueError):
@@ -165,8 +157,6 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
             notes.append(f"panel {p['label']}: the traced point nearest to {p['marker']} "
                          f"= {p['marker_r0']:.6g} (r0 = {p['r0']:.6g})")
     if data.get("kind") == "deformed_catenoid":
-        import math
-
         z, r, r0 = data["z"][-1], data["r"][-1], data["r0"]
         cat = r0 * math.cosh(z / r0)
         notes.append(f"at height z = {z:.4g} the deformed neck has r = {r:.4g}, the "
@@ -188,11 +178,6 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
 
 
 def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -> pathlib.Path:
-    from derivations import figures, tables
-    from derivations._out import write
-    from derivations.captions import CAPTIONS
-    from numerics import __version__
-
     lines = ["# The paper reproduced by ringvesicle", "",
              f"ringvesicle {__version__}; {'quick set' if quick else 'full set'}; "
              f"{seconds:.0f} s for the steps run this time.",
@@ -242,8 +227,6 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
 
 
 def main(argv=None) -> int:
-    import os
-
     ap = OneLineParser(description="Reproduce the paper's formulas, tables and "
                                  "figures, with an index beside the paper's captions.")
     ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
@@ -259,7 +242,6 @@ def main(argv=None) -> int:
         sys.stderr.write("error: matplotlib is missing: install the plot extra "
                          "(pip install -e \".[plot]\")\n")
         return 2
-    from numerics.sweep import CACHE_ENV, DEFAULT_CACHE
 
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE)
     # every cache of the run (branch runs and traces, table columns, figure data) under one
@@ -274,7 +256,6 @@ def main(argv=None) -> int:
                              f"{', '.join(s for s, _ in all_steps)})\n")
             return 2
         all_steps = [(s, f) for s, f in all_steps if s in ns.only]
-    from derivations._out import make_dir
 
     if not (make_dir(ns.out) and make_dir(cache, "--cache")):
         return 2

@@ -40,7 +40,18 @@ import pathlib
 import sys
 import time
 
-from numerics.cli import OneLineParser
+import mpmath
+
+from asymptotics import _generated_asymptotic as gen
+from asymptotics.predict import MPFunctions
+from derivations import figure_data as fd
+from derivations._out import make_dir, write
+from derivations.figure_data import families_of
+from numerics import branches, solve
+from numerics.branches import refine
+from numerics.support import cache as cachelib
+from numerics.support.arguments import OneLineParser
+from numerics.support.cache import CACHE_ENV, DEFAULT_CACHE
 
 PAPER_NOTE = ("The paper's printed values are typed in below for comparison only; no "
               "computed cell uses them.")
@@ -127,7 +138,7 @@ REASONS = {
     "remnant of the S-bend (f0 drops by 4 between r0 = 0.262 and 0.272)",
     ("table1", "r04"): "where the smooth branches have pinched off (between the two "
     "closing-neck values of the column) the second branch is the family of limit shapes "
-    "with a closed neck (numerics.limit_shapes, double precision): r^a_04 is its energy "
+    "with a closed neck (numerics.branches.limit_shapes, double precision): r^a_04 is its energy "
     "crossing with the original sequence",
     ("table3", "theta_dot0_sc", "0"): "the paper's self-contact values at c_s = 0 fit no "
     "single r0 on the branch: dotTheta_0 = 3.62 would need r0 ~ 1.63, p = -7.56 r0 ~ 1.665, "
@@ -140,10 +151,10 @@ REASONS = {
     "1.73559 (z(l_p) = 0 to the working precision): there the poles have crossed; the "
     "printed r0 = 1.74 is consistent with both",
     ("table4", "r04"): "on the family of limit shapes with a closed neck (past r^v_05; "
-    "numerics.limit_shapes, double precision): where the central pole reaches the "
+    "numerics.branches.limit_shapes, double precision): where the central pole reaches the "
     "equatorial plane and the two necks touch",
     ("table4", "r06"): "the energy crossing of the limit-shape family (past r^v_05; "
-    "numerics.limit_shapes, double precision) with the original sequence",
+    "numerics.branches.limit_shapes, double precision) with the original sequence",
 }
 
 
@@ -155,8 +166,6 @@ for _k in ("area_sc", "energy_sc", "force_over_4pi_sc"):
 
 def _cs_value(text: str, dps: int):
     """c_s of a column at dps + 10 digits: a decimal, 2*sqrt(2) or 2**(4/3)."""
-    import mpmath
-
     ctx = mpmath.MPContext()
     ctx.dps = dps + 10
     special = {"2*sqrt(2)": lambda: 2 * ctx.sqrt(2), "2**(4/3)": lambda: ctx.cbrt(16)}
@@ -185,8 +194,6 @@ def column_table1(cs_text, dps):
     merges into the equatorial waist).  r^a_04: an energy crossing between r^a_01
     and r^a_02 (the second branch against the original sequence).
     """
-    from numerics import branches
-
     cs = float(_cs_value(cs_text, dps))
     bs = branches.trace_branches("area", cs, dps=dps,
                                  runs_cache=branches.shared_runs("area", cs))
@@ -240,11 +247,8 @@ def column_table1(cs_text, dps):
 
 
 def _limit_events(constraint, cs):
-    """Refined events of the limit-shape families of a column (``numerics.limit_shapes``;
+    """Refined events of the limit-shape families of a column (``numerics.branches.limit_shapes``;
     the trace's runs come from the shared run cache, so this re-traces nothing)."""
-    from derivations.figure_data import families_of
-    from numerics import branches
-
     tr = branches.traced_json(constraint, cs, refine=False, points=True)
     # families_of keeps them for the process: the reproduction's figures reuse them
     return [e for _fam, events in families_of(tr) for e in events]
@@ -252,10 +256,6 @@ def _limit_events(constraint, cs):
 
 def _mc_cells(constraint, cs_text, dps):
     """Closed form and numerics at r0 = MC_R0 of the maximum-constriction quantities."""
-    from asymptotics import _generated_asymptotic as gen
-    from asymptotics.predict import MPFunctions
-    from numerics import solve
-
     fn = MPFunctions(dps + 10)
     csm = _cs_value(cs_text, dps)
     f = gen.max_constriction_area if constraint == "area" else gen.max_constriction_volume
@@ -285,12 +285,10 @@ def column_table2(cs_text, dps):
 
 
 def column_table3(cs_text, dps):
-    from numerics import branches, refine
-
     t0 = time.perf_counter()
     cs = float(_cs_value(cs_text, dps))
     run = branches.trace_run("volume", cs, +1)
-    evs = [e for e in branches._events(run.points, "volume", branches.DEFAULT_NECK_THRESHOLD)
+    evs = [e for e in branches.find_events(run.points, "volume", branches.DEFAULT_NECK_THRESHOLD)
            if e["kind"] == "self_contact"]
     out = {}
     sc = None
@@ -322,8 +320,6 @@ def column_table3(cs_text, dps):
 
 
 def column_table4(cs_text, dps):
-    from numerics import branches
-
     cs = float(_cs_value(cs_text, dps))
     bs = branches.trace_branches("volume", cs, dps=dps,
                                  runs_cache=branches.shared_runs("volume", cs))
@@ -383,16 +379,16 @@ COLUMNS = {"table1": column_table1, "table2": column_table2, "table3": column_ta
 # -- cache, rendering, comparison -----------------------------------------------------
 
 def _cached(cache: pathlib.Path, table, cs_text, dps, compute):
-    from numerics import __version__
-    from numerics.sweep import atomic_write
-
-    key = f"{table}-{cs_text}-{dps}-{__version__}".replace("/", "_").replace("*", "x")
-    path = cache / f"{key}.json"
-    if path.is_file():
-        return json.loads(path.read_text())
+    name = f"{table}-{cs_text}-{dps}".replace("/", "_").replace("*", "x")
+    key = cachelib.key("table column", {"table": table, "cs": cs_text, "dps": dps},
+                       sources=(__file__, fd.__file__), length=16)
+    path = cache / f"{name}-{key}.json"
+    col = cachelib.read_json(path)
+    if col is not None:
+        return col
     col = compute(cs_text, dps)
     cache.mkdir(parents=True, exist_ok=True)
-    atomic_write(path, json.dumps(col, indent=1))
+    cachelib.atomic_write(path, json.dumps(col, indent=1))
     return col
 
 
@@ -532,11 +528,9 @@ def main(argv=None) -> int:
     if not 15 <= ns.dps <= 60:
         sys.stderr.write(f"error: argument --dps: expected 15..60, got {ns.dps}\n")
         return 2
-    from derivations._out import make_dir, write
 
     if not make_dir(ns.out):
         return 2
-    from numerics.sweep import CACHE_ENV, DEFAULT_CACHE
 
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE) / "tables"
     chosen = ns.only or sorted(COLUMNS)

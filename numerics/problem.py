@@ -1,4 +1,4 @@
-"""The shape problem: inputs, boundary data at the equator and at the pole.
+"""The shape problem: its unknowns, boundary data at the equator and at the pole.
 
 Unknowns of the shooting (both precisions use this one definition):
 
@@ -19,61 +19,21 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from asymptotics.inputs import (  # noqa: F401  (the problem's inputs, re-exported)
+    CONSTRAINTS,
+    MAX_DPS,
+    MAX_R0_VOLUME,
+    MIN_DPS,
+    SQRT2,
+    InputError,
+    check_inputs,
+)
+
 from . import _generated_shape as gen
 
-CONSTRAINTS = ("area", "volume")
-SQRT2 = math.sqrt(2.0)
-MIN_DPS, MAX_DPS = 15, 1000
-MAX_R0_VOLUME = 3.0  # fixed volume: beyond self-contact (r0 ~ 1.66) the profile self-intersects
 N_STATE = len(gen.STATE_NAMES)
 I_R, I_Z, I_TH, I_P, I_Q, I_A, I_V, I_M, I_E = range(N_STATE)
 DYNAMIC = (I_R, I_TH, I_P, I_Q)  # matched at interior nodes (z only adds up)
-
-
-class InputError(ValueError):
-    """Bad input to a public entry point; the message names the argument."""
-
-    def __init__(self, argument: str, expected: str, got):
-        self.argument = argument
-        self.expected = expected
-        self.got = got
-        super().__init__(f"{argument}: expected {expected}, got {got!r}")
-
-    def cli_line(self, command: str) -> str:
-        """The one line the command line prints for this error."""
-        return (f"ringvesicle {command}: error: argument --{self.argument}: expected "
-                f"{self.expected}, got {self.got!r}\n")
-
-
-def _finite_real(name, value):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise InputError(name, "a real number", value) from None
-    if isinstance(value, bool) or not math.isfinite(x):
-        raise InputError(name, "a finite real number", value)
-    return x
-
-
-def check_inputs(constraint, cs, r0, dps):
-    """Validate the public inputs; returns them normalised (strings kept for r0, cs)."""
-    if constraint not in CONSTRAINTS:
-        raise InputError("constraint", "'area' or 'volume'", constraint)
-    csf = _finite_real("cs", cs)
-    r0f = _finite_real("r0", r0)
-    if r0f <= 0:
-        raise InputError("r0", "r0 > 0", r0)
-    if constraint == "area" and r0f >= SQRT2:
-        raise InputError("r0", "r0 < sqrt(2) for fixed area (the disc limit)", r0)
-    if constraint == "volume" and r0f > MAX_R0_VOLUME:
-        raise InputError("r0", "r0 <= 3 for fixed volume (self-contact is near 1.66)", r0)
-    if isinstance(dps, bool) or not isinstance(dps, int):
-        raise InputError("dps", f"an integer in [{MIN_DPS}, {MAX_DPS}]", dps)
-    if not MIN_DPS <= dps <= MAX_DPS:
-        raise InputError("dps", f"an integer in [{MIN_DPS}, {MAX_DPS}]", dps)
-    if abs(csf) > 50:
-        raise InputError("cs", "|cs| <= 50", cs)
-    return constraint, csf, r0f, dps
 
 
 @dataclass(frozen=True)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
 from typing import Any
+
+import mpmath
 
 # One table of termination messages: status -> message.
 MESSAGES = {
@@ -19,6 +22,20 @@ MESSAGES = {
                              "claimed precision.",
     "digits_short": "converged, but fewer correct digits than requested (see correct_digits).",
 }
+
+
+# The real quantities of a shape, in the order the command line prints them.
+QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
+                 "total_mean_curvature", "energy", "force", "force_scaling", "z_pole", "c_pole")
+
+
+def format_number(v, digits: int) -> str:
+    """A real as text with ``digits`` significant digits (a float or int: its repr)."""
+    if isinstance(v, (int, float)) and not isinstance(v, bool):
+        return repr(v)
+    if mpmath.isnan(v):
+        return "nan"
+    return mpmath.nstr(v, digits, strip_zeros=False, min_fixed=-4, max_fixed=6)
 
 
 @dataclass(frozen=True)
@@ -67,6 +84,30 @@ class Shape:
     @property
     def converged(self) -> bool:
         return self.success
+
+    def to_dict(self) -> dict:
+        """The keys and values of ``ringvesicle solve --json``: reals as strings with
+        ``dps`` significant digits, residuals to 4, notes as a list."""
+        d = self.dps
+        out = {"constraint": self.constraint, "cs": str(self.cs), "r0": str(self.r0),
+               "dps": self.dps, "converged": bool(self.success)}
+        for k in QUANTITY_KEYS:
+            out[k] = format_number(getattr(self, k), d)
+        out["seconds"] = f"{self.seconds:.3f}"
+        out["status"] = self.status
+        out["message"] = self.message
+        cd = self.correct_digits
+        out["correct_digits"] = None if (cd != cd) else f"{cd:.1f}"
+        out["working_dps"] = self.working_dps
+        out["residuals"] = {k: f"{v:.3e}" for k, v in self.residuals.items()}
+        out["folds_before"] = self.folds_before
+        out["first_passage"] = self.first_passage
+        out["notes"] = list(self.notes)
+        return out
+
+    def to_json(self, indent: int | None = 1) -> str:
+        """``to_dict()`` as JSON text (what ``ringvesicle solve --json`` prints)."""
+        return json.dumps(self.to_dict(), indent=indent)
 
     def summary(self) -> dict:
         keys = ("constraint", "cs", "r0", "dps", "converged", "theta_dot0", "theta_ddot0",

@@ -127,6 +127,7 @@ class FloatBackend:
 
     def _run(self, f, t0, t1, Y0, dense):
         """Step scipy's solver from t0 to t1; (end state, OdeSolution or None)."""
+        # scipy's integrators only for the scipy methods (import numerics stays light)
         from scipy.integrate import DOP853, OdeSolution, Radau
 
         if t0 == t1:

@@ -144,7 +144,7 @@ def test_disc_constant_terms_by_richardson():
     the numerics extrapolate to (Richardson in rho_D over 2e-2 .. 2.5e-3, 20 digits).
     The O(1) term of f0/(4 pi) is not derived: the numerics give -0.2322330470..., which
     is 5 sqrt2/4 - 2 to the digits the extrapolation has (identified, not derived)."""
-    from numerics.limit_checks import disc_constants
+    from numerics.tools.limit_checks import disc_constants
 
     c = disc_constants()
     lead = P.disc_at_rho(c["rho_D"][0], 0, dps=30)["energy"]
@@ -165,7 +165,7 @@ def test_disc_next_order_slope_over_two_decades():
     relative errors of ddotTheta_0, f0 and h_B fall like rho_D^2 (h_B with its derived O(1)
     term: like rho_D^2 too), fitted over two decades."""
     from numerics import solve
-    from numerics.limit_checks import r0_of_rho_D
+    from numerics.tools.limit_checks import r0_of_rho_D
 
     rhos, errs = [], {}
     for rho in (1e-2, 1e-3, 1e-4):

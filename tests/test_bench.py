@@ -52,9 +52,9 @@ def test_peers_ran(quick_report):
 
 def test_heyoka_peer_when_installed():
     pytest.importorskip("heyoka")
-    from numerics import bench
+    from numerics.tools import bench
 
-    start = bench._start("area", 0.0, "0.5")
+    start = bench.start_point("area", 0.0, "0.5")
     vals = bench._values(bench.run_heyoka("area", 0.0, "0.5", start))
     ref = bench.reference("area-0.5", 30)
     assert bench._rel_error(vals, ref) < 1e-12

@@ -11,8 +11,9 @@ import time
 
 import pytest
 
-from numerics import branches, refine
+from numerics import branches
 from numerics import shooting as sh
+from numerics.branches import refine
 
 
 @pytest.fixture(scope="module")
@@ -169,7 +170,7 @@ def test_self_contact_of_the_poles_at_dps_30():
     dps 30 the pole height there is below 1e-10 (the paper's printed r^v_sc = 1.66)."""
     run = branches.trace_run("volume", 0.0, +1)
     assert run.end["kind"] == "self_contact"
-    ev = [e for e in branches._events(run.points, "volume", 0.01)
+    ev = [e for e in branches.find_events(run.points, "volume", 0.01)
           if e["kind"] == "self_contact"]
     assert len(ev) == 1 and ev[0]["where"] == "poles"
     sc = refine.refine_event("volume", 0.0, 30, run.points, ev[0]["index"], "self_contact")

@@ -48,15 +48,15 @@ def test_bad_input_one_line_exit_2(argv):
 
 
 def test_not_converged_exit_1(monkeypatch, capsys):
-    import numerics
+    from numerics.cli import commands
 
-    real = numerics.solve
+    real = commands.solve
 
     def failing(*a, **k):
         k["max_iter"] = 1
         return real(*a, **k)
 
-    monkeypatch.setattr(numerics, "solve", failing)
+    monkeypatch.setattr(commands, "solve", failing)  # the solve the command calls
     rc = cli.main(["solve", "--constraint", "area", "--cs", "0", "--r0", "0.5", "--dps", "40",
                    "--json", "--no-check"])
     data = json.loads(capsys.readouterr().out)

@@ -166,7 +166,7 @@ def test_closed_neck_panel_is_a_limit_shape(tmp_path):
     limit shape there (central part plus two free spheres), whose energy lies on the
     limit-shape family; the other panels are smooth shapes on the second branch at
     c_s = 2 sqrt 2."""
-    from numerics import limit_shapes as ls
+    from numerics.branches import limit_shapes as ls
 
     data = figures.figure_data("fig04", cache_dir=tmp_path)
     panels = data["panels"]

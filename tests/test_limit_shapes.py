@@ -1,4 +1,4 @@
-"""Limit shapes with a closed neck (numerics.limit_shapes): the family that joins the
+"""Limit shapes with a closed neck (numerics.branches.limit_shapes): the family that joins the
 closing necks, checked by laws it is not built to satisfy (the kissing condition at its
 ends, energy continuity with the smooth branches, the two force expressions) and against
 the paper's printed (rounded) r^a_04, r^v_04, r^v_06."""
@@ -8,7 +8,7 @@ import math
 import pytest
 
 from numerics import branches
-from numerics import limit_shapes as ls
+from numerics.branches import limit_shapes as ls
 
 
 @pytest.fixture(scope="module")

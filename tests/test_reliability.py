@@ -20,10 +20,12 @@ from numerics import InputError, ShootingError, cli, solve
 
 
 def _refined_self_contact(dps):
-    from numerics import branches, refine
+    from numerics import branches
+    from numerics.branches import refine
 
     run = branches.trace_run("volume", 0.0, +1)
-    ev = [e for e in branches._events(run.points, "volume", 0.01) if e["kind"] == "self_contact"]
+    ev = [e for e in branches.find_events(run.points, "volume", 0.01)
+          if e["kind"] == "self_contact"]
     return refine.refine_event("volume", 0.0, dps, run.points, ev[0]["index"], "self_contact")
 
 

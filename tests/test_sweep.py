@@ -90,7 +90,7 @@ def test_sweep_from_past_sqrt2_names_the_argument(tmp_path):
 
 
 def test_failed_points_are_reported_and_not_cached(tmp_path):
-    from numerics import sweep
+    from numerics.tools import sweep
 
     cache = tmp_path / "c"
     rows = sweep.sweep("area", 0, "0.5", "0.6", 2, 40, check_digits=False, cache_dir=cache)

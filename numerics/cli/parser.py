@@ -1,82 +1,27 @@
-"""Command line: ``ringvesicle solve|asymptotic ...`` (see ``ringvesicle --help``).
-
-Exit status: 0 solved; 1 did not converge (the JSON is still printed, with
-``converged`` false and a message); 2 bad input (one line on stderr naming
-the argument).
-"""
+"""The ``ringvesicle`` argument parser: every command, option and its help text."""
 
 from __future__ import annotations
 
 import argparse
-import json
-import math
-import re
-import sys
 
-EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
-EXIT_INTERRUPTED = 130  # 128 + SIGINT
-
-
-class _OneLineParser(argparse.ArgumentParser):
-    """argparse that reports a usage error as one line and exit status 2.
-
-    Negative numbers in exponent notation (``--cs -1e-3``) are values, not
-    options (argparse's own pattern only knows ``-1`` and ``-1.5``).
-    """
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
-
-    def error(self, message):
-        sys.stderr.write(f"{self.prog}: error: {message}\n")
-        sys.exit(EXIT_BAD_INPUT)
-
-
-OneLineParser = _OneLineParser  # for the derivation scripts
-
-
-def _real(text: str) -> str:
-    """A real number given as text; kept as text so its decimal digits are exact."""
-    try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a real number, got {text!r}") from None
-    if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"expected a finite real number, got {text!r}")
-    return text.strip()
-
-
-def _int(text: str) -> int:
-    try:
-        return int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-
-
-def _existing_dir(text: str) -> str:
-    import os
-
-    if not os.path.isdir(text):
-        raise argparse.ArgumentTypeError(f"expected an existing directory, got {text!r}")
-    return os.path.abspath(text)
+from ..support.arguments import OneLineParser, existing_dir, integer, real
 
 
 def _shape_arguments(parser) -> None:
     """--constraint and --cs, the same for every subcommand that names a shape."""
     parser.add_argument("--constraint", required=True, choices=("area", "volume"),
                         help="fixed area (a = 1, p = 0) or fixed volume (v = 1, mu = 0)")
-    parser.add_argument("--cs", required=True, type=_real,
+    parser.add_argument("--cs", required=True, type=real,
                         help="reduced spontaneous curvature c_s = R_S C_s")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    ap = _OneLineParser(
+    ap = OneLineParser(
         prog="ringvesicle",
         description="Shapes of homogeneous spherical fluid vesicles deformed at the equator "
         "by a rigid ring (reduced units: lengths in units of the sphere radius R_S).",
     )
-    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=_OneLineParser)
+    sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     sp = sub.add_parser(
         "solve",
@@ -86,9 +31,9 @@ def build_parser() -> argparse.ArgumentParser:
         "Exit status 0 solved, 1 not converged, 2 bad input.",
     )
     _shape_arguments(sp)
-    sp.add_argument("--r0", required=True, type=_real,
+    sp.add_argument("--r0", required=True, type=real,
                     help="reduced ring radius r0 = R_0/R_S (0 < r0 < sqrt(2) for fixed area)")
-    sp.add_argument("--dps", type=_int, default=30,
+    sp.add_argument("--dps", type=integer, default=30,
                     help="decimal digits wanted, 15..1000 (default 30); the solve adds guard "
                     "digits and checks its digits against a higher-precision solve")
     sp.add_argument("--json", action="store_true",
@@ -112,8 +57,8 @@ def build_parser() -> argparse.ArgumentParser:
     sa.add_argument("--regime", required=True, choices=("neck", "disc"),
                     help="neck: r0 -> 0 (0 < r0 < 1); disc: r0 -> sqrt(2) (fixed area only)")
     _shape_arguments(sa)
-    sa.add_argument("--r0", required=True, type=_real, help="reduced ring radius r0")
-    sa.add_argument("--dps", type=_int, default=30,
+    sa.add_argument("--r0", required=True, type=real, help="reduced ring radius r0")
+    sa.add_argument("--dps", type=integer, default=30,
                     help="decimal digits of the printed numbers, 15..1000 (default 30)")
     sa.add_argument("--json", action="store_true", help="print one JSON object")
     sa.add_argument("--compare", action="store_true",
@@ -129,10 +74,10 @@ def build_parser() -> argparse.ArgumentParser:
         "it stopped.  Exit status 0 all converged, 1 some did not, 2 bad input.",
     )
     _shape_arguments(sw)
-    sw.add_argument("--from", dest="from_", required=True, type=_real, help="first r0")
-    sw.add_argument("--to", required=True, type=_real, help="last r0")
-    sw.add_argument("--points", type=_int, default=11, help="number of r0 values (default 11)")
-    sw.add_argument("--dps", type=_int, default=30, help="decimal digits (default 30)")
+    sw.add_argument("--from", dest="from_", required=True, type=real, help="first r0")
+    sw.add_argument("--to", required=True, type=real, help="last r0")
+    sw.add_argument("--points", type=integer, default=11, help="number of r0 values (default 11)")
+    sw.add_argument("--dps", type=integer, default=30, help="decimal digits (default 30)")
     sw.add_argument("--out", help="output file, .csv or .json (default: JSON on stdout)")
     sw.add_argument("--cache", help="cache directory for finished points")
     sw.add_argument("--no-check", action="store_true",
@@ -151,7 +96,7 @@ def build_parser() -> argparse.ArgumentParser:
         "some refinement failed, 2 bad input.",
     )
     _shape_arguments(sr)
-    sr.add_argument("--dps", type=_int, default=15,
+    sr.add_argument("--dps", type=integer, default=15,
                     help="digits of the refined folds, events and crossings (default 15)")
     sr.add_argument("--json", action="store_true",
                     help="print one JSON object with folds, crossings, events and branches")
@@ -159,7 +104,7 @@ def build_parser() -> argparse.ArgumentParser:
                     help="with --json: include every continuation point (double precision)")
     sr.add_argument("--no-refine", action="store_true",
                     help="skip the working-precision refinement (double-precision estimates)")
-    sr.add_argument("--neck-threshold", type=_real, default="0.01",
+    sr.add_argument("--neck-threshold", type=real, default="0.01",
                     help="a neck narrower than this counts as small (default 0.01)")
     sr.add_argument("--cache", help="cache directory (default ./.ringvesicle-cache or "
                     "$RINGVESICLE_CACHE)")
@@ -180,15 +125,15 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--scene", action="append", choices=("area-0.5", "volume-1.5", "area-1e-3",
                                                          "area-disc-1e-2"),
                     help="restrict to a scene (repeatable)")
-    sb.add_argument("--dps", type=_int, action="append",
+    sb.add_argument("--dps", type=integer, action="append",
                     help="restrict to these dps (repeatable; default 15 30 50 100 200)")
-    sb.add_argument("--repeats", type=_int, default=None,
+    sb.add_argument("--repeats", type=integer, default=None,
                     help="timed repeats after the warm-up (default 3; --quick: 1)")
     sb.add_argument("--stability", action="store_true",
                     help="also the stability report: r0 = 1e-2..1e-6 (both constraints), "
                     "rho_D = 0.1..1e-4 (fixed area), self-contact, the folds at c_s = 3; "
                     "smallest dps converging, nodes, conditioning, time, fitted growth")
-    sb.add_argument("--before", metavar="DIR", type=_existing_dir,
+    sb.add_argument("--before", metavar="DIR", type=existing_dir,
                     help="also time `solve` (as taylor-mp, up to dps 100) in the checkout "
                     "DIR of an earlier version, in a subprocess: the same solve before a "
                     "change, in the same run")
@@ -198,139 +143,3 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--plot", metavar="FILE",
                     help="also draw error against time (log-log) into FILE (needs matplotlib)")
     return ap
-
-
-def _num(v, digits):
-    import mpmath
-
-    if isinstance(v, (int, float)) and not isinstance(v, bool):
-        return repr(v)
-    if mpmath.isnan(v):
-        return "nan"
-    return mpmath.nstr(v, digits, strip_zeros=False, min_fixed=-4, max_fixed=6)
-
-
-def shape_json(shape) -> dict:
-    d = shape.dps
-    out = {
-        "constraint": shape.constraint,
-        "cs": str(shape.cs),
-        "r0": str(shape.r0),
-        "dps": shape.dps,
-        "converged": bool(shape.success),
-    }
-    for k in ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
-              "total_mean_curvature", "energy", "force", "force_scaling", "z_pole", "c_pole"):
-        out[k] = _num(getattr(shape, k), d)
-    out["seconds"] = f"{shape.seconds:.3f}"
-    out["status"] = shape.status
-    out["message"] = shape.message
-    cd = shape.correct_digits
-    out["correct_digits"] = None if (cd != cd) else f"{cd:.1f}"
-    out["working_dps"] = shape.working_dps
-    out["residuals"] = {k: f"{v:.3e}" for k, v in shape.residuals.items()}
-    out["folds_before"] = shape.folds_before
-    out["first_passage"] = shape.first_passage
-    out["notes"] = list(shape.notes)
-    return out
-
-
-def _cmd_solve(ns) -> int:
-    from . import InputError, solve
-
-    try:
-        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
-                      check_digits=not ns.no_check, branch=ns.branch)
-    except InputError as exc:
-        sys.stderr.write(exc.cli_line("solve"))
-        return EXIT_BAD_INPUT
-    data = shape_json(shape)
-    if ns.json:
-        print(json.dumps(data, indent=1))
-    else:
-        width = max(len(k) for k in data)
-        for k, v in data.items():
-            print(f"{k:<{width}}  {v}")
-    return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
-
-
-def _cmd_asymptotic(ns) -> int:
-    from asymptotics.predict import predict
-
-    from . import InputError, solve
-
-    try:
-        pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps)
-    except InputError as exc:
-        sys.stderr.write(exc.cli_line("asymptotic"))
-        return EXIT_BAD_INPUT
-    data = {"regime": ns.regime, "constraint": ns.constraint, "cs": ns.cs, "r0": ns.r0,
-            "dps": ns.dps}
-    data.update({k: _num(v, ns.dps) for k, v in pred.items()})
-    status = EXIT_OK
-    if ns.compare:
-        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False)
-        data["converged"] = bool(shape.success)
-        data["numeric"] = {k: _num(getattr(shape, k), ns.dps) for k in pred
-                           if hasattr(shape, k)}
-        data["difference"] = {k: _num(getattr(shape, k) - v, 6) for k, v in pred.items()
-                              if hasattr(shape, k)}
-        data["seconds"] = f"{shape.seconds:.3f}"
-        if not shape.success:
-            data["message"] = shape.message
-            status = EXIT_NOT_CONVERGED
-    if ns.json:
-        print(json.dumps(data, indent=1))
-    else:
-        width = max(len(k) for k in pred)
-        print(f"{'quantity':<{width}}  {'asymptotic':<{ns.dps + 8}}" +
-              ("  numeric / difference" if ns.compare else ""))
-        for k in pred:
-            line = f"{k:<{width}}  {data[k]:<{ns.dps + 8}}"
-            if ns.compare and k in data["numeric"]:
-                line += f"  {data['numeric'][k]}  ({data['difference'][k]})"
-            print(line)
-    return status
-
-
-def _cmd_sweep(ns) -> int:
-    from . import sweep
-
-    return sweep.main(ns)
-
-
-def _cmd_branches(ns) -> int:
-    from . import branches
-
-    return branches.main(ns)
-
-
-def _cmd_bench(ns) -> int:
-    from . import bench
-
-    return bench.main(ns)
-
-
-def main(argv=None) -> int:
-    ap = build_parser()
-    ns = ap.parse_args(argv)
-    commands = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "bench": _cmd_bench,
-                "sweep": _cmd_sweep, "branches": _cmd_branches}
-    if ns.command in commands:
-        try:
-            return commands[ns.command](ns)
-        except KeyboardInterrupt:  # Ctrl-C: one line, the shell's status for SIGINT;
-            # caches hold only finished results (atomic writes)
-            sys.stderr.write(f"ringvesicle {ns.command}: interrupted\n")
-            return EXIT_INTERRUPTED
-        except BrokenPipeError:  # the reader went away (e.g. `| head`): no traceback
-            import os
-
-            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-            return EXIT_OK
-    ap.error(f"unknown command {ns.command!r}")  # pragma: no cover
-    return EXIT_BAD_INPUT
-
-
-if __name__ == "__main__":
-    sys.exit(main())

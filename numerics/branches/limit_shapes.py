@@ -37,22 +37,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import branches as br
-from . import continuation as co
-from . import problem as pb
-from . import shooting as sh
+from asymptotics import _generated_asymptotic as gen
+from asymptotics.predict import numpy_functions
+
+from .. import continuation as co
+from .. import problem as pb
+from .. import shooting as sh
+from . import points as br
 
 
 def _fn():
-    from asymptotics.predict import numpy_functions
-
     return numpy_functions()
 
 
 def sphere_radius(constraint, cs, lam, root=0):
     """Radius of a free sphere with the vesicle's multiplier lam (mu or p)."""
-    from asymptotics import _generated_asymptotic as gen
-
     fn = _fn()
     if constraint == "area":
         (R,) = gen.free_quasisphere_area(lam, cs, fn)
@@ -67,8 +66,6 @@ def sphere_radius(constraint, cs, lam, root=0):
 
 
 def pair(cs, R) -> dict:
-    from asymptotics import _generated_asymptotic as gen
-
     return {k: float(v) for k, v in zip(gen.PAIR_NAMES, gen.quasisphere_pair(R, cs, _fn()))}
 
 

@@ -9,6 +9,12 @@ from __future__ import annotations
 
 import math
 
+import mpmath
+
+from asymptotics.predict import predict
+
+from ..solver import solve
+
 NECK_R0S = ("1e-2", "1e-3", "1e-4")
 DISC_R0S = ("1.38", "1.40", "1.41")
 
@@ -30,10 +36,6 @@ def fitted_slope(xs, errs) -> float:
 
 def neck_errors(constraint, cs, r0s=NECK_R0S, dps=15):
     """Errors of the neck predictions at each r0 (numeric minus asymptotic)."""
-    from asymptotics.predict import predict
-
-    from .solver import solve
-
     lam = "mu" if constraint == "area" else "p"
     keys = ("theta_dot0", "theta_ddot0", "force", lam, "energy")
     rows = []
@@ -46,10 +48,6 @@ def neck_errors(constraint, cs, r0s=NECK_R0S, dps=15):
 
 def disc_errors(r0s=DISC_R0S, dps=15):
     """Errors of the disc-limit predictions; x is rho_D = 1/dotTheta_0 of the numerics."""
-    from asymptotics.predict import predict
-
-    from .solver import solve
-
     keys = ("theta_ddot0", "mu", "force", "energy", "ell_p", "z_pole")
     rows, rhos = [], []
     for r0 in r0s:
@@ -88,10 +86,6 @@ def disc_constants(rhos=DISC_RICHARDSON_RHOS, dps=20) -> dict:
     Richardson (Neville) extrapolation to rho = 0 gives C.  The estimate of its error
     is the change when the largest rho is dropped.
     """
-    import mpmath
-
-    from .solver import solve
-
     ctx = mpmath.MPContext()
     ctx.dps = dps + 10
     two = ctx.sqrt(2)

@@ -24,9 +24,11 @@ from __future__ import annotations
 
 import math
 
-from . import problem as pb
-from . import shooting as sh
-from . import solver as sv
+from .. import continuation as co
+from .. import problem as pb
+from .. import shooting as sh
+from .. import solver as sv
+from .points import BranchPoint, point_quantities
 
 # quantities of the shape at a refined fold or event (at the working precision)
 RESULT_KEYS = ("energy", "force", "theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area",
@@ -114,9 +116,6 @@ def _check_on_branch(bracket, head):
 def _on_layout_of(constraint, cs, pts, i, idx):
     """A copy of ``pts`` in which the points ``idx`` are re-expressed on point i's nodes
     (the same shapes; the node states read off their dense profiles)."""
-    from . import branches as br
-    from . import continuation as co
-
     out = list(pts)
     lay = pts[i].layout
     for j in idx:
@@ -124,7 +123,7 @@ def _on_layout_of(constraint, cs, pts, i, idx):
         if p.layout != lay:
             system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, p.r0, p.layout)
             x, _ = co._relayout(system, list(p.x), nodes=lay.nodes)
-            out[j] = br.BranchPoint(p.r0, x, sh.Layout(lay.nodes, lay.s0), p.q)
+            out[j] = BranchPoint(p.r0, x, sh.Layout(lay.nodes, lay.s0), p.q)
     return out
 
 
@@ -316,8 +315,6 @@ def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
     Double precision only: the contact height is the lowest sampled minimum of z on the
     dense profile, good to about 1e-7 in r0 (``CONTACT_DIGITS``), plenty for the tables.
     """
-    from . import branches as br
-
     pts = _on_layout_of(constraint, cs, pts, i, [i, i + 1])
     a, b = pts[i], pts[i + 1]
     lay = a.layout
@@ -335,7 +332,7 @@ def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
             raise RefineError(f"Newton at r0 = {r0:.10g}: {out.status}")
         x = [float(v) for v in out.x]
         solved.append((r0, x))
-        last["q"] = br.point_quantities(constraint, cs, r0, x, lay)
+        last["q"] = point_quantities(constraint, cs, r0, x, lay)
         return last["q"]["z_contact"]
 
     try:

@@ -1,0 +1,43 @@
+"""Branch studies: the curves of shapes through the sphere, their folds, events and
+energy crossings, refined at the working precision, and the limit shapes.
+
+Modules, lowest first: ``points`` (a traced point and its quantities),
+``refine`` (folds, events, crossings at the working precision), ``trace``
+(the continuation runs and what is found along them), ``limit_shapes`` (the
+family with closed necks), ``store`` (traces on disk).  The names below are
+the public face (``from numerics import branches``; ``branches.traced_json``).
+"""
+
+from . import limit_shapes, refine
+from .points import (
+    DEFAULT_DISC_GAP,
+    DEFAULT_NECK_THRESHOLD,
+    DEFAULT_R_MIN,
+    QUANTITY_KEYS,
+    TRACE_DS_MAX,
+    Branch,
+    BranchPoint,
+    BranchSet,
+    point_quantities,
+    profile_features,
+    solve_between,
+)
+from .store import RunCache, cache_key, shared_runs, traced_json
+from .trace import (
+    CLOSURE_SAFETY_DIGITS,
+    MC_START,
+    closure_digits,
+    find_events,
+    gaps,
+    pieces,
+    trace_branches,
+    trace_run,
+)
+
+__all__ = [
+    "DEFAULT_DISC_GAP", "DEFAULT_NECK_THRESHOLD", "DEFAULT_R_MIN", "QUANTITY_KEYS",
+    "TRACE_DS_MAX", "Branch", "BranchPoint", "BranchSet", "point_quantities",
+    "profile_features", "solve_between", "RunCache", "cache_key", "shared_runs",
+    "traced_json", "CLOSURE_SAFETY_DIGITS", "MC_START", "closure_digits", "find_events",
+    "gaps", "pieces", "trace_branches", "trace_run", "limit_shapes", "refine",
+]

@@ -1,0 +1,195 @@
+"""The commands of ``ringvesicle``: each calls one library function and prints.
+
+A command imports the library it needs when it runs (lazily: ``ringvesicle
+solve`` does not load the branch studies, the sweep or the benchmark's peers,
+0.35 s of start-up).  Exit status: 0 done, 1 not converged or a refinement
+failed (the output is still printed), 2 bad input (one line on stderr naming
+the argument)."""
+
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import sys
+
+from asymptotics.predict import predict
+
+from .. import InputError, solve
+from ..result import format_number
+from ..support import cache
+from ..support.arguments import EXIT_BAD_INPUT, EXIT_NOT_CONVERGED, EXIT_OK
+
+
+def _cmd_solve(ns) -> int:
+    try:
+        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
+                      check_digits=not ns.no_check, branch=ns.branch)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("solve"))
+        return EXIT_BAD_INPUT
+    data = shape.to_dict()
+    if ns.json:
+        print(json.dumps(data, indent=1))
+    else:
+        width = max(len(k) for k in data)
+        for k, v in data.items():
+            print(f"{k:<{width}}  {v}")
+    return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
+
+
+def _cmd_asymptotic(ns) -> int:
+
+    try:
+        pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("asymptotic"))
+        return EXIT_BAD_INPUT
+    data = {"regime": ns.regime, "constraint": ns.constraint, "cs": ns.cs, "r0": ns.r0,
+            "dps": ns.dps}
+    data.update({k: format_number(v, ns.dps) for k, v in pred.items()})
+    status = EXIT_OK
+    if ns.compare:
+        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False)
+        data["converged"] = bool(shape.success)
+        data["numeric"] = {k: format_number(getattr(shape, k), ns.dps) for k in pred
+                           if hasattr(shape, k)}
+        data["difference"] = {k: format_number(getattr(shape, k) - v, 6) for k, v in pred.items()
+                              if hasattr(shape, k)}
+        data["seconds"] = f"{shape.seconds:.3f}"
+        if not shape.success:
+            data["message"] = shape.message
+            status = EXIT_NOT_CONVERGED
+    if ns.json:
+        print(json.dumps(data, indent=1))
+    else:
+        width = max(len(k) for k in pred)
+        print(f"{'quantity':<{width}}  {'asymptotic':<{ns.dps + 8}}" +
+              ("  numeric / difference" if ns.compare else ""))
+        for k in pred:
+            line = f"{k:<{width}}  {data[k]:<{ns.dps + 8}}"
+            if ns.compare and k in data["numeric"]:
+                line += f"  {data['numeric'][k]}  ({data['difference'][k]})"
+            print(line)
+    return status
+
+
+def _cmd_sweep(ns) -> int:
+    from ..tools import sweep as sw  # lazy: see the module docstring
+
+    out = pathlib.Path(ns.out) if ns.out else None
+    fmt = "json" if (out is None or out.suffix.lower() == ".json") else "csv"
+    if out is not None and out.suffix.lower() not in (".csv", ".json"):
+        sys.stderr.write("ringvesicle sweep: error: argument --out: expected a file name "
+                         f"ending in .csv or .json, got {ns.out!r}\n")
+        return 2
+    if out is not None and not (out.parent.is_dir() and cache.writable_dir(out.parent)):
+        sys.stderr.write("ringvesicle sweep: error: argument --out: directory "
+                         f"{str(out.parent)!r} does not exist or is not writable\n")
+        return 2
+
+    def progress(i, n, r0, what):
+        sys.stderr.write(f"[{i}/{n}] r0 = {r0}: {what}\n")
+        sys.stderr.flush()
+
+    try:
+        rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps,
+                     check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("sweep"))
+        return 2
+    text = sw.render(rows, fmt)
+    if out is None:
+        sys.stdout.write(text)
+    else:
+        cache.atomic_write(out, text)
+        sys.stderr.write(f"wrote {out} ({len(rows)} points)\n")
+    return 0 if all(r["converged"] for r in rows) else 1
+
+
+def _cmd_branches(ns) -> int:
+    from .. import branches  # lazy: see the module docstring
+
+    def progress(r0):
+        progress.n += 1
+        if progress.n % 10 == 0:
+            sys.stderr.write(f"branches: step {progress.n}, r0 = {r0:.6g}\n")
+            sys.stderr.flush()
+    progress.n = 0
+
+    try:
+        neck = float(ns.neck_threshold)
+        if not (math.isfinite(neck) and 0 < neck < 1):
+            raise InputError("neck-threshold", "a number in (0, 1)", ns.neck_threshold)
+        data = branches.traced_json(ns.constraint, ns.cs, dps=ns.dps, refine=not ns.no_refine,
+                           neck_threshold=neck, points=ns.points, cache_dir=ns.cache,
+                           use_cache=not ns.no_cache, progress=progress)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("branches"))
+        return 2
+    except OSError as exc:
+        sys.stderr.write(f"ringvesicle branches: error: argument --cache: {exc}\n")
+        return 2
+    failed = [d for d in data["folds"] + data["events"] + data["crossings"]
+              if d.get("why") and not d.get("in_gap")]
+    if ns.json:
+        print(json.dumps(data, indent=1))
+    else:
+        print(f"constraint {data['constraint']}, cs = {data['cs']}, dps {data['dps']}, "
+              f"{data['seconds']} s{' (cached)' if data['cached'] else ''}")
+        for title, rows, keys in (("folds", data["folds"], ("kind", "r0", "energy", "force")),
+                                  ("crossings", data["crossings"], ("r0", "energy")),
+                                  ("events", data["events"], ("kind", "r0"))):
+            print(f"{title}:")
+            for d in rows:
+                cells = [f"{k} = {d[k]}" for k in keys if k in d]
+                note = (f"  [{d['digits']} digits]" if d.get("refined") else
+                        f"  [not refined: {d['why']}]" if d.get("why") else
+                        "  [double-precision estimate]")
+                print("  " + ", ".join(cells) + note)
+    return 1 if failed else 0
+
+
+def _cmd_bench(ns) -> int:
+    from ..tools import bench  # lazy: see the module docstring
+
+    opts = dict(bench.QUICK) if ns.quick else {"scenes": None, "dps": bench.FULL_DPS, "repeats": 3,
+                                         "methods": None, "odefun_max_dps": 30}
+    if ns.scene:
+        opts["scenes"] = tuple(ns.scene)
+    if ns.dps:
+        bad = [d for d in ns.dps if not 15 <= d <= 1000]
+        if bad:
+            print(f"ringvesicle bench: error: argument --dps: expected 15..1000, got {bad[0]}",
+                  file=sys.stderr)
+            return 2
+        opts["dps"] = tuple(sorted(set(ns.dps)))
+    if ns.repeats is not None:
+        if ns.repeats < 1:
+            print("ringvesicle bench: error: argument --repeats: expected >= 1, got "
+                  f"{ns.repeats}", file=sys.stderr)
+            return 2
+        opts["repeats"] = ns.repeats
+    report = bench.run(opts["scenes"], opts["dps"], opts["methods"], opts["repeats"],
+                 progress=lambda m: print(m, file=sys.stderr, flush=True),
+                 odefun_max_dps=opts["odefun_max_dps"], before=ns.before)
+    if ns.stability:
+        report["stability"] = bench.stability(quick=ns.quick,
+                                        progress=lambda m: print(m, file=sys.stderr, flush=True))
+    report["growth"] = bench.growth_exponents(report["rows"], report.get("stability", []))
+    if ns.plot:
+        if not bench.plot(report, ns.plot):
+            print("matplotlib is not installed (pip install 'ringvesicle[plot]'): no plot",
+                  file=sys.stderr)
+    if ns.json:
+        print(json.dumps(report, indent=1, default=str))
+    else:
+        print(bench.render_table(report))
+        if "stability" in report:
+            print()
+            print(bench.render_stability(report["stability"], report["growth"]))
+    return 0
+
+
+COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
+            "branches": _cmd_branches, "bench": _cmd_bench}
