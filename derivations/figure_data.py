@@ -81,17 +81,25 @@ def meridian(constraint, cs, r0, x, layout, samples=SAMPLES) -> dict:
             "ell_p": float(x[4]), "z_pole": float(z_pole)}
 
 
+def _summary(s) -> dict:
+    """The shape's ``to_dict()`` without its wall time (figure data are reproducible)."""
+    return {k: v for k, v in s.to_dict().items() if k != "seconds"}
+
+
 def shape_from_solve(constraint, cs, r0, branch="sphere", dps=15) -> dict:
     """A shape by ``numerics.solve`` (the sphere's curve, or the one from r0 -> 0)."""
     s = solve(constraint, cs, r0, dps=dps, check_digits=False, throw=False, branch=branch)
     if not s.success:
-        return {"r0": float(r0), "computed": False, "why": s.message}
+        return {"r0": float(r0), "computed": False, "why": s.message, "solve": _summary(s)}
     layout = s.profile.system.layout
     x = [float(v) for v in s.profile.x]
     out = meridian(constraint, cs, float(r0), x, layout)
+    # ``solve``: the shape's summary with the keys of `ringvesicle solve --json` and its
+    # notes (e.g. past self-contact), shown beside the figure
     return {"r0": float(r0), "computed": True, "how": f"solve(branch={branch!r})",
             "energy": float(s.energy), "force": float(s.force),
-            "theta_dot0": float(s.theta_dot0), **out}
+            "theta_dot0": float(s.theta_dot0), "notes": list(s.notes), "solve": _summary(s),
+            **out}
 
 
 def runs_of(trace: dict) -> dict:

@@ -156,6 +156,8 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
         elif p.get("marker"):
             notes.append(f"panel {p['label']}: the traced point nearest to {p['marker']} "
                          f"= {p['marker_r0']:.6g} (r0 = {p['r0']:.6g})")
+        for n in p.get("notes", []):  # the solve's own notes (e.g. past self-contact)
+            notes.append(f"panel {p['label']}: {n}")
     if data.get("kind") == "deformed_catenoid":
         z, r, r0 = data["z"][-1], data["r"][-1], data["r0"]
         cat = r0 * math.cosh(z / r0)

@@ -24,6 +24,9 @@ MESSAGES = {
 }
 
 
+# The checks every converged result passes (``Shape.residuals``), in a fixed order.
+RESIDUAL_NAMES = ("matching", "constraint", "hamiltonian_equator", "hamiltonian_nodes",
+                  "force_agreement")
 # The real quantities of a shape, in the order the command line prints them.
 QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
                  "total_mean_curvature", "energy", "force", "force_scaling", "z_pole", "c_pole")
@@ -80,6 +83,7 @@ class Shape:
     unknowns: tuple
     profile: Any = field(repr=False, compare=False, default=None)
     notes: tuple = ()
+    branch: str = "sphere"
 
     @property
     def converged(self) -> bool:
@@ -100,6 +104,7 @@ class Shape:
         out["correct_digits"] = None if (cd != cd) else f"{cd:.1f}"
         out["working_dps"] = self.working_dps
         out["residuals"] = {k: f"{v:.3e}" for k, v in self.residuals.items()}
+        out["branch"] = self.branch
         out["folds_before"] = self.folds_before
         out["first_passage"] = self.first_passage
         out["notes"] = list(self.notes)

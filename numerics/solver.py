@@ -241,7 +241,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
             cont.message += ("; the curve that reaches r0 -> 0 is solve(..., "
                              "branch='max_constriction')")
         return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
-                       t_start, throw)
+                       t_start, throw, branch)
     xf, layout = cont.point.x, cont.point.layout
     # Double-precision Jacobian at the double-precision solution: Newton's start.
     fsys = sh.ShootingSystem(sh.FloatBackend(), constraint, csf, r0f, layout)
@@ -265,10 +265,10 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         out = sh.newton_ladder(system_at, xf, dps + 2, wp, J0, max_iter=max_iter)
     except StepLimitError as exc:
         return _failed(constraint, cs, r0, dps, wp, "integration_failed", str(exc), t_start,
-                       throw)
+                       throw, branch)
     if not out.converged:
         return _failed(constraint, cs, r0, dps, wp, out.status, MESSAGES[out.status], t_start,
-                       throw)
+                       throw, branch)
     q = _quantities(ctx, system, out.x, out.evaluation)
 
     correct = math.nan
@@ -313,7 +313,8 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         residuals={k: float(v) for k, (v, _tol) in residuals.items()},
         correct_digits=correct, seconds=time.perf_counter() - t_start, status=status,
         message=message, success=success, first_passage=True, folds_before=cont.folds,
-        n_nodes=len(layout.nodes), unknowns=tuple(out.x), profile=profile, notes=tuple(notes))
+        n_nodes=len(layout.nodes), unknowns=tuple(out.x), profile=profile, notes=tuple(notes),
+        branch=branch)
     if not success and throw:
         raise ShootingError(res)
     return res
@@ -334,7 +335,7 @@ def _residual_checks(ctx, q, dps, wp, r0):
     }
 
 
-def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw):
+def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw, branch="sphere"):
     nan = mpmath.mpf("nan")
     res = Shape(
         constraint=constraint, cs=cs, r0=r0, dps=dps, working_dps=wp, theta_dot0=nan,
@@ -342,7 +343,8 @@ def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw):
         total_mean_curvature=nan, energy=nan, force=nan, force_scaling=nan, z_pole=nan,
         c_pole=nan, residuals={}, correct_digits=0.0, seconds=time.perf_counter() - t_start,
         status=status, message=message if message else MESSAGES[status], success=False,
-        first_passage=False, folds_before=0, n_nodes=0, unknowns=(), profile=None)
+        first_passage=False, folds_before=0, n_nodes=0, unknowns=(), profile=None,
+        branch=branch)
     if throw:
         raise ShootingError(res)
     return res

@@ -47,7 +47,7 @@ def test_sweep_killed_midway_resumes_without_recomputing(tmp_path):
     assert not (tmp_path / "out.json").exists()
     again = _sweep(tmp_path, cache, tmp_path / "out.json")
     assert again.returncode == 0, again.stderr
-    assert again.stderr.count(": cached") == len(finished)
+    assert again.stderr.count("(cached)") == len(finished)
     for name, text in finished.items():  # finished points untouched (same writer pid)
         assert (cache / name).read_text() == text
     assert _rows(tmp_path / "out.json") == _rows(tmp_path / "ref.json")
@@ -100,3 +100,35 @@ def test_failed_points_are_reported_and_not_cached(tmp_path):
                        cache_dir=cache)
     assert rows[0]["converged"] is False and "turns" in rows[0]["message"]
     assert len(list(cache.glob("*.json"))) == 2
+
+
+def test_a_row_is_the_solve_json_and_keeps_its_notes(tmp_path):
+    """Issue 14.1: past self-contact (fixed volume, c_s = 0, r0 = 1.7) `solve` notes that
+    the poles have crossed; the sweep's row, its CSV line and its progress line say so."""
+    from numerics import solve
+    from numerics.tools import sweep
+
+    lines = []
+    rows = sweep.sweep("volume", 0, "1.6", "1.7", 2, 15, check_digits=False,
+                       cache_dir=tmp_path / "c",
+                       progress=lambda i, n, r0, row, cached: lines.append(row["notes"]))
+    direct = solve("volume", 0, "1.7", 15, check_digits=False, throw=False).to_dict()
+    assert set(rows[1]) == set(direct)  # every key of `solve --json`, c_pole and all
+    for k in ("c_pole", "residuals", "working_dps", "notes", "branch"):
+        assert rows[1][k] == direct[k], k
+    assert not rows[0]["notes"] and any("z_pole < 0" in n for n in rows[1]["notes"])
+    assert lines[1] == rows[1]["notes"]
+    # CSV: one column per residual, the notes in one column; reads back
+    import csv
+    import io
+
+    back = list(csv.DictReader(io.StringIO(sweep.render(rows, "csv"))))
+    assert "z_pole < 0" in back[1]["notes"] and back[0]["notes"] == ""
+    assert float(back[1]["residual_matching"]) == float(direct["residuals"]["matching"])
+    assert back[1]["c_pole"] == direct["c_pole"]
+    # and the command line's progress line flags it
+    p = subprocess.run([sys.executable, "-m", "numerics.cli", "sweep", "--constraint", "volume",
+                        "--cs", "0", "--from", "1.7", "--to", "1.7", "--points", "1", "--dps",
+                        "15", "--no-check", "--cache", str(tmp_path / "c")],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 0 and "note: z_pole < 0" in p.stderr and "(cached)" in p.stderr

@@ -88,13 +88,17 @@ def _cmd_sweep(ns) -> int:
                          f"{str(out.parent)!r} does not exist or is not writable\n")
         return 2
 
-    def progress(i, n, r0, what):
-        sys.stderr.write(f"[{i}/{n}] r0 = {r0}: {what}\n")
+    def progress(i, n, r0, row, cached):
+        line = f"[{i}/{n}] r0 = {r0}: {row['status']}{' (cached)' if cached else ''}"
+        if row.get("notes"):
+            line += "; note: " + "; ".join(row["notes"])
+        sys.stderr.write(line + "\n")
         sys.stderr.flush()
 
     try:
         rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps,
-                     check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress)
+                        check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress,
+                        branch=ns.branch)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("sweep"))
         return 2

@@ -82,6 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--cache", help="cache directory for finished points")
     sw.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision digit check of each point")
+    sw.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
+                    help="which curve each point is on, as for `ringvesicle solve --branch`")
 
     sr = sub.add_parser(
         "branches",
