@@ -33,6 +33,7 @@ import numpy as np
 from derivations import figure_data as fd
 from derivations._out import make_dir, write
 from derivations.tables import _cs_value
+from numerics import drawing
 from numerics.support import cache
 from numerics.support.arguments import OneLineParser
 
@@ -270,30 +271,13 @@ def _arr(v):
     return np.array([np.nan if t is None else t for t in v], dtype=float)
 
 
-def _colored(ax, x, z, c, norm, cmap, lw=2.0):
-    from matplotlib.collections import LineCollection
-
-    pts = np.column_stack([x, z])
-    segs = np.stack([pts[:-1], pts[1:]], axis=1)
-    lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=lw)
-    lc.set_array(0.5 * (c[:-1] + c[1:]))
-    ax.add_collection(lc)
-    return lc
-
-
-def _meridian_quadrants(ax, r, z, e, norm, cmap, lw=2.0):
-    for sx in (1, -1):
-        for sz in (1, -1):
-            _colored(ax, sx * r, sz * z, e, norm, cmap, lw)
+_colored = drawing.colored_line
+_meridian_quadrants = drawing.meridian_quadrants
 
 
 def _energy_norm(panels):
-    from matplotlib.colors import Normalize
-
-    vals = np.concatenate([_arr(p["energy_density"]) for p in panels if p.get("computed")]
-                          or [np.array([0.0, 1.0])])
-    vals = vals[np.isfinite(vals)]
-    return Normalize(0.0, float(np.percentile(vals, 99)) or 1.0)
+    vals = [_arr(p["energy_density"]) for p in panels if p.get("computed")]
+    return drawing.energy_norm(np.concatenate(vals) if vals else [0.0, 1.0])
 
 
 def _not_computed(ax, p):
@@ -346,7 +330,7 @@ def draw_shapes(data, plt):
             ax.set_xlim(-lim * 1.6, lim * 1.6)
             ax.set_ylim(-lim, lim)
         else:
-            ax.plot([r0, -r0], [0, 0], "o", color="crimson", ms=3)
+            drawing.ring(ax, r0, ms=3)
             ext = max(float(np.nanmax(r)), float(np.nanmax(np.abs(z)))) * 1.08
             ax.set_xlim(-ext, ext)
             ax.set_ylim(-ext, ext)

@@ -671,7 +671,8 @@ RUNG_GUARD_DIGITS = 6
 
 
 def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
-                  start_digits: float = 12.0, max_iter: int = 40) -> NewtonOutcome:
+                  start_digits: float = 12.0, max_iter: int = 40,
+                  progress=None) -> NewtonOutcome:
     """Newton climbing in precision: chord steps with the double-precision ``J0``
     whose residuals are computed at only the digits the step can reach, then
     ``newton`` at the working precision ``wp`` for the last digits.
@@ -680,8 +681,10 @@ def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
     from x with d correct digits reaches about d + g (g measured from successive
     steps), so its residual is computed at d + g + RUNG_GUARD_DIGITS: the early
     rungs cost a fraction of a working-precision pass (the Taylor order and the
-    integer sizes both shrink with the digits).
+    integer sizes both shrink with the digits).  ``progress(text)``, if given, hears of
+    each rung.
     """
+    say = progress or (lambda text: None)
     x = list(x0)
     digits = start_digits
     gain = CHORD_GAIN_DIGITS
@@ -692,6 +695,7 @@ def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
         p = int(math.ceil(digits + gain + RUNG_GUARD_DIGITS))
         if digits + gain + 2 >= tol_digits or p >= wp:
             break
+        say(f"Newton: chord step with the residual at {p} digits")
         system = make_system(p)
         b = system.b
         xs = [b.num(v) for v in x]
@@ -716,6 +720,7 @@ def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
         x = [xi + b.num(float(d)) for xi, d in zip(xs, dx)]
         last_size = size
         digits = (-math.log10(size) if size > 0 else digits) + gain
+    say(f"Newton: at the working precision, {wp} digits")
     out = newton(make_system(wp), x, tol_digits, J0, max_iter=max_iter)
     out.iterations += rungs
     return out

@@ -19,6 +19,7 @@ from . import _generated_shape as gen
 from . import continuation as co
 from . import problem as pb
 from . import shooting as sh
+from .profile import Profile
 from .result import MESSAGES, Shape, ShootingError
 from .taylor import StepLimitError, TaylorIntegrator
 
@@ -109,65 +110,6 @@ def _agreement_digits(q1, q2, cap):
     return max(0.0, worst)
 
 
-class _Profile:
-    """Dense profile: state (integrals from the equator) at any ell in [0, ell_p]."""
-
-    def __init__(self, ctx, system, x, dps, totals):
-        self.ctx, self.dps = ctx, dps
-        self.system = system
-        self.x = x
-        self.segments = []
-        offset = [ctx.zero] * len(gen.STATE_NAMES)
-        bounds = [ctx.zero] + [ctx.mpf(v) for v in system.layout.nodes]
-        for j, key in enumerate(system.segment_keys()[:-1]):
-            y, seg = system.run_segment(key, x, dense=True)
-            self.segments.append((bounds[j], bounds[j + 1], seg, list(offset)))
-            offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
-        y, seg = system.run_segment("pole", x, dense=True)
-        self.pole_seg = seg
-        self.ell_p = x[4]
-        self.s0 = ctx.mpf(system.layout.s0)
-        self.coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
-        self.ell_K = bounds[-1]
-        # integrals at the pole (from the converged evaluation, not recomputed)
-        self.pole_totals = [totals.get(i, ctx.zero) for i in range(len(gen.STATE_NAMES))]
-
-    def __call__(self, ell):
-        ctx = self.ctx
-        ell = ctx.mpf(ell)
-        slack = ctx.mpf(10) ** (-self.dps) * 10  # ell_p as printed is rounded to dps
-        if ell < -slack or ell > self.ell_p + slack:
-            raise ValueError(f"ell: expected 0 <= ell <= ell_p = {ctx.nstr(self.ell_p, 8)}")
-        ell = min(max(ell, ctx.zero), self.ell_p)
-        for lo, hi, seg, off in self.segments:
-            if lo <= ell <= hi:
-                y = seg(ell)
-                return [y[i] + off[i] if i not in pb.DYNAMIC else y[i] for i in range(len(y))]
-        # pole side: integrals relative to the pole, shift by the totals
-        if ell >= self.ell_p - self.s0:
-            y = pb.pole_state(self.coefs, self.ell_p - ell, ctx.pi)
-        else:
-            y = self.pole_seg(ell)
-        tot = self.pole_totals
-        return [y[i] + tot[i] if i not in pb.DYNAMIC else y[i] for i in range(len(y))]
-
-    def quantities(self, ell):
-        """dict with r, z, Theta, kappa, mean curvature k, energy densities at ell."""
-        y = self(ell)
-        ctx = self.ctx
-        r, z, th, P = y[pb.I_R], y[pb.I_Z], y[pb.I_TH], y[pb.I_P]
-        if r == 0:
-            kappa = 2 * self.x[3] - self.system.params.cs
-        else:
-            kappa = P / r
-        return {"ell": ctx.mpf(ell), "r": r, "z": z, "Theta": th, "kappa": kappa,
-                "k": kappa + self.system.params.cs,
-                # per unit area, scaled by k_B / R_S^2: kappa^2 / 2
-                "energy_density": kappa**2 / 2,
-                # d h_B / d ell: kappa^2 r / 4
-                "energy_per_length": kappa**2 * r / 4}
-
-
 def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool = True,
           check_digits: bool = True, guard: int | None = None, max_iter: int = 40,
           progress=None, branch: str = "sphere") -> Shape:
@@ -190,6 +132,9 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     check_digits : bool
         Re-solve at ``CHECK_EXTRA_DIGITS`` more digits and report how many
         digits agree (``correct_digits``).  Off, ``correct_digits`` is NaN.
+    progress : callable(str), optional
+        Told what the solve is doing, one short line at a time (the continuation's r0,
+        the Newton rungs, the digit check); the command line prints them on stderr.
     branch : {"sphere", "max_constriction"}
         "sphere" (default): the first passage through r0 of the curve through the
         sphere r0 = 1.  "max_constriction": the curve that reaches r0 -> 0, found by
@@ -230,16 +175,21 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         raise pb.InputError("branch", "'sphere' or 'max_constriction'", branch)
     if branch == "max_constriction" and r0f >= 1:
         raise pb.InputError("r0", "r0 < 1 on the maximum-constriction curve", r0)
+    say = progress or (lambda text: None)
+
+    def along(value):
+        say(f"continuation: {'r0' if branch == 'sphere' else 'r0 or c_s'} = {value:.6g}")
+
     if branch == "sphere":
-        cont = co.follow_to(constraint, csf, r0f, progress=progress)
+        cont = co.follow_to(constraint, csf, r0f, progress=along)
     else:
-        cont = co.follow_max_constriction(constraint, csf, r0f, progress=progress)
+        cont = co.follow_max_constriction(constraint, csf, r0f, progress=along)
         notes.append("on the curve that reaches r0 -> 0 (continued in c_s at fixed r0 from "
                      f"c_s = {min(csf, co.CS_SIMPLE):g})")
     if not cont.success:
         if branch == "sphere" and cont.folds and r0f < 1:
-            cont.message += ("; the curve that reaches r0 -> 0 is solve(..., "
-                             "branch='max_constriction')")
+            cont.message += ("; the curve that reaches r0 -> 0 is the branch "
+                             "max_constriction (command line: --branch max_constriction)")
         return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
                        t_start, throw, branch)
     xf, layout = cont.point.x, cont.point.layout
@@ -262,7 +212,9 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         return systems[digits]
 
     try:
-        out = sh.newton_ladder(system_at, xf, dps + 2, wp, J0, max_iter=max_iter)
+        say(f"continuation reached r0 with {len(layout.nodes)} interior nodes")
+        out = sh.newton_ladder(system_at, xf, dps + 2, wp, J0, max_iter=max_iter,
+                               progress=say)
     except StepLimitError as exc:
         return _failed(constraint, cs, r0, dps, wp, "integration_failed", str(exc), t_start,
                        throw, branch)
@@ -274,6 +226,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     correct = math.nan
     if check_digits:
         wp2 = wp + CHECK_EXTRA_DIGITS
+        say(f"digit check: an independent Newton at {wp2} digits")
         ctx2, system2 = _mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
         out2 = sh.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
                             max_iter=max_iter)
@@ -296,7 +249,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     if q["z_pole"] < 0:
         notes.append("z_pole < 0: the poles have crossed (past self-contact); the profile "
                      "self-intersects and is not a physical vesicle")
-    profile = _Profile(ctx, system, out.x, dps, out.evaluation.totals)
+    profile = Profile(ctx, system, out.x, dps, out.evaluation.totals)
 
     ctx_out = _context(dps)
 

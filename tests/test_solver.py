@@ -171,6 +171,6 @@ def test_folded_branch_and_the_curve_to_max_constriction():
     assert "after turning at 0.55" in path.message
     s = solve("area", 3, "0.4", dps=20, check_digits=False, throw=False)
     assert not s.success and s.status == "continuation_failed"
-    assert "branch='max_constriction'" in s.message
+    assert "--branch max_constriction" in s.message  # the form a CLI user types
     s = solve("area", 3, "0.4", dps=20, check_digits=False, branch="max_constriction")
     assert s.success and s.residuals["force_agreement"] < 1e-18

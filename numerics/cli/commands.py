@@ -8,33 +8,119 @@ the argument)."""
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 import math
 import pathlib
+import re
 import sys
+import time
 
 from asymptotics.predict import predict
 
-from .. import InputError, solve
-from ..result import format_number
+from .. import InputError, drawing, solve
+from ..profile import ProfileSample
+from ..result import QUANTITY_MEANING, format_number
 from ..support import cache
 from ..support.arguments import EXIT_BAD_INPUT, EXIT_NOT_CONVERGED, EXIT_OK
 
 
+def progress_printer(ns, command: str):
+    """A progress callback printing ``ringvesicle COMMAND: text`` on stderr, at most every
+    PROGRESS_INTERVAL seconds (and each new kind of step), or None when progress is off
+    (--quiet, or stderr is not a terminal and --progress was not given)."""
+    if getattr(ns, "quiet", False) or not (getattr(ns, "progress", False)
+                                           or sys.stderr.isatty()):
+        return None
+    last = {"t": -math.inf, "kind": None}
+
+    def say(text: str) -> None:
+        now = time.monotonic()
+        kind = re.sub(r"[-+.\de]+", "#", text)  # the same line with other numbers
+        if kind != last["kind"] or now - last["t"] >= PROGRESS_INTERVAL:
+            sys.stderr.write(f"ringvesicle {command}: {text}\n")
+            sys.stderr.flush()
+            last["t"], last["kind"] = now, kind
+    return say
+
+
+PROGRESS_INTERVAL = 1.0  # seconds between two progress lines of the same kind
+
+
+def _text(v) -> str:
+    """A value as a reader wants it: no Python syntax."""
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    if v is None:
+        return "-"
+    return str(v)
+
+
+def render_shape_text(d: dict) -> str:
+    """The solve result for a reader: a head line, the quantities with their meaning, the
+    residuals, the notes (``--json`` gives the same as one JSON object)."""
+    which = "area (a = 1)" if d["constraint"] == "area" else "volume (v = 1)"
+    checked = (f"{d['correct_digits']} of {d['dps']} digits checked" if d["correct_digits"]
+               else "digits not checked")
+    lines = [f"fixed {which}, c_s = {d['cs']}, r0 = {d['r0']}, branch {d['branch']}: "
+             f"{d['status']} ({checked}; working precision {d['working_dps']} digits; "
+             f"{d['seconds']} s)", f"  {d['message']}"]
+    width = max(len(k) for k in QUANTITY_MEANING)
+    vw = max(len(_text(d[k])) for k in QUANTITY_MEANING)
+    for k, meaning in QUANTITY_MEANING.items():
+        lines.append(f"{k:<{width}}  {_text(d[k]):<{vw}}  {meaning}")
+    res = ", ".join(f"{k} {v}" for k, v in d["residuals"].items()) or "none (not converged)"
+    lines.append(f"residuals: {res}")
+    if d["folds_before"]:
+        lines.append(f"the curve turns {d['folds_before']} time(s) before r0: this is its "
+                     "first passage")
+    lines.append("notes: " + ("; ".join(d["notes"]) if d["notes"] else "none"))
+    return "\n".join(lines)
+
+
+def write_profile_csv(shape, path, samples: int) -> None:
+    """The profile at ``samples`` points: ell, r, z, Theta, kappa, k, energy_density."""
+    s = shape.profile.sample(samples)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(ProfileSample._fields)
+    for row in zip(*s):
+        w.writerow([repr(float(v)) for v in row])
+    cache.atomic_write(path, buf.getvalue())
+
+
 def _cmd_solve(ns) -> int:
+    if ns.samples < 2 or ns.samples > 100000:
+        sys.stderr.write("ringvesicle solve: error: argument --samples: expected an integer "
+                         f"in [2, 100000], got {ns.samples}\n")
+        return EXIT_BAD_INPUT
+    if ns.plot:
+        try:
+            drawing.pyplot()
+        except ImportError as exc:
+            sys.stderr.write(f"ringvesicle solve: error: argument --plot: {exc}\n")
+            return EXIT_BAD_INPUT
     try:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
-                      check_digits=not ns.no_check, branch=ns.branch)
+                      check_digits=not ns.no_check, branch=ns.branch,
+                      progress=progress_printer(ns, "solve"))
     except InputError as exc:
         sys.stderr.write(exc.cli_line("solve"))
         return EXIT_BAD_INPUT
     data = shape.to_dict()
-    if ns.json:
-        print(json.dumps(data, indent=1))
-    else:
-        width = max(len(k) for k in data)
-        for k, v in data.items():
-            print(f"{k:<{width}}  {v}")
+    print(json.dumps(data, indent=1) if ns.json else render_shape_text(data))
+    if shape.profile is not None:  # converged (also when short of digits: it says so)
+        if ns.profile:
+            write_profile_csv(shape, ns.profile, ns.samples)
+            sys.stderr.write(f"wrote {ns.profile} ({ns.samples} points)\n")
+        if ns.plot:
+            ax = shape.plot(n=ns.samples)
+            ax.figure.savefig(ns.plot, dpi=150, bbox_inches="tight")
+            drawing.pyplot().close(ax.figure)
+            sys.stderr.write(f"wrote {ns.plot}\n")
+    elif ns.profile or ns.plot:
+        sys.stderr.write("ringvesicle solve: no shape to write (not converged)\n")
     return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
 
 

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 
-from ..support.arguments import OneLineParser, existing_dir, integer, real
+from ..result import QUANTITY_MEANING
+from ..support.arguments import OneLineParser, existing_dir, integer, output_file, real
+from ..support.version import __version__
 
 
 def _shape_arguments(parser) -> None:
@@ -15,12 +17,27 @@ def _shape_arguments(parser) -> None:
                         help="reduced spontaneous curvature c_s = R_S C_s")
 
 
+QUANTITIES_HELP = "what is printed (lengths in units of R_S, energies in k_B):\n" + "\n".join(
+    f"  {k:<21} {v}" for k, v in QUANTITY_MEANING.items()) + (
+    "\n  correct_digits        digits that agree with an independent solve at 10 more digits"
+    "\n  residuals             the checks passed: matching, constraint, H = 0, the two forces"
+    "\n  notes                 what a reader must know (e.g. past self-contact)")
+
+
+def _progress_arguments(parser) -> None:
+    g = parser.add_mutually_exclusive_group()
+    g.add_argument("--progress", action="store_true",
+                   help="report progress on stderr (default: only when stderr is a terminal)")
+    g.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
 def build_parser() -> argparse.ArgumentParser:
     ap = OneLineParser(
         prog="ringvesicle",
         description="Shapes of homogeneous spherical fluid vesicles deformed at the equator "
         "by a rigid ring (reduced units: lengths in units of the sphere radius R_S).",
     )
+    ap.add_argument("--version", action="version", version=f"ringvesicle {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
     sp = sub.add_parser(
@@ -28,7 +45,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="solve one shape on the branch connected to the sphere r0 = 1",
         description="Solve for the mirror-symmetric shape with ring radius r0 on the primary "
         "branch (continued from the sphere r0 = 1; the first passage if the branch folds). "
-        "Exit status 0 solved, 1 not converged, 2 bad input.",
+        "Exit status 0 solved, 1 not converged, 2 bad input, 130 interrupted.",
+        epilog=QUANTITIES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     _shape_arguments(sp)
     sp.add_argument("--r0", required=True, type=real,
@@ -44,6 +62,14 @@ def build_parser() -> argparse.ArgumentParser:
                     help="sphere (default): first passage of the curve through the sphere; "
                     "max_constriction: the curve that reaches r0 -> 0 (for r0 < 1, when the "
                     "sphere's curve folds first: fixed area c_s > 2.7, volume c_s > 2.25)")
+    sp.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
+                    help="also draw the shape into FILE (.png, .pdf or .svg; needs matplotlib)")
+    sp.add_argument("--profile", metavar="FILE", type=output_file(".csv"),
+                    help="also write the profile to FILE.csv: columns ell, r, z, Theta, kappa, "
+                    "k, energy_density at --samples points (double precision)")
+    sp.add_argument("--samples", type=integer, default=400,
+                    help="points of --plot and --profile along the meridian (default 400)")
+    _progress_arguments(sp)
 
     sa = sub.add_parser(
         "asymptotic",

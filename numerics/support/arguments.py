@@ -13,6 +13,8 @@ import os
 import re
 import sys
 
+from .cache import writable_dir
+
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT = 0, 1, 2
 EXIT_INTERRUPTED = 130  # 128 + SIGINT
 
@@ -55,3 +57,22 @@ def existing_dir(text: str) -> str:
     if not os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"expected an existing directory, got {text!r}")
     return os.path.abspath(text)
+
+
+def output_file(*suffixes: str):
+    """An argparse type for a file to write: its name ends in one of ``suffixes`` and its
+    directory exists and takes a new file (checked at parsing, before any computing)."""
+    def check(text: str) -> str:
+        if not text or text.endswith(os.sep) or os.path.isdir(text):
+            raise argparse.ArgumentTypeError(f"expected a file name, got {text!r}")
+        if suffixes and not text.lower().endswith(suffixes):
+            raise argparse.ArgumentTypeError(
+                f"expected a file name ending in {' or '.join(suffixes)}, got {text!r}")
+        parent = os.path.dirname(os.path.abspath(text))
+        if not os.path.isdir(parent):
+            raise argparse.ArgumentTypeError(f"directory {parent!r} does not exist")
+        if not writable_dir(parent):
+            raise argparse.ArgumentTypeError(f"directory {parent!r} is not writable")
+        return text
+    check.__name__ = "output file"
+    return check

@@ -1,0 +1,88 @@
+"""Drawing a shape as the paper's figures do (matplotlib, imported only here and only
+when a figure is drawn: the extra ``[plot]``).
+
+The meridian is mirrored into the four quadrants, coloured by the bending
+energy density kappa^2 / 2 = (k - c_s)^2 / 2, the ring is two red dots at
+(+-r0, 0), the aspect ratio is equal.  Used by ``Shape.plot`` and by the
+figure scripts (``derivations.figures``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+PLOT_EXTRA = "pip install 'ringvesicle[plot]'"
+RING_COLOR = "crimson"
+CMAP = "viridis"
+
+
+def pyplot():
+    """matplotlib's pyplot on the non-interactive Agg backend unless one is already chosen
+    (an ImportError naming the extra if matplotlib is not installed)."""
+    try:  # the optional extra [plot]: imported when a figure is drawn
+        import matplotlib
+        import matplotlib.pyplot as plt
+    except ImportError as exc:
+        raise ImportError(f"drawing needs matplotlib ({PLOT_EXTRA})") from exc
+    del matplotlib
+    return plt
+
+
+def colored_line(ax, x, y, c, norm, cmap=CMAP, lw=2.0):
+    """A polyline coloured by the values c at its points (the mean of each segment's ends)."""
+    from matplotlib.collections import LineCollection  # see pyplot()
+
+    pts = np.column_stack([x, y])
+    segs = np.stack([pts[:-1], pts[1:]], axis=1)
+    lc = LineCollection(segs, cmap=cmap, norm=norm, linewidths=lw)
+    lc.set_array(0.5 * (np.asarray(c[:-1]) + np.asarray(c[1:])))
+    ax.add_collection(lc)
+    return lc
+
+
+def meridian_quadrants(ax, r, z, e, norm, cmap=CMAP, lw=2.0):
+    """The meridian (r, z) mirrored about the axis and the equator, coloured by e."""
+    for sx in (1, -1):
+        for sz in (1, -1):
+            colored_line(ax, sx * np.asarray(r), sz * np.asarray(z), e, norm, cmap, lw)
+
+
+def energy_norm(values):
+    """Colour scale of the energy density: 0 to its 99th percentile (robust to the pole)."""
+    from matplotlib.colors import Normalize  # see pyplot()
+
+    vals = np.asarray(values, dtype=float)
+    vals = vals[np.isfinite(vals)]
+    top = float(np.percentile(vals, 99)) if vals.size else 1.0
+    return Normalize(0.0, top or 1.0)
+
+
+def ring(ax, r0, ms=4):
+    """The ring: two red dots at (+-r0, 0)."""
+    ax.plot([r0, -r0], [0, 0], "o", color=RING_COLOR, ms=ms, zorder=3)
+
+
+def draw_shape(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
+    """Draw ``shape`` (a converged ``Shape``) on ``ax`` (a new figure if None); the axes."""
+    if shape.profile is None:
+        raise ValueError(f"shape: expected a converged shape, got status {shape.status!r}")
+    plt = pyplot()
+    if ax is None:
+        _fig, ax = plt.subplots(figsize=(4.2, 4.0))
+    s = shape.profile.sample(n)
+    norm = energy_norm(s.energy_density)
+    meridian_quadrants(ax, s.r, s.z, s.energy_density, norm, cmap)
+    r0 = float(shape.r0)
+    ring(ax, r0)
+    ext = max(float(np.nanmax(s.r)), float(np.nanmax(np.abs(s.z)))) * 1.08
+    ax.set_xlim(-ext, ext)
+    ax.set_ylim(-ext, ext)
+    ax.set_aspect("equal")
+    ax.set_xlabel("$r$")
+    ax.set_ylabel("$z$")
+    which = "area $a = 1$" if shape.constraint == "area" else "volume $v = 1$"
+    ax.set_title(f"fixed {which}, $c_s = {shape.cs}$, $r_0 = {shape.r0}$", fontsize=9)
+    if colorbar:
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+        ax.figure.colorbar(sm, ax=ax, shrink=0.8, label="energy density $(k - c_s)^2/2$")
+    return ax

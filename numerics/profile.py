@@ -1,0 +1,155 @@
+"""The dense profile of a solved shape: the state at any arclength, samples, outline.
+
+``Shape.profile(ell)`` is the state at arclength ``ell`` from the equator
+(0 <= ell <= ell_p), at the working precision, as a ``ProfileState`` (named
+fields r, z, Theta, P_Theta, P_R, area, volume, mean_curvature, energy: the
+integrals run from the equator).  ``quantities(ell)`` adds the curvatures and
+the energy density; ``sample(n)`` gives numpy arrays over [0, ell_p];
+``outline(n)`` the closed outline (the meridian mirrored about the equator
+and the axis) for plotting.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from . import _generated_shape as gen
+from . import problem as pb
+
+STATE_FIELDS = gen.STATE_NAMES  # r, z, Theta, P_Theta, P_R, area, volume, mean_curvature, energy
+
+
+class ProfileState(NamedTuple):
+    """The state at one arclength (mpmath numbers at the working precision).
+
+    r, z: the meridian (z from the equatorial plane); Theta: the tangent angle;
+    P_Theta = r kappa and P_R: the Hamiltonian momenta (App. B); area, volume,
+    mean_curvature, energy: the integrals a, v, m, h_B from the equator to ell
+    (for the whole vesicle at ell = ell_p; the sphere has 1 for each).
+    """
+
+    r: object
+    z: object
+    Theta: object
+    P_Theta: object
+    P_R: object
+    area: object
+    volume: object
+    mean_curvature: object
+    energy: object
+
+
+assert ProfileState._fields == STATE_FIELDS
+
+
+class ProfileSample(NamedTuple):
+    """Samples over [0, ell_p] (numpy float arrays, double precision).
+
+    kappa = k - c_s (the curvature measured from the spontaneous curvature; the
+    energy density is kappa^2 / 2, bending energy per area in units of k_B / R_S^2),
+    k = the mean curvature (sum of the principal curvatures; the sphere has k = 2).
+    """
+
+    ell: np.ndarray
+    r: np.ndarray
+    z: np.ndarray
+    Theta: np.ndarray
+    kappa: np.ndarray
+    k: np.ndarray
+    energy_density: np.ndarray
+
+
+class Profile:
+    """Dense profile: the state (integrals from the equator) at any ell in [0, ell_p]."""
+
+    def __init__(self, ctx, system, x, dps, totals):
+        self.ctx, self.dps = ctx, dps
+        self.system = system
+        self.x = x
+        self.cs = system.params.cs
+        self.segments = []
+        offset = [ctx.zero] * len(STATE_FIELDS)
+        bounds = [ctx.zero] + [ctx.mpf(v) for v in system.layout.nodes]
+        for j, key in enumerate(system.segment_keys()[:-1]):
+            y, seg = system.run_segment(key, x, dense=True)
+            self.segments.append((bounds[j], bounds[j + 1], seg, list(offset)))
+            offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
+        y, seg = system.run_segment("pole", x, dense=True)
+        self.pole_seg = seg
+        self.ell_p = x[4]
+        self.s0 = ctx.mpf(system.layout.s0)
+        self.coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
+        self.ell_K = bounds[-1]
+        # integrals at the pole (from the converged evaluation, not recomputed)
+        self.pole_totals = [totals.get(i, ctx.zero) for i in range(len(STATE_FIELDS))]
+
+    def _ell(self, ell):
+        """ell as a number of the working precision: a float or a string is read as the
+        decimal it spells (0.1 is 1/10, not the nearest double)."""
+        ctx = self.ctx
+        if isinstance(ell, float):
+            ell = repr(ell)
+        try:
+            v = ctx.mpf(ell)
+        except (TypeError, ValueError):
+            raise ValueError(f"ell: expected a real number, got {ell!r}") from None
+        slack = ctx.mpf(10) ** (-self.dps) * 10  # ell_p as printed is rounded to dps
+        if not (-slack <= v <= self.ell_p + slack):
+            raise ValueError(f"ell: expected 0 <= ell <= ell_p = {ctx.nstr(self.ell_p, 8)}, "
+                             f"got {ell!r}")
+        return min(max(v, ctx.zero), self.ell_p)
+
+    def __call__(self, ell) -> ProfileState:
+        ell = self._ell(ell)
+        for lo, hi, seg, off in self.segments:
+            if lo <= ell <= hi:
+                y = seg(ell)
+                return ProfileState(*[y[i] + off[i] if i not in pb.DYNAMIC else y[i]
+                                      for i in range(len(y))])
+        # pole side: integrals relative to the pole, shift by the totals
+        if ell >= self.ell_p - self.s0:
+            y = pb.pole_state(self.coefs, self.ell_p - ell, self.ctx.pi)
+        else:
+            y = self.pole_seg(ell)
+        tot = self.pole_totals
+        return ProfileState(*[y[i] + tot[i] if i not in pb.DYNAMIC else y[i]
+                              for i in range(len(y))])
+
+    def quantities(self, ell) -> dict:
+        """The state's r, z, Theta with kappa = k - c_s, the mean curvature k, the energy
+        density kappa^2 / 2 (per area) and kappa^2 r / 4 (d h_B / d ell) at ell."""
+        v = self._ell(ell)
+        y = self(v)
+        r = y.r
+        kappa = 2 * self.x[3] - self.cs if r == 0 else y.P_Theta / r  # the pole: 2 c_p - c_s
+        return {"ell": v, "r": r, "z": y.z, "Theta": y.Theta, "kappa": kappa,
+                "k": kappa + self.cs, "energy_density": kappa**2 / 2,
+                "energy_per_length": kappa**2 * r / 4}
+
+    def sample(self, n: int = 200) -> ProfileSample:
+        """n points evenly spaced in ell over [0, ell_p] (both ends included), as floats."""
+        if isinstance(n, bool) or not isinstance(n, int) or n < 2:
+            raise ValueError(f"n: expected an integer >= 2, got {n!r}")
+        ells = [self.ell_p * i / (n - 1) for i in range(n)]
+        cols = {k: [] for k in ProfileSample._fields}
+        for e in ells:
+            q = self.quantities(e)
+            for k in ProfileSample._fields:
+                cols[k].append(float(q[k]))
+        return ProfileSample(**{k: np.array(v) for k, v in cols.items()})
+
+    def outline(self, n: int = 200):
+        """(x, y, energy_density): the closed outline through both poles, the meridian
+        (r, z) mirrored about the equator (z -> -z) and the axis (r -> -r); x = +-r,
+        y = +-z, and the energy density at each point (for colouring)."""
+        s = self.sample(n)
+        # from the upper pole down the right side to the lower pole, then up the left side
+        right_x = np.concatenate([s.r[::-1], s.r[1:]])
+        right_y = np.concatenate([s.z[::-1], -s.z[1:]])
+        right_e = np.concatenate([s.energy_density[::-1], s.energy_density[1:]])
+        x = np.concatenate([right_x, -right_x[::-1][1:]])
+        y = np.concatenate([right_y, right_y[::-1][1:]])
+        e = np.concatenate([right_e, right_e[::-1][1:]])
+        return x, y, e

@@ -1,0 +1,154 @@
+"""The result a user takes away (issue 14, points 4-8): repr, to_dict / to_json, the
+labelled profile, samples and outline, the plot, the profile CSV and the CLI's text."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+
+import mpmath
+import numpy as np
+import pytest
+
+from numerics import solve
+from numerics.profile import ProfileSample, ProfileState
+
+
+@pytest.fixture(scope="module")
+def shape():
+    return solve("area", 0, "0.5", 20)
+
+
+@pytest.fixture(scope="module")
+def sphere():
+    return solve("volume", "0.5", "1", 30, check_digits=False)
+
+
+def test_repr_is_short_and_says_status_and_digits(shape):
+    text = repr(shape)
+    assert "\n" not in text and len(text) < 250
+    assert "converged" in text and "20.0 digits checked" in text and "r0 = 0.5" in text
+    html = shape._repr_html_()
+    assert html.count("<tr>") >= 20 and "notes" in html and "force_agreement" in html
+    failed = solve("volume", 2.5, "0.01", 15, throw=False, check_digits=False)
+    assert "continuation_failed" in repr(failed) and len(repr(failed)) < 400
+
+
+def test_to_json_is_the_command_line_json(shape):
+    d = json.loads(shape.to_json())
+    assert d == shape.to_dict()
+    p = subprocess.run([sys.executable, "-m", "numerics.cli", "solve", "--constraint", "area",
+                        "--cs", "0", "--r0", "0.5", "--dps", "20", "--json"],
+                       capture_output=True, text=True, timeout=120)
+    cli = json.loads(p.stdout)
+    for k in set(d) | set(cli):
+        if k != "seconds":
+            assert cli[k] == d[k], k
+
+
+def test_profile_is_labelled_and_exact_on_the_sphere(sphere):
+    """The sphere r0 = 1: r = cos(ell), z = sin(ell), Theta = pi/2 + ell, kappa = 2 - c_s."""
+    ctx = mpmath.MPContext()  # the reference at 40 digits (never the global precision)
+    ctx.dps = 40
+    for ell in ("0", "0.3", "1.2", "1.5"):
+        y = sphere.profile(ell)
+        assert isinstance(y, ProfileState) and y._fields[:3] == ("r", "z", "Theta")
+        e = ctx.mpf(ell)
+        assert abs(y.r - ctx.cos(e)) < 1e-28 and abs(y.z - ctx.sin(e)) < 1e-28
+        assert abs(y.Theta - (ctx.pi / 2 + e)) < 1e-28
+        q = sphere.profile.quantities(ell)
+        assert abs(q["kappa"] - ctx.mpf("1.5")) < 1e-28 and abs(q["k"] - 2) < 1e-28
+    # a float is read as the decimal it spells
+    assert sphere.profile(0.1) == sphere.profile("0.1")
+    with pytest.raises(ValueError, match="ell"):
+        sphere.profile(2.0)
+
+
+def test_sample_and_outline(sphere):
+    s = sphere.profile.sample(50)
+    assert isinstance(s, ProfileSample) and s.r.shape == (50,)
+    assert s.ell[0] == 0 and abs(s.ell[-1] - np.pi / 2) < 1e-12
+    assert np.allclose(s.r, np.cos(s.ell), atol=1e-12)
+    assert np.allclose(s.energy_density, 1.5**2 / 2, atol=1e-12)
+    x, y, e = sphere.profile.outline(50)
+    assert x[0] == x[-1] and y[0] == y[-1]  # closed
+    assert np.allclose(x**2 + y**2, 1, atol=1e-12)  # the unit circle
+    assert len(x) == 4 * 49 + 1 and np.isclose(x.min(), -1) and np.isclose(y.min(), -1)
+
+
+def test_plot_draws_the_shape(shape):
+    pytest.importorskip("matplotlib")
+    ax = shape.plot(n=100)
+    assert ax.get_aspect() == 1.0
+    ring = [ln for ln in ax.lines if ln.get_marker() == "o"]
+    assert ring and sorted(ring[0].get_xdata()) == [-0.5, 0.5]
+    assert len(ax.collections) == 4  # the meridian in four quadrants, energy-coloured
+    import matplotlib.pyplot as plt
+
+    plt.close(ax.figure)
+
+
+def _cli(*argv, timeout=120):
+    return subprocess.run([sys.executable, "-m", "numerics.cli", *argv], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def test_profile_csv_round_trips(tmp_path, shape):
+    out = tmp_path / "shape.csv"
+    p = _cli("solve", "--constraint", "area", "--cs", "0", "--r0", "0.5", "--dps", "20",
+             "--no-check", "--profile", str(out), "--samples", "30")
+    assert p.returncode == 0, p.stderr
+    rows = list(csv.DictReader(out.read_text().splitlines()))
+    assert list(rows[0]) == list(ProfileSample._fields) and len(rows) == 30
+    s = shape.profile.sample(30)
+    for name in ProfileSample._fields:
+        back = np.array([float(r[name]) for r in rows])
+        assert np.allclose(back, getattr(s, name), rtol=1e-13, atol=1e-14), name
+    assert float(rows[0]["r"]) == 0.5 and float(rows[0]["z"]) == 0.0
+
+
+@pytest.mark.parametrize("option, value, says", [
+    ("--plot", "/nonexistent-dir/s.png", "does not exist"),
+    ("--plot", "/proc/s.png", "not writable"),
+    ("--plot", "shape.txt", ".png"),
+    ("--profile", "shape.json", ".csv"),
+    ("--profile", "/", "file name"),
+])
+def test_file_options_fail_before_computing(option, value, says):
+    p = _cli("solve", "--constraint", "area", "--cs", "0", "--r0", "1e-4", "--dps", "200",
+             option, value, timeout=20)  # a solve would take minutes: it must not start
+    assert p.returncode == 2 and p.stderr.count("\n") == 1, p.stderr
+    assert f"argument {option}" in p.stderr and says in p.stderr
+    assert "Traceback" not in p.stderr and p.stdout == ""
+
+
+def test_text_output_has_no_python_syntax_and_version():
+    p = _cli("solve", "--constraint", "volume", "--cs", "0", "--r0", "1.7", "--dps", "15",
+             "--no-check")
+    assert p.returncode == 0, p.stderr
+    for python in ("{'", "True", "False", "None", "[]"):
+        assert python not in p.stdout, python
+    assert "notes: z_pole < 0" in p.stdout and "residuals: matching" in p.stdout
+    assert "h_B = H_B/(8 pi k_B)" in p.stdout  # the meaning beside each quantity
+    v = _cli("--version")
+    import numerics
+
+    assert v.returncode == 0 and v.stdout.strip() == f"ringvesicle {numerics.__version__}"
+    h = _cli("solve", "--help")
+    assert "correct_digits" in h.stdout and "f0 = R_S F/k_B" in h.stdout
+
+
+def test_progress_lines_on_request():
+    p = _cli("solve", "--constraint", "area", "--cs", "0", "--r0", "0.3", "--dps", "30",
+             "--progress")
+    assert p.returncode == 0, p.stderr
+    lines = p.stderr.splitlines()
+    assert any("continuation" in ln for ln in lines)
+    assert any("Newton: at the working precision" in ln for ln in lines)
+    assert any("digit check" in ln for ln in lines)
+    assert all(ln.startswith("ringvesicle solve: ") for ln in lines)
+    quiet = _cli("solve", "--constraint", "area", "--cs", "0", "--r0", "0.3", "--dps", "15",
+                 "--no-check")
+    assert quiet.stderr == ""  # not a terminal: no progress unless asked
