@@ -14,6 +14,11 @@ import math
 CONSTRAINTS = ("area", "volume")
 SQRT2 = math.sqrt(2.0)
 MIN_DPS, MAX_DPS = 15, 1000
+# The smallest ring radius the solver is measured to reach: at dps 30 both constraints
+# converge down to r0 = 1e-16 (15 s and 25 s on the 2-core machine; guard digits
+# 2 log10(1/r0)); at r0 = 1e-20 the double-precision continuation had not finished after
+# 300 s (a neck far below double precision's resolution of a vesicle of size 1).
+MIN_R0 = 1e-16
 MAX_R0_VOLUME = 3.0  # fixed volume: beyond self-contact (r0 ~ 1.66) the profile self-intersects
 
 
@@ -42,14 +47,19 @@ def _finite_real(name, value):
     return x
 
 
-def check_inputs(constraint, cs, r0, dps):
-    """Validate the public inputs; returns them normalised (strings kept for r0, cs)."""
+def check_inputs(constraint, cs, r0, dps, min_r0: float = MIN_R0):
+    """Validate the public inputs; returns them normalised (strings kept for r0, cs).
+    ``min_r0``: the smallest r0 accepted (the solver's measured range by default; the
+    expansions, which hold for any small r0, pass 0)."""
     if constraint not in CONSTRAINTS:
         raise InputError("constraint", "'area' or 'volume'", constraint)
     csf = _finite_real("cs", cs)
     r0f = _finite_real("r0", r0)
     if r0f <= 0:
         raise InputError("r0", "r0 > 0", r0)
+    if r0f < min_r0:
+        raise InputError("r0", f"r0 >= {min_r0:g} (the smallest ring radius the solver is "
+                         "measured to reach; below it the neck expansion holds)", r0)
     if constraint == "area" and r0f >= SQRT2:
         raise InputError("r0", "r0 < sqrt(2) for fixed area (the disc limit)", r0)
     if constraint == "volume" and r0f > MAX_R0_VOLUME:

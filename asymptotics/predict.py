@@ -22,6 +22,7 @@ precision is never read or changed), or numpy arrays with ``fn=NUMPY``.
 from __future__ import annotations
 
 import functools
+import math
 
 from . import _generated_asymptotic as gen
 from .inputs import InputError, check_inputs
@@ -74,7 +75,7 @@ class NumpyFunctions:
 def _check(regime, constraint, cs, r0, dps):
     if regime not in REGIMES:
         raise InputError("regime", "'neck' or 'disc'", regime)
-    constraint, csf, r0f, dps = check_inputs(constraint, cs, r0, dps)
+    constraint, csf, r0f, dps = check_inputs(constraint, cs, r0, dps, min_r0=0.0)
     if regime == "disc" and constraint != "area":
         raise InputError("constraint", "'area' (the disc limit exists for fixed area only)",
                          constraint)
@@ -115,6 +116,38 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
             "force": four_pi * d["force_over_4pi"], "ell_p": d["ell_p"],
             "area": fn.num(1), "z_pole": d["z_far"], "rho_D": d["rho_D"],
         }
+    return out
+
+
+# Above this estimated relative size of the first neglected term an expansion is
+# reported as used outside its regime.
+OUTSIDE_REGIME = 0.1
+
+
+def validity(regime: str, constraint: str, cs, r0) -> dict:
+    """How far (cs, r0) is inside the regime: the small parameter and the estimated
+    relative size of the first neglected term.
+
+    neck: r0 |ln r0| (the force and r0 ddotTheta_0 converge like r0 ln r0, the other
+    quantities like r0: fitted slopes of ``tests/test_asymptotics_vs_numerics.py``);
+    disc: rho_D = 1/dotTheta_0 (relative errors at leading order fall like rho_D).
+    ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
+    """
+    constraint, _dps = _check(regime, constraint, cs, r0, 15)
+    r0f = float(r0)
+    if regime == "neck":
+        name, value = "r0", r0f
+        size = r0f * max(1.0, abs(math.log(r0f)))
+        what = "r0 |ln r0|"
+    else:
+        name, value = "rho_D", float(predict("disc", constraint, cs, r0, 15)["rho_D"])
+        size, what = value, "rho_D"
+    out = {"small_parameter": name, "value": value, "next_order": size,
+           "next_order_is": what, "inside": size <= OUTSIDE_REGIME}
+    if not out["inside"]:
+        out["warning"] = (f"{name} = {value:.3g} is outside the {regime} regime: the first "
+                          f"neglected term is estimated at {100 * size:.0f}% ({what}) of the "
+                          "leading one (--compare shows the difference from the numerics)")
     return out
 
 

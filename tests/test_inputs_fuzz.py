@@ -5,6 +5,7 @@ import math
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from asymptotics.inputs import MIN_R0
 from numerics import InputError
 from numerics.problem import CONSTRAINTS, MAX_DPS, MIN_DPS, SQRT2, check_inputs
 
@@ -23,6 +24,6 @@ def test_validation_accepts_exactly_the_documented_domain(constraint, cs, r0, dp
         assert exc.argument in str(exc)
         return
     assert c in CONSTRAINTS
-    assert math.isfinite(csf) and math.isfinite(r0f) and r0f > 0
+    assert math.isfinite(csf) and math.isfinite(r0f) and r0f >= MIN_R0
     assert c != "area" or r0f < SQRT2
     assert isinstance(d, int) and MIN_DPS <= d <= MAX_DPS

@@ -152,3 +152,39 @@ def test_progress_lines_on_request():
     quiet = _cli("solve", "--constraint", "area", "--cs", "0", "--r0", "0.3", "--dps", "15",
                  "--no-check")
     assert quiet.stderr == ""  # not a terminal: no progress unless asked
+
+
+def test_input_the_solver_cannot_reach_is_refused_at_once():
+    """Issue 14.3: r0 = 1e-300 ran 34 s, then failed; now one line, exit 2, at once."""
+    p = _cli("solve", "--constraint", "area", "--cs", "0", "--r0", "1e-300", timeout=20)
+    assert p.returncode == 2 and p.stderr.count("\n") == 1
+    assert "argument --r0" in p.stderr and "1e-16" in p.stderr
+    # the expansion itself holds there, with no warning
+    a = _cli("asymptotic", "--regime", "neck", "--constraint", "area", "--cs", "0", "--r0",
+             "1e-300", "--json")
+    assert a.returncode == 0 and a.stderr == ""
+    assert json.loads(a.stdout)["validity"]["inside"] is True
+
+
+def test_an_expansion_outside_its_regime_says_so():
+    p = _cli("asymptotic", "--regime", "neck", "--constraint", "area", "--cs", "0", "--r0",
+             "0.9", "--json")
+    assert p.returncode == 0
+    v = json.loads(p.stdout)["validity"]
+    assert v["inside"] is False and v["small_parameter"] == "r0"
+    assert "warning" in p.stderr and "outside the neck regime" in p.stderr
+    from asymptotics.predict import validity
+
+    assert validity("neck", "area", 0, "0.01")["inside"]
+    assert not validity("disc", "area", 0, "1.2")["inside"]  # rho_D = 0.26
+    assert validity("disc", "area", 0, "1.40")["inside"]  # rho_D = 0.017
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("constraint", ["area", "volume"])
+def test_the_smallest_supported_ring_converges(constraint):
+    """The range stated by MIN_R0: r0 = 1e-16 converges to 30 checked digits."""
+    from asymptotics.inputs import MIN_R0
+
+    s = solve(constraint, 0, repr(MIN_R0), 30)
+    assert s.success and s.correct_digits >= 27

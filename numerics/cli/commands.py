@@ -17,7 +17,8 @@ import re
 import sys
 import time
 
-from asymptotics.predict import predict
+from asymptotics.inputs import check_inputs
+from asymptotics.predict import predict, validity
 
 from .. import InputError, drawing, solve
 from ..profile import ProfileSample
@@ -128,15 +129,23 @@ def _cmd_asymptotic(ns) -> int:
 
     try:
         pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps)
+        valid = validity(ns.regime, ns.constraint, ns.cs, ns.r0)
+        if ns.compare:  # the numerics' own range (r0 >= MIN_R0): before anything is computed
+            check_inputs(ns.constraint, ns.cs, ns.r0, ns.dps)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("asymptotic"))
         return EXIT_BAD_INPUT
     data = {"regime": ns.regime, "constraint": ns.constraint, "cs": ns.cs, "r0": ns.r0,
             "dps": ns.dps}
     data.update({k: format_number(v, ns.dps) for k, v in pred.items()})
+    data["validity"] = {k: (f"{v:.3g}" if isinstance(v, float) else v)
+                        for k, v in valid.items()}
+    if not valid["inside"]:
+        sys.stderr.write(f"ringvesicle asymptotic: warning: {valid['warning']}\n")
     status = EXIT_OK
     if ns.compare:
-        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False)
+        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False,
+                      progress=progress_printer(ns, "asymptotic"))
         data["converged"] = bool(shape.success)
         data["numeric"] = {k: format_number(getattr(shape, k), ns.dps) for k in pred
                            if hasattr(shape, k)}
@@ -157,6 +166,8 @@ def _cmd_asymptotic(ns) -> int:
             if ns.compare and k in data["numeric"]:
                 line += f"  {data['numeric'][k]}  ({data['difference'][k]})"
             print(line)
+        print(f"next order: {valid['next_order_is']} = {valid['next_order']:.3g} "
+              f"({'inside' if valid['inside'] else 'outside'} the {ns.regime} regime)")
     return status
 
 

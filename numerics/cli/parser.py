@@ -90,6 +90,7 @@ def build_parser() -> argparse.ArgumentParser:
     sa.add_argument("--compare", action="store_true",
                     help="also solve numerically (at --dps, without the digit check) and "
                     "print numeric values and differences")
+    _progress_arguments(sa)
     sw = sub.add_parser(
         "sweep",
         help="solve at evenly spaced r0 along the primary branch (resumable)",
