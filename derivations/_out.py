@@ -6,12 +6,17 @@ import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import pathlib
 import sys
 
-from numerics.support.arguments import OneLineParser
+from numerics.support.arguments import OneLineParser, output_dir
+
+
+def _dir(text: str) -> pathlib.Path:
+    """A directory to write into, created and probed at parsing (before computing)."""
+    return pathlib.Path(output_dir(text))
 
 
 def parse_out(description: str, argv=None) -> pathlib.Path:
     ap = OneLineParser(description=description)
-    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--out", required=True, type=_dir, help="directory to write into")
     ns = ap.parse_args(argv)
     if not make_dir(ns.out):
         sys.exit(2)

@@ -35,7 +35,12 @@ from derivations._out import make_dir, write
 from derivations.tables import _cs_value
 from numerics import drawing
 from numerics.support import cache
-from numerics.support.arguments import OneLineParser
+from numerics.support.arguments import OneLineParser, output_dir
+
+
+def _dir(text: str) -> pathlib.Path:
+    """A directory to write into, created and probed at parsing (before computing)."""
+    return pathlib.Path(output_dir(text))
 
 SQ2 = math.sqrt(2)
 # the doubles nearest to 2 sqrt 2 and 2^(4/3), as derivations.tables reads them (so the
@@ -517,10 +522,10 @@ def make(name: str, out: pathlib.Path, quick=False, ctx=None, cache_dir=None,
 
 def main(argv=None) -> int:
     ap = OneLineParser(description="Draw the paper's figures from computed values.")
-    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--out", required=True, type=_dir, help="directory to write into")
     ap.add_argument("--only", nargs="+", metavar="NAME", help="only these figures (fig01 ...)")
     ap.add_argument("--quick", action="store_true", help="a reduced set (about a minute)")
-    ap.add_argument("--cache", type=pathlib.Path, help="cache directory (default "
+    ap.add_argument("--cache", type=_dir, help="cache directory (default "
                     "$RINGVESICLE_CACHE or ./.ringvesicle-cache)")
     ap.add_argument("--no-cache", action="store_true", help="compute everything afresh")
     ns = ap.parse_args(argv)

@@ -11,7 +11,6 @@ and checks it is unchanged.
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 import sys
 
@@ -21,6 +20,7 @@ from asymptotics import catenoid as ct
 from asymptotics import codegen
 from asymptotics import disc_limit as dl
 from asymptotics import limits as lim
+from numerics.support.arguments import OneLineParser, output_file
 
 DEFAULT_OUT = pathlib.Path(__file__).resolve().parents[1] / "asymptotics" / \
     "_generated_asymptotic.py"
@@ -110,10 +110,11 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=pathlib.Path, default=DEFAULT_OUT)
+    ap = OneLineParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=output_file(".py"), default=str(DEFAULT_OUT),
+                    help="the module to write (default: the package's own)")
     ns = ap.parse_args(argv)
-    ns.out.write_text(render())
+    pathlib.Path(ns.out).write_text(render())
     print(f"wrote {ns.out}")
     return 0
 

@@ -10,7 +10,6 @@ regenerates it (slow) and checks it is unchanged.
 
 from __future__ import annotations
 
-import argparse
 import pathlib
 import sys
 
@@ -18,6 +17,7 @@ import sympy as sp
 
 from asymptotics import codegen
 from asymptotics import shape_equations as se
+from numerics.support.arguments import OneLineParser, output_file
 
 DEFAULT_OUT = pathlib.Path(__file__).resolve().parents[1] / "numerics" / "_generated_shape.py"
 DEFAULT_POLE_ORDER = 12
@@ -84,12 +84,13 @@ def render(pole_order: int = DEFAULT_POLE_ORDER) -> str:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=pathlib.Path, default=DEFAULT_OUT)
+    ap = OneLineParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", type=output_file(".py"), default=str(DEFAULT_OUT),
+                    help="the module to write (default: the package's own)")
     ap.add_argument("--pole-order", type=int, default=DEFAULT_POLE_ORDER)
     ns = ap.parse_args(argv)
     text = render(ns.pole_order)
-    ns.out.write_text(text)
+    pathlib.Path(ns.out).write_text(text)
     print(f"wrote {ns.out} (pole series to order {ns.pole_order})")
     return 0
 

@@ -30,8 +30,13 @@ from derivations import figures, tables
 from derivations._out import make_dir, write
 from derivations.captions import CAPTIONS
 from numerics import __version__
-from numerics.support.arguments import OneLineParser
+from numerics.support.arguments import OneLineParser, output_dir
 from numerics.support.cache import CACHE_ENV, DEFAULT_CACHE, atomic_write
+
+
+def _dir(text: str) -> pathlib.Path:
+    """A directory to write into, created and probed at parsing (before computing)."""
+    return pathlib.Path(output_dir(text))
 
 FORMULAS = [  # (step, module, files, title)
     ("catenoid", "derivations.catenoid", ["catenoid.tex"],
@@ -231,10 +236,10 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
 def main(argv=None) -> int:
     ap = OneLineParser(description="Reproduce the paper's formulas, tables and "
                                  "figures, with an index beside the paper's captions.")
-    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--out", required=True, type=_dir, help="directory to write into")
     ap.add_argument("--quick", action="store_true", help="a reduced set (about 1.5 minutes)")
     ap.add_argument("--only", nargs="+", metavar="STEP", help="only these steps")
-    ap.add_argument("--cache", type=pathlib.Path, help="cache directory (default "
+    ap.add_argument("--cache", type=_dir, help="cache directory (default "
                     "$RINGVESICLE_CACHE or ./.ringvesicle-cache)")
     ap.add_argument("--redo", action="store_true", help="ignore the stamps of finished steps")
     ns = ap.parse_args(argv)

@@ -50,8 +50,13 @@ from derivations.figure_data import families_of
 from numerics import branches, solve
 from numerics.branches import refine
 from numerics.support import cache as cachelib
-from numerics.support.arguments import OneLineParser
+from numerics.support.arguments import OneLineParser, output_dir
 from numerics.support.cache import CACHE_ENV, DEFAULT_CACHE
+
+
+def _dir(text: str) -> pathlib.Path:
+    """A directory to write into, created and probed at parsing (before computing)."""
+    return pathlib.Path(output_dir(text))
 
 PAPER_NOTE = ("The paper's printed values are typed in below for comparison only; no "
               "computed cell uses them.")
@@ -517,12 +522,12 @@ def _comparison_tex(rows) -> str:
 def main(argv=None) -> int:
     ap = OneLineParser(description="Compute the paper's Tables I-IV and compare "
                                  "them with its printed values.")
-    ap.add_argument("--out", required=True, type=pathlib.Path, help="directory to write into")
+    ap.add_argument("--out", required=True, type=_dir, help="directory to write into")
     ap.add_argument("--dps", type=int, default=15, help="digits of the refined cells (15)")
     ap.add_argument("--quick", action="store_true",
                     help="one or two c_s columns per table (a few minutes)")
     ap.add_argument("--only", nargs="+", choices=sorted(COLUMNS), help="only these tables")
-    ap.add_argument("--cache", type=pathlib.Path, help="cache directory (default "
+    ap.add_argument("--cache", type=_dir, help="cache directory (default "
                     "$RINGVESICLE_CACHE or ./.ringvesicle-cache)/tables")
     ns = ap.parse_args(argv)
     if not 15 <= ns.dps <= 60:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ..result import QUANTITY_MEANING
-from ..support.arguments import OneLineParser, existing_dir, integer, output_file, real
+from ..support.arguments import OneLineParser, existing_dir, integer, output_dir, output_file, real
 from ..support.version import __version__
 
 
@@ -105,8 +105,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--to", required=True, type=real, help="last r0")
     sw.add_argument("--points", type=integer, default=11, help="number of r0 values (default 11)")
     sw.add_argument("--dps", type=integer, default=30, help="decimal digits (default 30)")
-    sw.add_argument("--out", help="output file, .csv or .json (default: JSON on stdout)")
-    sw.add_argument("--cache", help="cache directory for finished points")
+    sw.add_argument("--out", type=output_file(".csv", ".json"),
+                    help="output file, .csv or .json (default: JSON on stdout)")
+    sw.add_argument("--cache", type=output_dir, help="cache directory for finished points")
     sw.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision digit check of each point")
     sw.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
@@ -135,8 +136,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="skip the working-precision refinement (double-precision estimates)")
     sr.add_argument("--neck-threshold", type=real, default="0.01",
                     help="a neck narrower than this counts as small (default 0.01)")
-    sr.add_argument("--cache", help="cache directory (default ./.ringvesicle-cache or "
-                    "$RINGVESICLE_CACHE)")
+    sr.add_argument("--cache", type=output_dir,
+                    help="cache directory (default ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
     sr.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
 
     sb = sub.add_parser(
@@ -169,6 +170,6 @@ def build_parser() -> argparse.ArgumentParser:
     sb.add_argument("--json", action="store_true",
                     help="print one JSON object with a list `rows` (scene, method, dps, "
                     "error, seconds)")
-    sb.add_argument("--plot", metavar="FILE",
+    sb.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
                     help="also draw error against time (log-log) into FILE (needs matplotlib)")
     return ap

@@ -27,6 +27,10 @@ class OneLineParser(argparse.ArgumentParser):
     """
 
     def __init__(self, *args, **kwargs):
+        if "prog" not in kwargs and not args:  # a derivation script: the command typed
+            parts = os.path.normpath(os.path.abspath(sys.argv[0])).split(os.sep)
+            if len(parts) >= 2 and parts[-2] == "derivations" and parts[-1].endswith(".py"):
+                kwargs["prog"] = f"python -m derivations.{parts[-1][:-3]}"
         super().__init__(*args, **kwargs)
         self._negative_number_matcher = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
 
@@ -76,3 +80,20 @@ def output_file(*suffixes: str):
         return text
     check.__name__ = "output file"
     return check
+
+
+def output_dir(text: str) -> str:
+    """An argparse type for a directory to write into: created if missing (with its
+    parents) and probed with a file (checked at parsing, before any computing)."""
+    if not text:
+        raise argparse.ArgumentTypeError("expected a directory, got ''")
+    if os.path.exists(text) and not os.path.isdir(text):
+        raise argparse.ArgumentTypeError(f"expected a directory, got the file {text!r}")
+    try:
+        os.makedirs(text, exist_ok=True)
+    except OSError as exc:
+        raise argparse.ArgumentTypeError(
+            f"cannot create {text!r}: {exc.strerror or exc}") from None
+    if not writable_dir(text):
+        raise argparse.ArgumentTypeError(f"directory {text!r} is not writable")
+    return text
