@@ -186,6 +186,8 @@ def _cmd_sweep(ns) -> int:
         return 2
 
     def progress(i, n, r0, row, cached):
+        if ns.quiet:
+            return
         line = f"[{i}/{n}] r0 = {r0}: {row['status']}{' (cached)' if cached else ''}"
         if row.get("notes"):
             line += "; note: " + "; ".join(row["notes"])
@@ -211,20 +213,21 @@ def _cmd_sweep(ns) -> int:
 def _cmd_branches(ns) -> int:
     from .. import branches  # lazy: see the module docstring
 
+    say = progress_printer(ns, "branches")
+    steps = [0]
+
     def progress(r0):
-        progress.n += 1
-        if progress.n % 10 == 0:
-            sys.stderr.write(f"branches: step {progress.n}, r0 = {r0:.6g}\n")
-            sys.stderr.flush()
-    progress.n = 0
+        steps[0] += 1
+        if say:
+            say(f"continuation step {steps[0]}, r0 = {r0:.6g}")
 
     try:
         neck = float(ns.neck_threshold)
         if not (math.isfinite(neck) and 0 < neck < 1):
             raise InputError("neck-threshold", "a number in (0, 1)", ns.neck_threshold)
         data = branches.traced_json(ns.constraint, ns.cs, dps=ns.dps, refine=not ns.no_refine,
-                           neck_threshold=neck, points=ns.points, cache_dir=ns.cache,
-                           use_cache=not ns.no_cache, progress=progress)
+                                    neck_threshold=neck, points=ns.points, cache_dir=ns.cache,
+                                    use_cache=not ns.no_cache, progress=progress)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("branches"))
         return 2
@@ -241,7 +244,7 @@ def _cmd_branches(ns) -> int:
         for title, rows, keys in (("folds", data["folds"], ("kind", "r0", "energy", "force")),
                                   ("crossings", data["crossings"], ("r0", "energy")),
                                   ("events", data["events"], ("kind", "r0"))):
-            print(f"{title}:")
+            print(f"{title}:" + ("" if rows else " none"))
             for d in rows:
                 cells = [f"{k} = {d[k]}" for k in keys if k in d]
                 note = (f"  [{d['digits']} digits]" if d.get("refined") else

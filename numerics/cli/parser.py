@@ -112,6 +112,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="skip the higher-precision digit check of each point")
     sw.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
                     help="which curve each point is on, as for `ringvesicle solve --branch`")
+    sw.add_argument("--quiet", action="store_true",
+                    help="no progress line per point on stderr")
 
     sr = sub.add_parser(
         "branches",
@@ -139,6 +141,7 @@ def build_parser() -> argparse.ArgumentParser:
     sr.add_argument("--cache", type=output_dir,
                     help="cache directory (default ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
     sr.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    _progress_arguments(sr)
 
     sb = sub.add_parser(
         "bench",
