@@ -6,8 +6,8 @@
 * ``neck`` (r0 -> 0, both constraints): theta_dot0 = -1/r0 + c_s and
   theta_ddot0 = (k_q - c_s)/r0 from the first-order catenoid perturbation
   (measured absolute errors O(r0^2) and O(ln r0): relative O(r0^3) and
-  O(r0 ln r0)); force f0 = -4 pi (k_q - c_s), mu or p, energy, ell_p, area, volume, total_mean_curvature from the
-  maximum-constriction limit (errors O(r0), up to logarithms).
+  O(r0 ln r0)); force f0 = -4 pi (k_q - c_s), mu or p, energy, ell_p, area,
+  volume, total_mean_curvature from the maximum-constriction limit (errors O(r0), up to logarithms).
 * ``disc`` (fixed area, r0 -> sqrt 2): rho_D from r0 at first order, then the
   leading order theta_dot0 = 1/rho_D, theta_ddot0 = -1/(2 rho_D^2), mu,
   force, energy; ell_p and z_pole at first order in rho_D.

@@ -32,8 +32,8 @@ for r0 in r0s:
     s = solve("volume", 1, r0, dps=20)
     a = predict("neck", "volume", 1, r0, dps=20)
     v = validity("neck", "volume", 1, r0)
-    print(f"r0 = {r0}: next order ~ {v['next_order']:.2g}; "
-          f"theta_dot0 numeric {float(s.theta_dot0):.10g}, asymptotic {float(a['theta_dot0']):.10g}")
+    print(f"r0 = {r0}: next order ~ {v['next_order']:.2g}; theta_dot0 numeric "
+          f"{float(s.theta_dot0):.10g}, asymptotic {float(a['theta_dot0']):.10g}")
     for k in rel:
         rel[k].append(abs(float((getattr(s, k) - a[k]) / getattr(s, k))))
 fig, ax = plt.subplots(figsize=(4.5, 3.5))
