@@ -17,6 +17,12 @@ def test_version_has_one_home():
     text = (ROOT / "pyproject.toml").read_text()
     (version,) = re.findall(r'(?m)^version = "([^"]+)"$', text)
     assert numerics.__version__ == version
+    # the citation file names the same version and the licence matches pyproject's
+    cff = (ROOT / "CITATION.cff").read_text()
+    assert re.findall(r"(?m)^version: (\S+)$", cff) == [version]
+    assert "arXiv:2412.17940" in cff
+    assert 'license = { text = "MIT" }' in text and "license: MIT" in cff
+    assert (ROOT / "LICENSE").read_text().startswith("MIT License")
 
 
 def _digest_of(tree, monkeypatch):
