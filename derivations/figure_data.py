@@ -215,7 +215,10 @@ def quantity_curves(tr: dict) -> dict:
     for pts in curves_of(tr):
         curves.append({"r0": _finite([p["r0"] for p in pts]),
                        **{q: _finite([p.get(q, math.nan) if p.get(q) is not None else math.nan
-                                      for p in pts]) for q in QUANTITIES}})
+                                      for p in pts]) for q in QUANTITIES},
+                       # past self-contact (z < 0 somewhere): not a physical vesicle
+                       "self_intersecting": [bool((p.get("z_contact") or 0.0) < 0)
+                                             for p in pts]})
     markers = paper_markers(tr, curves)
     limit_events = []
     for fam, events in families_of(tr):
@@ -231,8 +234,11 @@ def quantity_curves(tr: dict) -> dict:
                 i = _value_near(curves, ci, e["r0"], "any")
                 markers.append({"symbol": sym[0], "name": sym[1], "r0": e["r0"], "curve": ci,
                                 "index": i, "fold": False, "limit": True})
+    contacts = [{"r0": float(e["r0"]), "where": e.get("where", ""),
+                 "refined": bool(e.get("refined"))}
+                for e in tr["events"] if e["kind"] == "self_contact"]
     return {"constraint": tr["constraint"], "cs": tr["cs"], "curves": curves,
-            "markers": markers, "limit_events": limit_events,
+            "markers": markers, "limit_events": limit_events, "self_contacts": contacts,
             "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")}
 
 

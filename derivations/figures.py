@@ -307,7 +307,9 @@ def _panel_title(p):
 def draw_shapes(data, plt):
     panels = data["panels"]
     n = len(panels)
-    fig, axes = plt.subplots(1, n, figsize=(2.2 * n + 1.2, 3.0), squeeze=False)
+    # "compressed": the layout for equal-aspect panels (no empty band above or below them)
+    fig, axes = plt.subplots(1, n, figsize=(2.2 * n + 1.2, 3.0), squeeze=False,
+                             layout="compressed")
     norm, cmap = _energy_norm(panels), "viridis"
     for ax, p in zip(axes[0], panels):
         ax.set_title(_panel_title(p) + (f"\n$c_s = {cs_tex(p['cs'])}$"
@@ -343,11 +345,9 @@ def draw_shapes(data, plt):
         ax.tick_params(labelsize=6)
         ax.set_xlabel("$r$", fontsize=7)
     axes[0][0].set_ylabel("$z$", fontsize=7)
-    fig.subplots_adjust(left=0.5 / fig.get_figwidth(), right=1 - 1.0 / fig.get_figwidth(),
-                        top=0.82, bottom=0.08, wspace=0.3)
-    cax = fig.add_axes([1 - 0.8 / fig.get_figwidth(), 0.15, 0.12 / fig.get_figwidth(), 0.6])
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
-    fig.colorbar(sm, cax=cax, label="energy density $(k-c_s)^2/2$")
+    fig.colorbar(sm, ax=axes[0].tolist(), shrink=0.9, pad=0.02,
+                 label="energy density $(k-c_s)^2/2$")
     fig.suptitle(f"fixed {'area a = 1' if data['constraint'] == 'area' else 'volume v = 1'}, "
                  f"$c_s = {cs_tex(panels[0]['cs'])}$", fontsize=9)
     return fig
@@ -362,20 +362,27 @@ def _curve_values(curve, q):
     return _arr(curve[base]) * factor
 
 
-def _plot_curve(ax, x, y, small, color, label):
-    """Solid where the neck is open, dashed where it is smaller than SMALL_NECK."""
+def _plot_curve(ax, x, y, small, color, label, past=None):
+    """Solid where the neck is open, dashed where it is smaller than SMALL_NECK, dotted
+    grey past self-contact (``past``: the profile self-intersects)."""
+    style = np.where(past, 2, np.where(small, 1, 0)) if past is not None else \
+        np.where(small, 1, 0)
     first = True
     i = 0
     while i < len(x):
         j = i
-        while j + 1 < len(x) and small[j + 1] == small[i]:
+        while j + 1 < len(x) and style[j + 1] == style[i]:
             j += 1
         k = min(j + 1, len(x) - 1)
-        ax.plot(x[i:k + 1], y[i:k + 1], "--" if small[i] else "-", color=color, lw=1.1,
-                label=label if first else None)
+        ls, c = {0: ("-", color), 1: ("--", color), 2: (":", "0.55")}[int(style[i])]
+        ax.plot(x[i:k + 1], y[i:k + 1], ls, color=c, lw=1.1, label=label if first else None)
         first = False
         i = j + 1
     return np.nanmin(y), np.nanmax(y)
+
+
+MARKER_MEANING = {"o": "fold $r_{01}$", "s": "fold $r_{02}$", "^": "fold $r_{03}$",
+                  "*": "energy crossing", "D": "necks touch"}
 
 
 def draw_curves(data, spec, plt):
@@ -383,6 +390,7 @@ def draw_curves(data, spec, plt):
     fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.0), squeeze=False)
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, max(2, len(data["series"]))))
     area = data["constraint"] == "area"
+    used, styles = set(), set()  # what the legend must explain: only what is drawn
     for ax, (q, ylabel) in zip(axes[0], panels):
         lo, hi = [], []
         for color, s in zip(colors, data["series"]):
@@ -390,9 +398,12 @@ def draw_curves(data, spec, plt):
                 x, y = _arr(c["r0"]), _curve_values(c, q)
                 neck = _arr(c["neck_radius"])
                 small = np.where(np.isfinite(neck), neck < fd.SMALL_NECK, False)
+                past = np.array(c.get("self_intersecting") or [False] * len(x), dtype=bool)
+                styles.update({"dashed"} if small.any() or c.get("limit") else set())
+                styles.update({"past"} if past.any() else set())
                 if ci == 0:  # a solid legend entry, whatever the curve starts with
                     ax.plot([], [], "-", color=color, label=f"$c_s = {cs_tex(s['cs'])}$")
-                _plot_curve(ax, x, y, small, color, None)
+                _plot_curve(ax, x, y, small, color, None, past)
                 keep = (x > 0.08) & (x < (1.3 if area else 2.1)) & np.isfinite(y)
                 if keep.any():
                     lo.append(np.percentile(y[keep], 1))
@@ -401,6 +412,13 @@ def draw_curves(data, spec, plt):
                 c = s["curves"][m["curve"]]
                 ax.plot(c["r0"][m["index"]], _curve_values(c, q)[m["index"]],
                         MARKERS[m["symbol"]], color="k", ms=5, mfc=color)
+                used.add(m["symbol"])
+            for sc in s.get("self_contacts", []):  # where the poles (or the centre) touch
+                c = s["curves"][0]
+                x = _arr(c["r0"])
+                i = int(np.nanargmin(np.abs(x - sc["r0"])))
+                ax.plot(sc["r0"], _curve_values(c, q)[i], "x", color="k", ms=7, mew=1.5)
+                used.add("x")
         if lo:
             pad = 0.08 * (max(hi) - min(lo) or 1.0)
             ax.set_ylim(min(lo) - pad, max(hi) + pad)
@@ -416,10 +434,21 @@ def draw_curves(data, spec, plt):
                     ins.plot(x[sel], y[sel], color=color, lw=0.9)
             ins.set_xlim(0, 0.12)
             ins.tick_params(labelsize=6)
-    axes[0][0].legend(fontsize=7, loc="lower right" if spec.get("inset") else "best")
-    fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}; dashed: neck radius "
-                 f"< {fd.SMALL_NECK} or closed (limit shapes); markers: o r01, s r02, ^ r03, "
-                 f"* crossing{', D necks touch' if not area else ''}", fontsize=8)
+    from matplotlib.lines import Line2D  # see _plt()
+
+    extra = [Line2D([], [], marker=MARKERS.get(m, m), ls="", color="k", mfc="w",
+                    label=MARKER_MEANING.get(m, "self-contact"))
+             for m in ("o", "s", "^", "*", "D", "x") if m in used]
+    if "dashed" in styles:
+        extra.append(Line2D([], [], ls="--", color="k",
+                            label=f"neck < {fd.SMALL_NECK} or closed (limit shapes)"))
+    if "past" in styles:
+        extra.append(Line2D([], [], ls=":", color="0.55",
+                            label="past self-contact (self-intersecting)"))
+    handles, _labels = axes[0][0].get_legend_handles_labels()
+    axes[0][0].legend(handles=handles + extra, fontsize=7,
+                      loc="lower right" if spec.get("inset") else "best")
+    fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}", fontsize=9)
     fig.tight_layout()
     return fig
 
@@ -433,6 +462,7 @@ def draw_neck_k(data, plt):
             ax.plot(t, _arr(s["k_numerics"]), "-", color=color,
                     label=f"$c_s = {cs_tex(s['cs'])}$, numerics")
         ax.plot(t, _arr(s["k_theory"]), "--", color=color, lw=1.0)
+    ax.plot([], [], "--", color="k", lw=1.0, label=r"first-order theory $\tilde k_{(1)}/r_0$")
     ax.set_xlabel(r"$\tilde\ell = \ell / r_0$")
     ax.set_ylabel("$k$")
     r0 = data["series"][0]["r0"]
@@ -443,8 +473,23 @@ def draw_neck_k(data, plt):
     return fig
 
 
+def _side_colorbar(fig, ax, mappable):
+    """A colour bar as tall as the axes (an equal-aspect axes is shorter than its cell)."""
+    from mpl_toolkits.axes_grid1 import make_axes_locatable  # matplotlib's toolkit
+
+    cax = make_axes_locatable(ax).append_axes("right", size="5%", pad=0.08)
+    fig.colorbar(mappable, cax=cax, label="energy density $(k-c_s)^2/2$")
+
+
+def _few_ticks(ax, n=4):
+    from matplotlib.ticker import MaxNLocator
+
+    ax.xaxis.set_major_locator(MaxNLocator(n))
+    ax.yaxis.set_major_locator(MaxNLocator(n + 1))
+
+
 def draw_deformed_catenoid(data, plt):
-    fig, ax = plt.subplots(figsize=(4.6, 4.4))
+    fig, ax = plt.subplots(figsize=(4.8, 3.7))
     from matplotlib.colors import Normalize
 
     e = _arr(data["energy_density"])
@@ -452,9 +497,10 @@ def draw_deformed_catenoid(data, plt):
     for sx in (1, -1):
         lc = _colored(ax, sx * _arr(data["r"]), _arr(data["z"]), e, norm, "viridis")
         ax.plot(sx * _arr(data["r_catenoid"]), _arr(data["z_catenoid"]), "k--", lw=0.9)
-    fig.colorbar(lc, ax=ax, label="energy density $(k-c_s)^2/2$")
     ax.set_aspect("equal")
     ax.autoscale()
+    _few_ticks(ax)
+    _side_colorbar(fig, ax, lc)
     ax.set_xlabel("$r$")
     ax.set_ylabel("$z$")
     ax.set_title(f"first-order deformed catenoid, $r_0 = {data['r0']:g}$, $c_s = "
@@ -467,7 +513,7 @@ def draw_deformed_catenoid(data, plt):
 def draw_disc_rim(data, plt):
     from matplotlib.colors import Normalize
 
-    fig, ax = plt.subplots(figsize=(4.6, 4.4))
+    fig, ax = plt.subplots(figsize=(4.8, 3.9))
     if not data.get("computed"):
         _not_computed(ax, data)
         return fig
@@ -479,14 +525,16 @@ def draw_disc_rim(data, plt):
         lc = _colored(ax, r[sel], sz * z[sel], e[sel], norm, "viridis", lw=2.5)
     phi = np.linspace(0, 2 * np.pi, 200)
     ax.plot(r0 - rho + rho * np.cos(phi), rho * np.sin(phi), "k--", lw=0.9)
-    fig.colorbar(lc, ax=ax, label="energy density $(k-c_s)^2/2$")
     ax.set_aspect("equal")
     ax.set_xlim(r0 - 5 * rho, r0 + 1.5 * rho)
     ax.set_ylim(-3 * rho, 3 * rho)
+    _few_ticks(ax)
+    _side_colorbar(fig, ax, lc)
     ax.set_xlabel("$r$")
     ax.set_ylabel("$z$")
     ax.set_title(f"disc limit, $r_0 = {r0:g}$\n$\\rho_D = 1/\\dot\\Theta_0 = {rho:.5f}$ "
-                 f"(disc-limit theory {data['rho_D_theory']:.5f})", fontsize=8)
+                 f"(disc-limit theory {data['rho_D_theory']:.5f}); dashed: the circle of radius "
+                 "$\\rho_D$", fontsize=8)
     fig.tight_layout()
     return fig
 

@@ -23,6 +23,7 @@ import json
 import math
 import os
 import pathlib
+import re
 import sys
 import time
 
@@ -184,6 +185,27 @@ def _figure_notes(outdir: pathlib.Path, name: str) -> list:
     return notes
 
 
+# The paper's own macros and marker symbols, as a Markdown viewer shows them: the markers
+# as Unicode glyphs, the paper's macros as standard LaTeX (MathJax renders the rest).
+_MARKDOWN_TEX = [(r"\medbullet", "●"), (r"\blacksquare", "■"), (r"\blacktriangle", "▲"),
+                 (r"\Diamondblack", "◆"), (r"\bfe", r"\mathbf{e}"), (r"\bm{", r"\boldsymbol{"),
+                 (r"\mrmp", r"\mathrm{p}")]
+
+
+def markdown_caption(text: str) -> str:
+    """A caption quoted from the paper's LaTeX, readable in a Markdown viewer: marker
+    macros become the glyphs they draw (and lose their $...$ when nothing else is
+    mathematics), the paper's own macros standard ones, \\ref{fig:N} the number N."""
+    for macro, plain in _MARKDOWN_TEX:
+        text = text.replace(macro, plain)
+    text = re.sub(r"\\ref\{(?:fig|tab):?([^}]*)\}", r"\1", text)
+
+    def unmath(m):
+        body = m.group(1)
+        return body.replace(",", ", ") if re.fullmatch(r"[\s(),●■▲◆]*", body) else m.group(0)
+    return re.sub(r"\$([^$]*)\$", unmath, text)
+
+
 def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -> pathlib.Path:
     lines = ["# The paper reproduced by ringvesicle", "",
              f"ringvesicle {__version__}; {'quick set' if quick else 'full set'}; "
@@ -200,7 +222,8 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
         rows = tables.compare(tj)
         for t in sorted(tj):
             num = TABLE_CAPTIONS[t].replace("Table", "")
-            lines += [f"### Table {num}", "", f"> {CAPTIONS[TABLE_CAPTIONS[t]]}", "",
+            caption = markdown_caption(CAPTIONS[TABLE_CAPTIONS[t]])
+            lines += [f"### Table {num}", "", f"> {caption}", "",
                       f"LaTeX: [{t}.tex]({t}.tex) (paper rounding), [{t}_full.tex]"
                       f"({t}_full.tex) (all digits).", "", _table_md(rows, t), ""]
         lines += ["Full comparison with the reasons for every difference: "
@@ -210,7 +233,7 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
         if name not in done:
             continue
         num = int(name[3:])
-        lines += [f"### Fig. {num}", "", f"> {CAPTIONS[f'fig:{num}']}", "",
+        lines += [f"### Fig. {num}", "", f"> {markdown_caption(CAPTIONS[f'fig:{num}'])}", "",
                   f"![Fig. {num}]({name}.png)", "",
                   f"[{name}.pdf]({name}.pdf), data: [{name}.json]({name}.json)", ""]
         if quick and figures.QUICK.get(name):
@@ -223,7 +246,8 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
         lines.append("")
     for name, why in figures.LEFT_OUT.items():
         num = int(name[3:])
-        lines += [f"### Fig. {num}: left out", "", f"> {CAPTIONS[f'fig:{num}']}", "",
+        caption = markdown_caption(CAPTIONS[f"fig:{num}"])
+        lines += [f"### Fig. {num}: left out", "", f"> {caption}", "",
                   f"Not drawn: {why}.", ""]
     if quick:
         lines += ["The quick set leaves out Tables I and IV, the figures at c_s != 0 and the "

@@ -107,6 +107,8 @@ def test_quick_reproduction_writes_every_file_of_its_index(tmp_path):
     for tex in ("catenoid.tex", "disc.tex", "limits.tex", "errata.tex", "table2.tex"):
         assert tex in linked
     assert "Fig. 5: left out" in index and "Table II" in index
+    for macro in ("\\medbullet", "\\Diamondblack", "\\bfe", "\\bm{", "\\mrmp", "\\ref{"):
+        assert macro not in index, macro  # the paper's macros: no Markdown viewer knows them
     rim = json.loads((out / "fig18.json").read_text())
     assert abs(rim["rho_D"] - rim["rho_D_theory"]) < 0.03 * rim["rho_D"]
     again = subprocess.run(cmd, capture_output=True, text=True, timeout=300, env=_env(cache))
@@ -196,3 +198,15 @@ def test_the_neck_is_narrower_than_the_catenoid_at_the_same_height():
     d_numer = np.interp(z, np.array(numer["z"]), np.array(numer["r"])) - r_cat
     assert np.all(d_theory < 0) and np.all(d_numer < 0)
     assert d_numer[-1] / d_theory[-1] == pytest.approx(1.0, abs=0.05)
+
+
+@pytest.mark.parametrize("name", ["fig17", "fig18"])
+def test_colour_bar_is_as_tall_as_its_axes(tmp_path, name):
+    """Issue 14.10: the colour bar of an equal-aspect panel was much taller than it."""
+    data = figures.figure_data(name, quick=True, cache_dir=tmp_path)
+    fig, plt = figures.draw(name, data, figures.spec_of(name, True))
+    fig.canvas.draw()
+    main, bar = fig.axes[0], fig.axes[1]
+    h_main = main.get_window_extent().height
+    assert abs(bar.get_window_extent().height - h_main) < 0.02 * h_main
+    plt.close(fig)
