@@ -387,7 +387,8 @@ MARKER_MEANING = {"o": "fold $r_{01}$", "s": "fold $r_{02}$", "^": "fold $r_{03}
 
 def draw_curves(data, spec, plt):
     panels = spec["panels"]
-    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels), 4.0), squeeze=False)
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.2 * len(panels) + 1.8, 4.0),
+                             squeeze=False, layout="constrained")
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, max(2, len(data["series"]))))
     area = data["constraint"] == "area"
     used, styles = set(), set()  # what the legend must explain: only what is drawn
@@ -446,10 +447,9 @@ def draw_curves(data, spec, plt):
         extra.append(Line2D([], [], ls=":", color="0.55",
                             label="past self-contact (self-intersecting)"))
     handles, _labels = axes[0][0].get_legend_handles_labels()
-    axes[0][0].legend(handles=handles + extra, fontsize=7,
-                      loc="lower right" if spec.get("inset") else "best")
+    # beside the panels: inside, the legend of eight c_s hid the curves
+    fig.legend(handles=handles + extra, fontsize=7, loc="outside right upper")
     fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}", fontsize=9)
-    fig.tight_layout()
     return fig
 
 
