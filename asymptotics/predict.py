@@ -27,7 +27,9 @@ import math
 from . import _generated_asymptotic as gen
 from .inputs import InputError, check_inputs
 
-REGIMES = ("neck", "disc")
+REGIMES = ("neck", "disc", "sphere")
+# the near-sphere regime is offered for |r0 - 1| below this (its errors are O(eps^2))
+SPHERE_MAX_EPS = 0.5
 
 
 class MPFunctions:
@@ -74,13 +76,16 @@ class NumpyFunctions:
 
 def _check(regime, constraint, cs, r0, dps):
     if regime not in REGIMES:
-        raise InputError("regime", "'neck' or 'disc'", regime)
+        raise InputError("regime", "'neck', 'disc' or 'sphere'", regime)
     constraint, csf, r0f, dps = check_inputs(constraint, cs, r0, dps, min_r0=0.0)
     if regime == "disc" and constraint != "area":
         raise InputError("constraint", "'area' (the disc limit exists for fixed area only)",
                          constraint)
     if regime == "neck" and not r0f < 1:
         raise InputError("r0", "0 < r0 < 1 for the neck regime (r0 -> 0)", r0)
+    if regime == "sphere" and not abs(r0f - 1) < SPHERE_MAX_EPS:
+        raise InputError("r0", f"|r0 - 1| < {SPHERE_MAX_EPS} for the near-sphere regime "
+                         "(r0 -> 1)", r0)
     if regime == "disc" and not r0f > 1:
         raise InputError("r0", "1 < r0 < sqrt(2) for the disc regime (r0 -> sqrt(2))", r0)
     return constraint, dps
@@ -91,12 +96,67 @@ def _mc(constraint, cs, fn):
     return dict(zip(gen.MC_NAMES, f(cs, fn)))
 
 
+def _legendre_at_zero(nu, ctx):
+    """(P_nu(0), P_nu'(0)) by Gauss's second summation theorem (asymptotics.near_sphere)."""
+    rg, rp = ctx.rgamma, ctx.sqrt(ctx.pi)  # 1/Gamma: 0 at the poles (e.g. P_2'(0) = 0)
+    return rp * rg((1 - nu) / 2) * rg(1 + nu / 2), \
+        rp * nu * (nu + 1) / 2 * rg(1 - nu / 2) * rg((3 + nu) / 2)
+
+
+def near_sphere(constraint: str, cs, dps: int = 30) -> dict:
+    """The near-sphere regime's coefficients at c_s (``asymptotics.near_sphere``): sigma,
+    nu, the slopes of theta_dot0, theta_ddot0 and the multiplier, the stiffness K
+    (f0 = K eps), the eps^2 coefficient of h_B, and P_nu(0), P_nu'(0).  Where the closed
+    form is 0/0 (sigma = 0 or 2: c_s = 0, 2 and, at fixed volume, 4) its value is the
+    limit in c_s (mpmath's Richardson extrapolation, ``removable``: True)."""
+    fn = MPFunctions(dps + 10)
+    ctx = fn.ctx
+    f = gen.near_sphere_area if constraint == "area" else gen.near_sphere_volume
+    names = gen.SPHERE_NAMES
+
+    def legendre(c):
+        s = c if constraint == "area" else c * (4 - c) / 2
+        nu = (-1 + ctx.sqrt(1 + 4 * s)) / 2  # complex (Re nu = -1/2) when sigma < -1/4
+        return (nu, *_legendre_at_zero(nu, ctx))
+
+    def coefficients(c):
+        _nu, P0, dP0 = legendre(c)
+        return [ctx.re(v) for v in f(c, P0, dP0, fn)]
+
+    csm = fn.num(cs)
+    sig = csm if constraint == "area" else csm * (4 - csm) / 2
+    removable = sig == 0 or sig == 2
+    if removable:
+        vals = [ctx.limit(lambda t, i=i: coefficients(t)[i], csm) for i in range(len(names))]
+    else:
+        vals = coefficients(csm)
+    nu, P0, dP0 = legendre(csm)
+    out = dict(zip(names, vals))
+    out.update(nu=nu, P_nu_0=P0, dP_nu_0=dP0, removable=removable)
+    ctx_out = MPFunctions(dps).ctx
+    return {k: (ctx_out.mpf(ctx.re(v)) if k != "removable" and not isinstance(v, bool)
+                and ctx.im(v) == 0 else v) for k, v in out.items()}
+
+
 def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
     """Asymptotic values of the solve keys at (cs, r0); see the module docstring."""
     constraint, dps = _check(regime, constraint, cs, r0, dps)
     fn = MPFunctions(dps)
     csm, r0m = fn.num(cs), fn.num(r0)
     four_pi = 4 * fn.pi
+    if regime == "sphere":
+        c = near_sphere(constraint, cs, dps)
+        e = r0m - 1
+        lam0 = csm * (2 - csm) / 2 if constraint == "area" else -csm * (2 - csm)
+        lam = lam0 + c["lambda1"] * e
+        return {"theta_dot0": 1 + c["theta_dot0_slope"] * e,
+                "theta_ddot0": c["theta_ddot0_slope"] * e,
+                "mu": lam if constraint == "area" else fn.num(0),
+                "p": lam if constraint == "volume" else fn.num(0),
+                "energy": (1 - csm / 2) ** 2 + c["energy_eps2"] * e**2,
+                "force": c["stiffness"] * e,
+                ("area" if constraint == "area" else "volume"): fn.num(1),
+                "stiffness": c["stiffness"]}
     if regime == "neck":
         mc = _mc(constraint, csm, fn)
         k_q = mc["k_q"]
@@ -139,6 +199,9 @@ def validity(regime: str, constraint: str, cs, r0) -> dict:
         name, value = "r0", r0f
         size = r0f * max(1.0, abs(math.log(r0f)))
         what = "r0 |ln r0|"
+    elif regime == "sphere":  # first order: relative errors O(eps) (fitted slopes 2 absolute)
+        name, value = "eps", r0f - 1
+        size, what = abs(value), "|eps| = |r0 - 1|"
     else:
         name, value = "rho_D", float(predict("disc", constraint, cs, r0, 15)["rho_D"])
         size, what = value, "rho_D"

@@ -73,15 +73,18 @@ def build_parser() -> argparse.ArgumentParser:
 
     sa = sub.add_parser(
         "asymptotic",
-        help="asymptotic prediction (small neck or disc limit) at one point",
+        help="asymptotic prediction (small neck, disc limit or near-sphere) at one point",
         description="Print the asymptotic prediction at (cs, r0) with the keys and number "
         "format of `ringvesicle solve`: regime neck (r0 -> 0, first-order catenoid "
-        "perturbation and the maximum-constriction limit) or disc (fixed area, r0 -> sqrt(2)). "
+        "perturbation and the maximum-constriction limit), disc (fixed area, r0 -> sqrt(2)) "
+        "or sphere (r0 -> 1: the sphere's linear response, new, not in the paper). "
         "With --compare, also solve numerically and print the numeric value and the "
         "difference per quantity.  Exit status 0 ok, 1 the numerical solve failed, 2 bad input.",
     )
-    sa.add_argument("--regime", required=True, choices=("neck", "disc"),
-                    help="neck: r0 -> 0 (0 < r0 < 1); disc: r0 -> sqrt(2) (fixed area only)")
+    sa.add_argument("--regime", required=True, choices=("neck", "disc", "sphere"),
+                    help="neck: r0 -> 0 (0 < r0 < 1); disc: r0 -> sqrt(2) (fixed area only); "
+                    "sphere: r0 -> 1, the linear response (|r0 - 1| < 0.5; adds the "
+                    "stiffness K, f0 = K (r0 - 1))")
     _shape_arguments(sa)
     sa.add_argument("--r0", required=True, type=real, help="reduced ring radius r0")
     sa.add_argument("--dps", type=integer, default=30,

@@ -1,0 +1,114 @@
+"""The near-sphere regime r0 = 1 + eps (issue 17): the derivation checks itself
+(SymPy), the closed form agrees with the numerics (K to >= 10 digits by Richardson
+extrapolation at 30 digits), and the errors fall like eps^2 (fitted slopes)."""
+
+from __future__ import annotations
+
+import mpmath
+import pytest
+
+from asymptotics.predict import near_sphere, predict
+from numerics import solve
+from numerics.tools.limit_checks import fitted_slope
+
+
+def test_derivation_verifies_itself():
+    sp = pytest.importorskip("sympy")
+    from asymptotics import near_sphere as ns
+
+    for c in ("area", "volume"):
+        assert ns.sphere_residuals(c) == (0, 0, 0, 0)  # the base sphere solves the equations
+        v = ns.verify(c)
+        assert v["legendre"] == 0 and v["gauge"] == 0
+        lam = -ns.cs * ns.c0 if c == "area" else ns.cs * (4 - ns.cs) * ns.c0
+        assert sp.simplify(v["dilation_lambda1"] - lam) == 0
+
+
+def test_legendre_values_at_zero():
+    """Gauss's second summation theorem against mpmath's P_nu (real and complex nu)."""
+    from asymptotics.predict import _legendre_at_zero
+
+    ctx = mpmath.MPContext()
+    ctx.dps = 30
+    for nu in (ctx.mpf("0.37"), ctx.mpf("1.56"), ctx.mpc("-0.5", "1.3")):
+        P0, dP0 = _legendre_at_zero(nu, ctx)
+        assert abs(P0 - ctx.legenp(nu, 0, 0)) < 1e-25
+        assert abs(dP0 - ctx.diff(lambda t: ctx.legenp(nu, 0, t), 0)) < 1e-20
+
+
+def _stiffness_numeric(constraint, cs, epsilons=("2e-3", "1e-3", "5e-4"), dps=30):
+    """K by central differences of f0 (even in eps: K + c2 eps^2 + c4 eps^4 + ...) and two
+    Richardson steps (eps halved each time)."""
+    ctx = mpmath.MPContext()
+    ctx.dps = dps
+    d = []
+    for e in epsilons:
+        up = solve(constraint, cs, str(1 + ctx.mpf(e)), dps, check_digits=False)
+        dn = solve(constraint, cs, str(1 - ctx.mpf(e)), dps, check_digits=False)
+        d.append((up.force - dn.force) / (2 * ctx.mpf(e)))
+    r1 = [(4 * d[i + 1] - d[i]) / 3 for i in range(len(d) - 1)]
+    return (16 * r1[1] - r1[0]) / 15, d
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "-1")])
+def test_stiffness_agrees_with_the_numerics_to_ten_digits(constraint, cs):
+    K = near_sphere(constraint, cs, 30)["stiffness"]
+    K_num, d = _stiffness_numeric(constraint, cs)
+    assert abs(K_num - K) < 1e-10 * abs(K), (K, K_num)
+    assert abs(d[-1] - K) > 1e3 * abs(K_num - K)  # the extrapolation gained 3+ digits
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("constraint", ["area", "volume"])
+@pytest.mark.parametrize("cs", ["-1", "0", "1", "2", "2.5"])
+def test_stiffness_all_paper_cs(constraint, cs):
+    K = near_sphere(constraint, cs, 30)["stiffness"]
+    K_num, _d = _stiffness_numeric(constraint, cs)
+    assert abs(K_num - K) < 1e-10 * abs(K), (K, K_num)
+
+
+def test_exact_values():
+    """c_s = 2: K = 48 pi for both constraints (a removable 0/0 of the closed form);
+    fixed area c_s = 6: K = 0 exactly (nu = 2, P_2'(0) = 0) and negative beyond."""
+    ctx = mpmath.MPContext()
+    ctx.dps = 30
+    for c in ("area", "volume"):
+        k = near_sphere(c, "2", 30)
+        assert k["removable"] and abs(k["stiffness"] - 48 * ctx.pi) < 1e-20
+    assert near_sphere("area", "6", 30)["stiffness"] == 0
+    assert near_sphere("area", "6.5", 20)["stiffness"] < 0 < near_sphere("area", "5.5", 20)[
+        "stiffness"]
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", "1"), ("volume", "2.5")])
+def test_errors_fall_like_eps_squared_on_both_sides(constraint, cs):
+    lam = "mu" if constraint == "area" else "p"
+    for sign in (1, -1):
+        eps = [mpmath.mpf(e) for e in ("1e-2", "1e-3", "1e-4")]
+        errs = {k: [] for k in ("theta_dot0", lam, "force", "theta_ddot0")}
+        for e in eps:
+            r0 = str(1 + sign * e)
+            s = solve(constraint, cs, r0, 20, check_digits=False)
+            a = predict("sphere", constraint, cs, r0, 20)
+            for k in errs:
+                errs[k].append(float(abs(getattr(s, k) - a[k])))
+        for k, v in errs.items():
+            slope = fitted_slope([float(e) for e in eps], v)
+            assert 1.9 < slope < 2.1, (sign, k, slope)
+
+
+def test_energy_changes_at_second_order_and_stretching_differs_from_squeezing():
+    """h_B - h_B(sphere) = K eps^2/(16 pi) + O(eps^3) (f0 = 8 pi dh_B/dr0 with h1 = 0), and
+    f0(eps) + f0(-eps) = 2 K2 eps^2 with K2 != 0: the asymmetry is second order."""
+    c, cs = "area", "0.5"
+    K = near_sphere(c, cs, 30)["stiffness"]
+    h0 = (1 - mpmath.mpf(cs) / 2) ** 2
+    sums = []
+    for e in ("1e-3", "5e-4"):
+        up = solve(c, cs, str(1 + mpmath.mpf(e)), 30, check_digits=False)
+        dn = solve(c, cs, str(1 - mpmath.mpf(e)), 30, check_digits=False)
+        e = mpmath.mpf(e)
+        h2 = ((up.energy - h0) + (dn.energy - h0)) / (2 * e**2)
+        assert abs(h2 - K / (16 * mpmath.pi)) < 1e-6 * abs(K)  # odd terms cancel
+        sums.append((up.force + dn.force) / (2 * e**2))
+    assert abs(sums[0] - sums[1]) < 1e-3 * abs(sums[1]) and abs(sums[1]) > 10
