@@ -33,7 +33,7 @@ def test_legendre_values_at_zero():
     for nu in (ctx.mpf("0.37"), ctx.mpf("1.56"), ctx.mpc("-0.5", "1.3")):
         P0, dP0 = _legendre_at_zero(nu, ctx)
         assert abs(P0 - ctx.legenp(nu, 0, 0)) < 1e-25
-        assert abs(dP0 - ctx.diff(lambda t: ctx.legenp(nu, 0, t), 0)) < 1e-20
+        assert abs(dP0 - ctx.diff(lambda t, nu=nu: ctx.legenp(nu, 0, t), 0)) < 1e-20
 
 
 def _stiffness_numeric(constraint, cs, epsilons=("2e-3", "1e-3", "5e-4"), dps=30):
