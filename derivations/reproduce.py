@@ -45,6 +45,8 @@ FORMULAS = [  # (step, module, files, title)
     ("disc", "derivations.disc", ["disc.tex"], "The disc limit"),
     ("limits", "derivations.limits", ["limits.tex"], "Maximum-constriction and disc limits"),
     ("errata", "derivations.errata", ["errata.tex"], "Where our derivation corrects the paper"),
+    ("sphere", "derivations.sphere", ["sphere.tex"],
+     "The near-sphere regime r0 -> 1 (new, not in the paper)"),
 ]
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
                   "table4": "TableIV"}
@@ -54,7 +56,7 @@ def steps(quick: bool) -> list:
     """[(step name, callable(out) -> files)] in the order they run."""
     out = []
     for name, module, files, _title in FORMULAS:
-        argv_extra = ["--no-numerics"] if (quick and name == "limits") else []
+        argv_extra = ["--no-numerics"] if (quick and name in ("limits", "sphere")) else []
         out.append((name, _formula(module, files, argv_extra)))
     out.append(("tables", _tables(quick)))
     for fig in figures.names(quick):
@@ -70,6 +72,8 @@ def _formula(module, files, extra):
         produced = list(files)
         if module == "derivations.limits" and not extra:
             produced.append("limit_checks.tex")
+        if module == "derivations.sphere" and (outdir / "sphere_stiffness.png").is_file():
+            produced.append("sphere_stiffness.png")
         return produced
     return run
 
