@@ -12,7 +12,7 @@ MC_NAMES = ('radius', 'k_q', 'mu', 'p', 'force_over_4pi', 'area', 'volume', 'tot
 DISC_NAMES = ('rho_D', 'theta_dot0', 'theta_ddot0', 'mu', 'force_over_4pi', 'energy', 'ell_p', 'z_far')
 DISC_NEXT_NAMES = ('mu', 'theta_ddot0', 'force_over_4pi', 'energy')
 PAIR_NAMES = ('area', 'volume', 'total_mean_curvature', 'energy', 'ell_p')
-SPHERE_NAMES = ('sigma', 'theta_dot0_slope', 'theta_ddot0_slope', 'stiffness', 'lambda1', 'energy_eps2')
+SPHERE_NAMES = ('sigma', 'theta_dot0_slope', 'theta_ddot0_slope', 'stiffness', 'lambda1', 'energy_eps2', 'A', 'c0', 'G', 'z_pole_slope')
 
 def neck(t, C, c_s, fn):
     """Catenoid (R0, Z0, Theta0) and first-order terms (per unit r0) at t = ell/r0;
@@ -152,38 +152,50 @@ def near_sphere_area(c_s, p0, p1, fn):
     first-order coefficients (order as in SPHERE_NAMES); p0, p1 = P_nu(0), P_nu'(0)."""
     t_0 = 2*p1
     t_1 = c_s*p1
-    t_2 = 2*p0
-    t_3 = c_s*t_2
+    t_2 = 2*c_s
+    t_3 = p0*t_2
     t_4 = 1/((-t_0 + t_1 + t_3))
     t_5 = t_4*(c_s - 2)
-    t_6 = t_1*t_5
+    t_6 = c_s*t_0
+    t_7 = t_1*t_5
     return (
         c_s,
-        t_4*(((c_s)*(c_s))*t_2 + t_0 - t_1 - t_3),
-        c_s*t_0*t_5,
-        -8*fn.pi*t_6,
-        -t_6,
-        -fn.q(1, 2)*t_6,
+        t_4*(2*((c_s)*(c_s))*p0 + t_0 - t_1 - t_3),
+        t_5*t_6,
+        -8*fn.pi*t_7,
+        -t_7,
+        -fn.q(1, 2)*t_7,
+        t_2*t_4,
+        p1*t_5,
+        -t_4*t_6,
+        -t_4*(t_0 + t_1 - t_2),
     )
 
 def near_sphere_volume(c_s, p0, p1, fn):
     """Near-sphere regime r0 = 1 + eps, fixed volume (as near_sphere_area)."""
     t_0 = c_s - 4
     t_1 = ((c_s)*(c_s))
-    t_2 = p0*t_1
+    t_2 = 2*t_1
     t_3 = 4*p1
-    t_4 = 8*p0
-    t_5 = c_s*t_3
-    t_6 = -c_s*t_4 + p1*t_1 + t_3 - t_5
-    t_7 = 1/((2*t_2 + t_6))
-    t_8 = t_0*t_7*((c_s - 2)*(c_s - 2))
-    t_9 = c_s*p1*t_8
-    t_10 = -t_9
+    t_4 = c_s*t_3
+    t_5 = -8*c_s*p0 + p1*t_1 + t_3 - t_4
+    t_6 = 1/((p0*t_2 + t_5))
+    t_7 = ((c_s - 2)*(c_s - 2))
+    t_8 = p1*t_6
+    t_9 = t_7*t_8
+    t_10 = c_s*t_0
+    t_11 = t_10*t_9
+    t_12 = -t_11
+    t_13 = 2*t_10
     return (
         -fn.q(1, 2)*c_s*t_0,
-        -t_7*(((c_s)*(c_s)*(c_s)*(c_s))*p0 - ((c_s)*(c_s)*(c_s))*t_4 + 18*t_2 + t_6),
-        t_10,
-        fn.pi*t_5*t_8,
-        t_10,
-        (fn.q(1, 4))*t_9,
+        -t_6*(((c_s)*(c_s)*(c_s)*(c_s))*p0 - 8*((c_s)*(c_s)*(c_s))*p0 + 18*p0*t_1 + t_5),
+        t_12,
+        fn.pi*t_0*t_4*t_6*t_7,
+        t_12,
+        (fn.q(1, 4))*t_11,
+        t_13*t_6,
+        t_9,
+        -t_13*t_8,
+        -t_6*(8*c_s + p1*t_1 - t_2 - t_3 - t_4),
     )

@@ -197,7 +197,10 @@ def results(constraint: str) -> dict:
     """First order in eps = r0 - 1: every coefficient in p0, p1 (and c_s)."""
     sol = solve_first_order(constraint)
     K = sol["stiffness"]
+    # z at the pole: z1(pi/2) = -int sin(l) Theta1 dl = u(pi/2) + G = A P_nu(1) + c0 + G
+    # (by parts; P_nu(1) = 1); the pole moves by l1 = U(pi/2) + G, a quadrature of P_nu
     return {"sigma": sigma(constraint), "theta_dot0_slope": sol["theta_dot0_slope"],
+            "z_pole_slope": sp.factor(sol["A"] + sol["c0"] + sol["G"]),
             "theta_ddot0_slope": sp.factor(-K / (4 * sp.pi)), "stiffness": K,
             "lambda1": sol["lambda1"], "energy_eps2": sp.factor(K / (16 * sp.pi)),
             "A": sol["A"], "c0": sol["c0"], "G": sol["G"]}

@@ -103,12 +103,16 @@ def _legendre_at_zero(nu, ctx):
         rp * nu * (nu + 1) / 2 * rg(1 - nu / 2) * rg((3 + nu) / 2)
 
 
+REMOVABLE_RADIUS, REMOVABLE_POINTS = 0.05, 48
+
+
 def near_sphere(constraint: str, cs, dps: int = 30) -> dict:
     """The near-sphere regime's coefficients at c_s (``asymptotics.near_sphere``): sigma,
     nu, the slopes of theta_dot0, theta_ddot0 and the multiplier, the stiffness K
     (f0 = K eps), the eps^2 coefficient of h_B, and P_nu(0), P_nu'(0).  Where the closed
     form is 0/0 (sigma = 0 or 2: c_s = 0, 2 and, at fixed volume, 4) its value is the
-    limit in c_s (mpmath's Richardson extrapolation, ``removable``: True)."""
+    mean of the function on a small circle around c_s (Cauchy's formula, ``removable``:
+    True)."""
     fn = MPFunctions(dps + 10)
     ctx = fn.ctx
     f = gen.near_sphere_area if constraint == "area" else gen.near_sphere_volume
@@ -119,19 +123,36 @@ def near_sphere(constraint: str, cs, dps: int = 30) -> dict:
         nu = (-1 + ctx.sqrt(1 + 4 * s)) / 2  # complex (Re nu = -1/2) when sigma < -1/4
         return (nu, *_legendre_at_zero(nu, ctx))
 
+    memo = {}  # the limits below evaluate at the same points for every key
+
     def coefficients(c):
-        _nu, P0, dP0 = legendre(c)
-        return [ctx.re(v) for v in f(c, P0, dP0, fn)]
+        if c in memo:
+            return memo[c]
+        nu, P0, dP0 = legendre(c)
+        v = dict(zip(names, f(c, P0, dP0, fn)))
+        # l_p moves by l1 = A int_0^{pi/2} P_nu(sin l) dl + c0 pi/2 + G; that integral is
+        # evaluated by quadrature (no closed form derived)
+        integral = ctx.quad(lambda t: ctx.legenp(nu, 0, ctx.sin(t)), [0, ctx.pi / 2])
+        v["ell_p_slope"] = v["A"] * integral + v["c0"] * ctx.pi / 2 + v["G"]
+        memo[c] = [v[k] for k in keys]
+        return memo[c]
+
+    keys = (*names, "ell_p_slope")
 
     csm = fn.num(cs)
     sig = csm if constraint == "area" else csm * (4 - csm) / 2
     removable = sig == 0 or sig == 2
-    if removable:
-        vals = [ctx.limit(lambda t, i=i: coefficients(t)[i], csm) for i in range(len(names))]
+    if removable:  # Cauchy: the mean over a circle around c_s (the functions are analytic
+        # in c_s there: P_nu(0), P_nu'(0) are entire in nu (nu + 1)); the error falls like
+        # (REMOVABLE_RADIUS / distance to the nearest pole)^REMOVABLE_POINTS
+        ring = [coefficients(csm + REMOVABLE_RADIUS * ctx.expjpi(2 * ctx.mpf(j) / REMOVABLE_POINTS))
+                for j in range(REMOVABLE_POINTS)]
+        vals = [ctx.fsum(r[i] for r in ring) / REMOVABLE_POINTS for i in range(len(keys))]
     else:
         vals = coefficients(csm)
+    vals = [ctx.re(v) for v in vals]
     nu, P0, dP0 = legendre(csm)
-    out = dict(zip(names, vals))
+    out = dict(zip(keys, vals))
     out.update(nu=nu, P_nu_0=P0, dP_nu_0=dP0, removable=removable)
     ctx_out = MPFunctions(dps).ctx
     return {k: (ctx_out.mpf(ctx.re(v)) if k != "removable" and not isinstance(v, bool)
@@ -156,6 +177,8 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
                 "energy": (1 - csm / 2) ** 2 + c["energy_eps2"] * e**2,
                 "force": c["stiffness"] * e,
                 ("area" if constraint == "area" else "volume"): fn.num(1),
+                "z_pole": 1 + c["z_pole_slope"] * e,
+                "ell_p": fn.pi / 2 + c["ell_p_slope"] * e,
                 "stiffness": c["stiffness"]}
     if regime == "neck":
         mc = _mc(constraint, csm, fn)

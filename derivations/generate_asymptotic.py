@@ -31,7 +31,7 @@ MC_NAMES = ("radius", "k_q", "mu", "p", "force_over_4pi", "area", "volume",
 DISC_NEXT_NAMES = ("mu", "theta_ddot0", "force_over_4pi", "energy")
 PAIR_NAMES = ("area", "volume", "total_mean_curvature", "energy", "ell_p")
 SPHERE_NAMES = ("sigma", "theta_dot0_slope", "theta_ddot0_slope", "stiffness", "lambda1",
-                "energy_eps2")
+                "energy_eps2", "A", "c0", "G", "z_pole_slope")
 DISC_NAMES = ("rho_D", "theta_dot0", "theta_ddot0", "mu", "force_over_4pi", "energy", "ell_p",
               "z_far")
 

@@ -74,7 +74,10 @@ def test_exact_values():
     ctx.dps = 30
     for c in ("area", "volume"):
         k = near_sphere(c, "2", 30)
-        assert k["removable"] and abs(k["stiffness"] - 48 * ctx.pi) < 1e-20
+        assert k["removable"] and abs(k["stiffness"] - 48 * ctx.pi) < 1e-25
+        # the removable value continues its neighbours (dK/dc_s ~ -36 there)
+        n = near_sphere(c, "2.0000001", 30)
+        assert abs(k["stiffness"] - n["stiffness"]) < 1e-5
     assert near_sphere("area", "6", 30)["stiffness"] == 0
     assert near_sphere("area", "6.5", 20)["stiffness"] < 0 < near_sphere("area", "5.5", 20)[
         "stiffness"]
@@ -85,7 +88,7 @@ def test_errors_fall_like_eps_squared_on_both_sides(constraint, cs):
     lam = "mu" if constraint == "area" else "p"
     for sign in (1, -1):
         eps = [mpmath.mpf(e) for e in ("1e-2", "1e-3", "1e-4")]
-        errs = {k: [] for k in ("theta_dot0", lam, "force", "theta_ddot0")}
+        errs = {k: [] for k in ("theta_dot0", lam, "force", "theta_ddot0", "ell_p", "z_pole")}
         for e in eps:
             r0 = str(1 + sign * e)
             s = solve(constraint, cs, r0, 20, check_digits=False)
