@@ -106,13 +106,14 @@ def _legendre_at_zero(nu, ctx):
 REMOVABLE_RADIUS, REMOVABLE_POINTS = 0.05, 48
 
 
-def near_sphere(constraint: str, cs, dps: int = 30) -> dict:
+def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
     """The near-sphere regime's coefficients at c_s (``asymptotics.near_sphere``): sigma,
     nu, the slopes of theta_dot0, theta_ddot0 and the multiplier, the stiffness K
     (f0 = K eps), the eps^2 coefficient of h_B, and P_nu(0), P_nu'(0).  Where the closed
     form is 0/0 (sigma = 0 or 2: c_s = 0, 2 and, at fixed volume, 4) its value is the
     mean of the function on a small circle around c_s (Cauchy's formula, ``removable``:
-    True)."""
+    True).  With ``ells``, also the first-order profile there (``r1``, ``z1``, ``Theta1``:
+    lists; see ``sphere_profile``)."""
     fn = MPFunctions(dps + 10)
     ctx = fn.ctx
     f = gen.near_sphere_area if constraint == "area" else gen.near_sphere_volume
@@ -134,10 +135,22 @@ def near_sphere(constraint: str, cs, dps: int = 30) -> dict:
         # evaluated by quadrature (no closed form derived)
         integral = ctx.quad(lambda t: ctx.legenp(nu, 0, ctx.sin(t)), [0, ctx.pi / 2])
         v["ell_p_slope"] = v["A"] * integral + v["c0"] * ctx.pi / 2 + v["G"]
+        for i, e in enumerate(ells):  # r1 = cos u + sin U + G sin, z1 = sin u - cos U
+            # + G (1 - cos), Theta1 = -(u' + U + G); u = A P_nu(sin l) + c0, U = int_0^l u
+            sn, cn = ctx.sin(e), ctx.cos(e)
+            u = v["A"] * ctx.legenp(nu, 0, sn) + v["c0"]
+            du = v["A"] * cn * ctx.diff(lambda t: ctx.legenp(nu, 0, t), sn)
+            U = v["A"] * ctx.quad(lambda t: ctx.legenp(nu, 0, ctx.sin(t)), [0, e]) \
+                + v["c0"] * e
+            v[f"r1@{i}"] = cn * u + sn * U + v["G"] * sn
+            v[f"z1@{i}"] = sn * u - cn * U + v["G"] * (1 - cn)
+            v[f"Theta1@{i}"] = -(du + U + v["G"])
         memo[c] = [v[k] for k in keys]
         return memo[c]
 
-    keys = (*names, "ell_p_slope")
+    ells = [fn.num(e) for e in ells]
+    keys = (*names, "ell_p_slope",
+            *(f"{q}@{i}" for i in range(len(ells)) for q in ("r1", "z1", "Theta1")))
 
     csm = fn.num(cs)
     sig = csm if constraint == "area" else csm * (4 - csm) / 2
@@ -153,10 +166,30 @@ def near_sphere(constraint: str, cs, dps: int = 30) -> dict:
     vals = [ctx.re(v) for v in vals]
     nu, P0, dP0 = legendre(csm)
     out = dict(zip(keys, vals))
+    for q in ("r1", "z1", "Theta1"):
+        out[q] = [out.pop(f"{q}@{i}") for i in range(len(ells))]
     out.update(nu=nu, P_nu_0=P0, dP_nu_0=dP0, removable=removable)
     ctx_out = MPFunctions(dps).ctx
-    return {k: (ctx_out.mpf(ctx.re(v)) if k != "removable" and not isinstance(v, bool)
-                and ctx.im(v) == 0 else v) for k, v in out.items()}
+
+    def rounded(v):
+        if isinstance(v, list):
+            return [rounded(t) for t in v]
+        return ctx_out.mpf(ctx.re(v)) if not isinstance(v, bool) and ctx.im(v) == 0 else v
+    return {k: rounded(v) for k, v in out.items()}
+
+
+def sphere_profile(constraint: str, cs, r0, ells, dps: int = 30) -> dict:
+    """The near-sphere profile at arclengths ``ells`` (0 <= l < pi/2): r = cos l + eps r1,
+    z = sin l + eps z1, Theta = pi/2 + l + eps Theta1 (first order; the integral of P_nu
+    in r1 by quadrature)."""
+    constraint, dps = _check("sphere", constraint, cs, r0, dps)
+    c = near_sphere(constraint, cs, dps, ells)
+    fn = MPFunctions(dps)
+    e = fn.num(r0) - 1
+    ls = [fn.num(t) for t in ells]
+    return {"r": [fn.cos(t) + e * v for t, v in zip(ls, c["r1"])],
+            "z": [fn.sin(t) + e * v for t, v in zip(ls, c["z1"])],
+            "Theta": [fn.pi / 2 + t + e * v for t, v in zip(ls, c["Theta1"])]}
 
 
 def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:

@@ -115,3 +115,21 @@ def test_energy_changes_at_second_order_and_stretching_differs_from_squeezing():
         assert abs(h2 - K / (16 * mpmath.pi)) < 1e-6 * abs(K)  # odd terms cancel
         sums.append((up.force + dn.force) / (2 * e**2))
     assert abs(sums[0] - sums[1]) < 1e-3 * abs(sums[1]) and abs(sums[1]) > 10
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "0")])
+def test_profile_errors_fall_like_eps_squared(constraint, cs):
+    """r, z, Theta at l = 0.3, 0.9, 1.4 against the numerical profile (c_s = 0 at fixed
+    volume is a removable point of the closed form)."""
+    from asymptotics.predict import sphere_profile
+
+    ells = ("0.3", "0.9", "1.4")
+    for sign in (1, -1):
+        eps, errs = [1e-2, 1e-3, 1e-4], []
+        for e in eps:
+            r0 = repr(1 + sign * e)
+            a = sphere_profile(constraint, cs, r0, ells, 20)
+            s = solve(constraint, cs, r0, 20, check_digits=False)
+            errs.append(max(float(abs(getattr(s.profile(ell), q) - a[q][i]))
+                            for i, ell in enumerate(ells) for q in ("r", "z", "Theta")))
+        assert 1.9 < fitted_slope(eps, errs) < 2.1, (sign, errs)
