@@ -150,3 +150,18 @@ def paper_forms() -> dict[str, dict[str, sp.Expr]]:
                  "total_mean_curvature": sp.sqrt(2)},
         "volume": {"radius": 2 ** sp.Rational(-1, 3), "k_q": 2 ** sp.Rational(4, 3)},
     }
+
+
+@functools.cache
+def typos() -> tuple:
+    """Misprints of the paper's text that our limits settle (the discussion of Fig. 13,
+    label fig:13): at maximum constriction (fixed area) the scaled total length 2 l_p is
+    printed as sqrt(2); the vesicle is two spheres of radius 1/sqrt(2) and 2 l_p is twice
+    the half circumference of one: sqrt(2) pi (the text's own "begins at pi ... reaches
+    a maximum and then decreases" needs a value above pi)."""
+    two_lp = sp.simplify(2 * max_constriction("area")["ell_p"])
+    return ({"quantity": r"2\ell_p", "where": "maximum constriction, fixed area (Fig. 13 text)",
+             "paper": r"\sqrt{2}", "corrected": sp.latex(two_lp), "value": two_lp,
+             "why": "two spheres of radius $1/\\sqrt{2}$: $2\\ell_p = 2\\pi/\\sqrt{2}$; "
+                    "a misprint ($\\pi$ dropped)"},)
+

@@ -133,3 +133,16 @@ def test_profile_errors_fall_like_eps_squared(constraint, cs):
             errs.append(max(float(abs(getattr(s.profile(ell), q) - a[q][i]))
                             for i, ell in enumerate(ells) for q in ("r", "z", "Theta")))
         assert 1.9 < fitted_slope(eps, errs) < 2.1, (sign, errs)
+
+
+def test_fig13_typo_two_ell_p_at_maximum_constriction():
+    """The paper's Fig. 13 text prints 2 l_p -> sqrt(2) at maximum constriction (fixed
+    area); derived: sqrt(2) pi, and the numerics approach it as r0 -> 0."""
+    sp = pytest.importorskip("sympy")
+    from asymptotics import limits as lim
+
+    (t,) = lim.typos()
+    assert sp.simplify(t["value"] - sp.sqrt(2) * sp.pi) == 0
+    gaps = [abs(2 * float(solve("area", 0, r0, 15, check_digits=False).ell_p)
+                - 2 ** 0.5 * 3.141592653589793) for r0 in ("1e-2", "1e-3")]
+    assert gaps[1] < gaps[0] < 0.1  # approaching sqrt(2) pi, nowhere near sqrt(2)
