@@ -76,3 +76,19 @@ def test_table_rounding_prints_no_negative_zero():
     assert _rounded("-0.126", "0.12") == "-0.13"
     assert _rounded("0.0041", "0.004") == "0.004"
     assert _rounded(None, "1.0") == "--"
+
+
+def test_errata_table_classifies_the_printed_forms(monkeypatch):
+    """Every printed closed form compared is verified by our derivation; a wrong printed
+    form would be flagged (the comparison can fail)."""
+    from derivations import errata
+
+    rows = errata.verified_rows()
+    assert len(rows) >= 6 and all(r[4] == "verified" for r in rows), rows
+    wrong = [(q, w, "(1 - c_s/3)**2" if "hBsphere" in w else p, f)
+             for q, w, p, f in errata.PRINTED]
+    monkeypatch.setattr(errata, "PRINTED", wrong)
+    kinds = [r[4] for r in errata.verified_rows()]
+    assert kinds.count("differs") == 1
+    text = errata.render()
+    assert "typo" in text and "erratum" in text and "differs" in text
