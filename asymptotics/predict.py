@@ -124,11 +124,7 @@ def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
         nu = (-1 + ctx.sqrt(1 + 4 * s)) / 2  # complex (Re nu = -1/2) when sigma < -1/4
         return (nu, *_legendre_at_zero(nu, ctx))
 
-    memo = {}  # the limits below evaluate at the same points for every key
-
     def coefficients(c):
-        if c in memo:
-            return memo[c]
         nu, P0, dP0 = legendre(c)
         v = dict(zip(names, f(c, P0, dP0, fn)))
         # l_p moves by l1 = A int_0^{pi/2} P_nu(sin l) dl + c0 pi/2 + G; that integral is
@@ -145,8 +141,7 @@ def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
             v[f"r1@{i}"] = cn * u + sn * U + v["G"] * sn
             v[f"z1@{i}"] = sn * u - cn * U + v["G"] * (1 - cn)
             v[f"Theta1@{i}"] = -(du + U + v["G"])
-        memo[c] = [v[k] for k in keys]
-        return memo[c]
+        return [v[k] for k in keys]
 
     ells = [fn.num(e) for e in ells]
     keys = (*names, "ell_p_slope",
@@ -240,7 +235,7 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
 OUTSIDE_REGIME = 0.1
 
 
-def validity(regime: str, constraint: str, cs, r0) -> dict:
+def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
     """How far (cs, r0) is inside the regime: the small parameter and the estimated
     relative size of the first neglected term.
 
@@ -248,6 +243,7 @@ def validity(regime: str, constraint: str, cs, r0) -> dict:
     quantities like r0: fitted slopes of ``tests/test_asymptotics_vs_numerics.py``);
     disc: rho_D = 1/dotTheta_0 (relative errors at leading order fall like rho_D).
     ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
+    ``rho_D``: the disc prediction's own, when the caller has it (else computed).
     """
     constraint, _dps = _check(regime, constraint, cs, r0, 15)
     r0f = float(r0)
@@ -259,7 +255,9 @@ def validity(regime: str, constraint: str, cs, r0) -> dict:
         name, value = "eps", r0f - 1
         size, what = abs(value), "|eps| = |r0 - 1|"
     else:
-        name, value = "rho_D", float(predict("disc", constraint, cs, r0, 15)["rho_D"])
+        if rho_D is None:
+            rho_D = predict("disc", constraint, cs, r0, 15)["rho_D"]
+        name, value = "rho_D", float(rho_D)
         size, what = value, "rho_D"
     out = {"small_parameter": name, "value": value, "next_order": size,
            "next_order_is": what, "inside": size <= OUTSIDE_REGIME}
