@@ -155,7 +155,7 @@ def build_parser() -> argparse.ArgumentParser:
         "mpmath solver, the mpmath.odefun baseline, our compiled DOP853 and scipy's "
         "DOP853/Radau shooting and scipy solve_bvp (heyoka when installed).  The full run "
         "(five dps, with --stability and --before) took 37 minutes on the 2-core machine; "
-        "--quick about 15 s.",
+        "--quick about 12 s.",
     )
     sb.add_argument("--quick", action="store_true",
                     help="small smoke version: one scene, dps 15 and 30, one repeat")
