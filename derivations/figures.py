@@ -147,6 +147,18 @@ def spec_of(name: str, quick: bool = False) -> dict:
     return spec
 
 
+def traces_of(name: str, quick: bool = False) -> list:
+    """[(constraint, c_s)] of the branch traces the figure reads (its curves, or the
+    panels placed on a traced curve)."""
+    spec = spec_of(name, quick)
+    if spec["kind"] == "curves":
+        return [(spec["constraint"], float(cs)) for cs in spec["cs_values"]]
+    if spec["kind"] == "shapes":
+        return sorted({(spec["constraint"], float(p.get("cs", spec["cs"])))
+                       for _label, p in spec["panels"] if "marker" in p or "run" in p})
+    return []
+
+
 def names(quick: bool = False) -> list:
     return sorted(QUICK) if quick else sorted(FIGURES)
 

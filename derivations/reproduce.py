@@ -27,11 +27,14 @@ import re
 import sys
 import time
 
+from derivations import figure_data as fd
 from derivations import figures, tables
 from derivations._out import make_dir, write
 from derivations.captions import CAPTIONS
 from numerics import __version__
-from numerics.support.arguments import OneLineParser, output_dir
+from numerics.support import parallel as par
+from numerics.support.arguments import EXIT_INTERRUPTED, OneLineParser, output_dir
+from numerics.support.arguments import workers as workers_arg
 from numerics.support.cache import CACHE_ENV, DEFAULT_CACHE, atomic_write
 
 
@@ -48,6 +51,7 @@ FORMULAS = [  # (step, module, files, title)
     ("sphere", "derivations.sphere", ["sphere.tex"],
      "The near-sphere regime r0 -> 1 (new, not in the paper)"),
 ]
+QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
                   "table4": "TableIV"}
 
@@ -82,10 +86,10 @@ def _tables(quick):
     def run(outdir, cache):
         argv = ["--out", str(outdir), "--cache", str(cache / "tables")]
         if quick:
-            argv += ["--quick", "--only", "table2", "table3"]
+            argv += ["--quick", "--only", *QUICK_TABLES]
         if tables.main(argv):
             raise RuntimeError("derivations.tables failed")
-        chosen = ["table2", "table3"] if quick else sorted(tables.COLUMNS)
+        chosen = QUICK_TABLES if quick else sorted(tables.COLUMNS)
         return ([f"{t}.tex" for t in chosen] + [f"{t}_full.tex" for t in chosen] +
                 ["comparison.md", "comparison.tex", "tables.json"])
     return run
@@ -261,6 +265,83 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
     return path
 
 
+def _use_cache(cache) -> None:
+    """Every cache of the run under one directory (branch runs and traces, table columns,
+    figure data), so a table column and a figure share the runs they both trace; set in
+    each unit, since a unit may run in a Dask worker started before the run."""
+    os.environ[CACHE_ENV] = str(cache)
+
+
+def trace_unit(constraint, cs, cache):
+    """Unit: the double-precision branch trace of (constraint, c_s), into the cache."""
+    _use_cache(cache)
+    fd.trace(constraint, cs, cache_dir=cache)
+
+
+def column_unit(table, cs_text, cache):
+    """Unit: one table column, into the tables' cache (the tables step reads it back)."""
+    _use_cache(cache)
+    tables.cached_column(cache / "tables", table, cs_text, tables.DEFAULT_DPS)
+
+
+def step_unit(step, quick, outdir, cache):
+    """Unit: one step of the reproduction (its files, written into ``outdir``)."""
+    _use_cache(cache)
+    return dict(steps(quick))[step](outdir, cache)
+
+
+def _trace_name(constraint, cs) -> str:
+    return f"trace {constraint} c_s = {float(cs):.12g}"
+
+
+def table_columns(quick: bool) -> list:
+    """[(table, c_s text)] of the columns the tables step shows."""
+    chosen = QUICK_TABLES if quick else sorted(tables.COLUMNS)
+    sets = tables.QUICK if quick else tables.CS_VALUES
+    return [(t, c) for t in chosen for c in sets[t]]
+
+
+# Rough seconds of each kind of unit (the full run of 0.6.0 on this project's 2-core
+# machine), so the longest start first; the traces come before all, as they unlock
+# the table columns and figures that read them.
+SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
+           "limits": 17, "disc": 14, "catenoid": 6}
+TRACE_PRIORITY = 100
+
+
+def units(chosen_steps, quick: bool, outdir, cache) -> list:
+    """The units that make ``chosen_steps``: one per step, one per table column the tables
+    step reads, one per branch trace a column or figure reads (docs/parallel.md)."""
+    out, traces = [], {}
+
+    def trace(constraint, cs):
+        name = _trace_name(constraint, cs)
+        traces.setdefault(name, par.Unit(name, trace_unit, (constraint, float(cs), cache),
+                                         cost=TRACE_PRIORITY))
+        return name
+
+    for step in chosen_steps:
+        if step == "tables":
+            needs = []
+            for table, cs_text in table_columns(quick):
+                name = f"column {table} c_s = {cs_text}"
+                constraint = tables.TRACED.get(table)
+                pre = (trace(constraint, tables.cs_float(cs_text)),) if constraint else ()
+                out.append(par.Unit(name, column_unit, (table, cs_text, cache), needs=pre,
+                                    cost=SECONDS.get(table, 2)))
+                needs.append(name)
+            out.append(par.Unit(step, step_unit, (step, quick, outdir, cache),
+                                needs=tuple(needs), cost=1))
+        elif step in figures.FIGURES:
+            pre = tuple(trace(c, cs) for c, cs in figures.traces_of(step, quick))
+            out.append(par.Unit(step, step_unit, (step, quick, outdir, cache), needs=pre,
+                                cost=SECONDS["figure"]))
+        else:
+            out.append(par.Unit(step, step_unit, (step, quick, outdir, cache),
+                                cost=SECONDS.get(step, 1)))
+    return list(traces.values()) + out
+
+
 def main(argv=None) -> int:
     ap = OneLineParser(description="Reproduce the paper's formulas, tables and "
                                  "figures, with an index beside the paper's captions.")
@@ -270,6 +351,12 @@ def main(argv=None) -> int:
     ap.add_argument("--cache", type=_dir, help="cache directory (default "
                     "$RINGVESICLE_CACHE or ./.ringvesicle-cache)")
     ap.add_argument("--redo", action="store_true", help="ignore the stamps of finished steps")
+    ap.add_argument("--workers", type=workers_arg, default=None, metavar="N",
+                    help="worker processes of a local Dask cluster (default: one per core "
+                    "when Dask is installed, else 1); 1 runs every step in this process")
+    ap.add_argument("--scheduler", metavar="ADDRESS",
+                    help="run on an existing Dask cluster (e.g. tcp://host:8786); the "
+                    "--out and --cache directories must be visible to every worker")
     ns = ap.parse_args(argv)
     try:
         import matplotlib  # noqa: F401
@@ -277,11 +364,13 @@ def main(argv=None) -> int:
         sys.stderr.write("error: matplotlib is missing: install the plot extra "
                          "(pip install -e \".[plot]\")\n")
         return 2
+    if ns.scheduler and not par.dask_available():
+        sys.stderr.write(f"error: argument --scheduler: needs Dask: {par.DASK_EXTRA}\n")
+        return 2
+    workers = ns.workers or par.default_workers()
 
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE)
-    # every cache of the run (branch runs and traces, table columns, figure data) under one
-    # directory, so a table column and a figure share the runs they both trace
-    os.environ[CACHE_ENV] = str(cache)
+    _use_cache(cache)
     all_steps = steps(ns.quick)
     if ns.only:
         known = {s for s, _ in all_steps}
@@ -295,36 +384,57 @@ def main(argv=None) -> int:
     if not (make_dir(ns.out) and make_dir(cache, "--cache")):
         return 2
     t_start = time.perf_counter()
-    done, failed = {}, []
-    for i, (step, run) in enumerate(all_steps, 1):
+    done, failed, todo = {}, [], []
+    for step, _run in all_steps:
         stamp = None if ns.redo else _done(ns.out, step, ns.quick)
         if stamp is not None:
             done[step] = stamp
-            sys.stderr.write(f"[{i}/{len(all_steps)}] {step}: done before, kept\n")
-            continue
-        sys.stderr.write(f"[{i}/{len(all_steps)}] {step} ...\n")
+        else:
+            todo.append(step)
+    work = units(todo, ns.quick, ns.out, cache)
+    n_kept = len(done)
+    n_lines = n_kept + len(work)
+    for i, step in enumerate(done, 1):
+        sys.stderr.write(f"[{i}/{n_lines}] {step}: done before, kept\n")
+    if work:
+        where = (f"on the Dask cluster at {ns.scheduler}" if ns.scheduler else
+                 f"on {workers} worker processes (Dask)" if workers > 1 else "in this process")
+        sys.stderr.write(f"{len(work)} units to run {where}\n")
+    sys.stderr.flush()
+    is_step = {s for s, _ in all_steps}
+
+    def on_done(o, k, total):
+        line = f"[{n_kept + k}/{n_lines}] {o.name}: "
+        if o.ok:
+            if o.name in is_step:
+                _mark(ns.out, o.name, ns.quick, o.value, o.seconds)
+                done[o.name] = {"files": o.value, "seconds": o.seconds}
+            line += f"{o.seconds:.1f} s"
+        else:
+            failed.append(o.name)
+            line += f"{o.status.upper()}: {o.error}"
+        sys.stderr.write(line + f" (total {time.perf_counter() - t_start:.0f} s)\n")
         sys.stderr.flush()
-        t0 = time.perf_counter()
-        try:
-            files = run(ns.out, cache)
-        except Exception as exc:  # a failed step is reported, the others still run
-            failed.append(step)
-            sys.stderr.write(f"[{i}/{len(all_steps)}] {step}: FAILED: "
-                             f"{type(exc).__name__}: {exc}\n")
-            continue
-        dt = time.perf_counter() - t0
-        _mark(ns.out, step, ns.quick, files, dt)
-        done[step] = {"files": files, "seconds": dt}
-        sys.stderr.write(f"[{i}/{len(all_steps)}] {step}: {dt:.1f} s "
-                         f"(total {time.perf_counter() - t_start:.0f} s)\n")
+
+    try:
+        par.run(work, workers=workers, scheduler=ns.scheduler, on_done=on_done)
+    except par.ParallelError as exc:
+        sys.stderr.write(f"error: argument --scheduler: {exc}\n" if ns.scheduler else
+                         f"error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted: the finished steps are stamped and kept for a rerun\n")
+        return EXIT_INTERRUPTED
     for step, _run in steps(ns.quick):  # steps finished in earlier runs, for the index
         if step not in done:
             stamp = _done(ns.out, step, ns.quick)
             if stamp is not None:
                 done[step] = stamp
     index = write_index(ns.out, ns.quick, done, time.perf_counter() - t_start)
-    sys.stderr.write(f"index: {index}; {len(done)} steps done, "
-                     f"{len(failed)} failed{': ' + ', '.join(failed) if failed else ''}\n")
+    failed_steps = [f for f in failed if f in is_step]
+    sys.stderr.write(f"index: {index}; {sum(s in done for s in is_step)} steps done, "
+                     f"{len(failed_steps)} failed"
+                     f"{': ' + ', '.join(failed_steps) if failed_steps else ''}\n")
     return 1 if failed else 0
 
 

@@ -383,6 +383,21 @@ COLUMNS = {"table1": column_table1, "table2": column_table2, "table3": column_ta
 
 # -- cache, rendering, comparison -----------------------------------------------------
 
+DEFAULT_DPS = 15  # digits of the refined cells
+# the tables whose columns read the branch trace of their constraint (at their c_s)
+TRACED = {"table1": "area", "table4": "volume"}
+
+
+def cs_float(cs_text: str) -> float:
+    """c_s of a column as the double the traces are keyed by."""
+    return float(_cs_value(cs_text, DEFAULT_DPS))
+
+
+def cached_column(cache: pathlib.Path, table, cs_text, dps):
+    """One column of a table: read from the cache, or computed and cached."""
+    return _cached(cache, table, cs_text, dps, COLUMNS[table])
+
+
 def _cached(cache: pathlib.Path, table, cs_text, dps, compute):
     name = f"{table}-{cs_text}-{dps}".replace("/", "_").replace("*", "x")
     key = cachelib.key("table column", {"table": table, "cs": cs_text, "dps": dps},
@@ -523,7 +538,7 @@ def main(argv=None) -> int:
     ap = OneLineParser(description="Compute the paper's Tables I-IV and compare "
                                  "them with its printed values.")
     ap.add_argument("--out", required=True, type=_dir, help="directory to write into")
-    ap.add_argument("--dps", type=int, default=15, help="digits of the refined cells (15)")
+    ap.add_argument("--dps", type=int, default=DEFAULT_DPS, help="digits of the refined cells (15)")
     ap.add_argument("--quick", action="store_true",
                     help="one or two c_s columns per table (a few minutes)")
     ap.add_argument("--only", nargs="+", choices=sorted(COLUMNS), help="only these tables")

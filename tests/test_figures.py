@@ -123,7 +123,7 @@ def test_killed_reproduction_resumes_without_recomputing(tmp_path):
     steps = ["fig16", "fig17", "fig18"]
     out, cache = tmp_path / "a", tmp_path / "cache_a"
     cmd = [sys.executable, "-m", "derivations.reproduce", "--quick", "--cache", str(cache),
-           "--only", *steps, "--out"]
+           "--workers", "1", "--only", *steps, "--out"]
     proc = subprocess.Popen(cmd + [str(out)], stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, env=_env(cache))
     stamp = out / ".done" / "fig16.json"
@@ -142,7 +142,8 @@ def test_killed_reproduction_resumes_without_recomputing(tmp_path):
     assert stamp.stat().st_mtime_ns == mtime
     ref, cache_b = tmp_path / "b", tmp_path / "cache_b"
     clean = subprocess.run([sys.executable, "-m", "derivations.reproduce", "--quick",
-                            "--cache", str(cache_b), "--only", *steps, "--out", str(ref)],
+                            "--cache", str(cache_b), "--workers", "1", "--only", *steps,
+                            "--out", str(ref)],
                            capture_output=True, text=True, timeout=300, env=_env(cache_b))
     assert clean.returncode == 0, clean.stderr[-2000:]
     for s in steps:

@@ -39,7 +39,7 @@ def test_contracts_hold_on_the_tree(tmp_path):
     out = lint(scratch_tree(tmp_path))
     assert out.returncode == 0, out.stdout + out.stderr
     assert "0 broken" in out.stdout
-    assert out.stdout.count("KEPT") >= 8  # every contract was checked
+    assert out.stdout.count("KEPT") >= 9  # every contract was checked
 
 
 BREAKS = [
@@ -55,6 +55,8 @@ BREAKS = [
     ("numerics/support/cache.py", "import numpy as _np  # noqa",
      "need only the standard library"),
     ("numerics/solver.py", "import sympy as _sp  # noqa", "numerics never imports SymPy"),
+    ("numerics/tools/sweep.py", "import distributed as _d  # noqa",
+     "Only the parallel executor imports Dask"),
 ]
 
 

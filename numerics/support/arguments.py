@@ -57,6 +57,18 @@ def integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
+def workers(text: str) -> int:
+    """A number of worker processes: 1 (this process) up to 256; above 1 needs Dask."""
+    from . import parallel
+
+    n = integer(text)
+    if not 1 <= n <= 256:
+        raise argparse.ArgumentTypeError(f"expected 1..256 workers, got {n}")
+    if n > 1 and not parallel.dask_available():
+        raise argparse.ArgumentTypeError(f"{n} workers need Dask: {parallel.DASK_EXTRA}")
+    return n
+
+
 def existing_dir(text: str) -> str:
     if not os.path.isdir(text):
         raise argparse.ArgumentTypeError(f"expected an existing directory, got {text!r}")

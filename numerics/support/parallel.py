@@ -1,0 +1,203 @@
+"""Independent units of work, run serially in this process or as tasks on Dask.
+
+A unit is a name, a top-level function with its arguments (Dask sends it to a worker
+by reference), the names of the units it needs and a rough cost (larger runs first).
+Its return value should be small: the results proper go to the on-disk cache
+(``numerics.support.cache``), which is also how a unit reads what a needed unit made.
+
+``run(units, workers=1)`` runs them in this process in dependency order;
+``workers=N`` on a local Dask cluster of N single-threaded worker processes, started
+and closed here; ``scheduler="tcp://host:8786"`` on an existing cluster (the cache
+and output directories must then be on a filesystem every worker sees).
+
+A unit's exception is caught where it ran and reported as its failure; the units that
+need it are skipped, the others go on.  Dask's own rescheduling is left for a worker
+that dies mid-task: the scheduler runs the task again on another worker (up to
+``distributed.scheduler.allowed-failures`` times).  Design: docs/parallel.md.
+
+Dask (``dask.distributed``) is an optional dependency, imported only for N > 1 or a
+scheduler (``pip install -e ".[parallel]"``).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import time
+import traceback
+import uuid
+from collections.abc import Callable, Iterable
+from typing import Any
+
+DASK_EXTRA = 'pip install -e ".[parallel]"'
+
+
+@dataclasses.dataclass(frozen=True)
+class Unit:
+    name: str
+    fn: Callable
+    args: tuple = ()
+    needs: tuple = ()
+    cost: float = 1.0
+
+
+@dataclasses.dataclass
+class Outcome:
+    name: str
+    status: str  # "ok", "failed" or "skipped"
+    value: Any = None
+    error: str = ""
+    seconds: float = 0.0
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+class ParallelError(RuntimeError):
+    """The units cannot be run as asked (a cycle, an unknown need, no Dask, no cluster)."""
+
+
+def dask_available() -> bool:
+    try:
+        import distributed  # noqa: F401  (optional: only to know whether it is there)
+    except ImportError:
+        return False
+    return True
+
+
+def cores() -> int:
+    """The cores this process may use."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def default_workers() -> int:
+    """One worker per core when Dask is installed, else 1 (serial)."""
+    return cores() if dask_available() else 1
+
+
+def order(units: Iterable[Unit]) -> list[Unit]:
+    """The units in an order that respects their needs: among those ready, the costliest
+    first (then by name, so the order is reproducible)."""
+    units = list(units)
+    by_name = {u.name: u for u in units}
+    if len(by_name) != len(units):
+        raise ParallelError("two units have the same name")
+    for u in units:
+        for n in u.needs:
+            if n not in by_name:
+                raise ParallelError(f"unit {u.name!r} needs {n!r}, which is not a unit")
+    done: set = set()
+    out = []
+    while len(out) < len(units):
+        ready = [u for u in units if u.name not in done and all(n in done for n in u.needs)]
+        if not ready:
+            raise ParallelError("the units' needs form a cycle")
+        ready.sort(key=lambda u: (-u.cost, u.name))
+        out.append(ready[0])
+        done.add(ready[0].name)
+    return out
+
+
+def attempt(fn, args, names=(), *needed) -> tuple:
+    """Run one unit where it was sent: (status, value or error text, seconds).  Never
+    raises for the unit's own errors (Dask's retry is for dead workers, not for bugs)."""
+    for name, got in zip(names, needed):
+        if got[0] != "ok":
+            return ("skipped", f"needs {name}, which {got[0]}", 0.0)
+    t0 = time.perf_counter()
+    try:
+        value = fn(*args)
+    except Exception as exc:  # reported as the unit's failure, the others go on
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        text = f"{type(exc).__name__}: {exc} ({os.path.basename(where.filename)}:{where.lineno})"
+        return ("failed", text, time.perf_counter() - t0)
+    return ("ok", value, time.perf_counter() - t0)
+
+
+def _outcome(name, got) -> Outcome:
+    status, value, seconds = got
+    if status == "ok":
+        return Outcome(name, "ok", value=value, seconds=seconds)
+    return Outcome(name, status, error=value, seconds=seconds)
+
+
+def run(units: Iterable[Unit], *, workers: int = 1, scheduler: str | None = None,
+        on_done: Callable[[Outcome, int, int], None] | None = None) -> dict[str, Outcome]:
+    """Run every unit; {name: Outcome}.  ``on_done(outcome, finished, total)`` is called
+    here, in the calling process, as each unit finishes (progress, stamps)."""
+    units = order(units)
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParallelError(f"workers must be a positive integer, got {workers!r}")
+    if workers == 1 and scheduler is None:
+        return _run_here(units, on_done)
+    return _run_on_dask(units, workers, scheduler, on_done)
+
+
+def _run_here(units, on_done):
+    results: dict = {}
+    for i, u in enumerate(units, 1):
+        needed = [(results[n].status, None, 0.0) for n in u.needs]
+        results[u.name] = _outcome(u.name, attempt(u.fn, u.args, u.needs, *needed))
+        if on_done:
+            on_done(results[u.name], i, len(units))
+    return results
+
+
+def client_for(workers: int, scheduler: str | None):
+    """(client, cluster or None): a client of the cluster at ``scheduler``, or of a local
+    cluster of ``workers`` single-threaded processes started for this run."""
+    try:
+        import logging
+
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise ParallelError(f"parallel runs need Dask: {DASK_EXTRA}") from None
+    # the scheduler's and the workers' own log lines (a restarted worker, a lost
+    # connection) are not this run's progress; errors still show
+    for name in ("distributed", "tornado"):
+        logging.getLogger(name).setLevel(logging.ERROR)
+    if scheduler is not None:
+        try:
+            return Client(scheduler, timeout="10s"), None
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise ParallelError(f"cannot connect to the Dask scheduler at {scheduler}: "
+                                f"{type(exc).__name__}") from None
+    # no dashboard; the scheduler's HTTP endpoint on a free port (the default 8787 may be
+    # taken by another run, which distributed reports as a warning)
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=":0", scheduler_kwargs={"dashboard": False},
+                           silence_logs=logging.ERROR)
+    return Client(cluster), cluster
+
+
+def _run_on_dask(units, workers, scheduler, on_done):
+    from distributed import as_completed
+
+    client, cluster = client_for(workers, scheduler)
+    try:
+        tag = uuid.uuid4().hex[:8]
+        futures, names = {}, {}
+        for u in units:
+            fut = client.submit(attempt, u.fn, u.args, u.needs, *(futures[n] for n in u.needs),
+                                key=f"{u.name}-{tag}", priority=int(round(u.cost)),
+                                pure=False)
+            futures[u.name] = fut
+            names[fut.key] = u.name
+        results: dict = {}
+        for fut in as_completed(list(futures.values())):
+            name = names[fut.key]
+            try:
+                results[name] = _outcome(name, fut.result())
+            except Exception as exc:  # the task itself was lost (e.g. its workers kept dying)
+                results[name] = Outcome(name, "failed", error=f"{type(exc).__name__}: {exc}")
+            if on_done:
+                on_done(results[name], len(results), len(units))
+        return results
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
