@@ -86,3 +86,29 @@ def draw_shape(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
         sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
         ax.figure.colorbar(sm, ax=ax, shrink=0.8, label="energy density $(k - c_s)^2/2$")
     return ax
+
+
+def draw_fold_curves(data: dict, path) -> None:
+    """The fold curves of ``branches.fold_map`` in the (c_s, r0) plane, with the turning
+    points of c_s (cusps, branch points) marked and labelled, into the file ``path``."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
+    for i, c in enumerate(data["curves"]):
+        ax.plot(c["cs"], c["r0"], color="C0", lw=1.2, label="fold curves" if i == 0 else None)
+    marks = {"cusp": ("v", "C3"), "branch point": ("o", "C2")}
+    for kind, (m, col) in marks.items():
+        pts = [t for t in data["turning_points"] if t["kind"] == kind]
+        if pts:
+            ax.plot([t["cs"] for t in pts], [t["r0"] for t in pts], m, color=col, ms=7,
+                    label=kind + ("s" if len(pts) > 1 else ""))
+        for t in pts:
+            ax.annotate(f"  c_s = {t['cs']:.7f}", (t["cs"], t["r0"]), fontsize=8)
+    ax.plot([data["cs"]] * len(data["folds"]), [f["r0"] for f in data["folds"]], "ks", ms=5,
+            label=f"folds traced at c_s = {data['cs']:g}")
+    ax.set_xlabel("spontaneous curvature $c_s$")
+    ax.set_ylabel("equatorial radius $r_0$ at a fold")
+    ax.set_title(f"Fold curves, fixed {data['constraint']} (double precision, residuals "
+                 f"< {max(max(c['residual']) for c in data['curves']):.0e})", fontsize=9)
+    ax.legend(fontsize=8, loc="best")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)

@@ -20,6 +20,7 @@ OPTIONS = [
     (CLI + ["sweep", *SHAPE, "--from", "0.5", "--to", "0.9", "--points", "50"], "--cache",
      "dir"),
     (CLI + ["branches", *SHAPE, "--dps", "30"], "--cache", "dir"),
+    (CLI + ["folds", *SHAPE], "--plot", "file"),
     (CLI + ["bench"], "--plot", "file"),
     (CLI + ["bench"], "--before", "existing dir"),
     ([sys.executable, "-m", "derivations.tables"], "--out", "dir"),

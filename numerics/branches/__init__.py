@@ -4,11 +4,12 @@ energy crossings, refined at the working precision, and the limit shapes.
 Modules, lowest first: ``points`` (a traced point and its quantities),
 ``refine`` (folds, events, crossings at the working precision), ``trace``
 (the continuation runs and what is found along them), ``limit_shapes`` (the
-family with closed necks), ``store`` (traces on disk).  The names below are
+family with closed necks), ``fold_curves`` (folds continued in c_s, their
+turning points), ``store`` (traces on disk; ``fold_map``).  The names below are
 the public face (``from numerics import branches``; ``branches.traced_json``).
 """
 
-from . import limit_shapes, refine
+from . import fold_curves, limit_shapes, refine
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -22,7 +23,7 @@ from .points import (
     profile_features,
     solve_between,
 )
-from .store import RunCache, cache_key, shared_runs, traced_json
+from .store import RunCache, cache_key, fold_map, shared_runs, traced_json
 from .trace import (
     CLOSURE_SAFETY_DIGITS,
     MC_START,
@@ -40,4 +41,5 @@ __all__ = [
     "profile_features", "solve_between", "RunCache", "cache_key", "shared_runs",
     "traced_json", "CLOSURE_SAFETY_DIGITS", "MC_START", "closure_digits", "find_events",
     "gaps", "pieces", "trace_branches", "trace_run", "limit_shapes", "refine",
+    "fold_curves", "fold_map",
 ]

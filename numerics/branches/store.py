@@ -4,17 +4,20 @@
 the cache (``numerics.support.cache``: atomic writes, keys with the inputs,
 the version and the code digest); ``RunCache`` keeps every finished
 continuation run of a (constraint, c_s), so that a trace at another dps or
-an interrupted one starts from them.
+an interrupted one starts from them.  ``fold_map`` continues the folds of a trace
+in c_s (``fold_curves``).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import time
 
 from .. import problem as pb
 from .. import shooting as sh
 from ..support import cache
+from . import fold_curves as fc
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -111,3 +114,29 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
         for b in data["branches"]:
             b.pop("points", None)
     return data
+
+
+def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None) -> dict:
+    """Every fold of the curves traced at ``cs`` (double precision, from the run cache),
+    each continued in c_s both ways over [cs_min, cs_max] (default cs -/+ 1.5), and the
+    turning points of c_s found on them, each once (``fold_curves``): JSON-ready."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    lo = csf - 1.5 if cs_min is None else float(cs_min)
+    hi = csf + 1.5 if cs_max is None else float(cs_max)
+    if not lo <= csf <= hi:
+        raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
+    t0 = time.perf_counter()
+    bs = trace_branches(constraint, csf, refine=False, runs_cache=shared_runs(constraint, csf))
+    pts = bs.all_points
+    starts, curves = [], []
+    for f in bs.folds:
+        start = fc.locate_fold(constraint, csf, pts[f["index"]])
+        starts.append({"kind": f["kind"], "r0": start.r0, "residual": start.residual})
+        for direction in (-1.0, 1.0):
+            curves.append(fc.follow_fold(constraint, start, direction, cs_min=lo, cs_max=hi,
+                                         r_max=1.41 if constraint == "area" else 2.0,
+                                         progress=progress))
+    return {"constraint": constraint, "cs": csf, "cs_range": [lo, hi], "folds": starts,
+            "curves": [c.to_json() for c in curves],
+            "turning_points": fc.turning_points(curves),
+            "seconds": round(time.perf_counter() - t0, 2)}

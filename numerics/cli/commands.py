@@ -295,5 +295,45 @@ def _cmd_bench(ns) -> int:
     return 0
 
 
+def _cmd_folds(ns) -> int:
+    from .. import branches  # lazy: see the module docstring
+
+    say = progress_printer(ns, "folds")
+
+    def progress(point):
+        if say:
+            say(f"fold curve at c_s = {point.cs:.6g}, r0 = {point.r0:.6g}")
+
+    try:
+        data = branches.fold_map(ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to,
+                                 progress=progress)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("folds"))
+        return 2
+    if ns.plot:
+        from ..drawing import draw_fold_curves  # lazy: matplotlib only when asked
+
+        draw_fold_curves(data, ns.plot)
+    if ns.json:
+        print(json.dumps(data, indent=1))
+        return 0
+    print(f"constraint {data['constraint']}, cs = {data['cs']:g}, c_s range "
+          f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
+    print("folds at cs:" + ("" if data["folds"] else " none"))
+    for f in data["folds"]:
+        print(f"  {f['kind']}: r0 = {f['r0']:.15g} (residual {f['residual']:.1e})")
+    print("turning points of c_s on the fold curves:" +
+          ("" if data["turning_points"] else " none in the range"))
+    for t in data["turning_points"]:
+        # the digits claimed and one guard digit (the JSON has every digit computed)
+        print(f"  {t['kind']}: c_s = {t['cs']:.{math.ceil(t['digits']) + 1}g} "
+              f"[{t['digits']} digits], r0 = {t['r0']:.{math.ceil(t['r0_digits']) + 1}g} "
+              f"[{t['r0_digits']} digits]")
+    for c in data["curves"]:
+        print(f"  fold curve from c_s = {c['cs'][0]:g}, r0 = {c['r0'][0]:.6g}: "
+              f"{len(c['cs'])} points, ends: {c['end']}")
+    return 0
+
+
 COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
-            "branches": _cmd_branches, "bench": _cmd_bench}
+            "branches": _cmd_branches, "folds": _cmd_folds, "bench": _cmd_bench}

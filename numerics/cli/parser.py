@@ -146,6 +146,28 @@ def build_parser() -> argparse.ArgumentParser:
     sr.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
     _progress_arguments(sr)
 
+    sf = sub.add_parser(
+        "folds",
+        help="the folds of the curves at c_s continued in c_s: fold curves, cusps, "
+        "branch points",
+        description="Trace the curves at --cs (as `ringvesicle branches`), locate each fold "
+        "(the shooting Jacobian singular: the minimally extended system, double "
+        "precision) and continue it in c_s over [--cs-from, --cs-to] (two-parameter "
+        "continuation).  Prints the turning points of c_s on the fold curves: a cusp "
+        "(two folds of one curve meet) or a branch point (two curves at fixed c_s touch: "
+        "an isola is born, or two curves reconnect), each with its c_s, r0 and digits.  "
+        "docs/branches.md, 'Fold curves'.  Exit status 0, 2 bad input.",
+    )
+    _shape_arguments(sf)
+    sf.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
+    sf.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
+    sf.add_argument("--json", action="store_true",
+                    help="one JSON object: the folds at cs, every fold curve (c_s, r0, "
+                    "residual) and the turning points")
+    sf.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
+                    help="draw the fold curves in the (c_s, r0) plane into this file")
+    _progress_arguments(sf)
+
     sb = sub.add_parser(
         "bench",
         help="error against run time of our solver and its peers; stability report",
