@@ -122,3 +122,24 @@ def test_bad_worker_counts_are_refused_in_one_line(tmp_path):
                              env={**os.environ, "PYTHONPATH": ROOT})
         assert run.returncode == 2 and run.stderr.count("\n") == 1, run.stderr
         assert "--workers" in run.stderr
+
+
+@needs_dask
+def test_sweep_on_two_workers_gives_the_serial_rows(tmp_path):
+    """`ringvesicle sweep --workers 2`: the rows of the serial sweep (but run times), in
+    the order of r0, one progress line per point; a rerun reads every point back."""
+    from numerics.tools import sweep as sw
+
+    kw = dict(points=4, dps=20)
+    serial = sw.sweep("area", "0", "0.6", "0.9", cache_dir=tmp_path / "a", **kw)
+    lines = []
+    parallel = sw.sweep("area", "0", "0.6", "0.9", cache_dir=tmp_path / "b", workers=2,
+                        progress=lambda i, n, r0, row, cached: lines.append((i, r0, cached)),
+                        **kw)
+
+    def strip(rows):
+        return [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+    assert strip(parallel) == strip(serial)
+    assert sorted(i for i, _r0, _c in lines) == [1, 2, 3, 4]
+    again = sw.sweep("area", "0", "0.6", "0.9", cache_dir=tmp_path / "b", workers=2, **kw)
+    assert again == parallel

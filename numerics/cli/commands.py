@@ -25,6 +25,7 @@ from ..profile import ProfileSample
 from ..result import QUANTITY_MEANING, format_number
 from ..support import cache
 from ..support.arguments import EXIT_BAD_INPUT, EXIT_NOT_CONVERGED, EXIT_OK
+from ..support.parallel import ParallelError
 
 
 def progress_printer(ns, command: str):
@@ -197,9 +198,12 @@ def _cmd_sweep(ns) -> int:
     try:
         rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps,
                         check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress,
-                        branch=ns.branch)
+                        branch=ns.branch, workers=ns.workers, scheduler=ns.scheduler)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("sweep"))
+        return 2
+    except ParallelError as exc:
+        sys.stderr.write(f"ringvesicle sweep: error: argument --scheduler: {exc}\n")
         return 2
     text = sw.render(rows, fmt)
     if out is None:

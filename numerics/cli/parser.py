@@ -5,7 +5,15 @@ from __future__ import annotations
 import argparse
 
 from ..result import QUANTITY_MEANING
-from ..support.arguments import OneLineParser, existing_dir, integer, output_dir, output_file, real
+from ..support.arguments import (
+    OneLineParser,
+    existing_dir,
+    integer,
+    output_dir,
+    output_file,
+    real,
+    workers,
+)
 from ..support.version import __version__
 
 
@@ -117,6 +125,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="which curve each point is on, as for `ringvesicle solve --branch`")
     sw.add_argument("--quiet", action="store_true",
                     help="no progress line per point on stderr")
+    sw.add_argument("--workers", type=workers, default=1, metavar="N",
+                    help="solve the points on a local Dask cluster of N worker processes "
+                    "(default 1: in this process; docs/parallel.md)")
+    sw.add_argument("--scheduler", metavar="ADDRESS",
+                    help="solve the points on an existing Dask cluster (tcp://host:8786); "
+                    "--cache must be visible to every worker")
 
     sr = sub.add_parser(
         "branches",

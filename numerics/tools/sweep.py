@@ -23,6 +23,7 @@ from .. import problem as pb
 from ..result import QUANTITY_KEYS, RESIDUAL_NAMES
 from ..solver import solve
 from ..support import cache
+from ..support import parallel as par
 
 # A row is ``Shape.to_dict()`` (the keys of ``ringvesicle solve --json``).  In CSV the
 # residuals are one column each and the notes one column, joined by " | ".
@@ -61,8 +62,21 @@ def check_sweep_inputs(constraint, cs, r_from, r_to, points, dps):
         raise pb.InputError("points", "an integer in [1, 10000]", points)
 
 
+def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
+    """One sweep point: the solve's row, cached at ``path`` when it converged (a unit of
+    a parallel sweep, or called in this process)."""
+    s = solve(constraint, cs, r0, dps, throw=False, check_digits=check_digits, branch=branch)
+    row = s.to_dict()
+    row["r0"] = r0
+    if s.success:  # a failure is not cached: a later run (or a fixed solver) retries it
+        key = os.path.basename(path)[:-len(".json")]
+        cache.atomic_write(path, json.dumps({"key": key, "pid": os.getpid(), "row": row}))
+    return row
+
+
 def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
-          cache_dir=None, progress=None, branch="sphere") -> list[dict]:
+          cache_dir=None, progress=None, branch="sphere", workers=1,
+          scheduler=None) -> list[dict]:
     """Solve at ``points`` evenly spaced r0 from ``r_from`` to ``r_to``; cached and resumable.
 
     Each row is the point's ``Shape.to_dict()``: the keys of ``ringvesicle solve --json``,
@@ -80,6 +94,9 @@ def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
         raise pb.InputError("cache", "a writable directory", str(where)) from exc
     rows = []
     r0s = grid(r_from, r_to, points)
+    if workers > 1 or scheduler is not None:
+        return _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where,
+                               progress, workers, scheduler)
     for i, r0 in enumerate(r0s):
         key = point_key(constraint, cs, r0, dps, check_digits, branch)
         f = where / f"{key}.json"
@@ -89,16 +106,45 @@ def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
             if progress:
                 progress(i + 1, len(r0s), r0, stored["row"], True)
             continue
-        s = solve(constraint, cs, r0, dps, throw=False, check_digits=check_digits,
-                  branch=branch)
-        row = s.to_dict()
-        row["r0"] = r0
-        if s.success:  # a failure is not cached: a later run (or a fixed solver) retries it
-            cache.atomic_write(f, json.dumps({"key": key, "pid": os.getpid(), "row": row}))
+        row = solve_point(constraint, cs, r0, dps, check_digits, branch, str(f))
         rows.append(row)
         if progress:
             progress(i + 1, len(r0s), r0, row, False)
     return rows
+
+
+def _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where, progress,
+                    workers, scheduler):
+    """The points not cached as units on Dask (``numerics.support.parallel``); rows in
+    the order of r0 whatever order they finish in; progress as each finishes."""
+    rows, units, done = {}, [], [0]
+    for r0 in r0s:
+        f = where / f"{point_key(constraint, cs, r0, dps, check_digits, branch)}.json"
+        stored = cache.read_json(f)
+        if isinstance(stored, dict) and "row" in stored:
+            rows[r0] = stored["row"]
+            done[0] += 1
+            if progress:
+                progress(done[0], len(r0s), r0, stored["row"], True)
+        else:
+            units.append(par.Unit(r0, solve_point, (constraint, cs, r0, dps, check_digits,
+                                                    branch, str(f))))
+
+    def on_done(outcome, _k, _n):
+        r0 = outcome.name
+        if outcome.ok:
+            rows[r0] = outcome.value
+        else:  # an exception in the solve itself (not a non-convergence): say so in the row
+            rows[r0] = {"constraint": constraint, "cs": str(cs), "r0": r0, "dps": dps,
+                        "converged": False, "status": "error", "message": outcome.error,
+                        "notes": [f"the point's task failed: {outcome.error}"]}
+        done[0] += 1
+        if progress:
+            progress(done[0], len(r0s), r0, rows[r0], False)
+
+    if units:
+        par.run(units, workers=workers, scheduler=scheduler, on_done=on_done)
+    return [rows[r0] for r0 in r0s]
 
 
 def csv_row(row: dict) -> dict:
