@@ -112,3 +112,51 @@ def draw_fold_curves(data: dict, path) -> None:
     ax.legend(fontsize=8, loc="best")
     fig.savefig(path, dpi=150)
     plt.close(fig)
+
+
+def draw_phase_map(data: dict, path) -> None:
+    """``tools.phase.phase_map`` as two panels over (c_s, r0): the piece of the lowest
+    bending energy among the smooth shapes found, and how many were found; the fold
+    curves and their turning points on both.  Into the file ``path``."""
+    from matplotlib.colors import BoundaryNorm, ListedColormap
+
+    plt = pyplot()
+    names = data["labels"]
+    cs, r0 = np.array(data["cs"]), np.array(data["r0"])
+    low = np.full((len(r0), len(data["columns"])), np.nan)
+    count = np.zeros_like(low)
+    for j, c in enumerate(data["columns"]):
+        for i, (name, n) in enumerate(zip(c["lowest"], c["counts"])):
+            low[i, j] = names.index(name)
+            count[i, j] = n
+    cols_cs = np.array([c["cs"] for c in data["columns"]])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), layout="constrained", sharey=True)
+    palette = ["#d9d9d9" if n == "none" else plt.get_cmap("tab10")(k % 10)
+               for k, n in enumerate(names)]
+    cmap = ListedColormap(palette)
+    norm = BoundaryNorm(np.arange(len(names) + 1) - 0.5, len(names))
+    m = axes[0].pcolormesh(cols_cs, r0, low, cmap=cmap, norm=norm, shading="nearest")
+    bar = fig.colorbar(m, ax=axes[0], ticks=range(len(names)), fraction=0.05)
+    bar.ax.set_yticklabels(["no smooth shape" if n == "none" else n for n in names],
+                           fontsize=7)
+    kmax = int(np.nanmax(count)) if count.size else 1
+    m2 = axes[1].pcolormesh(cols_cs, r0, count, cmap=plt.get_cmap("viridis", kmax + 1),
+                            vmin=-0.5, vmax=kmax + 0.5, shading="nearest")
+    fig.colorbar(m2, ax=axes[1], ticks=range(kmax + 1), fraction=0.05,
+                 label="smooth equilibria found")
+    for ax in axes:
+        for c in data["fold_curves"]:
+            ax.plot(c["cs"], c["r0"], color="k", lw=0.8)
+        for t in data["turning_points"]:
+            ax.plot(t["cs"], t["r0"], "v" if t["kind"] == "cusp" else "o", color="w",
+                    mec="k", ms=6)
+        ax.set_xlim(cs[0], cs[-1])
+        ax.set_ylim(r0[0], r0[-1])
+        ax.set_xlabel("spontaneous curvature $c_s$")
+    axes[0].set_ylabel("equatorial radius $r_0$")
+    axes[0].set_title("lowest $h_B$ among the smooth shapes found", fontsize=9)
+    axes[1].set_title("fold curves (black), cusps (v), branch points (o)", fontsize=9)
+    fig.suptitle(f"Phase map, fixed {data['constraint']} (new; limit shapes with closed necks "
+                 "not included)", fontsize=10)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)

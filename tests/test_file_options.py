@@ -21,6 +21,8 @@ OPTIONS = [
      "dir"),
     (CLI + ["branches", *SHAPE, "--dps", "30"], "--cache", "dir"),
     (CLI + ["folds", *SHAPE], "--plot", "file"),
+    (CLI + ["phase", "--constraint", "area", "--cs-from", "2", "--cs-to", "3"], "--plot", "file"),
+    (CLI + ["phase", "--constraint", "area", "--cs-from", "2", "--cs-to", "3"], "--cache", "dir"),
     (CLI + ["bench"], "--plot", "file"),
     (CLI + ["bench"], "--before", "existing dir"),
     ([sys.executable, "-m", "derivations.tables"], "--out", "dir"),

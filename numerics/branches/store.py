@@ -116,6 +116,20 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
     return data
 
 
+def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tuple:
+    """(starts, curves): each fold of ``folds`` (indices into ``points``, a trace at
+    ``cs``) located and continued both ways in c_s over [lo, hi]."""
+    starts, curves = [], []
+    for f in folds:
+        start = fc.locate_fold(constraint, cs, points[f["index"]])
+        starts.append({"kind": f["kind"], "r0": start.r0, "residual": start.residual})
+        for direction in (-1.0, 1.0):
+            curves.append(fc.follow_fold(constraint, start, direction, cs_min=lo, cs_max=hi,
+                                         r_max=1.41 if constraint == "area" else 2.0,
+                                         progress=progress))
+    return starts, curves
+
+
 def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None) -> dict:
     """Every fold of the curves traced at ``cs`` (double precision, from the run cache),
     each continued in c_s both ways over [cs_min, cs_max] (default cs -/+ 1.5), and the
@@ -127,15 +141,8 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None) -> dict
         raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
     t0 = time.perf_counter()
     bs = trace_branches(constraint, csf, refine=False, runs_cache=shared_runs(constraint, csf))
-    pts = bs.all_points
-    starts, curves = [], []
-    for f in bs.folds:
-        start = fc.locate_fold(constraint, csf, pts[f["index"]])
-        starts.append({"kind": f["kind"], "r0": start.r0, "residual": start.residual})
-        for direction in (-1.0, 1.0):
-            curves.append(fc.follow_fold(constraint, start, direction, cs_min=lo, cs_max=hi,
-                                         r_max=1.41 if constraint == "area" else 2.0,
-                                         progress=progress))
+    starts, curves = fold_curves_from(constraint, csf, bs.folds, bs.all_points, lo, hi,
+                                      progress)
     return {"constraint": constraint, "cs": csf, "cs_range": [lo, hi], "folds": starts,
             "curves": [c.to_json() for c in curves],
             "turning_points": fc.turning_points(curves),

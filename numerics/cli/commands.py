@@ -339,5 +339,48 @@ def _cmd_folds(ns) -> int:
     return 0
 
 
+def _cmd_phase(ns) -> int:
+    from ..tools import phase  # lazy: see the module docstring
+
+    say = progress_printer(ns, "phase")
+    try:
+        data = phase.phase_map(ns.constraint, ns.cs_from, ns.cs_to, step=float(ns.cs_step),
+                               points=ns.points, workers=ns.workers, scheduler=ns.scheduler,
+                               cache_dir=ns.cache, progress=say)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("phase"))
+        return 2
+    except ParallelError as exc:
+        sys.stderr.write(f"ringvesicle phase: error: argument --scheduler: {exc}\n")
+        return 2
+    if ns.plot:
+        drawing.draw_phase_map(data, ns.plot)
+    if ns.json:
+        print(json.dumps(data))
+    else:
+        print(f"constraint {data['constraint']}, c_s {data['cs'][0]:g} .. {data['cs'][-1]:g} "
+              f"({len(data['cs'])} columns), {len(data['r0'])} r0 values, "
+              f"{data['seconds']} s; covers {data['covers']}")
+        print("turning points of c_s on the fold curves:")
+        for t in data["turning_points"]:
+            print(f"  {t['kind']}: c_s = {t['cs']:.{math.ceil(t['digits']) + 1}g} "
+                  f"[{t['digits']} digits], r0 = {t['r0']:.{math.ceil(t['r0_digits']) + 1}g}")
+        g = data["grid_check"]
+        print(f"grid check: {g['agree']} of {g['columns']} columns have exactly the folds "
+              "of the fold curves")
+        for c in data["columns"]:
+            runs, prev = [], None
+            for r0, name in zip(data["r0"], c["lowest"]):
+                if name != prev:
+                    runs.append(f"{name} from {r0:.3f}")
+                    prev = name
+            print(f"  c_s = {c['cs']:g}: lowest h_B: " + ", ".join(runs) +
+                  f"; up to {max(c['counts'])} smooth shapes")
+        for f in data["failed_columns"]:
+            print(f"  c_s = {f['cs']:g}: FAILED: {f['why']}")
+    return 1 if data["failed_columns"] else 0
+
+
 COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
-            "branches": _cmd_branches, "folds": _cmd_folds, "bench": _cmd_bench}
+            "branches": _cmd_branches, "folds": _cmd_folds, "phase": _cmd_phase,
+            "bench": _cmd_bench}

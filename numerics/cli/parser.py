@@ -182,6 +182,33 @@ def build_parser() -> argparse.ArgumentParser:
                     help="draw the fold curves in the (c_s, r0) plane into this file")
     _progress_arguments(sf)
 
+    sp = sub.add_parser(
+        "phase",
+        help="the map over (c_s, r0): how many smooth equilibria, which has the lowest h_B",
+        description="Trace every column c_s of a grid over [--cs-from, --cs-to], continue the "
+        "folds found in c_s (as `ringvesicle folds`), trace the curves through folds that no "
+        "traced curve has (isolas), and read each column off on an r0 grid: the number of "
+        "smooth shapes found and the piece of the lowest bending energy (sphere:k, neck:k, "
+        "isola:k; k counted from the sphere, from r0 -> 0, from the fold).  Limit shapes with "
+        "closed necks are not counted.  The columns run as units (--workers, --scheduler: "
+        "docs/parallel.md).  Exit status 0, 1 some column failed, 2 bad input.",
+    )
+    sp.add_argument("--constraint", choices=("area", "volume"), required=True,
+                    help="fixed area (a = 1) or fixed volume (v = 1)")
+    sp.add_argument("--cs-from", type=real, required=True, help="lowest c_s")
+    sp.add_argument("--cs-to", type=real, required=True, help="highest c_s")
+    sp.add_argument("--cs-step", type=real, default="0.05", help="c_s step (default 0.05)")
+    sp.add_argument("--points", type=integer, default=200, help="r0 grid points (default 200)")
+    sp.add_argument("--json", action="store_true", help="print the map as one JSON object")
+    sp.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
+                    help="draw the map (two panels) into this file")
+    sp.add_argument("--cache", type=output_dir,
+                    help="cache directory (default ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
+    sp.add_argument("--workers", type=workers, default=1, metavar="N",
+                    help="run the columns on a local Dask cluster of N processes (default 1)")
+    sp.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
+    _progress_arguments(sp)
+
     sb = sub.add_parser(
         "bench",
         help="error against run time of our solver and its peers; stability report",

@@ -1,0 +1,247 @@
+"""The phase map over (c_s, r0): how many smooth equilibria, and which has the least energy.
+
+For a constraint and a range of c_s:
+
+1. each column c_s of a grid is traced (``branches.trace_branches``, double precision:
+   the sphere's curve and the curve from r0 -> 0), as independent units
+   (``numerics.support.parallel``: serial or on Dask);
+2. the folds found are continued in c_s (``branches.fold_curves``), each fold curve
+   once, with their turning points (cusps, branch points);
+3. each column is read off on an r0 grid: the curves traced there, plus a curve traced
+   from every fold of a fold curve at that c_s that no traced curve has (an isola, a
+   curve connected to neither the sphere nor r0 -> 0).  At each r0: the number of
+   smooth shapes found and the piece of the lowest bending energy h_B.
+
+What the count and the label cover: the smooth shapes on the curves found (the
+sphere's curve, the curve from r0 -> 0, the curves through the folds of the fold
+curves), not the limit shapes with closed necks (their family is not traced per
+column: where a neck closes the map says so, ``closed_neck``).  The grid check: at
+every column, the folds traced (on all the curves) against the fold curves' crossings
+of that c_s (``grid_check``).
+
+A piece is named by its curve and its place along it: ``sphere:k`` (the k-th piece on
+which r0 is monotone, counted from the piece through the sphere: 0 is the original
+sequence), ``neck:k`` (counted from r0 -> 0 on the curve from there), ``isola:k``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+
+from .. import branches
+from .. import problem as pb
+from .. import shooting as sh
+from ..branches import fold_curves as fc
+from ..support import parallel as par
+
+NO_SHAPE = "none"
+
+
+def cs_grid(cs_from: float, cs_to: float, step: float) -> list:
+    n = max(1, int(round((cs_to - cs_from) / step)))
+    return [round(cs_from + (cs_to - cs_from) * i / n, 12) for i in range(n + 1)]
+
+
+def r0_grid(constraint, points: int) -> list:
+    # inside what a trace reaches: it stops 0.03 short of the disc limit (fixed area)
+    top = pb.SQRT2 - 0.035 if constraint == "area" else 1.99
+    return [0.02 + (top - 0.02) * i / (points - 1) for i in range(points)]
+
+
+def trace_unit(constraint, cs, cache_dir):
+    """Unit: the trace of one column into the run cache; its folds (r0, kind)."""
+    bs = _trace(constraint, cs, cache_dir)
+    return [(f["r0"], f["kind"]) for f in bs.folds]
+
+
+def _trace(constraint, cs, cache_dir):
+    return branches.trace_branches(constraint, cs, refine=False,
+                                   runs_cache=branches.shared_runs(constraint, cs, cache_dir))
+
+
+def _pieces_of(points, name, start_index):
+    """[(label, r0 array, h_B array)] of the monotone pieces of one curve, numbered from
+    the piece holding ``start_index``."""
+    ranges = branches.pieces(points) if len(points) > 2 else [(0, len(points) - 1)]
+    home = next((k for k, (a, b) in enumerate(ranges) if a <= start_index <= b), 0)
+    out = []
+    for k, (a, b) in enumerate(ranges):
+        r = np.array([p.r0 for p in points[a:b + 1]])
+        h = np.array([p.q["energy"] for p in points[a:b + 1]])
+        if r[0] > r[-1]:
+            r, h = r[::-1], h[::-1]
+        out.append((f"{name}:{abs(k - home)}", r, h))
+    return out
+
+
+def _until_closed(points, away=0.3, back=0.1):
+    """(the points up to the first return to the start, whether it returned): a run from
+    a fold of an isola comes back round to it and would go round again.  Distance: the
+    largest relative change of r0 and the head unknowns; the run has returned when it
+    comes within ``back`` after having been ``away`` (the path points are about 0.1
+    apart in this measure), and is cut at its nearest point to the start."""
+    start = points[0]
+
+    def dist(p):
+        return max([abs(p.r0 - start.r0)] + [abs(a - b) / max(1.0, abs(b)) for a, b in
+                                             zip(p.x[:sh.N_HEAD], start.x[:sh.N_HEAD])])
+    left = False
+    for i, p in enumerate(points[1:], 1):
+        d = dist(p)
+        if d > away:
+            left = True
+        elif left and d < back:
+            j = i
+            while j + 1 < len(points) and dist(points[j + 1]) < dist(points[j]):
+                j += 1
+            return points[:j + 1], True
+    return points, False
+
+
+def column_unit(constraint, cs, r0s, seeds, cache_dir):
+    """Unit: one column of the map (see the module docstring).  ``seeds``: (r0, x, nodes,
+    s0) of the folds of the fold curves at this c_s."""
+    t0 = time.perf_counter()
+    bs = _trace(constraint, cs, cache_dir)
+    pieces = []
+    for curve in bs.curves:
+        if any(abs(p.r0 - 1.0) < 1e-12 for p in curve):  # the sphere's curve
+            i = next(j for j, p in enumerate(curve) if abs(p.r0 - 1.0) < 1e-12)
+            pieces += _pieces_of(curve, "sphere", i)
+        else:  # the curve from r0 -> 0
+            i = min(range(len(curve)), key=lambda j: curve[j].r0)
+            pieces += _pieces_of(curve, "neck", i)
+    traced = [f["r0"] for f in bs.folds]
+    located = []
+    extra = 0
+    for r0, x, nodes, s0 in seeds:
+        located.append(r0)
+        if any(abs(r0 - t) < 2e-3 for t in traced):
+            continue
+        # a fold no traced curve has: trace the curve through it (both ways)
+        layout = sh.Layout(tuple(nodes), s0)
+        pts, closed = [], False
+        for direction in (-1, 1):
+            run = branches.trace_run(constraint, cs, direction, start=(r0, list(x), layout),
+                                     label="isola", max_steps=400)
+            got, closed = _until_closed(run.points)
+            if closed:  # a closed curve: one run went all the way round
+                pts = got
+                break
+            pts = list(reversed(got)) + pts[1:] if direction < 0 else pts + got[1:]
+        pieces += _pieces_of(pts, "isola", 0)
+        traced.append(r0)  # the seed is a fold of this curve by construction
+        traced += [pts[i].r0 for i in range(1, len(pts) - 1)
+                   if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0
+                   and abs(pts[i].r0 - r0) > 2e-3]
+        extra += 1
+    counts, lowest = [], []
+    for r0 in r0s:
+        cand = [(float(np.interp(r0, r, h)), name) for name, r, h in pieces
+                if len(r) > 1 and r[0] <= r0 <= r[-1]]
+        counts.append(len(cand))
+        lowest.append(min(cand)[1] if cand else NO_SHAPE)
+    closes = [e["r0"] for e in bs.events if e["kind"] == "neck_closes"]
+    unmatched = [t for t in traced if not any(abs(t - s) < 5e-3 for s in located)]
+    missing = [s for s in located if not any(abs(t - s) < 5e-3 for t in traced)]
+    return {"cs": cs, "counts": counts, "lowest": lowest, "closed_neck": closes,
+            "folds_traced": sorted(traced), "folds_of_fold_curves": sorted(located),
+            "grid_check": {"agree": not unmatched and not missing,
+                           "traced_not_on_fold_curves": unmatched,
+                           "fold_curves_not_traced": missing},
+            "curves_from_folds": extra, "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def _crossings_of(curves, cs, constraint):
+    """(r0, x, nodes, s0) of every fold of ``curves`` at ``cs`` (located there exactly)."""
+    out = []
+    for c in curves:
+        for a, b in zip(c.points, c.points[1:]):
+            if (a.cs - cs) * (b.cs - cs) <= 0 and a.cs != b.cs:
+                near = a if abs(a.cs - cs) < abs(b.cs - cs) else b
+                try:
+                    f = fc.locate_fold(constraint, cs, near)
+                except fc.FoldCurveError:
+                    continue
+                if not any(abs(f.r0 - o[0]) < 1e-7 for o in out):
+                    out.append((f.r0, [float(v) for v in f.x], tuple(f.layout.nodes),
+                                float(f.layout.s0)))
+    return out
+
+
+def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
+              scheduler=None, cache_dir=None, progress=None) -> dict:
+    """The map (module docstring) over c_s in [cs_from, cs_to] with the given step, r0
+    on ``points`` grid values; units on ``workers`` processes (Dask when > 1)."""
+    constraint, lo, _r0, _dps = pb.check_inputs(constraint, cs_from, 1.0, 15)
+    _c, hi, _r0, _dps = pb.check_inputs(constraint, cs_to, 1.0, 15)
+    if not hi > lo:
+        raise pb.InputError("cs-to", f"a number above --cs-from = {lo:g}", cs_to)
+    if not (isinstance(points, int) and 10 <= points <= 2000):
+        raise pb.InputError("points", "an integer in [10, 2000]", points)
+    if not (isinstance(step, (int, float)) and 0 < step <= hi - lo and
+            (hi - lo) / step <= 400):
+        raise pb.InputError("cs-step", f"a step in (0, {hi - lo:g}] with at most 400 "
+                            "columns", step)
+    t0 = time.perf_counter()
+    grid = cs_grid(lo, hi, step)
+    r0s = r0_grid(constraint, points)
+
+    def say(o, k, n):
+        if progress:
+            progress(f"[{k}/{n}] {o.name}: {o.status} ({o.seconds:.1f} s)")
+
+    traced = par.run([par.Unit(f"trace c_s = {cs:g}", trace_unit, (constraint, cs, cache_dir))
+                      for cs in grid], workers=workers, scheduler=scheduler, on_done=say)
+    # every fold of every column, continued in c_s: once per fold curve
+    curves = []
+    for cs in grid:
+        out = traced[f"trace c_s = {cs:g}"]
+        if not out.ok or not out.value:
+            continue
+        have = [o[0] for o in _crossings_of(curves, cs, constraint)] if curves else []
+        new = [r0 for r0, _kind in out.value if not any(abs(r0 - h) < 5e-3 for h in have)]
+        if not new:
+            continue
+        bs = _trace(constraint, cs, cache_dir)
+        folds = [f for f in bs.folds if any(abs(f["r0"] - r) < 1e-12 for r in new)]
+        _starts, more = branches.fold_curves_from(constraint, cs, folds, bs.all_points,
+                                                  lo - 0.2, hi + 0.2)
+        curves += more
+        if progress:
+            progress(f"fold curves from c_s = {cs:g}: {len(more)} (total {len(curves)})")
+    seeds = {cs: _crossings_of(curves, cs, constraint) for cs in grid}
+    cols = par.run([par.Unit(f"column c_s = {cs:g}", column_unit,
+                             (constraint, cs, r0s, seeds[cs], cache_dir)) for cs in grid],
+                   workers=workers, scheduler=scheduler, on_done=say)
+    columns, failed = [], []
+    for cs in grid:
+        o = cols[f"column c_s = {cs:g}"]
+        if o.ok:
+            columns.append(o.value)
+        else:
+            failed.append({"cs": cs, "why": o.error})
+    labels = sorted({name for c in columns for name in c["lowest"]})
+    return {"constraint": constraint, "cs": grid, "r0": r0s, "columns": columns,
+            "failed_columns": failed, "labels": labels,
+            "fold_curves": [c.to_json() for c in curves],
+            "turning_points": fc.turning_points(curves),
+            "grid_check": {"columns": len(columns),
+                           "agree": sum(c["grid_check"]["agree"] for c in columns)},
+            "covers": "smooth shapes on the sphere's curve, the curve from r0 -> 0 and the "
+                      "curves through the folds of the fold curves; limit shapes with "
+                      "closed necks are not counted",
+            "seconds": round(time.perf_counter() - t0, 1)}
+
+
+def lowest_index(data) -> tuple:
+    """(label names, array [r0, c_s] of indices into them) for drawing."""
+    names = data["labels"]
+    arr = np.full((len(data["r0"]), len(data["columns"])), math.nan)
+    for j, c in enumerate(data["columns"]):
+        for i, name in enumerate(c["lowest"]):
+            arr[i, j] = names.index(name)
+    return names, arr

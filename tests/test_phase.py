@@ -1,0 +1,91 @@
+"""The phase map over (c_s, r0) (numerics/tools/phase.py): counts and lowest-energy pieces
+per column, the isola found from the fold curves, the grid check."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from numerics import branches
+from numerics.branches import refine
+from numerics.tools import phase
+
+
+@pytest.fixture(scope="module")
+def area_map(tmp_path_factory):
+    return phase.phase_map("area", 2.6, 2.8, step=0.1, points=60,
+                           cache_dir=tmp_path_factory.mktemp("phase"))
+
+
+def test_grid_check_every_column_has_the_folds_of_the_fold_curves(area_map):
+    """The traced columns (on every curve found) and the continued fold curves agree: each
+    fold traced lies on a fold curve and each crossing of a fold curve was traced."""
+    assert area_map["grid_check"] == {"columns": 3, "agree": 3}
+    assert not area_map["failed_columns"]
+    # the fold curves are followed 0.2 beyond the range: the merger and the cusp
+    kinds = [(t["kind"], round(t["cs"], 5)) for t in area_map["turning_points"]]
+    assert kinds == [("branch point", 2.73013), ("cusp", 2.82741)], kinds
+
+
+def test_the_isola_is_counted_and_holds_the_lowest_energy_at_cs_2_6(area_map):
+    """c_s = 2.6: the sphere's curve has no fold, the isola (traced from the fold curves'
+    crossings) adds two shapes between its folds, and its lower piece has the lowest h_B
+    for r0 in about (0.47, 0.60)."""
+    col = area_map["columns"][0]
+    assert col["cs"] == 2.6 and col["curves_from_folds"] == 1
+    assert col["folds_traced"] and len(col["folds_of_fold_curves"]) == 2
+    r0s = area_map["r0"]
+    isola_low = [r for r, name in zip(r0s, col["lowest"]) if name.startswith("isola")]
+    assert isola_low and 0.44 < min(isola_low) < 0.5 and 0.57 < max(isola_low) < 0.63
+    inside = [n for r, n in zip(r0s, col["counts"]) if 0.45 < r < 1.05]
+    assert set(inside) == {3}
+    assert set(n for r, n in zip(r0s, col["counts"]) if r < 0.38 or r > 1.15) == {1}
+
+
+def test_isola_energy_below_the_sphere_curve_at_working_precision():
+    """The claim behind the label, checked at 20 and 30 digits: at c_s = 2.6, r0 = 0.5 the
+    isola's lower shape has h_B = 0.1215164111940, the sphere's curve 0.1286533712324
+    (measured), and the isola shape does not touch itself."""
+    from numerics import shooting as sh
+    from numerics.branches import fold_curves as fc
+
+    start = branches.trace_branches("area", 3.0, refine=False)
+    curves = [fc.follow_fold("area", fc.locate_fold("area", 3.0, start.all_points[f["index"]]),
+                             -1.0, cs_min=2.5, cs_max=3.5) for f in start.folds]
+    seeds = phase._crossings_of(curves, 2.6, "area")
+    r0, x, nodes, s0 = max(seeds)
+    run = branches.trace_run("area", 2.6, -1, start=(r0, x, sh.Layout(tuple(nodes), s0)),
+                             label="isola", max_steps=400)
+    pts, closed = phase._until_closed(run.points)
+    assert closed
+    assert min(p.q["z_contact"] for p in pts) > 0  # no self-contact along the isola
+    main = branches.trace_branches("area", 2.6, refine=False).all_points
+    h = {}
+    for name, P in (("isola", pts), ("sphere", main)):
+        for a, b in branches.pieces(P) or [(0, len(P) - 1)]:
+            if min(P[a].r0, P[b].r0) <= 0.5 <= max(P[a].r0, P[b].r0):
+                vals = [refine._solve_at("area", 2.6, d, P, (a, b), 0.5, {})[1]["energy"]
+                        for d in (20, 30)]
+                assert abs(vals[0] - vals[1]) < 1e-18
+                h.setdefault(name, []).append(float(vals[1]))
+    assert len(h["isola"]) == 2 and len(h["sphere"]) == 1
+    assert min(h["isola"]) < h["sphere"][0] - 5e-3
+    assert abs(min(h["isola"]) - 0.1215164111940) < 1e-12
+    assert abs(h["sphere"][0] - 0.1286533712324) < 1e-12
+
+
+def test_phase_command_line(tmp_path):
+    bad = subprocess.run([sys.executable, "-m", "numerics.cli", "phase", "--constraint",
+                          "area", "--cs-from", "3", "--cs-to", "2"], capture_output=True,
+                         text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "cs-to" in bad.stderr
+    run = subprocess.run([sys.executable, "-m", "numerics.cli", "phase", "--constraint",
+                          "volume", "--cs-from", "2.3", "--cs-to", "2.5", "--cs-step", "0.2",
+                          "--points", "30", "--json", "--cache", str(tmp_path / "c"),
+                          "--plot", str(tmp_path / "p.png")], capture_output=True,
+                         text=True, timeout=600)
+    assert run.returncode == 0, run.stderr[-2000:]
+    data = json.loads(run.stdout)
+    assert data["grid_check"]["agree"] == data["grid_check"]["columns"] == 2
+    assert (tmp_path / "p.png").stat().st_size > 10_000
