@@ -29,6 +29,7 @@ import time
 
 from derivations import figure_data as fd
 from derivations import figures, tables
+from derivations import phase as phase_maps
 from derivations._out import make_dir, write
 from derivations.captions import CAPTIONS
 from numerics import __version__
@@ -51,6 +52,11 @@ FORMULAS = [  # (step, module, files, title)
     ("sphere", "derivations.sphere", ["sphere.tex"],
      "The near-sphere regime r0 -> 1 (new, not in the paper)"),
 ]
+PHASE_MAPS = [  # (step, title): the full set only (new, not in the paper)
+    ("phase_area", "Fixed area: smooth equilibria and the lowest bending energy over (c_s, r0)"),
+    ("phase_volume", "Fixed volume: smooth equilibria and the lowest bending energy over "
+     "(c_s, r0)"),
+]
 QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
                   "table4": "TableIV"}
@@ -65,7 +71,16 @@ def steps(quick: bool) -> list:
     out.append(("tables", _tables(quick)))
     for fig in figures.names(quick):
         out.append((fig, _figure(fig, quick)))
+    if not quick:
+        for name, _title in PHASE_MAPS:
+            out.append((name, _phase(name.split("_")[1])))
     return out
+
+
+def _phase(constraint):
+    def run(outdir, cache):
+        return phase_maps.make(constraint, outdir, cache_dir=cache)
+    return run
 
 
 def _formula(module, files, extra):
@@ -252,6 +267,24 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
                          " only")
         lines += [f"- {n}" for n in _figure_notes(outdir, name)]
         lines.append("")
+    maps = [(n, t) for n, t in PHASE_MAPS if n in done]
+    if maps:
+        lines += ["## New: phase maps (not in the paper)", "",
+                  "For each constraint, over (c_s, r0): the piece of the lowest bending energy "
+                  "among the smooth shapes found (left) and how many were found (right), with "
+                  "the fold curves continued in c_s and their turning points (cusps, branch "
+                  "points).  Limit shapes with closed necks are not included.  "
+                  "`ringvesicle phase`; docs/branches.md, \"Fold curves\".", ""]
+        for name, title in maps:
+            data = json.loads((outdir / f"{name}.json").read_text())
+            g = data["grid_check"]
+            tps = "; ".join(f"{t['kind']} at c_s = {t['cs']:.6f} (r0 = {t['r0']:.3f})"
+                            for t in data["turning_points"])
+            lines += [f"### {title}", "", f"![{name}]({name}.png)", "",
+                      f"[{name}.pdf]({name}.pdf), data: [{name}.json]({name}.json)", "",
+                      f"- turning points: {tps or 'none'}",
+                      f"- grid check: {g['agree']} of {g['columns']} columns have exactly "
+                      "the folds of the fold curves", ""]
     for name, why in figures.LEFT_OUT.items():
         num = int(name[3:])
         caption = markdown_caption(CAPTIONS[f"fig:{num}"])
@@ -305,7 +338,7 @@ def table_columns(quick: bool) -> list:
 # machine), so the longest start first; the traces come before all, as they unlock
 # the table columns and figures that read them.
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
-           "limits": 17, "disc": 14, "catenoid": 6}
+           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 130, "phase_volume": 130}
 TRACE_PRIORITY = 100
 
 

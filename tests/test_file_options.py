@@ -32,6 +32,7 @@ OPTIONS = [
     ([sys.executable, "-m", "derivations.reproduce"], "--out", "dir"),
     ([sys.executable, "-m", "derivations.reproduce", "--out", "{tmp}/r"], "--cache", "dir"),
     ([sys.executable, "-m", "derivations.limits"], "--out", "dir"),
+    ([sys.executable, "-m", "derivations.phase"], "--out", "dir"),
     ([sys.executable, "-m", "derivations.catenoid"], "--out", "dir"),
     ([sys.executable, "-m", "derivations.generate_shape"], "--out", "file"),
     ([sys.executable, "-m", "derivations.generate_asymptotic"], "--out", "file"),

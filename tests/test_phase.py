@@ -89,3 +89,13 @@ def test_phase_command_line(tmp_path):
     data = json.loads(run.stdout)
     assert data["grid_check"]["agree"] == data["grid_check"]["columns"] == 2
     assert (tmp_path / "p.png").stat().st_size > 10_000
+
+
+def test_shapes_traced_twice_count_once():
+    """Two curves on the same shapes (equal h_B) count once, under the sphere's label;
+    distinct shapes stay distinct."""
+    cand = [(0.30, "neck:2", 2.24), (0.30 + 2e-6, "sphere:0", 2.2401), (0.25, "isola:1", 1.0)]
+    assert [c[1] for c in phase._distinct(cand)] == ["sphere:0", "isola:1"]
+    # equal energy, different shapes (a crossing): both stay
+    assert len(phase._distinct([(0.30, "sphere:0", 2.24), (0.30, "neck:0", 0.46)])) == 2
+    assert len(phase._distinct([(0.30, "sphere:0", 2.24), (0.31, "neck:0", 2.24)])) == 2

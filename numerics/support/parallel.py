@@ -129,12 +129,37 @@ def run(units: Iterable[Unit], *, workers: int = 1, scheduler: str | None = None
         on_done: Callable[[Outcome, int, int], None] | None = None) -> dict[str, Outcome]:
     """Run every unit; {name: Outcome}.  ``on_done(outcome, finished, total)`` is called
     here, in the calling process, as each unit finishes (progress, stamps)."""
-    units = order(units)
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise ParallelError(f"workers must be a positive integer, got {workers!r}")
-    if workers == 1 and scheduler is None:
-        return _run_here(units, on_done)
-    return _run_on_dask(units, workers, scheduler, on_done)
+    with Session(workers, scheduler) as session:
+        return session.run(units, on_done)
+
+
+class Session:
+    """Where units run, for several ``run`` calls in turn (one cluster started once):
+    ``with Session(workers, scheduler) as s: s.run(units); s.run(more)``."""
+
+    def __init__(self, workers: int = 1, scheduler: str | None = None):
+        if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+            raise ParallelError(f"workers must be a positive integer, got {workers!r}")
+        self.workers, self.scheduler = workers, scheduler
+        self.client = self.cluster = None
+
+    def __enter__(self):
+        if self.workers > 1 or self.scheduler is not None:
+            self.client, self.cluster = client_for(self.workers, self.scheduler)
+        return self
+
+    def __exit__(self, *exc):
+        if self.client is not None:
+            self.client.close()
+        if self.cluster is not None:
+            self.cluster.close()
+        return False
+
+    def run(self, units, on_done=None) -> dict[str, Outcome]:
+        units = order(units)
+        if self.client is None:
+            return _run_here(units, on_done)
+        return _run_on_dask(self.client, units, on_done)
 
 
 def _run_here(units, on_done):
@@ -170,34 +195,30 @@ def client_for(workers: int, scheduler: str | None):
     # taken by another run, which distributed reports as a warning)
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                            dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                           silence_logs=logging.ERROR)
+                           silence_logs=logging.CRITICAL)  # a closing cluster's
+    # workers log lost heartbeats as errors; a unit's own errors are reported as outcomes
     return Client(cluster), cluster
 
 
-def _run_on_dask(units, workers, scheduler, on_done):
+def _run_on_dask(client, units, on_done):
+    """The units as Dask tasks (each needed unit's future an argument of the tasks that
+    need it); results gathered as they finish."""
     from distributed import as_completed
 
-    client, cluster = client_for(workers, scheduler)
-    try:
-        tag = uuid.uuid4().hex[:8]
-        futures, names = {}, {}
-        for u in units:
-            fut = client.submit(attempt, u.fn, u.args, u.needs, *(futures[n] for n in u.needs),
-                                key=f"{u.name}-{tag}", priority=int(round(u.cost)),
-                                pure=False)
-            futures[u.name] = fut
-            names[fut.key] = u.name
-        results: dict = {}
-        for fut in as_completed(list(futures.values())):
-            name = names[fut.key]
-            try:
-                results[name] = _outcome(name, fut.result())
-            except Exception as exc:  # the task itself was lost (e.g. its workers kept dying)
-                results[name] = Outcome(name, "failed", error=f"{type(exc).__name__}: {exc}")
-            if on_done:
-                on_done(results[name], len(results), len(units))
-        return results
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+    tag = uuid.uuid4().hex[:8]
+    futures, names = {}, {}
+    for u in units:
+        fut = client.submit(attempt, u.fn, u.args, u.needs, *(futures[n] for n in u.needs),
+                            key=f"{u.name}-{tag}", priority=int(round(u.cost)), pure=False)
+        futures[u.name] = fut
+        names[fut.key] = u.name
+    results: dict = {}
+    for fut in as_completed(list(futures.values())):
+        name = names[fut.key]
+        try:
+            results[name] = _outcome(name, fut.result())
+        except Exception as exc:  # the task itself was lost (e.g. its workers kept dying)
+            results[name] = Outcome(name, "failed", error=f"{type(exc).__name__}: {exc}")
+        if on_done:
+            on_done(results[name], len(results), len(units))
+    return results

@@ -63,17 +63,62 @@ def _trace(constraint, cs, cache_dir):
 
 
 def _pieces_of(points, name, start_index):
-    """[(label, r0 array, h_B array)] of the monotone pieces of one curve, numbered from
-    the piece holding ``start_index``."""
+    """[(label, r0, h_B, theta_dot0 arrays)] of the monotone pieces of one curve, numbered from
+    the piece holding ``start_index``.  h_B is NaN at a shape that touches or crosses
+    itself (z < 0 somewhere: not a vesicle), so no r0 next to one counts."""
     ranges = branches.pieces(points) if len(points) > 2 else [(0, len(points) - 1)]
     home = next((k for k, (a, b) in enumerate(ranges) if a <= start_index <= b), 0)
     out = []
     for k, (a, b) in enumerate(ranges):
         r = np.array([p.r0 for p in points[a:b + 1]])
-        h = np.array([p.q["energy"] for p in points[a:b + 1]])
+        h = np.array([p.q["energy"] if (p.q.get("z_contact") or 0.0) >= 0 else math.nan
+                      for p in points[a:b + 1]])
+        t = np.array([p.q["theta_dot0"] for p in points[a:b + 1]])
         if r[0] > r[-1]:
-            r, h = r[::-1], h[::-1]
-        out.append((f"{name}:{abs(k - home)}", r, h))
+            r, h, t = r[::-1], h[::-1], t[::-1]
+        out.append((f"{name}:{abs(k - home)}", r, h, t))
+    return out
+
+
+def _marked_duplicates(pieces, rel=2e-2):
+    """Each piece with the r0 interval where it runs on the same shapes as an earlier one
+    (or None): the curve from r0 -> 0 can continue onto the sphere's curve (c_s = 2.85,
+    fixed area: the sphere's run stalls at a fold, the other passes it and retraces the
+    sphere's pieces).  Judged from h_B and theta_dot0 at five r0 inside the overlap,
+    away from its ends (near a fold, linear interpolation between path points is poor;
+    measured between two tracings of the same shapes: up to 2e-3 in h_B and 1e-2 in
+    theta_dot0 near the sphere, where the path points are far apart; distinct shapes
+    differ by tens of per cent)."""
+    out = []
+    for name, r, h, t in pieces:
+        dup = None
+        for _n, r2, h2, t2, _d in out:
+            lo, hi = max(r[0], r2[0]), min(r[-1], r2[-1])
+            if len(r) < 3 or len(r2) < 3 or hi - lo < 0.02:
+                continue  # too short to judge (near a fold all pieces look alike)
+            xs = lo + (hi - lo) * np.array([0.3, 0.4, 0.5, 0.6, 0.7])
+            same = all(
+                abs(np.interp(x, r, h) - np.interp(x, r2, h2)) <= rel * max(1.0, abs(
+                    np.interp(x, r2, h2))) and abs(np.interp(x, r, t) - np.interp(x, r2, t2))
+                <= rel * max(1.0, abs(np.interp(x, r2, t2))) for x in xs)
+            if same and (dup is None or hi - lo > dup[1] - dup[0]):
+                dup = (lo, hi)  # the longest overlap on the same shapes
+        out.append((name, r, h, t, dup))
+    return out
+
+
+def _distinct(cand, rel_h=1e-4, rel_t=1e-3):
+    """The candidates (h_B, label, theta_dot0) at one r0 with shapes traced twice merged:
+    two curves that run on the same shapes (the curve from r0 -> 0 continued onto the
+    sphere's curve) have the same h_B and theta_dot0, up to the linear interpolation
+    between their different path points (measured: 5e-6 relative in h_B); distinct
+    shapes share both only by accident.  The sphere's curve's label is kept, then the
+    lowest piece number."""
+    out = []
+    for e, name, t in sorted(cand, key=lambda c: (not c[1].startswith("sphere"), c[1])):
+        if not any(abs(e - f) <= rel_h * max(1.0, abs(f)) and
+                   abs(t - u) <= rel_t * max(1.0, abs(u)) for f, _n, u in out):
+            out.append((e, name, t))
     return out
 
 
@@ -138,10 +183,18 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
                    if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0
                    and abs(pts[i].r0 - r0) > 2e-3]
         extra += 1
+    pieces = _marked_duplicates(pieces)
     counts, lowest = [], []
     for r0 in r0s:
-        cand = [(float(np.interp(r0, r, h)), name) for name, r, h in pieces
-                if len(r) > 1 and r[0] <= r0 <= r[-1]]
+        cand = []
+        for name, r, h, t, dup in pieces:
+            if dup is not None and dup[0] <= r0 <= dup[1]:
+                continue  # the same shapes as an earlier piece there
+            if len(r) > 1 and r[0] <= r0 <= r[-1]:
+                e = float(np.interp(r0, r, h))
+                if math.isfinite(e):
+                    cand.append((e, name, float(np.interp(r0, r, t))))
+        cand = _distinct(cand)
         counts.append(len(cand))
         lowest.append(min(cand)[1] if cand else NO_SHAPE)
     closes = [e["r0"] for e in bs.events if e["kind"] == "neck_closes"]
@@ -194,8 +247,13 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
         if progress:
             progress(f"[{k}/{n}] {o.name}: {o.status} ({o.seconds:.1f} s)")
 
-    traced = par.run([par.Unit(f"trace c_s = {cs:g}", trace_unit, (constraint, cs, cache_dir))
-                      for cs in grid], workers=workers, scheduler=scheduler, on_done=say)
+    with par.Session(workers, scheduler) as session:
+        return _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0)
+
+
+def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0):
+    traced = session.run([par.Unit(f"trace c_s = {cs:g}", trace_unit,
+                                   (constraint, cs, cache_dir)) for cs in grid], on_done=say)
     # every fold of every column, continued in c_s: once per fold curve
     curves = []
     for cs in grid:
@@ -214,9 +272,9 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
         if progress:
             progress(f"fold curves from c_s = {cs:g}: {len(more)} (total {len(curves)})")
     seeds = {cs: _crossings_of(curves, cs, constraint) for cs in grid}
-    cols = par.run([par.Unit(f"column c_s = {cs:g}", column_unit,
-                             (constraint, cs, r0s, seeds[cs], cache_dir)) for cs in grid],
-                   workers=workers, scheduler=scheduler, on_done=say)
+    cols = session.run([par.Unit(f"column c_s = {cs:g}", column_unit,
+                                 (constraint, cs, r0s, seeds[cs], cache_dir)) for cs in grid],
+                       on_done=say)
     columns, failed = [], []
     for cs in grid:
         o = cols[f"column c_s = {cs:g}"]
