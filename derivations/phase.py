@@ -21,9 +21,15 @@ from numerics.support.arguments import OneLineParser, output_dir
 from numerics.tools import phase
 
 RANGES = {"area": (2.0, 3.2), "volume": (2.0, 3.0)}
+STEP, POINTS = 0.1, 120  # the reproduction's grid
 
 
-def make(constraint: str, out: pathlib.Path, step: float = 0.1, points: int = 120,
+def columns(constraint: str, step: float = STEP) -> list:
+    """The c_s of the map's columns (each a branch trace the reproduction can run first)."""
+    return phase.cs_grid(*RANGES[constraint], step)
+
+
+def make(constraint: str, out: pathlib.Path, step: float = STEP, points: int = POINTS,
          cache_dir=None) -> list:
     """Compute and draw one constraint's map; the files written."""
     lo, hi = RANGES[constraint]
@@ -43,7 +49,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out", required=True, type=lambda t: pathlib.Path(output_dir(t)),
                     help="directory to write into")
     ap.add_argument("--only", choices=sorted(RANGES), help="one constraint only")
-    ap.add_argument("--cs-step", type=float, default=0.1, help="c_s step (default 0.1)")
+    ap.add_argument("--cs-step", type=float, default=STEP, help=f"c_s step (default {STEP})")
     ns = ap.parse_args(argv)
     if not 0.01 <= ns.cs_step <= 0.5:
         sys.stderr.write(f"error: argument --cs-step: expected 0.01..0.5, got {ns.cs_step}\n")

@@ -338,7 +338,7 @@ def table_columns(quick: bool) -> list:
 # machine), so the longest start first; the traces come before all, as they unlock
 # the table columns and figures that read them.
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
-           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 130, "phase_volume": 130}
+           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 40, "phase_volume": 30}
 TRACE_PRIORITY = 100
 
 
@@ -365,6 +365,11 @@ def units(chosen_steps, quick: bool, outdir, cache) -> list:
                 needs.append(name)
             out.append(par.Unit(step, step_unit, (step, quick, outdir, cache),
                                 needs=tuple(needs), cost=1))
+        elif step in dict(PHASE_MAPS):  # its column traces as units of their own
+            constraint = step.split("_")[1]
+            pre = tuple(trace(constraint, cs) for cs in phase_maps.columns(constraint))
+            out.append(par.Unit(step, step_unit, (step, quick, outdir, cache), needs=pre,
+                                cost=SECONDS[step]))
         elif step in figures.FIGURES:
             pre = tuple(trace(c, cs) for c, cs in figures.traces_of(step, quick))
             out.append(par.Unit(step, step_unit, (step, quick, outdir, cache), needs=pre,

@@ -64,11 +64,14 @@ def test_not_converged_exit_1(monkeypatch, capsys):
 
 
 def test_import_and_solve_stay_lean():
-    """`import numerics` and a solve load neither SymPy nor matplotlib."""
-    code = ("import sys, numerics; numerics.solve('area', 0, '0.9', dps=15, check_digits=False);"
-            "print('sympy' in sys.modules, 'matplotlib' in sys.modules)")
+    """`import numerics` and a solve load neither SymPy nor matplotlib nor Dask (the
+    command line's parser neither: Dask is imported only for a parallel run)."""
+    code = ("import sys, numerics, numerics.cli.parser; "
+            "numerics.solve('area', 0, '0.9', dps=15, check_digits=False);"
+            "print('sympy' in sys.modules, 'matplotlib' in sys.modules, "
+            "'distributed' in sys.modules)")
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
-    assert p.stdout.split() == ["False", "False"], p.stderr
+    assert p.stdout.split() == ["False", "False", "False"], p.stderr
 
 
 def test_help_lists_every_option():

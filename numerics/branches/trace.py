@@ -84,8 +84,11 @@ CLOSURE_SAFETY_DIGITS = 1.5
 
 def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP,
               ds_max=TRACE_DS_MAX, max_steps=2000, progress=None,
-              neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere") -> Branch:
-    """One continuation run in ln r0 from ``start`` = (r0, x, layout) (default: the sphere)."""
+              neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere",
+              closed=None) -> Branch:
+    """One continuation run in ln r0 from ``start`` = (r0, x, layout) (default: the sphere).
+    ``closed(points)``: a test after each step; True ends the run (kind ``closed_curve``:
+    a run round an isola has come back to its start)."""
     if start is None:
         x, layout = co.sphere_start(constraint, cs, co.BASE_FRACTIONS)
         start = (1.0, x, layout)
@@ -138,6 +141,10 @@ def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAUL
             break
         if constraint == "volume" and r0 > pb.MAX_R0_VOLUME:
             end = {"kind": "range", "r0": r0, "message": f"r0 > {pb.MAX_R0_VOLUME:g}"}
+            break
+        if closed is not None and closed(pts):
+            end = {"kind": "closed_curve", "r0": r0,
+                   "message": "the run came back round to its start"}
             break
     return Branch(constraint, cs, label, direction, pts, end)
 

@@ -122,6 +122,15 @@ def _distinct(cand, rel_h=1e-4, rel_t=1e-3):
     return out
 
 
+def _came_back(points, away=0.3, back=0.1) -> bool:
+    """Whether a run has come back to its start and passed its nearest point to it (the
+    test ``_until_closed`` cuts at), checked after each step."""
+    if len(points) < 4:
+        return False
+    cut, closed = _until_closed(points, away, back)
+    return closed and len(cut) < len(points)
+
+
 def _until_closed(points, away=0.3, back=0.1):
     """(the points up to the first return to the start, whether it returned): a run from
     a fold of an isola comes back round to it and would go round again.  Distance: the
@@ -171,7 +180,7 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
         pts, closed = [], False
         for direction in (-1, 1):
             run = branches.trace_run(constraint, cs, direction, start=(r0, list(x), layout),
-                                     label="isola", max_steps=400)
+                                     label="isola", max_steps=400, closed=_came_back)
             got, closed = _until_closed(run.points)
             if closed:  # a closed curve: one run went all the way round
                 pts = got
