@@ -150,12 +150,15 @@ def draw_phase_map(data: dict, path) -> None:
         for t in data["turning_points"]:
             ax.plot(t["cs"], t["r0"], "v" if t["kind"] == "cusp" else "o", color="w",
                     mec="k", ms=6)
+        for p in data.get("paper_columns", []):  # the folds at the paper's table columns
+            ax.plot([p["cs"]] * len(p["folds"]), p["folds"], "s", color="w", mec="k", ms=4)
         ax.set_xlim(cs[0], cs[-1])
         ax.set_ylim(r0[0], r0[-1])
         ax.set_xlabel("spontaneous curvature $c_s$")
     axes[0].set_ylabel("equatorial radius $r_0$")
     axes[0].set_title("lowest $h_B$ among the smooth shapes found", fontsize=9)
-    axes[1].set_title("fold curves (black), cusps (v), branch points (o)", fontsize=9)
+    axes[1].set_title("fold curves, cusps (v), branch points (o), folds at the paper's "
+                      "table c_s (squares)", fontsize=8)
     fig.suptitle(f"Phase map, fixed {data['constraint']} (new; limit shapes with closed necks "
                  "not included)", fontsize=10)
     fig.savefig(path, dpi=150)

@@ -28,6 +28,19 @@ def test_grid_check_every_column_has_the_folds_of_the_fold_curves(area_map):
     assert kinds == [("branch point", 2.73013), ("cusp", 2.82741)], kinds
 
 
+def test_the_fold_curves_give_the_table_folds_at_cs_2_75(area_map):
+    """Table I's column c_s = 2.75 lies on the map: the fold curves cross it at the four
+    folds of the traced curves there (located from the trace independently)."""
+    from numerics.branches import fold_curves as fc
+
+    (col,) = area_map["paper_columns"]
+    assert col["cs"] == 2.75 and len(col["folds"]) == 4
+    bs = branches.trace_branches("area", 2.75, refine=False)
+    traced = sorted(fc.locate_fold("area", 2.75, bs.all_points[f["index"]]).r0
+                    for f in bs.folds)
+    assert max(abs(a - b) for a, b in zip(col["folds"], traced)) < 1e-10
+
+
 def test_the_isola_is_counted_and_holds_the_lowest_energy_at_cs_2_6(area_map):
     """c_s = 2.6: the sphere's curve has no fold, the isola (traced from the fold curves'
     crossings) adds two shapes between its folds, and its lower piece has the lowest h_B

@@ -38,6 +38,10 @@ from ..branches import fold_curves as fc
 from ..support import parallel as par
 
 NO_SHAPE = "none"
+# The paper's Table I (fixed area) and IV (fixed volume) columns: where the map's fold
+# curves are read off to set beside the tables' refined folds
+PAPER_COLUMNS = {"area": (2.75, 2 * math.sqrt(2), 3.0),
+                 "volume": (2.4, 2 ** (4 / 3), 2.55)}
 
 
 def cs_grid(cs_from: float, cs_to: float, step: float) -> list:
@@ -292,7 +296,11 @@ def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress,
         else:
             failed.append({"cs": cs, "why": o.error})
     labels = sorted({name for c in columns for name in c["lowest"]})
+    # the folds of the fold curves at the paper's table columns inside the range
+    paper = [{"cs": cs, "folds": sorted(s[0] for s in _crossings_of(curves, cs, constraint))}
+             for cs in PAPER_COLUMNS[constraint] if lo <= cs <= hi]
     return {"constraint": constraint, "cs": grid, "r0": r0s, "columns": columns,
+            "paper_columns": paper,
             "failed_columns": failed, "labels": labels,
             "fold_curves": [c.to_json() for c in curves],
             "turning_points": fc.turning_points(curves),
