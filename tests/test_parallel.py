@@ -143,3 +143,61 @@ def test_sweep_on_two_workers_gives_the_serial_rows(tmp_path):
     assert sorted(i for i, _r0, _c in lines) == [1, 2, 3, 4]
     again = sw.sweep("area", "0", "0.6", "0.9", cache_dir=tmp_path / "b", workers=2, **kw)
     assert again == parallel
+
+
+def _descendants(pid):
+    """The process ids below ``pid`` (Linux /proc)."""
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            tasks = os.listdir(f"/proc/{p}/task")
+        except OSError:
+            continue
+        for t in tasks:
+            try:
+                with open(f"/proc/{p}/task/{t}/children") as fh:
+                    kids = [int(k) for k in fh.read().split()]
+            except OSError:
+                continue
+            out += kids
+            todo += kids
+    return out
+
+
+@needs_dask
+@pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
+def test_ctrl_c_on_two_workers_exits_130_and_leaves_no_worker(tmp_path):
+    """SIGINT while units run on a local cluster: one line, exit status 130, no
+    traceback, and the worker processes are gone."""
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "derivations.reproduce", "--quick",
+                             "--out", str(tmp_path / "o"), "--cache", str(tmp_path / "c"),
+                             "--workers", "2", "--only", "fig24", "fig16", "catenoid"],
+                            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
+                            env={**os.environ, "PYTHONPATH": ROOT})
+    line = proc.stderr.readline()  # "N units to run on 2 worker processes (Dask)"
+    assert "units to run on 2 worker processes" in line, line
+    time.sleep(2)
+    workers = _descendants(proc.pid)
+    assert workers  # the cluster's processes are running
+    proc.send_signal(signal.SIGINT)
+    rest = proc.stderr.read()
+    proc.stderr.close()
+    assert proc.wait(timeout=120) == 130, rest
+    assert "Traceback" not in rest and rest.strip().splitlines()[-1].startswith("interrupted")
+    deadline = time.time() + 30
+    while time.time() < deadline and any(os.path.exists(f"/proc/{w}") for w in workers):
+        time.sleep(0.5)
+    alive = [w for w in workers if os.path.exists(f"/proc/{w}")]
+    zombies = []
+    for w in alive:
+        try:
+            with open(f"/proc/{w}/stat") as fh:
+                if fh.read().split(")")[-1].split()[0] == "Z":
+                    zombies.append(w)
+        except OSError:
+            pass
+    assert set(alive) <= set(zombies), alive
