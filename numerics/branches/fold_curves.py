@@ -110,6 +110,27 @@ class _Extended:
         return np.append(F, g), np.vstack([Jfull, grad]), v
 
 
+def fold_sides(constraint, cs, r0, x, layout, eps=0.02, delta=1e-5) -> list:
+    """Two solutions just off a fold, one on each side: (r0', x', direction of r0 away
+    from the fold).  Each is Newton at r0 -/+ delta from the fold's state moved by
+    -/+ eps along the null vector of F_x (the two sides are the two signs); a trace
+    started from the fold itself would follow one side only."""
+    n = len(x)
+    ext = _Extended(constraint, layout, n)
+    _G, _DG, v = ext.evaluate(np.array(list(x) + [r0, cs], dtype=float))
+    head = np.abs(v[:sh.N_HEAD]) / np.maximum(1.0, np.abs(np.array(x[:sh.N_HEAD])))
+    v = v / float(np.max(head))
+    out = []
+    for sign in (1.0, -1.0):
+        for dr in (delta, -delta):
+            system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0 + dr, layout)
+            res = sh.newton(system, list(np.array(x) + sign * eps * v), 10.5, max_iter=20)
+            if res.converged:
+                out.append((r0 + dr, [float(t) for t in res.x], 1 if dr > 0 else -1))
+                break
+    return out
+
+
 def _weights(z, n):
     """Arclength weights: the head unknowns relative, r0 and c_s; node states none."""
     w = np.zeros(n + 2)

@@ -181,20 +181,32 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
             continue
         # a fold no traced curve has: trace the curve through it (both ways)
         layout = sh.Layout(tuple(nodes), s0)
-        pts, closed = [], False
-        for direction in (-1, 1):
-            run = branches.trace_run(constraint, cs, direction, start=(r0, list(x), layout),
-                                     label="isola", max_steps=400, closed=_came_back)
+        # both sides of the fold (a run from the fold itself follows one side only); a
+        # run that comes back round is the whole closed curve
+        runs = []
+        for r_side, x_side, direction in fc.fold_sides(constraint, cs, r0, x, layout):
+            run = branches.trace_run(constraint, cs, direction,
+                                     start=(r_side, x_side, layout), label="isola",
+                                     max_steps=400, closed=_came_back)
             got, closed = _until_closed(run.points)
-            if closed:  # a closed curve: one run went all the way round
-                pts = got
+            if closed:
+                runs = [got]
                 break
-            pts = list(reversed(got)) + pts[1:] if direction < 0 else pts + got[1:]
-        pieces += _pieces_of(pts, "isola", 0)
+            runs.append(got)
+        if not runs:
+            continue
+        # each side its own pieces (joined, the two sides start at the same r0 and the
+        # junction would not split them), numbered on from one side to the other
+        offset = 0
+        for got in runs:
+            got_pieces = _pieces_of(got, "isola", 0)
+            pieces += [(f"isola:{int(name.split(':')[1]) + offset}", *rest)
+                       for name, *rest in got_pieces]
+            offset += len(got_pieces)
+            traced += [got[i].r0 for i in range(1, len(got) - 1)
+                       if (got[i].r0 - got[i - 1].r0) * (got[i + 1].r0 - got[i].r0) < 0
+                       and abs(got[i].r0 - r0) > 2e-3]
         traced.append(r0)  # the seed is a fold of this curve by construction
-        traced += [pts[i].r0 for i in range(1, len(pts) - 1)
-                   if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0
-                   and abs(pts[i].r0 - r0) > 2e-3]
         extra += 1
     pieces = _marked_duplicates(pieces)
     counts, lowest = [], []
