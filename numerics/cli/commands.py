@@ -199,12 +199,8 @@ def _cmd_sweep(ns) -> int:
         rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps,
                         check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress,
                         branch=ns.branch, workers=ns.workers, scheduler=ns.scheduler)
-    except InputError as exc:
-        sys.stderr.write(exc.cli_line("sweep"))
-        return 2
-    except ParallelError as exc:
-        sys.stderr.write(f"ringvesicle sweep: error: argument --scheduler: {exc}\n")
-        return 2
+    except (InputError, ParallelError) as exc:
+        return _bad_input("sweep", exc)
     text = sw.render(rows, fmt)
     if out is None:
         sys.stdout.write(text)
@@ -299,6 +295,16 @@ def _cmd_bench(ns) -> int:
     return 0
 
 
+def _bad_input(command: str, exc) -> int:
+    """One line on stderr for a bad argument (an InputError names it; a ParallelError is
+    about --scheduler, the only parallel option not checked at parsing); exit status 2."""
+    if isinstance(exc, ParallelError):
+        sys.stderr.write(f"ringvesicle {command}: error: argument --scheduler: {exc}\n")
+    else:
+        sys.stderr.write(exc.cli_line(command))
+    return EXIT_BAD_INPUT
+
+
 def _cmd_folds(ns) -> int:
     from .. import branches  # lazy: see the module docstring
 
@@ -347,12 +353,8 @@ def _cmd_phase(ns) -> int:
         data = phase.phase_map(ns.constraint, ns.cs_from, ns.cs_to, step=float(ns.cs_step),
                                points=ns.points, workers=ns.workers, scheduler=ns.scheduler,
                                cache_dir=ns.cache, progress=say)
-    except InputError as exc:
-        sys.stderr.write(exc.cli_line("phase"))
-        return 2
-    except ParallelError as exc:
-        sys.stderr.write(f"ringvesicle phase: error: argument --scheduler: {exc}\n")
-        return 2
+    except (InputError, ParallelError) as exc:
+        return _bad_input("phase", exc)
     if ns.plot:
         drawing.draw_phase_map(data, ns.plot)
     if ns.json:
