@@ -12,8 +12,13 @@ from numerics.branches import limit_shapes as ls
 
 
 @pytest.fixture(scope="module")
-def area3(tmp_path_factory):
-    tr = branches.traced_json("area", 3.0, refine=False, cache_dir=tmp_path_factory.mktemp("c"))
+def area3_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("c")
+
+
+@pytest.fixture(scope="module")
+def area3(area3_cache):
+    tr = branches.traced_json("area", 3.0, refine=False, cache_dir=area3_cache)
     fams = ls.families(tr)
     return tr, fams
 
@@ -60,6 +65,35 @@ def test_area_cs3_family_joins_the_two_closing_necks(area3):
     # the paper's r^a_04 (printed 0.85): the energy crossing with the original sequence
     cross = [e for e in events if e["kind"] == "crossing"]
     assert len(cross) == 1 and round(cross[0]["r0"], 2) == 0.85
+
+
+def test_branches_command_lists_the_family_and_r04(area3, area3_cache, capsys):
+    """`ringvesicle branches --cs 3 --json`: the limit-shape family, its two kissing ends
+    and the crossing r^a_04 with the original sequence (the paper prints 0.85), and no
+    crossing with any other monotone piece.  At the crossing the family's h_B equals that
+    of the smooth shape solved there independently (``solve``, dps 20, the sphere's
+    branch), to the 8 digits claimed."""
+    import json
+
+    from numerics import solve
+    from numerics.cli import main
+
+    argv = ["branches", "--constraint", "area", "--cs", "3", "--no-refine", "--json",
+            "--cache", str(area3_cache)]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert "points" not in data["branches"][0]  # stripped after the families used them
+    (fam,) = data["limit_families"]
+    assert fam["start"] == "sphere -" and fam["end"]["kind"] == "kissing"
+    kinds = sorted(e["kind"] for e in fam["events"])
+    assert kinds == ["crossing", "kissing", "kissing"]
+    (cross,) = [e for e in fam["events"] if e["kind"] == "crossing"]
+    assert cross["against"].startswith("sphere -, piece 0") and cross["digits"] >= 7
+    assert round(cross["r0"], 2) == 0.85
+    smooth = solve("area", 3, repr(cross["r0"]), 20)
+    assert smooth.success
+    limit = ls.family_at(area3[1][0], cross["r0"])
+    assert abs(limit["energy"] - float(smooth.energy)) < 1e-7
 
 
 def test_volume_family_self_contact_and_crossing(volume243):

@@ -23,7 +23,15 @@ from .points import (
     profile_features,
     solve_between,
 )
-from .store import RunCache, cache_key, fold_curves_from, fold_map, shared_runs, traced_json
+from .store import (
+    RunCache,
+    cache_key,
+    fold_curves_from,
+    fold_map,
+    limit_families,
+    shared_runs,
+    traced_json,
+)
 from .trace import (
     CLOSURE_SAFETY_DIGITS,
     MC_START,
@@ -41,5 +49,5 @@ __all__ = [
     "profile_features", "solve_between", "RunCache", "cache_key", "shared_runs",
     "traced_json", "CLOSURE_SAFETY_DIGITS", "MC_START", "closure_digits", "find_events",
     "gaps", "pieces", "trace_branches", "trace_run", "limit_shapes", "refine",
-    "fold_curves", "fold_map", "fold_curves_from",
+    "fold_curves", "fold_map", "fold_curves_from", "limit_families",
 ]

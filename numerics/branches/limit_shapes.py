@@ -343,25 +343,68 @@ def family_events(fam: Family, trace: dict) -> list:
     if fam.constraint == "volume":
         events += _refined("self_contact", lambda r: family_at(fam, r)["z_neck"], rs,
                            [p.q["z_neck"] for p in fam.points], where="necks")
-    runs = {f"{b['start']} {'+' if b['direction'] > 0 else '-'}": b.get("points", [])
-            for b in trace["branches"]}
-    down = runs.get("sphere -", [])
+    down = _runs_of(trace).get("sphere -", [])
     piece = [down[0]] if down else []
     for p in down[1:]:  # the original sequence: from the sphere to its first fold
         if p["r0"] > piece[-1]["r0"]:
             break
         piece.append(p)
-    if len(piece) > 2:
-        lo, hi = piece[-1]["r0"], piece[0]["r0"]
-        inside = [p for p in fam.points if lo < p.r0 < hi]
-        if len(inside) >= 2:
-            seq = sorted(piece, key=lambda p: p["r0"])
+    return events + _crossing_events(fam, piece,
+                                     "the original sequence (sphere -, piece 0)")
 
-            def gap(r):
-                return family_at(fam, r)["energy"] - smooth_at(fam.constraint, fam.cs, seq,
-                                                               r)["energy"]
-            vals = [p.q["energy"] - smooth_at(fam.constraint, fam.cs, seq, p.r0)["energy"]
-                    for p in inside]
-            events += _refined("crossing", gap, [p.r0 for p in inside], vals,
-                               against="the original sequence (sphere -, piece 0)")
-    return events
+
+def _runs_of(trace: dict) -> dict:
+    return {f"{b['start']} {'+' if b['direction'] > 0 else '-'}": b.get("points", [])
+            for b in trace["branches"]}
+
+
+def _monotone_pieces(pts: list) -> list:
+    """Runs of traced points (dicts) on which r0 is monotone; adjacent ones share a fold."""
+    out, cur = [], pts[:1]
+    for p in pts[1:]:
+        if len(cur) >= 2 and (cur[-1]["r0"] - cur[-2]["r0"]) * (p["r0"] - cur[-1]["r0"]) < 0:
+            out.append(cur)
+            cur = [cur[-1]]
+        cur.append(p)
+    if cur:
+        out.append(cur)
+    return out
+
+
+def _crossing_events(fam: Family, piece: list, against: str) -> list:
+    """Energy crossings of the family with one monotone piece of smooth shapes (secant in
+    r0 on h_B(limit) - h_B(smooth), each value two double-precision solves)."""
+    if len(piece) <= 2:
+        return []
+    lo, hi = sorted((piece[0]["r0"], piece[-1]["r0"]))
+    inside = [p for p in fam.points if lo < p.r0 < hi]
+    if len(inside) < 2:
+        return []
+    seq = sorted(piece, key=lambda p: p["r0"])
+
+    def gap(r):
+        return family_at(fam, r)["energy"] - smooth_at(fam.constraint, fam.cs, seq,
+                                                       r)["energy"]
+    vals = [p.q["energy"] - smooth_at(fam.constraint, fam.cs, seq, p.r0)["energy"]
+            for p in inside]
+    return _refined("crossing", gap, [p.r0 for p in inside], vals, against=against)
+
+
+def all_crossings(fam: Family, trace: dict) -> list:
+    """Energy crossings of the family with every monotone piece of every traced run of
+    ``trace`` (``against`` names the run and its piece, counted from the run's start)."""
+    out = []
+    for label, pts in _runs_of(trace).items():
+        for k, piece in enumerate(_monotone_pieces(pts)):
+            name = f"{label}, piece {k}" + (" (the original sequence)"
+                                             if (label, k) == ("sphere -", 0) else "")
+            out += _crossing_events(fam, piece, name)
+    return out
+
+
+def family_json(fam: Family, events: list) -> dict:
+    """A family, its ends and events, JSON-ready (double precision; ``digits`` per event)."""
+    rs = [p.r0 for p in fam.points]
+    return {"start": fam.start, "sphere_root": fam.root, "n_points": len(fam.points),
+            "r0_range": [min(rs), max(rs)], "end": fam.end, "precision": "double",
+            "events": events}

@@ -18,6 +18,7 @@ from .. import problem as pb
 from .. import shooting as sh
 from ..support import cache
 from . import fold_curves as fc
+from . import limit_shapes as ls
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -114,6 +115,18 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
         for b in data["branches"]:
             b.pop("points", None)
     return data
+
+
+def limit_families(data: dict) -> list:
+    """The limit-shape families (closed necks, ``limit_shapes``) that continue the closing
+    necks of a trace (``traced_json(..., points=True)``), each with its kissing points,
+    the necks' self-contact (fixed volume) and its energy crossings with every monotone
+    piece of every traced run: JSON-ready, double precision (``digits`` per event)."""
+    out = []
+    for fam in ls.families(data):
+        events = [e for e in ls.family_events(fam, data) if e["kind"] != "crossing"]
+        out.append(ls.family_json(fam, events + ls.all_crossings(fam, data)))
+    return out
 
 
 def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tuple:

@@ -226,15 +226,23 @@ def _cmd_branches(ns) -> int:
         if not (math.isfinite(neck) and 0 < neck < 1):
             raise InputError("neck-threshold", "a number in (0, 1)", ns.neck_threshold)
         data = branches.traced_json(ns.constraint, ns.cs, dps=ns.dps, refine=not ns.no_refine,
-                                    neck_threshold=neck, points=ns.points, cache_dir=ns.cache,
+                                    neck_threshold=neck, points=True, cache_dir=ns.cache,
                                     use_cache=not ns.no_cache, progress=progress)
+        if say:
+            say("limit-shape families (closed necks)")
+        # the families continue the closing necks; they need the traced points
+        data["limit_families"] = branches.limit_families(data)
+        if not ns.points:
+            for b in data["branches"]:
+                b.pop("points", None)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("branches"))
         return 2
     except OSError as exc:
         sys.stderr.write(f"ringvesicle branches: error: argument --cache: {exc}\n")
         return 2
-    failed = [d for d in data["folds"] + data["events"] + data["crossings"]
+    family_events = [e for f in data["limit_families"] for e in f["events"]]
+    failed = [d for d in data["folds"] + data["events"] + data["crossings"] + family_events
               if d.get("why") and not d.get("in_gap")]
     if ns.json:
         print(json.dumps(data, indent=1))
@@ -251,6 +259,17 @@ def _cmd_branches(ns) -> int:
                         f"  [not refined: {d['why']}]" if d.get("why") else
                         "  [double-precision estimate]")
                 print("  " + ", ".join(cells) + note)
+        print("limit-shape families (closed necks, double precision):"
+              + ("" if data["limit_families"] else " none"))
+        for f in data["limit_families"]:
+            lo, hi = f["r0_range"]
+            print(f"  from the closing neck of {f['start']}: r0 {lo:.6g} .. {hi:.6g}, "
+                  f"ends: {f['end']['kind']} ({f['end']['message']})")
+            for e in f["events"]:
+                what = e["kind"] + (f" with {e['against']}" if "against" in e else "")
+                note = (f"  [{e['digits']} digits]" if e.get("refined") else
+                        f"  [not refined: {e.get('why')}]")
+                print(f"    {what}, r0 = {e['r0']:.{int(e.get('digits', 2)) + 1}g}" + note)
     return 1 if failed else 0
 
 
