@@ -179,6 +179,43 @@ def test_self_contact_of_the_poles_at_dps_30():
     assert round(float(sc["r0"]), 2) == 1.66
 
 
+def test_central_self_contact_at_dps_30():
+    """Fixed volume, c_s = 2^(4/3) (Table IV, r^v_02; printed 1.90): the lowered central
+    region touches the equatorial plane.  Refined at dps 30 as the two equations z(l_c) = 0
+    and dz/dl(l_c) = 0 in (r0, l_c): both hold to 1e-28, z > 0 on both sides of l_c (a
+    touching minimum, not a crossing), and the dps 20 refinement agrees to 1e-18.  The
+    double-precision estimate (the lowest sampled minimum) is off by about 5e-7."""
+    from numerics.profile import Profile
+
+    cs = 2 ** (4 / 3)
+    run = branches.trace_run("volume", cs, -1)  # down, round its fold, up to r0 ~ 1.97
+    ev = [e for e in branches.find_events(run.points, "volume", 0.01)
+          if e["kind"] == "self_contact" and e["where"] == "central region"]
+    assert len(ev) == 1
+    hi = refine.refine_contact("volume", cs, 30, run.points, ev[0]["index"])
+    lo = refine.refine_contact("volume", cs, 20, run.points, ev[0]["index"])
+    assert hi["refined"] and lo["refined"], (hi, lo)
+    assert hi["precision"] == "working" and hi["digits"] >= 28
+    assert abs(hi["z_contact"]) < 1e-28 and abs(hi["slope"]) < 1e-28
+    assert abs(hi["r0"] - lo["r0"]) < 1e-18
+    assert 1e-8 < abs(float(hi["r0"]) - ev[0]["r0"]) < 1e-2
+    assert round(float(hi["r0"]), 2) == 1.90
+    # a fresh Newton solve at the refined r0 from the nearest traced point (``solve``
+    # follows the other branch there): z has a double zero at l_c
+    from numerics import solver as sv
+
+    near = min(run.points, key=lambda p: abs(p.r0 - float(hi["r0"])))
+    ctx, system = sv._mp_system("volume", cs, near.r0, near.x, near.layout.nodes, 45)
+    system.r0 = hi["r0"]
+    out = sh.newton(system, near.x, 32, max_iter=40)
+    assert out.converged
+    prof = Profile(ctx, system, out.x, 40, out.evaluation.totals)
+    ell = hi["ell_contact"]
+    assert abs(prof(ell).z) < 1e-27
+    for side in (-1, 1):
+        assert prof(ell + side * 1e-3 * ell).z > 1e-9
+
+
 def _branches_cmd(cache):
     return [sys.executable, "-m", "numerics.cli", "branches", "--constraint", "volume",
             "--cs", "0", "--no-refine", "--json", "--points", "--cache", str(cache)]

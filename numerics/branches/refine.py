@@ -22,20 +22,16 @@ digits (``solver.guard_digits``) on the same multiple-shooting system:
 
 from __future__ import annotations
 
-import math
-
 from .. import continuation as co
 from .. import problem as pb
 from .. import shooting as sh
 from .. import solver as sv
+from ..profile import Profile
 from .points import BranchPoint, point_quantities
 
 # quantities of the shape at a refined fold or event (at the working precision)
 RESULT_KEYS = ("energy", "force", "theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area",
                "volume", "z_pole")
-
-
-CONTACT_DIGITS = 6.0  # what a central self-contact from the sampled profile is good for
 
 
 class RefineError(ArithmeticError):
@@ -308,13 +304,10 @@ def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
         return {"refined": False, "why": str(exc)}
 
 
-def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
-    """Self-contact of the central region (an interior minimum of z reaches 0) between
-    path points i and i+1, by the secant method in r0 on double-precision solves.
-
-    Double precision only: the contact height is the lowest sampled minimum of z on the
-    dense profile, good to about 1e-7 in r0 (``CONTACT_DIGITS``), plenty for the tables.
-    """
+def _contact_double(constraint, cs, pts, i, max_iter=30):
+    """The central self-contact between path points i and i+1 in double precision: the
+    secant method in r0 on the lowest sampled interior minimum of z (good to about 1e-7
+    in r0; the start of the working-precision refinement).  (r0, x, layout, q)."""
     pts = _on_layout_of(constraint, cs, pts, i, [i, i + 1])
     a, b = pts[i], pts[i + 1]
     lay = a.layout
@@ -332,18 +325,104 @@ def refine_contact(constraint, cs, pts, i, max_iter=30) -> dict:
             raise RefineError(f"Newton at r0 = {r0:.10g}: {out.status}")
         x = [float(v) for v in out.x]
         solved.append((r0, x))
-        last["q"] = point_quantities(constraint, cs, r0, x, lay)
+        last.update(q=point_quantities(constraint, cs, r0, x, lay), x=x)
         return last["q"]["z_contact"]
 
+    r, _change, _it, _f = _secant(contact, a.r0, b.r0, 1e-11, max_iter)
+    return r, last["x"], lay, last["q"]
+
+
+def _lowest_minimum(profile, samples=400):
+    """(ell, z) of the lowest interior minimum of z on a working-precision profile
+    (``numerics.profile.Profile``): bracketed where dz/dl = sin Theta turns from negative
+    to positive on ``samples`` points, then the secant method on sin Theta.  None if z
+    has no interior minimum."""
+    ctx = profile.ctx
+    ells = [profile.ell_p * k / samples for k in range(1, samples)]
+    states = [profile(e) for e in ells]
+    best = None
+    for k in range(len(ells) - 1):
+        s1, s2 = ctx.sin(states[k].Theta), ctx.sin(states[k + 1].Theta)
+        if s1 < 0 <= s2 and (best is None or min(states[k].z, states[k + 1].z) < best[1]):
+            best = (k, min(states[k].z, states[k + 1].z))
+    if best is None:
+        return None
+    k = best[0]
+    return _slope_zero(profile, ells[k], ells[k + 1])
+
+
+def _slope_zero(profile, a, b, max_iter=60):
+    """(ell, z, sin Theta) where dz/dl = sin Theta = 0 between a and b (secant, Illinois
+    safeguard while bracketed): the interior extremum of z, to the working precision."""
+    ctx = profile.ctx
+
+    def slope(e):
+        return ctx.sin(profile(e).Theta)
+
+    fa, fb = slope(a), slope(b)
+    tol = ctx.mpf(10) ** (-(profile.dps + 4))
+    side = 0
+    for _ in range(max_iter):
+        if fb == fa:
+            break
+        c = b - fb * (b - a) / (fb - fa)
+        fc = slope(c)
+        if fc * fb < 0:
+            a, fa, side = b, fb, 0
+        else:
+            fa = fa / 2 if side == 1 else fa
+            side = 1
+        b, fb = c, fc
+        if abs(b - a) < tol or fc == 0:
+            break
+    return b, profile(b).z, fb
+
+
+def refine_contact(constraint, cs, dps, pts, i, max_iter=30) -> dict:
+    """Self-contact of the central region between path points i and i+1, at the working
+    precision: the two equations z(l_c) = 0 and dz/dl(l_c) = sin Theta(l_c) = 0 in the
+    two unknowns r0 and l_c (the contact point, an interior minimum of z), solved by
+    elimination -- for each r0 the shape at the working precision and l_c from
+    sin Theta = 0 on its dense profile (``_slope_zero``), then the secant method in r0
+    on z(l_c(r0)) (smooth: at a non-degenerate minimum dz_min/dr0 = dz/dr0 at fixed l).
+    The start is the double-precision contact (``_contact_double``).
+
+    ``digits``: -log10 of the last change of r0, capped at dps; ``z_contact`` and
+    ``slope`` are the residuals of the two contact equations at the result.
+    """
     try:
-        r, change, it, f = _secant(contact, a.r0, b.r0, 1e-11, max_iter)
-        q = last["q"]
-        # the contact height is the lowest sampled minimum of z (400 samples per segment):
-        # the secant and two paths with different node layouts agree to about 1e-7 in r0
-        digits = min(CONTACT_DIGITS, max(0.0, -math.log10(abs(change)))) if change else \
-            CONTACT_DIGITS
-        return {"r0": r, "energy": q["energy"], "force": q["force"], "z_contact": f,
-                "refined": True, "digits": round(digits, 1), "iterations": it,
-                "precision": "double"}
+        r_d, x_d, lay, _q = _contact_double(constraint, cs, pts, i)
+        wp = dps + sv.guard_digits(constraint, r_d)
+        ctx, system = sv._mp_system(constraint, cs, r_d, x_d, lay.nodes, wp)
+        state = {"x": x_d, "J": None, "ell": None}
+
+        def contact(r0):
+            system.r0 = r0
+            out = sh.newton(system, state["x"], dps + 2, state["J"], max_iter=30)
+            if not out.converged:
+                raise RefineError(f"Newton at r0 = {float(r0):.12g}: {out.status}")
+            prof = Profile(ctx, system, out.x, wp, out.evaluation.totals)
+            if state["ell"] is None:
+                found = _lowest_minimum(prof)
+                if found is None:
+                    raise RefineError("no interior minimum of z at the working precision")
+            else:  # the contact moves little between secant steps: bracket around it
+                h = ctx.mpf(10) ** -4
+                found = _slope_zero(prof, state["ell"] - h, state["ell"] + h)
+            state.update(x=list(out.x), J=out.jacobian, ell=found[0], z=found[1],
+                         slope=found[2], ev=out.evaluation)
+            return found[1]
+
+        a = ctx.mpf(repr(r_d))
+        root, change, it, z = _secant(contact, a * (1 - ctx.mpf("1e-8")), a,
+                                      ctx.mpf(10) ** (-(dps + 1)), max_iter)
+        if ctx.mpf(root) != system.r0:
+            z = contact(root)
+        if abs(z) > ctx.mpf(10) ** (-(dps - 2)):
+            raise RefineError(f"the contact height did not vanish (z = {ctx.nstr(z, 3)})")
+        q = sv._quantities(ctx, system, state["x"], state["ev"])
+        return _result(ctx, q, root, dps, change, it, {
+            "z_contact": z, "slope": state["slope"], "ell_contact": state["ell"],
+            "precision": "working"})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}

@@ -214,7 +214,7 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
                     e["kind"] == "self_contact" and e.get("where") == "poles")):
                 e.update(rf.refine_event(constraint, cs, dps, pts, e["index"], e["kind"]))
             elif e["kind"] == "self_contact" and "index" in e:
-                e.update(rf.refine_contact(constraint, cs, pts, e["index"]))
+                e.update(rf.refine_contact(constraint, cs, dps, pts, e["index"]))
         for c in bs.crossings:
             c.update(rf.refine_crossing(constraint, cs, dps, pts, c))
     bs.events.sort(key=lambda e: e.get("index", -1))
