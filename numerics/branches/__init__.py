@@ -9,7 +9,7 @@ turning points), ``store`` (traces on disk; ``fold_map``).  The names below are
 the public face (``from numerics import branches``; ``branches.traced_json``).
 """
 
-from . import fold_curves, limit_shapes, refine
+from . import deflation, fold_curves, limit_shapes, refine
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -24,11 +24,14 @@ from .points import (
     solve_between,
 )
 from .store import (
+    SEARCH_TOP,
     RunCache,
     cache_key,
+    deflation_search,
     fold_curves_from,
     fold_map,
     limit_families,
+    search_grid,
     shared_runs,
     traced_json,
 )
@@ -50,4 +53,5 @@ __all__ = [
     "traced_json", "CLOSURE_SAFETY_DIGITS", "MC_START", "closure_digits", "find_events",
     "gaps", "pieces", "trace_branches", "trace_run", "limit_shapes", "refine",
     "fold_curves", "fold_map", "fold_curves_from", "limit_families",
+    "deflation", "deflation_search", "search_grid", "SEARCH_TOP",
 ]

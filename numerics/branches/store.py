@@ -17,6 +17,7 @@ import time
 from .. import problem as pb
 from .. import shooting as sh
 from ..support import cache
+from . import deflation as df
 from . import fold_curves as fc
 from . import limit_shapes as ls
 from .points import (
@@ -127,6 +128,30 @@ def limit_families(data: dict) -> list:
         events = [e for e in ls.family_events(fam, data) if e["kind"] != "crossing"]
         out.append(ls.family_json(fam, events + ls.all_crossings(fam, data)))
     return out
+
+
+def deflation_search(constraint, cs, r0s, *, cache_dir=None, progress=None) -> dict:
+    """Shapes at (c_s, r0) on none of the traced curves, for each r0 of ``r0s``: the
+    deflation search (``deflation.search``) with every traced shape deflated (the trace's
+    runs from the run cache under ``cache_dir``).  JSON-ready."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    t0 = time.perf_counter()
+    bs = trace_branches(constraint, csf, refine=False,
+                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    out = df.search(constraint, csf, bs, [float(r) for r in r0s], progress=progress)
+    out["seconds"] = round(time.perf_counter() - t0, 2)
+    return out
+
+
+# r0 of the deflation search: fixed area below the disc limit; fixed volume below 2 (the
+# traced curves end in self-contact by r0 ~ 1.97 at the paper's c_s)
+SEARCH_TOP = {"area": pb.SQRT2, "volume": 2.0}
+
+
+def search_grid(constraint, n) -> list:
+    """n values of r0 evenly inside (0, SEARCH_TOP[constraint]), the ends left out."""
+    top = SEARCH_TOP[constraint]
+    return [round(top * (k + 0.5) / n, 6) for k in range(n)]
 
 
 def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tuple:

@@ -225,6 +225,12 @@ def _cmd_branches(ns) -> int:
         neck = float(ns.neck_threshold)
         if not (math.isfinite(neck) and 0 < neck < 1):
             raise InputError("neck-threshold", "a number in (0, 1)", ns.neck_threshold)
+        r0s = ns.search_r0 or (branches.search_grid(ns.constraint, ns.search)
+                               if ns.search else None)
+        top = branches.SEARCH_TOP[ns.constraint]
+        bad = [r for r in r0s or () if not r < top]
+        if bad:  # before the trace: nothing is computed for a bad argument
+            raise InputError("search-r0", f"values of r0 below {top:.6g}", bad[0])
         data = branches.traced_json(ns.constraint, ns.cs, dps=ns.dps, refine=not ns.no_refine,
                                     neck_threshold=neck, points=True, cache_dir=ns.cache,
                                     use_cache=not ns.no_cache, progress=progress)
@@ -235,6 +241,10 @@ def _cmd_branches(ns) -> int:
         if not ns.points:
             for b in data["branches"]:
                 b.pop("points", None)
+        if r0s:
+            data["search"] = branches.deflation_search(
+                ns.constraint, ns.cs, r0s, cache_dir=ns.cache,
+                progress=(lambda m: say(m)) if say else None)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("branches"))
         return 2
@@ -270,6 +280,16 @@ def _cmd_branches(ns) -> int:
                 note = (f"  [{e['digits']} digits]" if e.get("refined") else
                         f"  [not refined: {e.get('why')}]")
                 print(f"    {what}, r0 = {e['r0']:.{int(e.get('digits', 2)) + 1}g}" + note)
+        if "search" in data:
+            d = data["search"]
+            print(f"search for shapes on none of the traced curves ({d['precision']} "
+                  f"precision, {d['seconds']} s): {d['summary']}")
+            for row in d["rows"]:
+                for n in row["new"]:
+                    print(f"  r0 = {row['r0']:.6g}: h_B = {n['energy']:.10g}, "
+                          f"theta_dot0 = {n['theta_dot0']:.6g}, neck radius "
+                          f"{n['neck_radius']:.3g}"
+                          + ("" if n["physical"] else "  [self-touching: not physical]"))
     return 1 if failed else 0
 
 

@@ -7,10 +7,12 @@ import argparse
 from ..result import QUANTITY_MEANING
 from ..support.arguments import (
     OneLineParser,
+    count,
     existing_dir,
     integer,
     output_dir,
     output_file,
+    positive_reals,
     real,
     workers,
 )
@@ -158,6 +160,13 @@ def build_parser() -> argparse.ArgumentParser:
     sr.add_argument("--cache", type=output_dir,
                     help="cache directory (default ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
     sr.add_argument("--no-cache", action="store_true", help="neither read nor write the cache")
+    sr.add_argument("--search", type=count, metavar="N",
+                    help="also search for shapes on none of the traced curves at N values of "
+                    "r0 spread over the range, by deflated Newton from the traced shapes "
+                    "(docs/branches.md, 'Disconnected branches'; double precision, about 5 s "
+                    "per r0)")
+    sr.add_argument("--search-r0", type=positive_reals, metavar="R0,R0,...",
+                    help="the r0 of the search (instead of --search N)")
     _progress_arguments(sr)
 
     sf = sub.add_parser(

@@ -57,6 +57,25 @@ def integer(text: str) -> int:
         raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
 
 
+def positive_reals(text: str) -> list:
+    """A comma-separated list of positive real numbers (e.g. values of r0)."""
+    out = []
+    for item in text.split(","):
+        x = float(real(item))
+        if not x > 0:
+            raise argparse.ArgumentTypeError(f"expected positive numbers, got {item.strip()!r}")
+        out.append(x)
+    return out
+
+
+def count(text: str) -> int:
+    """A number of points: 1 to 1000."""
+    n = integer(text)
+    if not 1 <= n <= 1000:
+        raise argparse.ArgumentTypeError(f"expected 1..1000, got {n}")
+    return n
+
+
 def workers(text: str) -> int:
     """A number of worker processes: 1 (this process) up to 256; above 1 needs Dask."""
     from . import parallel

@@ -1,0 +1,100 @@
+"""Deflation (numerics.branches.deflation): the deflated Newton step on a system with
+two known roots, the rediscovery of a traced branch that is left out of the deflated
+set, and the fixed-area isola (found by fold-curve continuation, tests/test_phase.py)
+found again at fixed r0 by a method that knows nothing of fold curves."""
+
+import json
+
+import numpy as np
+import pytest
+
+from numerics import branches
+from numerics.branches import deflation as df
+
+
+class _Backend:
+    @staticmethod
+    def solve(J, F):
+        return list(np.linalg.solve(np.array(J), np.array(F)))
+
+    @staticmethod
+    def residual_scale(x):
+        return 1.0
+
+
+class _Ev:
+    def __init__(self, residual):
+        self.residual = residual
+
+
+class _Parabola:
+    """F(x, y) = (x^2 - 1, y - x): roots (1, 1) and (-1, -1)."""
+
+    b = _Backend()
+
+    def evaluate(self, x):
+        return _Ev([x[0] ** 2 - 1, x[1] - x[0]])
+
+    def jacobian(self, x, ev):
+        return [[2 * x[0], 0.0], [-1.0, 1.0]]
+
+
+def test_deflated_newton_leaves_the_known_root_for_the_other():
+    """From next to (1, 1), plain Newton returns to it; with (1, 1) deflated the same
+    start converges to (-1, -1), and with both deflated it finds nothing."""
+    system = _Parabola()
+    start = [1.2, 0.9]
+    x, status = df.deflated_newton(system, start, [])
+    assert status == "converged" and np.allclose(x, [1, 1], atol=1e-12)
+    x, status = df.deflated_newton(system, start, [np.array([1.0, 1.0])])
+    assert status == "converged" and np.allclose(x, [-1, -1], atol=1e-12)
+    _x, status = df.deflated_newton(system, start, [np.array([1.0, 1.0]),
+                                                    np.array([-1.0, -1.0])], max_iter=30)
+    assert status != "converged"
+
+
+@pytest.fixture(scope="module")
+def area3(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("c")
+    return branches.trace_branches("area", 3.0, refine=False,
+                                   runs_cache=branches.shared_runs("area", 3.0, cache))
+
+
+def test_deflation_rediscovers_the_branches_left_out(area3):
+    """Fixed area, c_s = 3, r0 = 0.7: three traced shapes (the first branch between the
+    folds, the piece beyond r^a_02, and the curve from r0 -> 0).  With only the first
+    branch known (deflated) and the search started next to it, deflation finds the other
+    two -- the same shapes as the trace, to 1e-9 in the head unknowns -- and no more."""
+    known = df.traced_roots(area3, 0.7)
+    assert len(known) == 3
+    first = [k for k in known if k.origin == "traced: curve 0 piece 1"]
+    assert len(first) == 1
+    new = df.search_at("area", 3.0, 0.7, first)
+    assert len(new) == 2
+    others = [k for k in known if k is not first[0]]
+    for k in others:
+        assert min(np.max(np.abs(n.head - k.head)) for n in new) < 1e-9, k.origin
+    for n in new:
+        assert abs(n.q["area"] - 1) < 1e-10
+
+
+def test_branches_search_finds_the_isola(tmp_path, capsys):
+    """Fixed area, c_s = 2.6, r0 = 0.5 (`ringvesicle branches --search-r0 0.5`): the traced
+    curves have one shape there; deflation finds the two shapes of the isola, the lower
+    with h_B = 0.121516411194 -- the value the phase map's isola run gives (the same 12
+    digits at dps 20 and 30, tests/test_phase.py) -- below the traced shape's
+    0.128653371232, and both free of self-contact."""
+    from numerics.cli import main
+
+    argv = ["branches", "--constraint", "area", "--cs", "2.6", "--no-refine", "--json",
+            "--search-r0", "0.5", "--cache", str(tmp_path)]
+    assert main(argv) == 0
+    data = json.loads(capsys.readouterr().out)
+    (row,) = data["search"]["rows"]
+    assert row["traced"] == 1 and row["traced_energies"][0] == pytest.approx(
+        0.128653371232, abs=1e-9)
+    energies = sorted(n["energy"] for n in row["new"])
+    assert len(energies) == 2 and all(n["physical"] for n in row["new"])
+    assert energies[0] == pytest.approx(0.121516411194, abs=1e-9)
+    assert energies[0] < row["traced_energies"][0] < energies[1]
+    assert data["search"]["summary"].startswith("2 shape(s) on none of the traced curves")
