@@ -48,6 +48,7 @@ from derivations import figure_data as fd
 from derivations._out import make_dir, write
 from derivations.figure_data import families_of
 from numerics import branches, solve
+from numerics.branches import limit_shapes as ls
 from numerics.branches import refine
 from numerics.support import cache as cachelib
 from numerics.support.arguments import OneLineParser, output_dir
@@ -143,8 +144,8 @@ REASONS = {
     "remnant of the S-bend (f0 drops by 4 between r0 = 0.262 and 0.272)",
     ("table1", "r04"): "where the smooth branches have pinched off (between the two "
     "closing-neck values of the column) the second branch is the family of limit shapes "
-    "with a closed neck (numerics.branches.limit_shapes, double precision): r^a_04 is its energy "
-    "crossing with the original sequence",
+    "with a closed neck (numerics.branches.limit_shapes; its events refined at the working "
+    "precision): r^a_04 is its energy crossing with the original sequence",
     ("table3", "theta_dot0_sc", "0"): "the paper's self-contact values at c_s = 0 fit no "
     "single r0 on the branch: dotTheta_0 = 3.62 would need r0 ~ 1.63, p = -7.56 r0 ~ 1.665, "
     "(2/pi) l_p = 1.20 r0 ~ 1.654 (measured with `solve` at r0 = 1.64..1.662), while r0_sc, "
@@ -156,10 +157,11 @@ REASONS = {
     "1.73559 (z(l_p) = 0 to the working precision): there the poles have crossed; the "
     "printed r0 = 1.74 is consistent with both",
     ("table4", "r04"): "on the family of limit shapes with a closed neck (past r^v_05; "
-    "numerics.branches.limit_shapes, double precision): where the central pole reaches the "
-    "equatorial plane and the two necks touch",
+    "numerics.branches.limit_shapes, refined at the working precision): where the central "
+    "pole reaches the equatorial plane and the two necks touch",
     ("table4", "r06"): "the energy crossing of the limit-shape family (past r^v_05; "
-    "numerics.branches.limit_shapes, double precision) with the original sequence",
+    "numerics.branches.limit_shapes, refined at the working precision) with the original "
+    "sequence",
 }
 
 
@@ -238,11 +240,11 @@ def column_table1(cs_text, dps):
     elif closes:
         lo = min(float(e["r0"]) for e in closes.values())
         hi = max(float(e["r0"]) for e in closes.values())
-        cross = [e for e in _limit_events("area", cs) if e["kind"] == "crossing" and
+        cross = [e for e in _limit_events("area", cs, dps) if e["kind"] == "crossing" and
                  e.get("refined") and lo_hi[0] < e["r0"] < lo_hi[1]]
-        out["r04"] = _cell(repr(cross[0]["r0"]), cross[0]["digits"],
+        out["r04"] = _cell(_num(cross[0]["r0"], dps), cross[0]["digits"],
                            f"on the limit-shape family between the closing necks "
-                           f"[{lo:.4f}, {hi:.4f}] (double precision)") if cross else _cell(
+                           f"[{lo:.4f}, {hi:.4f}] ({_precision(cross[0])})") if cross else _cell(
             None, 0, f"in the closed-neck interval [{lo:.4f}, {hi:.4f}]: no energy crossing "
             "on the limit-shape family")
     else:
@@ -251,12 +253,22 @@ def column_table1(cs_text, dps):
     return out
 
 
-def _limit_events(constraint, cs):
-    """Refined events of the limit-shape families of a column (``numerics.branches.limit_shapes``;
-    the trace's runs come from the shared run cache, so this re-traces nothing)."""
+def _limit_events(constraint, cs, dps):
+    """Events of the limit-shape families of a column (``numerics.branches.limit_shapes``):
+    found on the double-precision family, refined at dps + guard digits
+    (``refine_family_event``; a failed refinement keeps the double-precision event and
+    its 8 digits, with the reason).  The trace's runs come from the shared run cache, so
+    this re-traces nothing."""
     tr = branches.traced_json(constraint, cs, refine=False, points=True)
     # families_of keeps them for the process: the reproduction's figures reuse them
-    return [e for _fam, events in families_of(tr) for e in events]
+    return [ls.refine_family_event(fam, e, tr, dps) if e.get("refined") else e
+            for fam, events in families_of(tr) for e in events]
+
+
+def _precision(event) -> str:
+    if event.get("precision") == "working":
+        return "refined at the working precision"
+    return f"double precision: {event.get('why', 'not refined')}"
 
 
 def _mc_cells(constraint, cs_text, dps):
@@ -350,11 +362,11 @@ def column_table4(cs_text, dps):
         f["curve"] == 1 or float(f["r0"]) < r01v)]
     out["r03"] = first(sorted(maxs, key=lambda f: -float(f["r0"])),
                        "no fold below r^v_01 on the curves to r0 -> 0")
-    lim_ev = _limit_events("volume", cs)
-    out["r04"] = first([e for e in lim_ev if e["kind"] == "self_contact"],
-                       "the necks of the limit-shape family do not touch")
+    lim_ev = _limit_events("volume", cs, dps)
+    touch = [e for e in lim_ev if e["kind"] == "self_contact"]
+    out["r04"] = first(touch, "the necks of the limit-shape family do not touch")
     if out["r04"]["value"] is not None:
-        out["r04"]["note"] = "limit-shape family: the necks touch (double precision)"
+        out["r04"]["note"] = f"limit-shape family: the necks touch ({_precision(touch[0])})"
     out["r05"] = first([e for e in bs.events if e["kind"] == "neck_closes" and
                         e.get("run") == "max_constriction +"], "the neck does not close")
     r03v = max((float(f["r0"]) for f in maxs), default=0.0)
@@ -366,7 +378,7 @@ def column_table4(cs_text, dps):
                            "limit-shape family")
         if out["r06"]["value"] is not None:
             out["r06"]["note"] = ("limit-shape family against the original sequence "
-                                  "(double precision)")
+                                  f"({_precision(crossings[0])})")
     else:
         out["r06"] = first(crossings, "")
     within = [c for c in bs.crossings if c.get("refined") and c not in crossings]

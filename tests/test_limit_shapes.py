@@ -151,3 +151,26 @@ def test_limit_events_do_not_move_with_the_integration_tolerance(volume243, monk
     moved = {e["kind"]: e["r0"] for e in ls.family_events(fams[0], tr)}
     for kind in ("self_contact", "crossing"):
         assert abs(moved[kind] - base[kind]) < 1e-9, kind
+
+
+def test_limit_events_at_dps_30(volume243):
+    """Fixed volume, c_s = 2^(4/3): the family's kissing point, the necks' self-contact
+    (r^v_04) and its energy crossing (r^v_06), refined at dps 30: the kissing function,
+    z_neck and the energy difference vanish to 1e-28; the dps 20 refinement agrees to
+    1e-18; the double-precision events (8 digits claimed) lie within 1e-8."""
+    tr, fams = volume243
+    events = ls.family_events(fams[0], tr)
+    assert sorted(e["kind"] for e in events) == ["crossing", "kissing", "self_contact"]
+    for e in events:
+        hi = ls.refine_family_event(fams[0], e, tr, 30)
+        lo = ls.refine_family_event(fams[0], e, tr, 20)
+        assert hi["refined"] and lo["refined"], (hi, lo)
+        assert hi["precision"] == "working" and hi["digits"] >= 28
+        assert abs(hi["residual"]) < 1e-28, e["kind"]
+        assert abs(hi["r0"] - lo["r0"]) < 1e-18, e["kind"]
+        assert abs(float(hi["r0"]) - e["r0"]) < 1e-8, e["kind"]
+        if e["kind"] == "self_contact":
+            assert abs(hi["z_neck"]) < 1e-28
+        if e["kind"] == "kissing":
+            assert abs(hi["kissing"]) < 1e-28
+        assert abs(hi["volume"] - 1) < 1e-28

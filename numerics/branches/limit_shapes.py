@@ -43,47 +43,73 @@ from asymptotics.predict import numpy_functions
 from .. import continuation as co
 from .. import problem as pb
 from .. import shooting as sh
+from .. import solver as sv
 from . import points as br
+from . import refine as rf
 
 
 def _fn():
     return numpy_functions()
 
 
-def sphere_radius(constraint, cs, lam, root=0):
-    """Radius of a free sphere with the vesicle's multiplier lam (mu or p)."""
-    fn = _fn()
+def sphere_radius(constraint, cs, lam, root=0, fn=None):
+    """Radius of a free sphere with the vesicle's multiplier lam (mu or p); ``fn``: the
+    generated functions' namespace (default numpy, double precision; ``CtxFunctions``
+    for a working-precision context)."""
+    fn = fn or _fn()
     if constraint == "area":
         (R,) = gen.free_quasisphere_area(lam, cs, fn)
     else:
         if cs * (cs**3 - 8 * lam) < 0:
-            raise ArithmeticError(f"no free sphere: c_s (c_s^3 - 8 p) < 0 at p = {lam:.6g}")
+            raise ArithmeticError(f"no free sphere: c_s (c_s^3 - 8 p) < 0 at "
+                                  f"p = {float(lam):.6g}")
         R = gen.free_quasisphere_volume(lam, cs, fn)[root]
-    R = float(R)
-    if not (math.isfinite(R) and R > 0):
-        raise ArithmeticError(f"no free sphere of positive radius (R = {R:.6g})")
-    return R
+    Rf = float(R)
+    if not (math.isfinite(Rf) and Rf > 0):
+        raise ArithmeticError(f"no free sphere of positive radius (R = {Rf:.6g})")
+    return R if isinstance(fn, CtxFunctions) else Rf
 
 
-def pair(cs, R) -> dict:
-    return {k: float(v) for k, v in zip(gen.PAIR_NAMES, gen.quasisphere_pair(R, cs, _fn()))}
+def pair(cs, R, fn=None) -> dict:
+    """a, v, m, h_B and the half-vesicle length of the pair of free spheres."""
+    vals = gen.quasisphere_pair(R, cs, fn or _fn())
+    return dict(zip(gen.PAIR_NAMES, vals if isinstance(fn, CtxFunctions) else
+                    (float(v) for v in vals)))
+
+
+class CtxFunctions:
+    """The generated closed forms' namespace on one mpmath context (the working
+    precision of a shooting system; only what the free-sphere forms use)."""
+
+    def __init__(self, ctx):
+        self.ctx, self.pi, self.sqrt = ctx, ctx.pi, ctx.sqrt
+
+    def q(self, n, d):
+        return self.ctx.mpf(n) / d
 
 
 class LimitSystem(sh.ShootingSystem):
-    """The central part's shooting system with the constraint on the whole limit shape."""
+    """The central part's shooting system with the constraint on the whole limit shape
+    (any backend: the pair's closed forms at the backend's precision)."""
 
     def __init__(self, backend, constraint, cs, r0, layout, root=0):
         super().__init__(backend, constraint, cs, r0, layout)
         self.cs_float, self.root = float(cs), root
+        ctx = getattr(backend, "ctx", None)
+        self.fn = CtxFunctions(ctx) if ctx is not None else None
 
     def assemble(self, x, ends):
         res, totals = super().assemble(x, ends)
-        res[-1] = res[-1] + self._pair_constraint(float(x[2]))
+        res[-1] = res[-1] + self._pair_constraint(x[2])
         return res, totals
 
+    def pair_of(self, lam) -> dict:
+        cs = self.params.cs if self.fn is not None else self.cs_float
+        lam = lam if self.fn is not None else float(lam)
+        return pair(cs, sphere_radius(self.constraint, cs, lam, self.root, self.fn), self.fn)
+
     def _pair_constraint(self, lam):
-        R = sphere_radius(self.constraint, self.cs_float, lam, self.root)
-        return pair(self.cs_float, R)["area" if self.constraint == "area" else "volume"]
+        return self.pair_of(lam)["area" if self.constraint == "area" else "volume"]
 
     def adjust_linearisation(self, x, add, index):
         # the pair's share of the constraint depends on the multiplier only, in closed
@@ -274,12 +300,17 @@ def families(trace: dict, ds_max=br.TRACE_DS_MAX) -> list:
 DOUBLE_DIGITS = 8.0
 
 
-def family_at(fam: Family, r0):
-    """Quantities of the family's limit shape at r0."""
+def family_solution(fam: Family, r0):
+    """(x, layout) of the family's limit shape at r0 (double precision)."""
     def system_of(r, layout):
         return LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r, layout, fam.root)
 
-    x, lay = br.solve_between(system_of, fam.points, r0)
+    return br.solve_between(system_of, fam.points, r0)
+
+
+def family_at(fam: Family, r0):
+    """Quantities of the family's limit shape at r0."""
+    x, lay = family_solution(fam, r0)
     return quantities(fam.constraint, fam.cs, r0, x, lay, fam.root)
 
 
@@ -350,7 +381,8 @@ def family_events(fam: Family, trace: dict) -> list:
             break
         piece.append(p)
     return events + _crossing_events(fam, piece,
-                                     "the original sequence (sphere -, piece 0)")
+                                     "the original sequence (sphere -, piece 0)",
+                                     run="sphere -", piece=0)
 
 
 def _runs_of(trace: dict) -> dict:
@@ -371,23 +403,23 @@ def _monotone_pieces(pts: list) -> list:
     return out
 
 
-def _crossing_events(fam: Family, piece: list, against: str) -> list:
+def _crossing_events(fam: Family, seq_points: list, against: str, **where) -> list:
     """Energy crossings of the family with one monotone piece of smooth shapes (secant in
     r0 on h_B(limit) - h_B(smooth), each value two double-precision solves)."""
-    if len(piece) <= 2:
+    if len(seq_points) <= 2:
         return []
-    lo, hi = sorted((piece[0]["r0"], piece[-1]["r0"]))
+    lo, hi = sorted((seq_points[0]["r0"], seq_points[-1]["r0"]))
     inside = [p for p in fam.points if lo < p.r0 < hi]
     if len(inside) < 2:
         return []
-    seq = sorted(piece, key=lambda p: p["r0"])
+    seq = sorted(seq_points, key=lambda p: p["r0"])
 
     def gap(r):
         return family_at(fam, r)["energy"] - smooth_at(fam.constraint, fam.cs, seq,
                                                        r)["energy"]
     vals = [p.q["energy"] - smooth_at(fam.constraint, fam.cs, seq, p.r0)["energy"]
             for p in inside]
-    return _refined("crossing", gap, [p.r0 for p in inside], vals, against=against)
+    return _refined("crossing", gap, [p.r0 for p in inside], vals, against=against, **where)
 
 
 def all_crossings(fam: Family, trace: dict) -> list:
@@ -398,7 +430,7 @@ def all_crossings(fam: Family, trace: dict) -> list:
         for k, piece in enumerate(_monotone_pieces(pts)):
             name = f"{label}, piece {k}" + (" (the original sequence)"
                                              if (label, k) == ("sphere -", 0) else "")
-            out += _crossing_events(fam, piece, name)
+            out += _crossing_events(fam, piece, name, run=label, piece=k)
     return out
 
 
@@ -408,3 +440,94 @@ def family_json(fam: Family, events: list) -> dict:
     return {"start": fam.start, "sphere_root": fam.root, "n_points": len(fam.points),
             "r0_range": [min(rs), max(rs)], "end": fam.end, "precision": "double",
             "events": events}
+
+
+# -- events on a family at the working precision ----------------------------------------
+
+class _WorkingPrecision:
+    """Limit shapes of a family at fixed r0, solved at dps + guard digits on one node
+    layout (Newton from the last solution, chord Jacobian from double precision)."""
+
+    def __init__(self, fam: Family, r0: float, dps: int):
+        x, lay = family_solution(fam, r0)
+        self.fam, self.dps = fam, dps
+        self.wp = dps + sv.guard_digits(fam.constraint, r0)
+        ctx, base = sv._mp_system(fam.constraint, fam.cs, r0, x, lay.nodes, self.wp)
+        self.ctx = ctx
+        self.system = LimitSystem(base.b, fam.constraint, base.params.cs, base.r0,
+                                  base.layout, fam.root)
+        double = LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r0, lay, fam.root)
+        self.J = double.jacobian(x, double.evaluate(x))
+        self.x = x
+
+    def at(self, r0) -> dict:
+        """Quantities of the limit shape at r0 (mpf): the central part's (``solver``) with
+        the pair's area, volume and energy added, the kissing function and z_neck."""
+        ctx, system = self.ctx, self.system
+        system.r0 = ctx.mpf(r0)
+        out = sh.newton(system, self.x, self.dps + 2, self.J, max_iter=30)
+        if not out.converged:
+            raise rf.RefineError(f"limit shape at r0 = {float(r0):.12g}: {out.status}")
+        self.x = list(out.x)
+        q = dict(sv._quantities(ctx, system, out.x, out.evaluation))
+        lam = out.x[2]
+        pr = system.pair_of(lam)
+        R = sphere_radius(system.constraint, system.params.cs, lam, system.root, system.fn)
+        cs = system.params.cs
+        z_neck = out.evaluation.totals[pb.I_Z]
+        # the totals as in ``quantities``: the whole limit shape, pole on the top sphere
+        q.update({"area": q["area"] + pr["area"], "volume": q["volume"] + pr["volume"],
+                  "energy": q["energy"] + pr["energy"], "ell_p": q["ell_p"] + pr["ell_p"],
+                  "central_energy": q["energy"], "sphere_radius": R,
+                  "kissing": 2 * out.x[3] + 2 / R - 2 * cs,  # k_central + k_sphere - 2 c_s
+                  "z_neck": z_neck, "z_pole": z_neck + 2 * R})
+        return q
+
+
+def refine_family_event(fam: Family, event: dict, trace: dict, dps: int) -> dict:
+    """A double-precision event of ``family_events`` / ``all_crossings`` refined at the
+    working precision: the secant method in r0 on its function -- the kissing function
+    k_central + k_sphere - 2 c_s, the neck height z_neck (fixed volume: the necks touch),
+    or the energy difference with the smooth piece it crosses (solved at the working
+    precision too).  ``digits``: -log10 of the last change of r0, capped at dps;
+    ``residual``: the function at the result."""
+    kind = event["kind"]
+    try:
+        wp = _WorkingPrecision(fam, event["r0"], dps)
+        ctx = wp.ctx
+        last = {}
+        if kind == "crossing":
+            seq = sorted(_monotone_pieces(_runs_of(trace)[event["run"]])[event["piece"]],
+                         key=lambda p: p["r0"])
+            pts = [br.BranchPoint(p["r0"], p["x"], sh.Layout(tuple(p["nodes"]), p["s0"]), p)
+                   for p in seq]
+            smooth = {}
+
+            def g(r):
+                q = wp.at(r)
+                _ctx, qs = rf._solve_at(fam.constraint, fam.cs, dps, pts, (0, len(pts) - 1),
+                                        r, smooth)
+                last["q"] = q
+                return q["energy"] - qs["energy"]
+        else:
+            key = {"kissing": "kissing", "self_contact": "z_neck"}[kind]
+
+            def g(r):
+                last["q"] = wp.at(r)
+                return last["q"][key]
+
+        a = ctx.mpf(repr(float(event["r0"])))
+        root, change, it, value = rf._secant(g, a * (1 - ctx.mpf("1e-8")), a,
+                                             ctx.mpf(10) ** (-(dps + 1)), 30)
+        if abs(value) > ctx.mpf(10) ** (-(dps - 2)):
+            raise rf.RefineError(f"the {kind} function did not vanish "
+                                 f"({ctx.nstr(value, 3)})")
+        q = last["q"]
+        out = rf._result(ctx, q, root, dps, change, it, {
+            "residual": value, "precision": "working", "sphere_radius": q["sphere_radius"],
+            "z_neck": q["z_neck"], "kissing": q["kissing"]})
+        return {**{k: v for k, v in event.items() if k in ("at", "where", "against", "run",
+                                                             "piece")},
+                "kind": kind, "double_r0": event["r0"], **out}
+    except (rf.RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
+        return {**event, "refined_wp": False, "why": str(exc)}

@@ -118,16 +118,31 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
     return data
 
 
-def limit_families(data: dict) -> list:
+def limit_families(data: dict, dps=None) -> list:
     """The limit-shape families (closed necks, ``limit_shapes``) that continue the closing
     necks of a trace (``traced_json(..., points=True)``), each with its kissing points,
     the necks' self-contact (fixed volume) and its energy crossings with every monotone
-    piece of every traced run: JSON-ready, double precision (``digits`` per event)."""
+    piece of every traced run: JSON-ready.  Found in double precision; with ``dps`` each
+    event is refined at dps + guard digits (``limit_shapes.refine_family_event``)."""
     out = []
     for fam in ls.families(data):
         events = [e for e in ls.family_events(fam, data) if e["kind"] != "crossing"]
-        out.append(ls.family_json(fam, events + ls.all_crossings(fam, data)))
+        events += ls.all_crossings(fam, data)
+        if dps is not None:
+            events = [ls.refine_family_event(fam, e, data, dps) if e.get("refined") else e
+                      for e in events]
+        d = ls.family_json(fam, [{k: _json_number(v, dps) for k, v in e.items()}
+                                 for e in events])
+        if dps is not None:
+            d["precision"] = f"events at {dps} digits (the family traced in double)"
+        out.append(d)
     return out
+
+
+def _json_number(v, dps):
+    """An mpf at the working precision as a string of dps digits; anything else as is."""
+    ctx = getattr(v, "context", None)
+    return ctx.nstr(v, dps, strip_zeros=False) if ctx is not None else v
 
 
 def deflation_search(constraint, cs, r0s, *, cache_dir=None, progress=None) -> dict:

@@ -237,7 +237,8 @@ def _cmd_branches(ns) -> int:
         if say:
             say("limit-shape families (closed necks)")
         # the families continue the closing necks; they need the traced points
-        data["limit_families"] = branches.limit_families(data)
+        data["limit_families"] = branches.limit_families(
+            data, dps=None if ns.no_refine else ns.dps)
         if not ns.points:
             for b in data["branches"]:
                 b.pop("points", None)
@@ -269,7 +270,8 @@ def _cmd_branches(ns) -> int:
                         f"  [not refined: {d['why']}]" if d.get("why") else
                         "  [double-precision estimate]")
                 print("  " + ", ".join(cells) + note)
-        print("limit-shape families (closed necks, double precision):"
+        print("limit-shape families (closed necks; traced in double precision, events "
+              + ("in double" if ns.no_refine else f"refined at {ns.dps} digits") + "):"
               + ("" if data["limit_families"] else " none"))
         for f in data["limit_families"]:
             lo, hi = f["r0_range"]
@@ -279,7 +281,9 @@ def _cmd_branches(ns) -> int:
                 what = e["kind"] + (f" with {e['against']}" if "against" in e else "")
                 note = (f"  [{e['digits']} digits]" if e.get("refined") else
                         f"  [not refined: {e.get('why')}]")
-                print(f"    {what}, r0 = {e['r0']:.{int(e.get('digits', 2)) + 1}g}" + note)
+                r0 = e["r0"] if isinstance(e["r0"], str) else \
+                    f"{e['r0']:.{int(e.get('digits', 2)) + 1}g}"
+                print(f"    {what}, r0 = {r0}" + note)
         if "search" in data:
             d = data["search"]
             print(f"search for shapes on none of the traced curves ({d['precision']} "
