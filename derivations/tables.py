@@ -1,6 +1,7 @@
 """The paper's Tables I-IV, every cell computed by the package.
 
-    python -m derivations.tables --out DIR [--dps N] [--quick] [--only table1 ...]
+    python -m derivations.tables --out DIR [--dps N] [--check] [--workers N]
+                                 [--quick] [--only table1 ...]
 
 writes ``table1.tex`` ... ``table4.tex`` (the paper's rounding), ``table1_full.tex`` ...
 (every computed digit, with the digit estimate of each cell), and ``comparison.md`` /
@@ -14,20 +15,30 @@ How each cell is computed (fixed area: Tables I, II; fixed volume: III, IV):
 * r^a_03: dotTheta_0 = 0 on the curve from maximum constriction, where the neck of the
   second branch merges into the equatorial waist -- our reading of the paper's "the
   second branch merges with the original sequence" (the paper gives no criterion);
-* r^v_02: the central region of the first branch touches its mirror image (an
-  interior minimum of z reaches 0); r^v_sc: the poles touch (z(l_p) = 0);
-* r^v_05: the neck of the second branch closes (its radius, located on the dense
-  profile, falls below 1e-9 as r0 approaches this value);
+* r^v_02: the central region of the first branch touches its mirror image (z = 0 and
+  dz/dl = 0 at an interior point, refined at the working precision); r^v_sc: the poles
+  touch (z(l_p) = 0);
+* closing necks (r^v_05 and Table I's last two rows): the limit of a closing neck is
+  the kissing point of the limit-shape family (k_central + k_sphere = 2 c_s), refined
+  at the working precision and checked against the traced closure (5-7 digits);
 * energy crossings (r^a_04, r^v_06) where two computed pieces have equal h_B; when the
   crossing lies in the interval where the smooth branch has pinched off (closed necks,
-  the paper's "vanishingly small necks"), it is not computed (limit shapes are not
-  implemented) and the table says so, with the interval;
+  the paper's "vanishingly small necks"), on the family of limit shapes
+  (``numerics.branches.limit_shapes``), refined at the working precision; r^v_04 (the
+  necks touch) also lies on that family;
 * maximum-constriction values: the closed forms (``asymptotics.limits``) beside the
   numerics at r0 = 1e-5 on the curve that reaches r0 -> 0 (``solve(branch=
   "max_constriction")``), which differ from the limit by O(r0 ln r0).
 
 Finished columns are cached on disk (atomic writes, keyed by table, c_s, dps and the
 package version), so an interrupted run resumes where it stopped.
+
+``--check`` computes every column a second time at dps + CHECK_EXTRA digits (every
+refinement redone at the higher precision) and claims for each cell no more digits
+than the two agree to (``digits_claimed``: the refinement's own estimate;
+``digits_checked``: the agreement).  ``--workers N`` computes the columns on N Dask
+worker processes (``numerics.support.parallel``; the traces first, then the columns,
+then their checks).
 """
 
 from __future__ import annotations
@@ -51,7 +62,8 @@ from numerics import branches, solve
 from numerics.branches import limit_shapes as ls
 from numerics.branches import refine
 from numerics.support import cache as cachelib
-from numerics.support.arguments import OneLineParser, output_dir
+from numerics.support import parallel as par
+from numerics.support.arguments import OneLineParser, output_dir, workers
 from numerics.support.cache import CACHE_ENV, DEFAULT_CACHE
 
 
@@ -227,10 +239,11 @@ def column_table1(cs_text, dps):
     else:
         out["r03"] = _cell(None, 0, "no S-bend and no dotTheta_0 = 0 below r^a_01")
     closes = {e["run"]: e for e in bs.events if e["kind"] == "neck_closes"}
+    lim_ev = _limit_events("area", cs, dps) if closes else []
     for key, run in (("neck_closes_sphere", "sphere -"), ("neck_closes_mc",
                                                          "max_constriction +")):
         e = closes.get(run)
-        out[key] = _cell(repr(round(float(e["r0"]), 8)), e.get("digits", 2.0)) if e else \
+        out[key] = _closure_cell(e, lim_ev, dps) if e else \
             _cell(None, 0, "the neck does not close on this branch")
     lo_hi = (r01v, float(r02["r0"]) if r02 else 0.0)
     real = [c for c in bs.crossings if c.get("refined") and lo_hi[0] < float(c["r0"]) <
@@ -240,7 +253,7 @@ def column_table1(cs_text, dps):
     elif closes:
         lo = min(float(e["r0"]) for e in closes.values())
         hi = max(float(e["r0"]) for e in closes.values())
-        cross = [e for e in _limit_events("area", cs, dps) if e["kind"] == "crossing" and
+        cross = [e for e in lim_ev if e["kind"] == "crossing" and
                  e.get("refined") and lo_hi[0] < e["r0"] < lo_hi[1]]
         out["r04"] = _cell(_num(cross[0]["r0"], dps), cross[0]["digits"],
                            f"on the limit-shape family between the closing necks "
@@ -263,6 +276,27 @@ def _limit_events(constraint, cs, dps):
     # families_of keeps them for the process: the reproduction's figures reuse them
     return [ls.refine_family_event(fam, e, tr, dps) if e.get("refined") else e
             for fam, events in families_of(tr) for e in events]
+
+
+CLOSURE_MATCH = 1e-4  # a kissing point this close to a traced closure is its limit
+
+
+def _closure_cell(closure, lim_ev, dps):
+    """r0 where a neck closes.  The traced branch only creeps up to it (its last point
+    gives 5-7 digits, ``branches.closure_digits``); the limit is a limit shape on which
+    the kissing condition k_central + k_sphere = 2 c_s holds (a smooth branch ends on
+    the family only there), so the cell is the family's kissing point refined at the
+    working precision, checked against the trace."""
+    r_trace, d_trace = float(closure["r0"]), closure.get("digits", 2.0)
+    kiss = [e for e in lim_ev if e["kind"] == "kissing" and e.get("precision") == "working"
+            and abs(float(e["r0"]) - r_trace) < CLOSURE_MATCH]
+    if not kiss:
+        return _cell(repr(round(r_trace, 8)), d_trace, "the trace's last point")
+    k = kiss[0]
+    return _cell(_num(k["r0"], dps), k["digits"],
+                 f"the kissing point of the limit-shape family (refined); the trace's "
+                 f"closure {r_trace:.9f} ({d_trace} digits) differs by "
+                 f"{abs(float(k['r0']) - r_trace):.1e}")
 
 
 def _precision(event) -> str:
@@ -367,8 +401,10 @@ def column_table4(cs_text, dps):
     out["r04"] = first(touch, "the necks of the limit-shape family do not touch")
     if out["r04"]["value"] is not None:
         out["r04"]["note"] = f"limit-shape family: the necks touch ({_precision(touch[0])})"
-    out["r05"] = first([e for e in bs.events if e["kind"] == "neck_closes" and
-                        e.get("run") == "max_constriction +"], "the neck does not close")
+    closing = [e for e in bs.events if e["kind"] == "neck_closes" and
+               e.get("run") == "max_constriction +"]
+    out["r05"] = _closure_cell(closing[0], lim_ev, dps) if closing else _cell(
+        None, 0, "the neck does not close")
     r03v = max((float(f["r0"]) for f in maxs), default=0.0)
     # a crossing within the S-bend (below r^v_03) is between pieces of the bend itself
     crossings = [c for c in bs.crossings if c.get("refined") and float(c["r0"]) > r03v]
@@ -546,6 +582,104 @@ def _comparison_tex(rows) -> str:
     return "\n".join(lines) + "\n"
 
 
+CHECK_EXTRA = 10  # digits the checking refinement runs above --dps
+
+
+def agreement_digits(a: str, b: str, cap: float) -> float:
+    """Digits to which a printed value ``a`` agrees with a more precise ``b``: ``cap`` when
+    ``a`` is ``b`` correctly rounded to as many significant digits as ``a`` shows, else
+    -log10 |a - b| / max(1, |b|), at most cap."""
+    ctx = mpmath.MPContext()
+    ctx.dps = int(cap) + 30
+    x, y = ctx.mpf(a), ctx.mpf(b)
+    shown = len(a.lstrip("+-").split("e")[0].replace(".", "").lstrip("0")) or 1
+    if x == y or x == ctx.mpf(ctx.nstr(y, shown)):
+        return float(cap)
+    return round(min(float(cap), max(0.0, float(-ctx.log10(abs(x - y) / max(1, abs(y)))))),
+                 1)
+
+
+def checked_column(col: dict, ref: dict, dps: int) -> dict:
+    """``col`` with each cell's digits capped by its agreement with ``ref`` (the same
+    column at a higher precision)."""
+    out = {}
+    for key, cell in col.items():
+        other = ref.get(key) if isinstance(cell, dict) else None
+        if not isinstance(cell, dict) or other is None or cell.get("value") is None \
+                or other.get("value") is None:
+            out[key] = cell
+            continue
+        agree = agreement_digits(cell["value"], other["value"], dps)
+        out[key] = dict(cell, digits_claimed=cell["digits"], digits_checked=agree,
+                        digits=min(float(cell["digits"]), agree))
+    return out
+
+
+def _column_unit(table, cs_text, dps, tables_cache, root):
+    """Unit: one column into the tables' cache (every cache under ``root``, set in the
+    unit: it may run in a worker process started before this run)."""
+    os.environ[CACHE_ENV] = str(root)
+    return _cached(pathlib.Path(tables_cache), table, cs_text, dps, COLUMNS[table])
+
+
+def _trace_unit(constraint, cs_text, root):
+    """Unit: the double-precision trace a column reads (its runs into the run cache)."""
+    os.environ[CACHE_ENV] = str(root)
+    fd.trace(constraint, cs_float(cs_text), cache_dir=root)
+
+
+def compute_columns(chosen, quick, dps, check, cache, workers=1, scheduler=None) -> dict:
+    """{table: {cs_text: column}} (checked when ``check``), on ``workers`` processes."""
+    root = pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE).resolve()
+    cache = pathlib.Path(cache).resolve()
+    units, traced = [], set()
+    for table in chosen:
+        for cs_text in (QUICK if quick else CS_VALUES)[table]:
+            pre = ()
+            if table in TRACED:
+                name = f"trace {TRACED[table]} {cs_text}"
+                if name not in traced:
+                    traced.add(name)
+                    units.append(par.Unit(name, _trace_unit, (TRACED[table], cs_text, root),
+                                          cost=60))
+                pre = (name,)
+            cost = SECONDS_PER_COLUMN.get(table, 10) * (dps / DEFAULT_DPS)
+            units.append(par.Unit(f"{table} {cs_text} {dps}", _column_unit,
+                                  (table, cs_text, dps, str(cache), root), needs=pre,
+                                  cost=cost))
+            if check:
+                units.append(par.Unit(f"{table} {cs_text} {dps + CHECK_EXTRA}", _column_unit,
+                                      (table, cs_text, dps + CHECK_EXTRA, str(cache), root),
+                                      needs=(f"{table} {cs_text} {dps}",), cost=cost * 1.5))
+
+    def done(outcome, finished, total):
+        sys.stderr.write(f"[{finished}/{total}] {outcome.name}: {outcome.status}"
+                         f"{' ' + outcome.error if outcome.error else ''} "
+                         f"({outcome.seconds:.0f} s)\n")
+        sys.stderr.flush()
+
+    results = par.run(units, workers=workers, scheduler=scheduler, on_done=done)
+    failed = [o for o in results.values() if not o.ok]
+    if failed:
+        raise RuntimeError(f"{len(failed)} unit(s) failed, first: {failed[0].name}: "
+                           f"{failed[0].error}")
+    tables = {}
+    for table in chosen:
+        cols = {}
+        for cs_text in (QUICK if quick else CS_VALUES)[table]:
+            col = results[f"{table} {cs_text} {dps}"].value
+            if check:
+                col = checked_column(col, results[f"{table} {cs_text} "
+                                                  f"{dps + CHECK_EXTRA}"].value, dps)
+            cols[cs_text] = col
+        tables[table] = cols
+    return tables
+
+
+# seconds a column takes at dps 15 on this machine (ordering work, not a promise)
+SECONDS_PER_COLUMN = {"table1": 35, "table2": 3, "table3": 8, "table4": 45}
+
+
 def main(argv=None) -> int:
     ap = OneLineParser(description="Compute the paper's Tables I-IV and compare "
                                  "them with its printed values.")
@@ -556,6 +690,13 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", choices=sorted(COLUMNS), help="only these tables")
     ap.add_argument("--cache", type=_dir, help="cache directory (default "
                     "$RINGVESICLE_CACHE or ./.ringvesicle-cache)/tables")
+    ap.add_argument("--check", action="store_true",
+                    help=f"compute every column again at dps + {CHECK_EXTRA} and claim for "
+                    "each cell only the digits the two agree to")
+    ap.add_argument("--workers", type=workers, default=1,
+                    help="compute the columns on N Dask worker processes (default 1: here)")
+    ap.add_argument("--scheduler", metavar="ADDRESS",
+                    help="compute the columns on an existing Dask cluster")
     ns = ap.parse_args(argv)
     if not 15 <= ns.dps <= 60:
         sys.stderr.write(f"error: argument --dps: expected 15..60, got {ns.dps}\n")
@@ -567,16 +708,20 @@ def main(argv=None) -> int:
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE) / "tables"
     chosen = ns.only or sorted(COLUMNS)
     t_start = time.perf_counter()
-    tables = {}
+    try:
+        tables = compute_columns(chosen, ns.quick, ns.dps, ns.check, cache, ns.workers,
+                                 ns.scheduler)
+    except KeyboardInterrupt:
+        sys.stderr.write("interrupted: finished columns are cached; run again to resume\n")
+        return 130
+    except par.ParallelError as exc:  # an unreachable --scheduler: a bad argument
+        sys.stderr.write(f"error: argument --scheduler: {exc}\n")
+        return 2
+    except (RuntimeError, OSError) as exc:
+        sys.stderr.write(f"error: {exc}\n")
+        return 1
     for table in chosen:
-        cols = {}
-        for cs_text in (QUICK if ns.quick else CS_VALUES)[table]:
-            sys.stderr.write(f"{table}: c_s = {cs_text} ...\n")
-            sys.stderr.flush()
-            cols[cs_text] = _cached(cache, table, cs_text, ns.dps, COLUMNS[table])
-            sys.stderr.write(f"{table}: c_s = {cs_text} done "
-                             f"({cols[cs_text].get('seconds', 0)} s computing)\n")
-        tables[table] = cols
+        cols = tables[table]
         write(ns.out / f"{table}.tex", _latex(table, cols, full=False))
         write(ns.out / f"{table}_full.tex", _latex(table, cols, full=True))
     rows = compare(tables)

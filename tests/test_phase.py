@@ -70,7 +70,7 @@ def test_isola_energy_below_the_sphere_curve_at_working_precision():
     r0, x, nodes, s0 = max(seeds)
     run = branches.trace_run("area", 2.6, -1, start=(r0, x, sh.Layout(tuple(nodes), s0)),
                              label="isola", max_steps=400)
-    pts, closed = phase._until_closed(run.points)
+    pts, closed = branches.until_closed(run.points)
     assert closed
     assert min(p.q["z_contact"] for p in pts) > 0  # no self-contact along the isola
     main = branches.trace_branches("area", 2.6, refine=False).all_points

@@ -38,12 +38,14 @@ from .store import (
 from .trace import (
     CLOSURE_SAFETY_DIGITS,
     MC_START,
+    came_back,
     closure_digits,
     find_events,
     gaps,
     pieces,
     trace_branches,
     trace_run,
+    until_closed,
 )
 
 __all__ = [
@@ -51,7 +53,8 @@ __all__ = [
     "TRACE_DS_MAX", "Branch", "BranchPoint", "BranchSet", "point_quantities",
     "profile_features", "solve_between", "RunCache", "cache_key", "shared_runs",
     "traced_json", "CLOSURE_SAFETY_DIGITS", "MC_START", "closure_digits", "find_events",
-    "gaps", "pieces", "trace_branches", "trace_run", "limit_shapes", "refine",
+    "gaps", "pieces", "trace_branches", "trace_run", "came_back", "until_closed",
+    "limit_shapes", "refine",
     "fold_curves", "fold_map", "fold_curves_from", "limit_families",
     "deflation", "deflation_search", "search_grid", "SEARCH_TOP",
 ]

@@ -34,7 +34,7 @@ import numpy as np
 
 from .. import shooting as sh
 from .points import point_quantities, solve_between
-from .trace import pieces
+from .trace import came_back, pieces, trace_run
 
 POWER = 2.0  # p of the deflation operator (Farrell et al. use 2 for Newton's method)
 SHIFT = 1.0  # sigma: m -> 1 far from the known solutions
@@ -203,10 +203,41 @@ def _root_json(r: Root) -> dict:
             "head": [float(v) for v in r.x[:sh.N_HEAD]]}
 
 
-def search(constraint, cs, bs, r0s, progress=None) -> dict:
+class _Curves:
+    """Curves traced through found roots, in the shape ``traced_roots`` reads."""
+
+    def __init__(self, constraint, cs):
+        self.constraint, self.cs, self.curves, self.info = constraint, cs, [], []
+
+
+def _trace_through(constraint, cs, root: Root) -> tuple:
+    """(points, description) of the curve through a found root: continued both ways in
+    r0 (``trace_run`` from the root; a run round a closed curve stops where it comes
+    back), joined into one curve."""
+    runs = [trace_run(constraint, cs, d, start=(root.r0, root.x, root.layout),
+                      label="found", max_steps=400, closed=came_back) for d in (-1, +1)]
+    pts = runs[0].points[::-1] + runs[1].points[1:]
+    rs = [p.r0 for p in pts]
+    folds = [{"r0": rs[i], "energy": float(pts[i].q["energy"])} for i in range(1, len(rs) - 1)
+             if (rs[i] - rs[i - 1]) * (rs[i + 1] - rs[i]) < 0]
+    energies = [float(p.q["energy"]) for p in pts]
+    info = {"r0_range": [min(rs), max(rs)], "folds": folds,
+            "ends": [{"kind": r.end["kind"], "r0": r.end["r0"], "message": r.end["message"]}
+                     for r in runs],
+            "energy_range": [min(energies), max(energies)],
+            "self_touching_points": sum(1 for p in pts if p.q["z_contact"] < 0),
+            "n_points": len(pts), "precision": "double"}
+    return pts, info
+
+
+def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
     """The deflation search at each r0 of ``r0s``, the traced roots of ``bs`` (a
-    ``BranchSet`` at this c_s) deflated: JSON-ready, with a one-line summary."""
+    ``BranchSet`` at this c_s) deflated: JSON-ready, with a one-line summary.  With
+    ``trace_found`` each new root that lies on no curve found so far is continued both
+    ways in r0 (``curves``: r0 range, folds, ends, energies), and every new root names
+    its curve."""
     rows, new_total = [], 0
+    found = _Curves(constraint, cs)
     carried: list = []  # new roots of the previous r0: starts here (deflated continuation)
     for r0 in r0s:
         known = traced_roots(bs, r0)
@@ -214,9 +245,23 @@ def search(constraint, cs, bs, r0s, progress=None) -> dict:
         new = search_at(constraint, cs, r0, known, starts=starts)
         carried = new
         new_total += len(new)
+        listed = []
+        for r in new:
+            d = _root_json(r)
+            if trace_found:
+                on = [c for c in traced_roots(found, r0)
+                      if np.max(np.abs(c.head - r.head)) < 1e-6]
+                if on:
+                    d["curve"] = int(on[0].origin.split()[2])
+                else:
+                    pts, info = _trace_through(constraint, cs, r)
+                    found.curves.append(pts)
+                    found.info.append(dict(info, found_at=r0))
+                    d["curve"] = len(found.curves) - 1
+            listed.append(d)
         rows.append({"r0": r0, "traced": len(known),
-                     "traced_energies": [k.q["energy"] for k in known],
-                     "new": [_root_json(r) for r in new]})
+                     "traced_energies": [float(k.q["energy"]) for k in known],
+                     "new": listed})
         if progress:
             progress(f"deflation at r0 = {r0:.4g}: {len(known)} traced, {len(new)} new")
     physical = sum(1 for row in rows for n in row["new"] if n["physical"])
@@ -224,12 +269,13 @@ def search(constraint, cs, bs, r0s, progress=None) -> dict:
                f"[{min(r0s):.4g}, {max(r0s):.4g}] by deflated Newton from the traced shapes"
                if new_total == 0 else
                f"{new_total} shape(s) on none of the traced curves ({physical} free of "
-               f"self-contact) at {sum(1 for r in rows if r['new'])} of {len(rows)} r0")
+               f"self-contact) at {sum(1 for r in rows if r['new'])} of {len(rows)} r0"
+               + (f", on {len(found.curves)} curve(s)" if trace_found else ""))
     return {"method": "deflated Newton (Farrell, Birkisson and Funke 2015), p = "
                       f"{POWER:g}, sigma = {SHIFT:g}, on (P0, Q0, lam, c_p, ell_p); starts: "
                       "the traced shapes at each r0, then every new root",
             "constraint": constraint, "cs": float(cs), "rows": rows, "summary": summary,
-            "precision": "double"}
+            "curves": found.info, "precision": "double"}
 
 
 __all__ = ["Root", "deflated_newton", "traced_roots", "nudged", "search_at", "search"]

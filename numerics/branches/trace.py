@@ -47,6 +47,7 @@ import numpy as np
 
 from .. import continuation as co
 from .. import problem as pb
+from .. import shooting as sh
 from . import refine as rf
 from .points import (
     DEFAULT_DISC_GAP,
@@ -322,6 +323,39 @@ def gaps(pts, neck_threshold):
         if ra is not None and rb is not None and lo < ra < hi and lo < rb < hi:
             out.append((i, ra, rb))
     return out
+
+
+def came_back(points, away=0.3, back=0.1) -> bool:
+    """Whether a run has come back to its start and passed its nearest point to it (the
+    test ``until_closed`` cuts at), checked after each step."""
+    if len(points) < 4:
+        return False
+    cut, closed = until_closed(points, away, back)
+    return closed and len(cut) < len(points)
+
+
+def until_closed(points, away=0.3, back=0.1):
+    """(the points up to the first return to the start, whether it returned): a run from
+    a fold of an isola comes back round to it and would go round again.  Distance: the
+    largest relative change of r0 and the head unknowns; the run has returned when it
+    comes within ``back`` after having been ``away`` (the path points are about 0.1
+    apart in this measure), and is cut at its nearest point to the start."""
+    start = points[0]
+
+    def dist(p):
+        return max([abs(p.r0 - start.r0)] + [abs(a - b) / max(1.0, abs(b)) for a, b in
+                                             zip(p.x[:sh.N_HEAD], start.x[:sh.N_HEAD])])
+    left = False
+    for i, p in enumerate(points[1:], 1):
+        d = dist(p)
+        if d > away:
+            left = True
+        elif left and d < back:
+            j = i
+            while j + 1 < len(points) and dist(points[j + 1]) < dist(points[j]):
+                j += 1
+            return points[:j + 1], True
+    return points, False
 
 
 def pieces(pts):

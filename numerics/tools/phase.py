@@ -126,39 +126,6 @@ def _distinct(cand, rel_h=1e-4, rel_t=1e-3):
     return out
 
 
-def _came_back(points, away=0.3, back=0.1) -> bool:
-    """Whether a run has come back to its start and passed its nearest point to it (the
-    test ``_until_closed`` cuts at), checked after each step."""
-    if len(points) < 4:
-        return False
-    cut, closed = _until_closed(points, away, back)
-    return closed and len(cut) < len(points)
-
-
-def _until_closed(points, away=0.3, back=0.1):
-    """(the points up to the first return to the start, whether it returned): a run from
-    a fold of an isola comes back round to it and would go round again.  Distance: the
-    largest relative change of r0 and the head unknowns; the run has returned when it
-    comes within ``back`` after having been ``away`` (the path points are about 0.1
-    apart in this measure), and is cut at its nearest point to the start."""
-    start = points[0]
-
-    def dist(p):
-        return max([abs(p.r0 - start.r0)] + [abs(a - b) / max(1.0, abs(b)) for a, b in
-                                             zip(p.x[:sh.N_HEAD], start.x[:sh.N_HEAD])])
-    left = False
-    for i, p in enumerate(points[1:], 1):
-        d = dist(p)
-        if d > away:
-            left = True
-        elif left and d < back:
-            j = i
-            while j + 1 < len(points) and dist(points[j + 1]) < dist(points[j]):
-                j += 1
-            return points[:j + 1], True
-    return points, False
-
-
 def column_unit(constraint, cs, r0s, seeds, cache_dir):
     """Unit: one column of the map (see the module docstring).  ``seeds``: (r0, x, nodes,
     s0) of the folds of the fold curves at this c_s."""
@@ -187,8 +154,8 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
         for r_side, x_side, direction in fc.fold_sides(constraint, cs, r0, x, layout):
             run = branches.trace_run(constraint, cs, direction,
                                      start=(r_side, x_side, layout), label="isola",
-                                     max_steps=400, closed=_came_back)
-            got, closed = _until_closed(run.points)
+                                     max_steps=400, closed=branches.came_back)
+            got, closed = branches.until_closed(run.points)
             if closed:
                 runs = [got]
                 break
