@@ -69,6 +69,27 @@ def test_tables_quick_writes_every_file_and_compares(tmp_path):
     assert tables.main(["--out", str(out), "--dps", "5"]) == 2
 
 
+def test_table_check_claims_only_the_digits_that_agree():
+    """--check: a cell's digits are capped by its agreement with the same cell at a higher
+    precision; a value correctly rounded to the digits it shows agrees fully."""
+    from derivations.tables import agreement_digits, checked_column
+
+    assert agreement_digits("1.17472843763893", "1.1747284376389345261166", 15) == 15.0
+    assert agreement_digits("1.17472843763894", "1.1747284376389345261166", 15) == 14.3
+    assert agreement_digits("0.5503291", "0.5503291081335229921", 15) == 15.0
+    assert agreement_digits("-2.5", "2.5", 15) == 0.0
+    col = {"r01": {"value": "1.17472843763894", "digits": 15.0, "note": ""},
+           "r02": {"value": None, "digits": 0, "note": "no fold"},
+           "r03": {"value": "0.25", "digits": 2.0, "note": ""}, "seconds": 3.0}
+    ref = {"r01": {"value": "1.1747284376389345261166", "digits": 25.0, "note": ""},
+           "r02": {"value": None, "digits": 0, "note": "no fold"},
+           "r03": {"value": "0.2500001", "digits": 7.0, "note": ""}, "seconds": 5.0}
+    out = checked_column(col, ref, 15)
+    assert out["r01"]["digits"] == 14.3 and out["r01"]["digits_claimed"] == 15.0
+    assert out["r02"] == col["r02"] and out["seconds"] == 3.0
+    assert out["r03"]["digits"] == 2.0 and out["r03"]["digits_checked"] == 15.0
+
+
 def test_table_rounding_prints_no_negative_zero():
     from derivations.tables import _rounded
 

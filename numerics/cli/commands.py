@@ -293,7 +293,16 @@ def _cmd_branches(ns) -> int:
                     print(f"  r0 = {row['r0']:.6g}: h_B = {n['energy']:.10g}, "
                           f"theta_dot0 = {n['theta_dot0']:.6g}, neck radius "
                           f"{n['neck_radius']:.3g}"
-                          + ("" if n["physical"] else "  [self-touching: not physical]"))
+                          + ("" if n["physical"] else "  [self-touching: not physical]")
+                          + (f"  (curve {n['curve']})" if "curve" in n else ""))
+            for k, c in enumerate(d.get("curves", [])):
+                lo, hi = c["r0_range"]
+                folds = ", ".join(f"{f['r0']:.6g}" for f in c["folds"]) or "none"
+                ends = " and ".join(f"{e['kind']} at r0 = {e['r0']:.6g}" for e in c["ends"])
+                print(f"  curve {k}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
+                      f"{ends}; h_B {c['energy_range'][0]:.6g} .. {c['energy_range'][1]:.6g}"
+                      + (f"; {c['self_touching_points']} self-touching points"
+                         if c["self_touching_points"] else ""))
     return 1 if failed else 0
 
 
