@@ -33,9 +33,9 @@ How each cell is computed (fixed area: Tables I, II; fixed volume: III, IV):
 Finished columns are cached on disk (atomic writes, keyed by table, c_s, dps and the
 package version), so an interrupted run resumes where it stopped.
 
-``--check`` computes every column a second time at dps + CHECK_EXTRA digits (every
-refinement redone at the higher precision) and claims for each cell no more digits
-than the two agree to (``digits_claimed``: the refinement's own estimate;
+``--check`` (the default above dps 15) computes every column a second time at
+dps + CHECK_EXTRA digits (every refinement redone at the higher precision) and claims
+for each cell no more digits than the two agree to (``digits_claimed``: the refinement's own estimate;
 ``digits_checked``: the agreement).  ``--workers N`` computes the columns on N Dask
 worker processes (``numerics.support.parallel``; the traces first, then the columns,
 then their checks).
@@ -43,7 +43,7 @@ then their checks).
 
 from __future__ import annotations
 
-import argparse  # noqa: F401  (OneLineParser is an argparse parser)
+import argparse
 import json
 import math
 import os
@@ -690,9 +690,10 @@ def main(argv=None) -> int:
     ap.add_argument("--only", nargs="+", choices=sorted(COLUMNS), help="only these tables")
     ap.add_argument("--cache", type=_dir, help="cache directory (default "
                     "$RINGVESICLE_CACHE or ./.ringvesicle-cache)/tables")
-    ap.add_argument("--check", action="store_true",
+    ap.add_argument("--check", action=argparse.BooleanOptionalAction, default=None,
                     help=f"compute every column again at dps + {CHECK_EXTRA} and claim for "
-                    "each cell only the digits the two agree to")
+                    "each cell only the digits the two agree to (default: on above dps "
+                    f"{DEFAULT_DPS})")
     ap.add_argument("--workers", type=workers, default=1,
                     help="compute the columns on N Dask worker processes (default 1: here)")
     ap.add_argument("--scheduler", metavar="ADDRESS",
@@ -707,9 +708,10 @@ def main(argv=None) -> int:
 
     cache = ns.cache or pathlib.Path(os.environ.get(CACHE_ENV) or DEFAULT_CACHE) / "tables"
     chosen = ns.only or sorted(COLUMNS)
+    check = ns.dps > DEFAULT_DPS if ns.check is None else ns.check
     t_start = time.perf_counter()
     try:
-        tables = compute_columns(chosen, ns.quick, ns.dps, ns.check, cache, ns.workers,
+        tables = compute_columns(chosen, ns.quick, ns.dps, check, cache, ns.workers,
                                  ns.scheduler)
     except KeyboardInterrupt:
         sys.stderr.write("interrupted: finished columns are cached; run again to resume\n")

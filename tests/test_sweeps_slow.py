@@ -59,3 +59,18 @@ def test_disc_extreme_sqrt2_minus_1e_3():
     pred = predict("disc", "area", 0, r0, dps=30)
     rho = 1 / s.theta_dot0
     assert abs(s.mu / pred["mu"] - 1) < 2 * rho  # leading order, relative O(rho_D)
+
+
+@pytest.mark.slow
+def test_table_column_at_dps_30_is_checked_to_25_digits():
+    """`derivations.tables --dps 30 --check` on one column (Table III, c_s = 2: the pole
+    self-contact and the maximum-constriction closed forms): every cell agrees with the
+    same column computed at dps 40 to at least 25 digits."""
+    from derivations import tables
+
+    col = tables.checked_column(tables.column_table3("2", 30), tables.column_table3("2", 40),
+                                30)
+    cells = {k: c for k, c in col.items() if isinstance(c, dict) and c["value"] is not None}
+    assert len(cells) == 11
+    for k, c in cells.items():
+        assert c["digits_checked"] >= 25 and c["digits"] >= 25, (k, c)

@@ -16,8 +16,9 @@ digits (``solver.guard_digits``) on the same multiple-shooting system:
 * an energy crossing is a zero of h_B(piece i) - h_B(piece j) at fixed r0
   (secant in r0; each value two solves at fixed r0, one per piece).
 
-``digits`` of a result is -log10 of the last change of the refined r0
-(capped at dps): a convergence estimate, not a precision-doubling check.
+``digits`` of a result is -log10 of the last change of the refined r0 (an event: of
+the next secant correction), capped at dps: a convergence estimate, not a
+precision-doubling check (``derivations.tables --check`` is one).
 """
 
 from __future__ import annotations
@@ -206,11 +207,17 @@ def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
             return {"refined": False, "why": "no sign change at the working precision"}
         change = ctx.mpf(1)
         side = 0
+        seen = [(a[1], fa), (b[1], fb)]  # (r0, f) in the order evaluated
         for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
             v = (a[0] * fb - b[0] * fa) / (fb - fa)  # regula falsi, Illinois variant
             r0, q, _ = par.solve(v, par.guess(v))
             f = q[key]
-            change = r0 - (a[1] if abs(v - a[0]) < abs(v - b[0]) else b[1])
+            seen.append((r0, f))
+            # the error of this r0: the next secant correction, f / (df/dr0) from the
+            # last two evaluations (the last step would be the error of the previous
+            # iterate: at dps 30 it claimed 18-24 digits where dps 40 agrees to 30)
+            (r_p, f_p), (r_l, f_l) = seen[-2:]
+            change = f_l * (r_l - r_p) / (f_l - f_p) if f_l != f_p else r_l - r_p
             if abs(f) < tol:
                 break
             if f * fb < 0:
