@@ -36,9 +36,9 @@ package version), so an interrupted run resumes where it stopped.
 ``--check`` (the default above dps 15) computes every column a second time at
 dps + CHECK_EXTRA digits (every refinement redone at the higher precision) and claims
 for each cell no more digits than the two agree to (``digits_claimed``: the
-refinement's own estimate; ``digits_checked``: the agreement).  ``--workers N`` computes the columns on N Dask
-worker processes (``numerics.support.parallel``; the traces first, then the columns,
-then their checks).
+refinement's own estimate; ``digits_checked``: the agreement).  ``--workers N``
+computes the columns on N Dask worker processes (``numerics.support.parallel``; the
+traces first, then the columns, then their checks).
 """
 
 from __future__ import annotations
