@@ -207,12 +207,27 @@ def integrate(y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
     return y, 0, steps
 
 
+class _CtrlC:
+    """Ctrl-C that lands in numba's dispatcher (while it unpickles a cached kernel's
+    constants) comes out as ``SystemError`` caused by ``KeyboardInterrupt``: give it back
+    as the ``KeyboardInterrupt`` it is, so that every caller's Ctrl-C handling applies."""
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        if kind is SystemError and isinstance(exc.__cause__, KeyboardInterrupt):
+            raise KeyboardInterrupt from None
+        return False
+
+
 def run(y0, t0, t1, params, rtol, atol, max_steps, variational=False):
     """(y1 ndarray, status, steps); y0 of length 9, or 9 + 9 * N_VAR with S."""
     mu, p, cs = (float(v) for v in params)
-    return integrate(np.asarray(y0, dtype=np.float64), float(t0), float(t1), mu, p, cs,
-                     float(rtol), float(atol), int(max_steps), bool(variational),
-                     _A, _B, _C, _E3, _E5, _NZ, _DYN)
+    with _CtrlC():
+        return integrate(np.asarray(y0, dtype=np.float64), float(t0), float(t1), mu, p, cs,
+                         float(rtol), float(atol), int(max_steps), bool(variational),
+                         _A, _B, _C, _E3, _E5, _NZ, _DYN)
 
 
 @njit(cache=True)
@@ -233,7 +248,9 @@ def integrate_many(Y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
 def run_many(Y0, t0, t1, params, rtol, atol, max_steps, variational=False):
     """Many segments in one compiled call (the interior segments of a layout)."""
     mu, p, cs = (float(v) for v in params)
-    return integrate_many(np.ascontiguousarray(Y0, dtype=np.float64),
-                          np.asarray(t0, dtype=np.float64), np.asarray(t1, dtype=np.float64),
-                          mu, p, cs, float(rtol), float(atol), int(max_steps),
-                          bool(variational), _A, _B, _C, _E3, _E5, _NZ, _DYN)
+    with _CtrlC():
+        return integrate_many(np.ascontiguousarray(Y0, dtype=np.float64),
+                              np.asarray(t0, dtype=np.float64),
+                              np.asarray(t1, dtype=np.float64), mu, p, cs, float(rtol),
+                              float(atol), int(max_steps), bool(variational),
+                              _A, _B, _C, _E3, _E5, _NZ, _DYN)

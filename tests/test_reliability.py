@@ -278,3 +278,24 @@ def test_fuzz_derivation_commands_bad_input(tmp_path_factory, data):
     assert rc == 2, (module, argv, err.getvalue())
     assert err.getvalue().count("\n") == 1, (module, argv, err.getvalue())
     assert "Traceback" not in err.getvalue()
+
+
+def test_ctrl_c_inside_the_compiled_integrator_is_a_keyboard_interrupt():
+    """Ctrl-C landing in numba's dispatcher surfaces as SystemError caused by
+    KeyboardInterrupt (seen: `branches --search` interrupted printed a traceback, exit 1);
+    the integrator's boundary gives it back as KeyboardInterrupt (the CLI then prints one
+    line, exit 130), and leaves any other SystemError alone."""
+    from numerics import dop853
+
+    def interrupted():
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise SystemError("returned a result with an exception set") from exc
+
+    with pytest.raises(KeyboardInterrupt):
+        with dop853._CtrlC():
+            interrupted()
+    with pytest.raises(SystemError):
+        with dop853._CtrlC():
+            raise SystemError("something else")
