@@ -324,21 +324,12 @@ def smooth_at(constraint, cs, pts, r0):
 
 
 def _secant_root(g, a, b, ga, gb, tol=1e-12, max_iter=40):
-    """Illinois regula falsi on [a, b] with g(a) g(b) < 0; (root, |last step|)."""
-    side = 0
-    for _ in range(max_iter):
-        c = b - gb * (b - a) / (gb - ga)
-        gc = g(c)
-        if gc * gb < 0:
-            a, ga = b, gb
-            side_new = 0
-        else:
-            ga = ga / 2 if side == 1 else ga
-            side_new = 1
-        b, gb, side = c, gc, side_new
-        if abs(b - a) < tol * max(1.0, abs(b)) or gc == 0:
-            break
-    return b, abs(b - a)
+    """Illinois regula falsi on [a, b] with g(a) g(b) < 0 (``refine.illinois``);
+    (root, |last step|)."""
+    root, _g, other, _it = rf.illinois(
+        g, a, b, ga, gb, lambda a_, b_, gc: abs(b_ - a_) < tol * max(1.0, abs(b_)) or gc == 0,
+        max_iter)
+    return root, abs(root - other)
 
 
 def _refined(kind, g, pts_r, vals, **extra):

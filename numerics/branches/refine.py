@@ -96,6 +96,29 @@ class _Parametrised:
         return [a + t * (b - a) for a, b in zip(y0, y1)]
 
 
+def illinois(f, a, b, fa, fb, done, max_iter):
+    """Regula falsi, Illinois variant, on a bracket [a, b] (fa fb < 0): the end kept twice
+    running has its value halved.  ``done(a, b, f_new)`` ends the iteration after each
+    step.  Returns (the last point, its value, the other end, iterations); numbers of any
+    kind (float, mpf).  Shared by the events here, ``_slope_zero`` and the limit-shape
+    events (``limit_shapes._secant_root``)."""
+    side, it = 0, 0
+    for it in range(1, max_iter + 1):  # noqa: B007 (it is returned)
+        if fb == fa:
+            break
+        c = (a * fb - b * fa) / (fb - fa)
+        fc = f(c)
+        if fc * fb < 0:
+            a, fa, side = b, fb, 0
+        else:
+            fa = fa / 2 if side == 1 else fa
+            side = 1
+        b, fb = c, fc
+        if done(a, b, fc):
+            break
+    return b, fb, a, it
+
+
 def _check_on_branch(bracket, head):
     """The refined shape must lie on the traced branch between its bracketing points:
     each head unknown within their range, widened by half of it.  Near a fold, an
@@ -205,28 +228,25 @@ def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
         fa, fb = a[2][key], b[2][key]
         if fa * fb > 0:
             return {"refined": False, "why": "no sign change at the working precision"}
-        change = ctx.mpf(1)
-        side = 0
         seen = [(a[1], fa), (b[1], fb)]  # (r0, f) in the order evaluated
-        for it in range(1, max_iter + 1):  # noqa: B007 (it is reported)
-            v = (a[0] * fb - b[0] * fa) / (fb - fa)  # regula falsi, Illinois variant
+        last = {}
+
+        def event(v):
             r0, q, _ = par.solve(v, par.guess(v))
-            f = q[key]
-            seen.append((r0, f))
-            # the error of this r0: the next secant correction, f / (df/dr0) from the
-            # last two evaluations (the last step would be the error of the previous
-            # iterate: at dps 30 it claimed 18-24 digits where dps 40 agrees to 30)
-            (r_p, f_p), (r_l, f_l) = seen[-2:]
-            change = f_l * (r_l - r_p) / (f_l - f_p) if f_l != f_p else r_l - r_p
-            if abs(f) < tol:
-                break
-            if f * fb < 0:
-                a, fa = b, fb
-                side = 0
-            else:
-                fa = fa / 2 if side == 1 else fa
-                side = 1
-            b, fb = (v, r0, q), f
+            seen.append((r0, q[key]))
+            last.update(r0=r0, q=q)
+            return q[key]
+
+        _v, f, _other, it = illinois(event, a[0], b[0], fa, fb,
+                                     lambda _a, _b, fc: abs(fc) < tol, max_iter)
+        if not last:
+            raise RefineError("no regula falsi step (equal values at the bracket)")
+        r0, q = last["r0"], last["q"]
+        # the error of this r0: the next secant correction, f / (df/dr0) from the last
+        # two evaluations (the last step would be the error of the previous iterate: at
+        # dps 30 it claimed 18-24 digits where dps 40 agrees to 30)
+        (r_p, f_p), (r_l, f_l) = seen[-2:]
+        change = f_l * (r_l - r_p) / (f_l - f_p) if f_l != f_p else r_l - r_p
         _check_on_branch([pts[i], pts[i + 1]], par.split_head(par.solved[-1]))
         return _result(ctx, q, r0, dps, change, it, {"parameter": k, "residual": f})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
@@ -366,22 +386,9 @@ def _slope_zero(profile, a, b, max_iter=60):
     def slope(e):
         return ctx.sin(profile(e).Theta)
 
-    fa, fb = slope(a), slope(b)
     tol = ctx.mpf(10) ** (-(profile.dps + 4))
-    side = 0
-    for _ in range(max_iter):
-        if fb == fa:
-            break
-        c = b - fb * (b - a) / (fb - fa)
-        fc = slope(c)
-        if fc * fb < 0:
-            a, fa, side = b, fb, 0
-        else:
-            fa = fa / 2 if side == 1 else fa
-            side = 1
-        b, fb = c, fc
-        if abs(b - a) < tol or fc == 0:
-            break
+    b, fb, _a, _it = illinois(slope, a, b, slope(a), slope(b),
+                              lambda a_, b_, fc: abs(b_ - a_) < tol or fc == 0, max_iter)
     return b, profile(b).z, fb
 
 
