@@ -121,7 +121,7 @@ def sphere_start(constraint, cs, fractions):
     return x, layout
 
 
-def _relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
+def relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
     """Move the nodes to fixed fractions of the current ell_p (after a large change), or
     to the given absolute ``nodes``; returns (x, layout) of the same shape."""
     ends = {}
@@ -323,7 +323,7 @@ class Tracker:
         if len(want) != len(self.layout.nodes) or abs(
                 self.layout.nodes[-1] / (want[-1] * ell_p) - 1) > 0.08:
             old = self.layout
-            xn, self.layout = _relayout(self.system(self.y[-1], old), list(self.y[:-1]), want)
+            xn, self.layout = relayout(self.system(self.y[-1], old), list(self.y[:-1]), want)
             self.direction = float(np.sign(self.tangent[-1])) or self.direction
             y_new = np.array(xn + [self.y[-1]])
             self.tangent = None
@@ -334,7 +334,7 @@ class Tracker:
             w = np.zeros(len(y_new))  # the weights: head unknowns and eta only
             w[:sh.N_HEAD], w[-1] = self.w[:sh.N_HEAD], self.w[-1]
             try:
-                xp, _ = _relayout(self.system(self.y_before[-1], old),
+                xp, _ = relayout(self.system(self.y_before[-1], old),
                                   list(self.y_before[:-1]), nodes=self.layout.nodes)
                 t = y_new - np.array(xp + [self.y_before[-1]])
                 t /= np.linalg.norm(w * t)

@@ -41,13 +41,14 @@ def guard_digits(constraint: str, r0: float) -> int:
     return g
 
 
-def _context(dps: int):
+def working_context(dps: int):
+    """A private mpmath context at dps digits (every solve has its own)."""
     ctx = mpmath.MPContext()
     ctx.dps = dps
     return ctx
 
 
-def _exact(ctx, value):
+def exact_value(ctx, value):
     """A user number at the context's precision, read as the decimal it was written as."""
     if isinstance(value, str):
         return ctx.mpf(value)
@@ -56,10 +57,12 @@ def _exact(ctx, value):
     return ctx.mpf(value)
 
 
-def _mp_system(constraint, cs, r0, x, nodes, wp):
-    ctx = _context(wp)
+def mp_system(constraint, cs, r0, x, nodes, wp):
+    """(context, shooting system) at wp digits on the Taylor backend, for unknowns x of a
+    double-precision solve on ``nodes`` (the pole offset chosen for wp)."""
+    ctx = working_context(wp)
     backend = sh.MPBackend(ctx, TaylorIntegrator(ctx))
-    csm, r0m = _exact(ctx, cs), _exact(ctx, r0)
+    csm, r0m = exact_value(ctx, cs), exact_value(ctx, r0)
     par = pb.Params(constraint, csm)(ctx.mpf(x[2]), ctx.zero)
     coefs = pb.pole_coefficients(ctx.mpf(x[3]), par, backend.q)
     s0 = pb.pole_offset(coefs, wp + 2, float(x[4]))
@@ -67,7 +70,7 @@ def _mp_system(constraint, cs, r0, x, nodes, wp):
     return ctx, sh.ShootingSystem(backend, constraint, csm, r0m, layout)
 
 
-def _quantities(ctx, system, x, ev):
+def shape_quantities(ctx, system, x, ev):
     """Everything the result reports, from converged unknowns."""
     r0 = system.r0
     cs = system.params.cs
@@ -203,12 +206,12 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         notes.append(f"the branch from the sphere turns {cont.folds} time(s) before r0; "
                      "this is its first passage through r0")
 
-    ctx, system = _mp_system(constraint, cs, r0, xf, layout.nodes, wp)
+    ctx, system = mp_system(constraint, cs, r0, xf, layout.nodes, wp)
     systems = {wp: system}
 
     def system_at(digits):
         if digits not in systems:
-            systems[digits] = _mp_system(constraint, cs, r0, xf, layout.nodes, digits)[1]
+            systems[digits] = mp_system(constraint, cs, r0, xf, layout.nodes, digits)[1]
         return systems[digits]
 
     try:
@@ -221,17 +224,17 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     if not out.converged:
         return _failed(constraint, cs, r0, dps, wp, out.status, MESSAGES[out.status], t_start,
                        throw, branch)
-    q = _quantities(ctx, system, out.x, out.evaluation)
+    q = shape_quantities(ctx, system, out.x, out.evaluation)
 
     correct = math.nan
     if check_digits:
         wp2 = wp + CHECK_EXTRA_DIGITS
         say(f"digit check: an independent Newton at {wp2} digits")
-        ctx2, system2 = _mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
+        ctx2, system2 = mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
         out2 = sh.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
                             max_iter=max_iter)
         if out2.converged:
-            q2 = _quantities(ctx2, system2, out2.x, out2.evaluation)
+            q2 = shape_quantities(ctx2, system2, out2.x, out2.evaluation)
             correct = _agreement_digits(q, q2, float(dps))
         else:
             correct = 0.0
@@ -251,7 +254,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                      "self-intersects and is not a physical vesicle")
     profile = Profile(ctx, system, out.x, dps, out.evaluation.totals)
 
-    ctx_out = _context(dps)
+    ctx_out = working_context(dps)
 
     def rnd(v):
         return ctx_out.mpf(v)  # round to the requested digits

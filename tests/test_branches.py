@@ -126,7 +126,7 @@ def test_fixed_unknown_system_at_the_sphere():
     from numerics import solver as sv
 
     x, layout = co.sphere_start("area", 1.0, co.BASE_FRACTIONS)
-    ctx, base = sv._mp_system("area", 1.0, 0.9, x, layout.nodes, 30)
+    ctx, base = sv.mp_system("area", 1.0, 0.9, x, layout.nodes, 30)
     system = sh.FixedUnknownSystem(base, 0, ctx.mpf(1))  # P0 = kappa r0 = 1 at the sphere
     y = list(x)
     y[0] = 0.97  # r0 guess
@@ -205,7 +205,7 @@ def test_central_self_contact_at_dps_30():
     from numerics import solver as sv
 
     near = min(run.points, key=lambda p: abs(p.r0 - float(hi["r0"])))
-    ctx, system = sv._mp_system("volume", cs, near.r0, near.x, near.layout.nodes, 45)
+    ctx, system = sv.mp_system("volume", cs, near.r0, near.x, near.layout.nodes, 45)
     system.r0 = hi["r0"]
     out = sh.newton(system, near.x, 32, max_iter=40)
     assert out.converged

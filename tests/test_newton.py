@@ -50,7 +50,7 @@ def test_a_wrong_check_makes_correct_digits_fail(monkeypatch):
     """The check at dps + 10 is an independent Newton solve that can disagree: given a
     problem that differs in the 20th digit (c_s + 1e-20) it converges elsewhere, and
     the solve reports too few correct digits instead of passing."""
-    real = solver._mp_system
+    real = solver.mp_system
     dps = 30
 
     def spoiled(constraint, cs, r0, x, nodes, wp):
@@ -60,7 +60,7 @@ def test_a_wrong_check_makes_correct_digits_fail(monkeypatch):
                                                 + ctx.mpf("1e-20"))
         return ctx, system
 
-    monkeypatch.setattr(solver, "_mp_system", spoiled)
+    monkeypatch.setattr(solver, "mp_system", spoiled)
     s = solve("area", 0, "0.5", dps=dps, throw=False)
     assert not s.success and s.status == "digits_short"
     assert s.correct_digits < dps - 3

@@ -220,7 +220,7 @@ def follow_fold(constraint, start: FoldPoint, direction: float, *, cs_min=-2.0, 
         if len(want) != len(layout.nodes) or abs(layout.nodes[-1] / (want[-1] * z[4]) - 1) > 0.08:
             system = sh.ShootingSystem(ext.backend, constraint, float(z[n + 1]), float(z[n]),
                                        layout)
-            xn, layout = co._relayout(system, list(z[:n]), want)
+            xn, layout = co.relayout(system, list(z[:n]), want)
             n_old, n = n, len(xn)
             z = np.array(list(xn) + [z[n_old], z[n_old + 1]])
             ext = _Extended(constraint, layout, n)

@@ -201,7 +201,7 @@ def start_at_closure(constraint, cs, point: dict):
     if not out.converged:
         raise ArithmeticError(f"the limit shape at r0 = {r0:.7g} did not converge "
                               f"({out.status})")
-    xn, lay = co._relayout(ls, [float(v) for v in out.x], co.BASE_FRACTIONS)
+    xn, lay = co.relayout(ls, [float(v) for v in out.x], co.BASE_FRACTIONS)
     out = sh.newton(LimitSystem(sh.FloatBackend(), constraint, cs, r0, lay, root), xn,
                     tol_digits=11)
     if not out.converged:
@@ -443,7 +443,7 @@ class _WorkingPrecision:
         x, lay = family_solution(fam, r0)
         self.fam, self.dps = fam, dps
         self.wp = dps + sv.guard_digits(fam.constraint, r0)
-        ctx, base = sv._mp_system(fam.constraint, fam.cs, r0, x, lay.nodes, self.wp)
+        ctx, base = sv.mp_system(fam.constraint, fam.cs, r0, x, lay.nodes, self.wp)
         self.ctx = ctx
         self.system = LimitSystem(base.b, fam.constraint, base.params.cs, base.r0,
                                   base.layout, fam.root)
@@ -460,7 +460,7 @@ class _WorkingPrecision:
         if not out.converged:
             raise rf.RefineError(f"limit shape at r0 = {float(r0):.12g}: {out.status}")
         self.x = list(out.x)
-        q = dict(sv._quantities(ctx, system, out.x, out.evaluation))
+        q = dict(sv.shape_quantities(ctx, system, out.x, out.evaluation))
         lam = out.x[2]
         pr = system.pair_of(lam)
         R = sphere_radius(system.constraint, system.params.cs, lam, system.root, system.fn)

@@ -55,7 +55,7 @@ class _Parametrised:
     def __init__(self, constraint, cs, dps, seed_point, k):
         self.dps, self.k = dps, k
         self.wp = dps + sv.guard_digits(constraint, seed_point.r0)
-        self.ctx, self.base = sv._mp_system(constraint, cs, seed_point.r0, seed_point.x,
+        self.ctx, self.base = sv.mp_system(constraint, cs, seed_point.r0, seed_point.x,
                                             seed_point.layout.nodes, self.wp)
         self.layout = seed_point.layout
         self.J = None
@@ -75,7 +75,7 @@ class _Parametrised:
         self.J = out.jacobian
         x, r0 = system.split(out.x)
         self.base.r0 = r0
-        q = sv._quantities(ctx, self.base, x, out.evaluation)
+        q = sv.shape_quantities(ctx, self.base, x, out.evaluation)
         self.solved.append((ctx.mpf(v), r0, q, list(out.x)))
         return r0, q, list(out.x)
 
@@ -142,7 +142,7 @@ def _on_layout_of(constraint, cs, pts, i, idx):
         p = pts[j]
         if p.layout != lay:
             system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, p.r0, p.layout)
-            x, _ = co._relayout(system, list(p.x), nodes=lay.nodes)
+            x, _ = co.relayout(system, list(p.x), nodes=lay.nodes)
             out[j] = BranchPoint(p.r0, x, sh.Layout(lay.nodes, lay.s0), p.q)
     return out
 
@@ -277,13 +277,13 @@ def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
     """Working-precision solve at fixed r0 on a piece, from the last solution there."""
     seed, last = _seed(pts, piece, r0, cache)
     wp = dps + sv.guard_digits(constraint, float(r0))
-    ctx, system = sv._mp_system(constraint, cs, float(r0), seed.x, seed.layout.nodes, wp)
+    ctx, system = sv.mp_system(constraint, cs, float(r0), seed.x, seed.layout.nodes, wp)
     system.r0 = ctx.mpf(r0)
     out = sh.newton(system, last or seed.x, dps + 2, cache.get("J"), max_iter=30)
     if not out.converged:
         raise RefineError(f"Newton at r0 = {float(r0):.10g}: {out.status}")
     cache.update(x=list(out.x), nodes=seed.layout.nodes, J=out.jacobian)
-    return ctx, sv._quantities(ctx, system, out.x, out.evaluation)
+    return ctx, sv.shape_quantities(ctx, system, out.x, out.evaluation)
 
 
 def _secant(f, a, b, tol, max_iter):
@@ -322,7 +322,7 @@ def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
             last.update(ctx=ctx, q=q1)
             return q1["energy"] - q2["energy"]
 
-        ctx0 = sv._context(dps + sv.guard_digits(constraint, r_d))
+        ctx0 = sv.working_context(dps + sv.guard_digits(constraint, r_d))
         a = ctx0.mpf(repr(r_d))
         root, change, it, _f = _secant(diff, a * (1 - ctx0.mpf("1e-7")), a,
                                        ctx0.mpf(10) ** (-(dps + 1)), max_iter)
@@ -407,7 +407,7 @@ def refine_contact(constraint, cs, dps, pts, i, max_iter=30) -> dict:
     try:
         r_d, x_d, lay, _q = _contact_double(constraint, cs, pts, i)
         wp = dps + sv.guard_digits(constraint, r_d)
-        ctx, system = sv._mp_system(constraint, cs, r_d, x_d, lay.nodes, wp)
+        ctx, system = sv.mp_system(constraint, cs, r_d, x_d, lay.nodes, wp)
         state = {"x": x_d, "J": None, "ell": None}
 
         def contact(r0):
@@ -434,7 +434,7 @@ def refine_contact(constraint, cs, dps, pts, i, max_iter=30) -> dict:
             z = contact(root)
         if abs(z) > ctx.mpf(10) ** (-(dps - 2)):
             raise RefineError(f"the contact height did not vanish (z = {ctx.nstr(z, 3)})")
-        q = sv._quantities(ctx, system, state["x"], state["ev"])
+        q = sv.shape_quantities(ctx, system, state["x"], state["ev"])
         return _result(ctx, q, root, dps, change, it, {
             "z_contact": z, "slope": state["slope"], "ell_contact": state["ell"],
             "precision": "working"})

@@ -18,7 +18,7 @@ from ... import _generated_shape as gen
 from ... import continuation as co
 from ... import problem as pb
 from ... import shooting as sh
-from ...solver import _context, _exact, guard_digits
+from ...solver import exact_value, guard_digits, working_context
 
 # Newton tolerance of the double-precision peers: below the continuation start's own
 # accuracy (~1e-12), so each peer converges with its own integrator.
@@ -156,9 +156,9 @@ class OdefunIntegrator:
 
 def run_odefun(constraint, cs, r0, dps, start):
     wp = dps + guard_digits(constraint, float(r0))
-    ctx = _context(wp)
+    ctx = working_context(wp)
     backend = sh.MPBackend(ctx, OdefunIntegrator(ctx))
-    csm, r0m = _exact(ctx, cs), _exact(ctx, r0)
+    csm, r0m = exact_value(ctx, cs), exact_value(ctx, r0)
     par = pb.Params(constraint, csm)(ctx.mpf(start.x[2]), ctx.zero)
     coefs = pb.pole_coefficients(ctx.mpf(start.x[3]), par, backend.q)
     s0 = pb.pole_offset(coefs, wp + 2, float(start.x[4]))
@@ -175,7 +175,7 @@ def run_odefun(constraint, cs, r0, dps, start):
             "mu": lam if constraint == "area" else ctx.zero,
             "p": lam if constraint == "volume" else ctx.zero, "energy": ev.totals[pb.I_E],
             "force": -4 * ctx.pi * Q0}
-    out_ctx = _context(dps)  # rounded to the digits asked, as solve() rounds
+    out_ctx = working_context(dps)  # rounded to the digits asked, as solve() rounds
     return {"constraint": constraint, **{k: out_ctx.mpf(v) for k, v in vals.items()}}
 
 
