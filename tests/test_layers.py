@@ -50,6 +50,8 @@ BREAKS = [
      "The layers of numerics point down"),
     ("numerics/branches/points.py", "from . import trace as _tr  # noqa",
      "Within the branch studies"),
+    ("numerics/branches/trace.py", "from . import deflation as _df  # noqa",
+     "Within the branch studies"),
     ("numerics/tools/sweep.py", "from ..cli import main as _main  # noqa",
      "The layers of numerics point down"),
     ("numerics/support/cache.py", "import numpy as _np  # noqa",
