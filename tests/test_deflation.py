@@ -98,3 +98,30 @@ def test_branches_search_finds_the_isola(tmp_path, capsys):
     assert energies[0] == pytest.approx(0.121516411194, abs=1e-9)
     assert energies[0] < row["traced_energies"][0] < energies[1]
     assert data["search"]["summary"].startswith("2 shape(s) on none of the traced curves")
+
+
+def test_the_four_bead_curve_joins_at_the_fold_curves_branch_point(tmp_path):
+    """Fixed volume, c_s = 2^(4/3), r0 = 0.325: deflation finds two shapes on none of the
+    traced curves (one curve, from r0 -> 0 to a fold and back).  Its fold, continued in
+    c_s (``fold_curves``), turns at a branch point c_s = 2.5567751 -- the branch point the
+    fold curves from the *traced* folds reach (README, "Fold curves"): there the new
+    curve joins the curve from r0 -> 0.  Two methods, one number."""
+    from numerics.branches import fold_curves as fc
+
+    cs = 2 ** (4 / 3)
+    bs = branches.trace_branches("volume", cs, refine=False,
+                                 runs_cache=branches.shared_runs("volume", cs, tmp_path))
+    known = df.traced_roots(bs, 0.325)
+    new = df.search_at("volume", cs, 0.325, known)
+    assert len(known) == 1 and len(new) == 2
+    assert all(n.q["z_contact"] > 0 for n in new)
+    pts, info = df._trace_through("volume", cs, new[0])
+    assert [e["kind"] for e in info["ends"]] == ["max_constriction", "max_constriction"]
+    (fold,) = info["folds"]
+    i = max(range(len(pts)), key=lambda k: pts[k].r0)
+    start = fc.locate_fold("volume", cs, pts[i])
+    assert abs(start.r0 - fold["r0"]) < 1e-3 and start.residual < 1e-12
+    up = fc.follow_fold("volume", start, 1.0, cs_min=2.4, cs_max=2.6, r_max=2.0)
+    turns = fc.turning_points([up])
+    assert turns and turns[0]["kind"] == "branch point"
+    assert abs(turns[0]["cs"] - 2.5567751) < 1e-6

@@ -17,7 +17,8 @@ Here the distance is taken on the head unknowns h = (P0, Q0, lam, c_p, ell_p) of
 shooting system (``shooting``): they fix the shape (the equator state and the
 multiplier determine the whole profile), and they do not depend on the interior
 node layout, so solutions solved on different layouts can be compared.  The search
-(``search``) starts Newton next to every known solution at each r0 of a list (and
+(``search``) starts Newton next to every known solution at each r0 of a list (its
+head moved by 1 % and 10 % both ways) (and
 from the new roots of the previous r0, as in deflated continuation), with all the
 known ones deflated, and repeats from every new root until no start gives a new
 one.  Double precision; a new root is reported with its energy and whether it is
@@ -40,6 +41,10 @@ POWER = 2.0  # p of the deflation operator (Farrell et al. use 2 for Newton's me
 SHIFT = 1.0  # sigma: m -> 1 far from the known solutions
 # a root closer than this (head unknowns, max norm) to a known one is that one
 SAME_ROOT = 1e-6
+# the starts next to a known root: its head moved by these (relative).  Measured at
+# fixed volume, c_s = 2.4, r0 = 0.275: the +-1 % starts alone find nothing, +-10 % find
+# the two shapes of the four-bead curve
+NUDGES = (1e-2, -1e-2, 1e-1, -1e-1)
 
 
 @dataclass
@@ -163,13 +168,13 @@ def nudged(root: Root, size=1e-2) -> Root:
 
 def search_at(constraint, cs, r0, known: list, *, starts=None, max_rounds=4) -> list:
     """New roots at r0: deflated Newton from each start (default: each known root, nudged
-    off it both ways), all known and found roots deflated; repeated with the new roots
+    off it by ``NUDGES``), all known and found roots deflated; repeated with the new roots
     (nudged) as further starts until a round finds nothing (at most ``max_rounds``).
     Returns the new ``Root``s only."""
     found: list = []
 
     def around(roots):
-        return [nudged(r, size) for r in roots for size in (1e-2, -1e-2)]
+        return [nudged(r, size) for r in roots for size in NUDGES]
 
     frontier = around(known) if starts is None else list(starts)
     for _ in range(max_rounds):
@@ -241,7 +246,7 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
     carried: list = []  # new roots of the previous r0: starts here (deflated continuation)
     for r0 in r0s:
         known = traced_roots(bs, r0)
-        starts = [nudged(r, size) for r in known for size in (1e-2, -1e-2)] + carried
+        starts = [nudged(r, size) for r in known for size in NUDGES] + carried
         new = search_at(constraint, cs, r0, known, starts=starts)
         carried = new
         new_total += len(new)
