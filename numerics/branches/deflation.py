@@ -20,9 +20,9 @@ node layout, so solutions solved on different layouts can be compared.  The sear
 (``search``) starts Newton next to every known solution at each r0 of a list (its
 head moved by 1 % and 10 % both ways) and from the new roots of the previous r0 (as
 in deflated continuation), with all the known ones deflated, and repeats from every
-new root until no start gives a new one.  Double precision; a new root is reported with its energy and whether it is
-physical (free of self-contact) -- and "nothing else found" is a result of this
-method and these starts, not a proof.
+new root until no start gives a new one.  Double precision; a new root is reported
+with its energy and whether it is physical (free of self-contact) -- and "nothing else
+found" is a result of this method and these starts, not a proof.
 """
 
 from __future__ import annotations
