@@ -234,6 +234,16 @@ def _trace_through(constraint, cs, root: Root) -> tuple:
     return pts, info
 
 
+def _joins(bs, pts, every=4, tol=1e-5):
+    """r0 where a found curve passes through a traced shape (it is then a traced curve
+    continued past the point where its trace stopped, e.g. at self-contact), or None."""
+    for p in pts[::every]:
+        head = np.array(p.x[:sh.N_HEAD])
+        if any(np.max(np.abs(k.head - head)) < tol for k in traced_roots(bs, p.r0)):
+            return p.r0
+    return None
+
+
 def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
     """The deflation search at each r0 of ``r0s``, the traced roots of ``bs`` (a
     ``BranchSet`` at this c_s) deflated: JSON-ready, with a one-line summary.  With
@@ -259,6 +269,7 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
                     d["curve"] = int(on[0].origin.split()[2])
                 else:
                     pts, info = _trace_through(constraint, cs, r)
+                    info["joins_traced_at"] = _joins(bs, pts)
                     found.curves.append(pts)
                     found.info.append(dict(info, found_at=r0))
                     d["curve"] = len(found.curves) - 1
@@ -269,12 +280,15 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
         if progress:
             progress(f"deflation at r0 = {r0:.4g}: {len(known)} traced, {len(new)} new")
     physical = sum(1 for row in rows for n in row["new"] if n["physical"])
+    joined = sum(1 for c in found.info if c.get("joins_traced_at") is not None)
     summary = (f"nothing else found at {len(rows)} values of r0 in "
                f"[{min(r0s):.4g}, {max(r0s):.4g}] by deflated Newton from the traced shapes"
                if new_total == 0 else
                f"{new_total} shape(s) on none of the traced curves ({physical} free of "
                f"self-contact) at {sum(1 for r in rows if r['new'])} of {len(rows)} r0"
-               + (f", on {len(found.curves)} curve(s)" if trace_found else ""))
+               + (f", on {len(found.curves)} curve(s)" if trace_found else "")
+               + (f" ({joined} of them a traced curve continued past its trace's end)"
+                  if joined else ""))
     return {"method": "deflated Newton (Farrell, Birkisson and Funke 2015), p = "
                       f"{POWER:g}, sigma = {SHIFT:g}, on (P0, Q0, lam, c_p, ell_p); starts: "
                       "the traced shapes at each r0, then every new root",

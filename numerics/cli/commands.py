@@ -302,7 +302,10 @@ def _cmd_branches(ns) -> int:
                 print(f"  curve {k}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
                       f"{ends}; h_B {c['energy_range'][0]:.6g} .. {c['energy_range'][1]:.6g}"
                       + (f"; {c['self_touching_points']} self-touching points"
-                         if c["self_touching_points"] else ""))
+                         if c["self_touching_points"] else "")
+                      + (f"; passes through a traced shape at r0 = {c['joins_traced_at']:.6g}"
+                         " (a traced curve continued past its trace's end)"
+                         if c.get("joins_traced_at") is not None else ""))
     return 1 if failed else 0
 
 
