@@ -163,7 +163,7 @@ def build_parser() -> argparse.ArgumentParser:
     sr.add_argument("--search", type=count, metavar="N",
                     help="also search for shapes on none of the traced curves at N values of "
                     "r0 spread over the range, by deflated Newton from the traced shapes "
-                    "(docs/branches.md, 'Disconnected branches'; double precision, about 5 s "
+                    "(docs/branches.md, 'Disconnected branches'; double precision, 6-10 s "
                     "per r0)")
     sr.add_argument("--search-r0", type=positive_reals, metavar="R0,R0,...",
                     help="the r0 of the search (instead of --search N)")
