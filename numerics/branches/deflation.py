@@ -55,6 +55,7 @@ class Root:
     layout: sh.Layout
     q: dict
     origin: str  # "traced: <curve> piece <k>" or "deflation from <origin of its start>"
+    curve: int = -1  # index of the curve it was solved on (traced roots)
 
     @property
     def head(self):
@@ -124,9 +125,11 @@ def deflated_newton(system, x0, known, *, tol=1e-11, max_iter=60):
     return x, "max_iterations"
 
 
-def traced_roots(bs, r0) -> list:
+def traced_roots(bs, r0, failures=None) -> list:
     """The solutions at r0 on the traced curves of a ``BranchSet``: one per monotone piece
-    that spans r0 (double-precision Newton from the bracketing trace points)."""
+    that spans r0 (double-precision Newton from the bracketing trace points).  A piece
+    whose solve fails is named in ``failures`` (a list), if given: its shape is then not
+    deflated, and the search could report it as new."""
     out = []
     for ci, curve in enumerate(bs.curves):
         for k, (i0, i1) in enumerate(pieces(curve)):
@@ -142,9 +145,11 @@ def traced_roots(bs, r0) -> list:
             try:
                 x, lay = solve_between(system_of, seg, r0)
             except ArithmeticError:
+                if failures is not None:
+                    failures.append(f"curve {ci} piece {k}")
                 continue
             out.append(Root(r0, x, lay, point_quantities(bs.constraint, bs.cs, r0, x, lay),
-                            f"traced: curve {ci} piece {k}"))
+                            f"traced: curve {ci} piece {k}", ci))
     return _distinct(out)
 
 
@@ -254,7 +259,8 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
     found = _Curves(constraint, cs)
     carried: list = []  # new roots of the previous r0: starts here (deflated continuation)
     for r0 in r0s:
-        known = traced_roots(bs, r0)
+        unsolved: list = []
+        known = traced_roots(bs, r0, unsolved)
         starts = [nudged(r, size) for r in known for size in NUDGES] + carried
         new = search_at(constraint, cs, r0, known, starts=starts)
         carried = new
@@ -266,7 +272,7 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
                 on = [c for c in traced_roots(found, r0)
                       if np.max(np.abs(c.head - r.head)) < 1e-6]
                 if on:
-                    d["curve"] = int(on[0].origin.split()[2])
+                    d["curve"] = on[0].curve
                 else:
                     pts, info = _trace_through(constraint, cs, r)
                     info["joins_traced_at"] = _joins(bs, pts)
@@ -274,13 +280,14 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
                     found.info.append(dict(info, found_at=r0))
                     d["curve"] = len(found.curves) - 1
             listed.append(d)
-        rows.append({"r0": r0, "traced": len(known),
+        rows.append({"r0": r0, "traced": len(known), "traced_unsolved": unsolved,
                      "traced_energies": [float(k.q["energy"]) for k in known],
                      "new": listed})
         if progress:
             progress(f"deflation at r0 = {r0:.4g}: {len(known)} traced, {len(new)} new")
     physical = sum(1 for row in rows for n in row["new"] if n["physical"])
     joined = sum(1 for c in found.info if c.get("joins_traced_at") is not None)
+    unsolved = sum(len(r["traced_unsolved"]) for r in rows)
     summary = (f"nothing else found at {len(rows)} values of r0 in "
                f"[{min(r0s):.4g}, {max(r0s):.4g}] by deflated Newton from the traced shapes"
                if new_total == 0 else
@@ -288,7 +295,9 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
                f"self-contact) at {sum(1 for r in rows if r['new'])} of {len(rows)} r0"
                + (f", on {len(found.curves)} curve(s)" if trace_found else "")
                + (f" ({joined} of them a traced curve continued past its trace's end)"
-                  if joined else ""))
+                  if joined else "")) + (
+        f"; {unsolved} traced shape(s) could not be re-solved (not deflated)" if unsolved
+        else "")
     return {"method": "deflated Newton (Farrell, Birkisson and Funke 2015), p = "
                       f"{POWER:g}, sigma = {SHIFT:g}, on (P0, Q0, lam, c_p, ell_p); starts: "
                       "the traced shapes at each r0, then every new root",

@@ -95,7 +95,7 @@ class BranchSet:
         """JSON-ready: refined numbers (mpf) as strings of dps digits, double-precision
         ones as floats (their ``digits`` field says how many are good)."""
         def clean(d):
-            return {k: _json_value(v, self.dps) for k, v in d.items() if k != "index"}
+            return {k: json_value(v, self.dps) for k, v in d.items() if k != "index"}
 
         out = {
             "constraint": self.constraint, "cs": self.cs, "dps": self.dps,
@@ -109,20 +109,21 @@ class BranchSet:
         if points:
             for b, d in zip(self.branches, out["branches"]):
                 # x and the layout let a point be re-solved (a shape on a chosen branch)
-                d["points"] = [{"r0": p.r0, **{k: _json_value(v, 17) for k, v in p.q.items()},
+                d["points"] = [{"r0": p.r0, **{k: json_value(v, 17) for k, v in p.q.items()},
                                 "x": [float(t) for t in p.x],
                                 "nodes": [float(t) for t in p.layout.nodes],
                                 "s0": float(p.layout.s0)} for p in b.points]
         return out
 
 
-def _json_value(v, dps):
+def json_value(v, dps):
+    """JSON-ready: an mpf as a string of dps digits, a non-finite float as text."""
     if isinstance(v, (bool, int, str)) or v is None:
         return v
     if isinstance(v, float):
         return v if math.isfinite(v) else str(v)
     if isinstance(v, (list, tuple)):
-        return [_json_value(t, dps) for t in v]
+        return [json_value(t, dps) for t in v]
     ctx = getattr(v, "context", None)  # an mpf of a private mpmath context
     if ctx is not None:
         return ctx.nstr(v, dps, strip_zeros=False) if ctx.isfinite(v) else str(v)

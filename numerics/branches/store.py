@@ -27,6 +27,7 @@ from .points import (
     TRACE_DS_MAX,
     Branch,
     BranchPoint,
+    json_value,
 )
 from .trace import trace_branches
 
@@ -131,18 +132,12 @@ def limit_families(data: dict, dps=None) -> list:
         if dps is not None:
             events = [ls.refine_family_event(fam, e, data, dps) if e.get("refined") else e
                       for e in events]
-        d = ls.family_json(fam, [{k: _json_number(v, dps) for k, v in e.items()}
+        d = ls.family_json(fam, [{k: json_value(v, dps) for k, v in e.items()}
                                  for e in events])
         if dps is not None:
             d["precision"] = f"events at {dps} digits (the family traced in double)"
         out.append(d)
     return out
-
-
-def _json_number(v, dps):
-    """An mpf at the working precision as a string of dps digits; anything else as is."""
-    ctx = getattr(v, "context", None)
-    return ctx.nstr(v, dps, strip_zeros=False) if ctx is not None else v
 
 
 def deflation_search(constraint, cs, r0s, *, cache_dir=None, progress=None) -> dict:
