@@ -21,7 +21,7 @@ def test_version_has_one_home():
     cff = (ROOT / "CITATION.cff").read_text()
     assert re.findall(r"(?m)^version: (\S+)$", cff) == [version]
     assert "arXiv:2412.17940" in cff
-    assert 'license = { text = "MIT" }' in text and "license: MIT" in cff
+    assert 'license = "MIT"' in text and "license: MIT" in cff
     assert (ROOT / "LICENSE").read_text().startswith("MIT License")
 
 
