@@ -25,7 +25,7 @@ import functools
 import math
 
 from . import _generated_asymptotic as gen
-from .inputs import InputError, check_inputs
+from .inputs import InputError, check_inputs, exact_real
 
 REGIMES = ("neck", "disc", "sphere")
 # the near-sphere regime is offered for |r0 - 1| below this (its errors are O(eps^2))
@@ -49,7 +49,12 @@ class MPFunctions:
         return self.ctx.mpf(n) / d
 
     def num(self, x):
-        return self.ctx.mpf(x if not isinstance(x, float) else repr(x))
+        """A number at this precision; user inputs keep every digit (``exact_real``)."""
+        if type(x).__name__ in ("mpf", "mpc") and getattr(x, "context", None) is self.ctx:
+            return x
+        if type(x).__name__ == "mpc":
+            return self.ctx.mpc(x)
+        return exact_real("value", x).at(self.ctx)
 
 
 class NumpyFunctions:

@@ -59,6 +59,7 @@ from derivations import figure_data as fd
 from derivations._out import make_dir, write
 from derivations.figure_data import families_of
 from numerics import branches, solve
+from numerics import problem as pb
 from numerics.branches import limit_shapes as ls
 from numerics.branches import refine
 from numerics.support import cache as cachelib
@@ -184,11 +185,11 @@ for _k in ("area_sc", "energy_sc", "force_over_4pi_sc"):
 
 
 def _cs_value(text: str, dps: int):
-    """c_s of a column at dps + 10 digits: a decimal, 2*sqrt(2) or 2**(4/3)."""
+    """c_s of a column at dps + 10 digits: a decimal, 2*sqrt(2) or 2**(4/3) (exact
+    inputs, ``asymptotics.inputs``)."""
     ctx = mpmath.MPContext()
     ctx.dps = dps + 10
-    special = {"2*sqrt(2)": lambda: 2 * ctx.sqrt(2), "2**(4/3)": lambda: ctx.cbrt(16)}
-    return special[text]() if text in special else ctx.mpf(text)
+    return pb.exact_real("cs", text).at(ctx)
 
 
 def _cell(value, digits, note=""):
@@ -213,7 +214,7 @@ def column_table1(cs_text, dps):
     merges into the equatorial waist).  r^a_04: an energy crossing between r^a_01
     and r^a_02 (the second branch against the original sequence).
     """
-    cs = float(_cs_value(cs_text, dps))
+    cs = pb.exact_real("cs", cs_text)  # every digit (a double view in the traces)
     bs = branches.trace_branches("area", cs, dps=dps,
                                  runs_cache=branches.shared_runs("area", cs))
     out = {}
@@ -310,9 +311,8 @@ def _mc_cells(constraint, cs_text, dps):
     fn = MPFunctions(dps + 10)
     csm = _cs_value(cs_text, dps)
     f = gen.max_constriction_area if constraint == "area" else gen.max_constriction_volume
-    mc = dict(zip(gen.MC_NAMES, f(fn.ctx.mpf(str(csm)), fn)))
-    shape = solve(constraint, fn.ctx.nstr(csm, dps + 5), MC_R0, dps, branch="max_constriction",
-                  throw=False)
+    mc = dict(zip(gen.MC_NAMES, f(csm, fn)))
+    shape = solve(constraint, cs_text, MC_R0, dps, branch="max_constriction", throw=False)
     lam = "mu" if constraint == "area" else "p"
     pi4 = 4 * fn.pi
     numeric = {lam: shape.mu if constraint == "area" else shape.p, "energy": shape.energy,
@@ -337,7 +337,7 @@ def column_table2(cs_text, dps):
 
 def column_table3(cs_text, dps):
     t0 = time.perf_counter()
-    cs = float(_cs_value(cs_text, dps))
+    cs = pb.exact_real("cs", cs_text)  # every digit (a double view in the traces)
     run = branches.trace_run("volume", cs, +1)
     evs = [e for e in branches.find_events(run.points, "volume", branches.DEFAULT_NECK_THRESHOLD)
            if e["kind"] == "self_contact"]
@@ -371,7 +371,7 @@ def column_table3(cs_text, dps):
 
 
 def column_table4(cs_text, dps):
-    cs = float(_cs_value(cs_text, dps))
+    cs = pb.exact_real("cs", cs_text)  # every digit (a double view in the traces)
     bs = branches.trace_branches("volume", cs, dps=dps,
                                  runs_cache=branches.shared_runs("volume", cs))
     out = {}

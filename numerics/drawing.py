@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from asymptotics.inputs import exact_real
+
 PLOT_EXTRA = "pip install 'ringvesicle[plot]'"
 RING_COLOR = "crimson"
 CMAP = "viridis"
@@ -103,8 +105,9 @@ def draw_fold_curves(data: dict, path) -> None:
                     label=kind + ("s" if len(pts) > 1 else ""))
         for t in pts:
             ax.annotate(f"  c_s = {t['cs']:.7f}", (t["cs"], t["r0"]), fontsize=8)
-    ax.plot([data["cs"]] * len(data["folds"]), [f["r0"] for f in data["folds"]], "ks", ms=5,
-            label=f"folds traced at c_s = {data['cs']:g}")
+    cs0 = float(exact_real("cs", data["cs"]))
+    ax.plot([cs0] * len(data["folds"]), [f["r0"] for f in data["folds"]], "ks", ms=5,
+            label=f"folds traced at c_s = {cs0:g}")
     ax.set_xlabel("spontaneous curvature $c_s$")
     ax.set_ylabel("equatorial radius $r_0$ at a fold")
     ax.set_title(f"Fold curves, fixed {data['constraint']} (double precision, residuals "

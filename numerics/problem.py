@@ -25,8 +25,10 @@ from asymptotics.inputs import (  # noqa: F401  (the problem's inputs, re-export
     MAX_R0_VOLUME,
     MIN_DPS,
     SQRT2,
+    ExactReal,
     InputError,
     check_inputs,
+    exact_real,
 )
 
 from . import _generated_shape as gen

@@ -49,12 +49,12 @@ def working_context(dps: int):
 
 
 def exact_value(ctx, value):
-    """A user number at the context's precision, read as the decimal it was written as."""
-    if isinstance(value, str):
-        return ctx.mpf(value)
-    if isinstance(value, float):
-        return ctx.mpf(repr(value))
-    return ctx.mpf(value)
+    """A user number at the context's precision, with every digit it was given
+    (``asymptotics.inputs.exact_real``: decimals, expressions, numpy scalars, Decimal,
+    Fraction, mpf); an mpf of another context is rounded to this one."""
+    if type(value).__name__ == "mpf" and getattr(value, "context", None) is ctx:
+        return +value
+    return pb.exact_real("value", value).at(ctx)
 
 
 def mp_system(constraint, cs, r0, x, nodes, wp):

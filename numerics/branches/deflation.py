@@ -33,7 +33,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .. import shooting as sh
-from .points import point_quantities, solve_between
+from .points import json_value, point_quantities, solve_between
 from .trace import came_back, pieces, trace_run
 
 POWER = 2.0  # p of the deflation operator (Farrell et al. use 2 for Newton's method)
@@ -301,7 +301,7 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
     return {"method": "deflated Newton (Farrell, Birkisson and Funke 2015), p = "
                       f"{POWER:g}, sigma = {SHIFT:g}, on (P0, Q0, lam, c_p, ell_p); starts: "
                       "the traced shapes at each r0, then every new root",
-            "constraint": constraint, "cs": float(cs), "rows": rows, "summary": summary,
+            "constraint": constraint, "cs": json_value(cs, 17), "rows": rows, "summary": summary,
             "curves": found.info, "precision": "double"}
 
 

@@ -280,7 +280,7 @@ def families(trace: dict, ds_max=br.TRACE_DS_MAX) -> list:
     """Every limit-shape family that starts where a run of ``trace`` (``branches.
     traced_json``) ends with a closing neck; a family already reached from another
     closure (its ``kissing`` end) is not traced twice."""
-    constraint, cs = trace["constraint"], float(trace["cs"])
+    constraint, cs = trace["constraint"], pb.exact_real("cs", trace["cs"])  # every digit
     out = []
     for b in trace["branches"]:
         if b["end"]["kind"] != "neck_closes" or len(b.get("points", [])) < 2:

@@ -98,7 +98,7 @@ class BranchSet:
             return {k: json_value(v, self.dps) for k, v in d.items() if k != "index"}
 
         out = {
-            "constraint": self.constraint, "cs": self.cs, "dps": self.dps,
+            "constraint": self.constraint, "cs": json_value(self.cs, self.dps), "dps": self.dps,
             "seconds": round(self.seconds, 3),
             "folds": [clean(f) for f in self.folds],
             "crossings": [clean(c) for c in self.crossings],
@@ -117,9 +117,12 @@ class BranchSet:
 
 
 def json_value(v, dps):
-    """JSON-ready: an mpf as a string of dps digits, a non-finite float as text."""
+    """JSON-ready: an mpf as a string of dps digits, a non-finite float as text, an exact
+    input (``ExactReal``) as the text it was given."""
     if isinstance(v, (bool, int, str)) or v is None:
         return v
+    if isinstance(v, pb.ExactReal):
+        return str(v)
     if isinstance(v, float):
         return v if math.isfinite(v) else str(v)
     if isinstance(v, (list, tuple)):

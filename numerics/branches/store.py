@@ -82,7 +82,8 @@ class RunCache:
 
 def cache_key(constraint, cs, dps, refine, neck_threshold, r_min, disc_gap) -> str:
     return cache.key("branches", {
-        "constraint": constraint, "cs": repr(float(cs)), "dps": dps, "refine": bool(refine),
+        "constraint": constraint, "cs": pb.exact_real("cs", cs).key, "dps": dps,
+        "refine": bool(refine),
         "neck": repr(float(neck_threshold)), "r_min": repr(float(r_min)),
         "disc_gap": repr(float(disc_gap)), "ds_max": TRACE_DS_MAX})
 
@@ -191,7 +192,7 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None) -> dict
     bs = trace_branches(constraint, csf, refine=False, runs_cache=shared_runs(constraint, csf))
     starts, curves = fold_curves_from(constraint, csf, bs.folds, bs.all_points, lo, hi,
                                       progress)
-    return {"constraint": constraint, "cs": csf, "cs_range": [lo, hi], "folds": starts,
+    return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "folds": starts,
             "curves": [c.to_json() for c in curves],
             "turning_points": fc.turning_points(curves),
             "seconds": round(time.perf_counter() - t0, 2)}

@@ -136,7 +136,7 @@ def _cmd_asymptotic(ns) -> int:
     except InputError as exc:
         sys.stderr.write(exc.cli_line("asymptotic"))
         return EXIT_BAD_INPUT
-    data = {"regime": ns.regime, "constraint": ns.constraint, "cs": ns.cs, "r0": ns.r0,
+    data = {"regime": ns.regime, "constraint": ns.constraint, "cs": str(ns.cs), "r0": str(ns.r0),
             "dps": ns.dps}
     data.update({k: format_number(v, ns.dps) for k, v in pred.items()})
     data["validity"] = {k: (f"{v:.3g}" if isinstance(v, float) else v)

@@ -8,10 +8,11 @@ decimal digits are exact) and name what was expected.
 from __future__ import annotations
 
 import argparse
-import math
 import os
 import re
 import sys
+
+from asymptotics.inputs import ExactReal, InputError, exact_real
 
 from .cache import writable_dir
 
@@ -39,15 +40,14 @@ class OneLineParser(argparse.ArgumentParser):
         sys.exit(EXIT_BAD_INPUT)
 
 
-def real(text: str) -> str:
-    """A real number given as text; kept as text so its decimal digits are exact."""
+def real(text: str) -> ExactReal:
+    """A real number given as text: a decimal of any length or an expression of the
+    paper's constants (``2*sqrt(2)``, ``2^(4/3)``; ``asymptotics.inputs``), kept exact
+    (an ``ExactReal``: its double view where a double is used, every digit elsewhere)."""
     try:
-        x = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a real number, got {text!r}") from None
-    if not math.isfinite(x):
-        raise argparse.ArgumentTypeError(f"expected a finite real number, got {text!r}")
-    return text.strip()
+        return exact_real("value", text)
+    except InputError as exc:
+        raise argparse.ArgumentTypeError(f"expected {exc.expected}, got {text!r}") from None
 
 
 def integer(text: str) -> int:
@@ -61,7 +61,7 @@ def positive_reals(text: str) -> list:
     """A comma-separated list of positive real numbers (e.g. values of r0)."""
     out = []
     for item in text.split(","):
-        x = float(real(item))
+        x = real(item)
         if not x > 0:
             raise argparse.ArgumentTypeError(f"expected positive numbers, got {item.strip()!r}")
         out.append(x)

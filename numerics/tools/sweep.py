@@ -19,6 +19,8 @@ import io
 import json
 import os
 
+import mpmath
+
 from .. import problem as pb
 from ..result import QUANTITY_KEYS, RESIDUAL_NAMES
 from ..solver import solve
@@ -39,14 +41,30 @@ def point_key(constraint, cs, r0, dps, check, branch="sphere") -> str:
                                      "dps": dps, "check": bool(check), "branch": branch})
 
 
-def grid(r_from: float, r_to: float, points: int) -> list[str]:
-    """Evenly spaced r0 as short decimal strings (the exact inputs of each solve)."""
+GRID_GUARD = 20  # digits the grid values are computed with beyond the sweep's dps
+
+
+def grid(r_from, r_to, points: int, dps: int = 30) -> list[str]:
+    """Evenly spaced r0 as decimal strings, the exact inputs of each solve: the ends as
+    given (every digit, or the expression), the points between them as the shortest
+    decimal (12 digits or more) that equals the exact grid value to dps + GRID_GUARD
+    digits, else that value to dps + 10 digits (a repeating decimal)."""
+    a, b = pb.exact_real("from", r_from), pb.exact_real("to", r_to)
     if points == 1:
-        return [repr(float(r_from))]
-    out = []
-    for i in range(points):
-        v = r_from + (r_to - r_from) * i / (points - 1)
-        out.append(f"{v:.12g}")
+        return [str(a)]
+    ctx = mpmath.MPContext()
+    ctx.dps = dps + GRID_GUARD
+    lo, hi = a.at(ctx), b.at(ctx)
+    out = [str(a)]
+    for i in range(1, points - 1):
+        v = lo + (hi - lo) * i / (points - 1)
+        tol = ctx.mpf(10) ** -(dps + GRID_GUARD - 2) * abs(v)
+        for digits in range(12, dps + 11):
+            text = ctx.nstr(v, digits, min_fixed=-5, max_fixed=12)
+            if abs(ctx.mpf(text) - v) <= tol:
+                break
+        out.append(text)
+    out.append(str(b))
     return out
 
 
@@ -86,14 +104,13 @@ def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
     check_sweep_inputs(constraint, cs, r_from, r_to, points, dps)
     if branch not in ("sphere", "max_constriction"):
         raise pb.InputError("branch", "'sphere' or 'max_constriction'", branch)
-    r_from, r_to = float(r_from), float(r_to)
     where = cache.root(cache_dir)
     try:
         cache.prepare(where)
     except OSError as exc:
         raise pb.InputError("cache", "a writable directory", str(where)) from exc
     rows = []
-    r0s = grid(r_from, r_to, points)
+    r0s = grid(r_from, r_to, points, dps)
     if workers > 1 or scheduler is not None:
         return _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where,
                                progress, workers, scheduler)
