@@ -160,6 +160,7 @@ def _result(ctx, q, r0, dps, last_change, it, kind_extra=None):
 
 def refine_fold(constraint, cs, dps, pts, i, max_iter=25) -> dict:
     """The fold bracketed by path points i-1, i, i+1, at the working precision."""
+    cs = pb.exact_real("cs", cs)  # every digit to the working precision
     idx = [i - 1, i, i + 1]
     pts = _on_layout_of(constraint, cs, pts, i, idx)
     k = _head_index(pts[i - 1], pts[i + 1])
@@ -216,6 +217,7 @@ _EVENT_VALUE = {"theta_dot0_zero": "theta_dot0", "self_contact": "z_pole"}
 
 def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
     """A zero of the event function between path points i and i+1."""
+    cs = pb.exact_real("cs", cs)  # every digit to the working precision
     key = _EVENT_VALUE[kind]
     pts = _on_layout_of(constraint, cs, pts, i, [i, i + 1])
     k = _head_index(pts[i], pts[i + 1])
@@ -304,6 +306,7 @@ def _secant(f, a, b, tol, max_iter):
 def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
     """h_B equal on two pieces: the secant method in r0 on the energy difference, first
     on double-precision solves, then on working-precision solves from there."""
+    cs = pb.exact_real("cs", cs)  # every digit to the working precision
     if crossing.get("in_gap"):
         return {"refined": False, "why": "inside a vanishing-neck gap (no smooth shapes)"}
     p1, p2 = crossing["piece_ranges"]
@@ -404,6 +407,7 @@ def refine_contact(constraint, cs, dps, pts, i, max_iter=30) -> dict:
     ``digits``: -log10 of the last change of r0, capped at dps; ``z_contact`` and
     ``slope`` are the residuals of the two contact equations at the result.
     """
+    cs = pb.exact_real("cs", cs)  # every digit to the working precision
     try:
         r_d, x_d, lay, _q = _contact_double(constraint, cs, pts, i)
         wp = dps + sv.guard_digits(constraint, r_d)
