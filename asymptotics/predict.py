@@ -16,7 +16,11 @@ Also ``neck_profile(constraint, cs, r0, t, dps)``: r, z, Theta and the mean
 curvature k at ell = r0 t, catenoid plus first order.
 
 Numbers are mpmath mpf on a private context at ``dps`` digits (the global
-precision is never read or changed), or numpy arrays with ``fn=NUMPY``.
+precision is never read or changed), or numpy arrays with ``fn=NUMPY``.  Each is right
+to ``dps`` digits as an evaluation of its formula: computed from the exact inputs at
+more digits until two precisions agree, then rounded (``_settled``); the near-sphere
+closed forms, 0/0 at their removable points, are interpolated around them
+(``near_sphere``).
 """
 
 from __future__ import annotations
@@ -108,74 +112,343 @@ def _legendre_at_zero(nu, ctx):
         rp * nu * (nu + 1) / 2 * rg(1 - nu / 2) * rg((3 + nu) / 2)
 
 
-REMOVABLE_RADIUS, REMOVABLE_POINTS = 0.05, 48
+# --- exact inputs, settled digits ----------------------------------------------------
+# Every formula is evaluated from the exact inputs (``_exact``) at dps + SETTLE_GUARD
+# digits and again SETTLE_STEP digits higher; where the two differ beyond dps + 3
+# digits, the digits lost are added and both evaluated again (``_settled``); the
+# result is rounded to dps.  The extra evaluation costs little (the near-sphere
+# coefficients are shared by the first pair).
+SETTLE_GUARD, SETTLE_STEP = 20, 10
+SETTLE_MAX_EXTRA = 400  # beyond dps + this, what still moves like 10^-w is an exact zero
+LOG10_2 = math.log10(2)
+
+
+def _rational(x):
+    """x as a Fraction when it is exactly one (``asymptotics.inputs.exact_real``: ints,
+    Fractions, Decimals, numpy numbers, floats by their shortest decimal, decimal and
+    rational expressions); else None (irrational expressions, mpf)."""
+    try:
+        return exact_real("value", x).fraction
+    except InputError:
+        return None
+
+
+def _exact(x, fn):
+    """The real input x as an mpf of ``fn``'s context, not rounded to its precision but
+    carrying the bits that make x - n (n the nearest integer) right to it: each
+    operation rounds its exact result, so r0 - 1, c_s - 2, 4 - c_s lose nothing however
+    close the input is.  Exact for mpf, int, float, Fraction, Decimal and decimal
+    strings; anything else is read by ``MPFunctions.num`` at the precision it needs."""
+    ctx = fn.ctx
+    raw = getattr(x, "_mpf_", None)
+    if raw is not None:
+        return ctx.make_mpf(raw)
+    from mpmath import libmp
+
+    q = _rational(x)
+    if q is not None:
+        n = round(q)
+        if q == n:
+            return ctx.make_mpf(libmp.from_int(n))
+        r = abs(q) / abs(q - n)
+        extra = max(0, r.numerator.bit_length() - r.denominator.bit_length() + 1)
+        return ctx.make_mpf(libmp.mpf_div(libmp.from_int(q.numerator),
+                                          libmp.from_int(q.denominator),
+                                          ctx.prec + extra + 8, libmp.round_nearest))
+    w = ctx.dps + 10
+    for _ in range(6):
+        v = MPFunctions(w).num(x)
+        vctx = v.context
+        d = v - vctx.nint(v)
+        if d == 0:  # an integer, or an offset below these digits
+            w *= 2
+            continue
+        need = ctx.dps + 10 + int(max(0, vctx.mag(v) - vctx.mag(d)) * LOG10_2)
+        if need <= w:
+            break
+        w = need
+    return ctx.make_mpf(v._mpf_)
+
+
+def _into(ctx, v):
+    """An mpf or mpc of another context as one of ``ctx``, unrounded (mixed contexts
+    would compute at the left operand's precision)."""
+    if hasattr(v, "_mpc_"):
+        return ctx.make_mpc(v._mpc_)
+    return ctx.make_mpf(v._mpf_)
+
+
+def _pairs(a, b):
+    """The numbers of two evaluations, pairwise (lists elementwise; bools skipped)."""
+    if isinstance(a, (list, tuple)):
+        for x, y in zip(a, b):
+            yield from _pairs(x, y)
+    elif not isinstance(a, bool):
+        yield a, b
+
+
+def _digits_lost(lo, hi, w, dps):
+    """0 when ``lo`` (w digits) and ``hi`` (more) agree to dps + 3 digits, else the
+    digits ``lo`` lost (all of them when one is zero and the other not)."""
+    if lo == hi:
+        return 0
+    if lo == 0 or hi == 0:
+        return 2 * w  # no digit right: double the precision
+    ctx = hi.context
+    rel = abs(ctx.mpf(lo) - hi) / abs(hi)
+    if rel <= ctx.mpf(10) ** -(dps + 3):
+        return 0
+    return max(0, int(ctx.ceil(w + ctx.log10(rel)))) + 1 if rel < 1 else 2 * w
+
+
+def _rounded(v, dps, noise=None):
+    """v rounded to dps digits (lists elementwise, bools kept); with ``noise`` (the
+    same value SETTLE_STEP digits less precise), exact zero when v shrank like 10^-w."""
+    import mpmath
+
+    if isinstance(v, (list, tuple)):
+        return [_rounded(x, dps, None if noise is None else y) for x, y in
+                zip(v, v if noise is None else noise)]
+    if isinstance(v, bool) or not hasattr(v, "context"):
+        return v
+    ctx = mpmath.MPContext()
+    ctx.dps = dps
+    if noise is not None and v != noise and noise != 0 and \
+            abs(v) <= abs(noise) * v.context.mpf(10) ** (3 - SETTLE_STEP):
+        return ctx.zero
+    return ctx.mpc(v) if hasattr(v, "_mpc_") else ctx.mpf(v)
+
+
+def _settled(evaluate, dps: int) -> dict:
+    """``evaluate(w)`` (a dict of numbers at w digits, or lists of them) right to dps
+    digits as an evaluation of its formula: see SETTLE_GUARD."""
+    w = dps + SETTLE_GUARD
+    while True:
+        try:
+            lo, hi = evaluate(w), evaluate(w + SETTLE_STEP)
+        except ZeroDivisionError:  # an input rounded onto a pole at this precision
+            if w > dps + SETTLE_MAX_EXTRA:
+                raise
+            w *= 2
+            continue
+        lost = max((_digits_lost(a, b, w, dps) for k in hi for a, b in _pairs(lo[k], hi[k])),
+                   default=0)
+        if lost == 0:
+            return {k: _rounded(v, dps) for k, v in hi.items()}
+        if dps + SETTLE_GUARD + lost > dps + SETTLE_MAX_EXTRA:
+            return {k: _rounded(v, dps, lo[k]) for k, v in hi.items()}
+        w = max(w + SETTLE_STEP, dps + SETTLE_GUARD + lost)
+
+
+# --- the near-sphere coefficients ----------------------------------------------------
+# The closed forms are 0/0 at the removable points (sigma = 0 or 2), where the regular
+# coefficients (all but A, c0, G, which have poles there) are analytic: within
+# REMOVABLE_RADIUS/2 of one they are interpolated from their values on the circle of
+# radius REMOVABLE_RADIUS about it (Cauchy's formula, the trapezoidal rule: error
+# ~ (REMOVABLE_RADIUS/POLE_DISTANCE)^N with N points, N chosen from the precision),
+# farther out evaluated directly (cancelling at most ~4 log10(2/REMOVABLE_RADIUS)
+# digits of NEAR_SPHERE_GUARD).  POLE_DISTANCE: no pole of a regular coefficient
+# within it of a removable point (the argument principle on the denominator).
+REMOVABLE = {"area": (0, 2), "volume": (0, 2, 4)}
+REMOVABLE_RADIUS, POLE_DISTANCE = 0.05, 3
+NEAR_SPHERE_GUARD, CIRCLE_GUARD = 20, 10
+MODEL_STEP = 30  # circles are made at a multiple of this many digits (nearby dps share one)
+POLE_MAX_EXTRA = 3000  # A, c0, G closer to their pole than ~10^-(this/2): nan
+_IRREGULAR = ("A", "c0", "G")
+_MODELS: dict = {}  # (constraint, point, ells key) -> (digits, circle)
+
+
+def _sigma_minus(constraint, c, m):
+    """sigma - m, without cancellation where it vanishes for real c_s (sigma = c_s at
+    fixed area, c_s (4 - c_s)/2 <= 2 at fixed volume)."""
+    if constraint == "area":
+        return c - m
+    if m == 2:
+        return -(c - 2) ** 2 / 2
+    return c * (4 - c) / 2 - m
+
+
+def _rgamma_near(ctx, m, h):
+    """1/Gamma(m + h), m an integer, h small: for m <= 0 by the recurrence, so that
+    m + h is never formed (its rounding would lose the digits of h near the zero)."""
+    if m >= 1:
+        return ctx.rgamma(m + h)
+    out = ctx.rgamma(1 + h)
+    for i in range(-m + 1):
+        out *= h - i
+    return out
+
+
+def _legendre_values(constraint, c, ctx):
+    """(sigma, nu, P_nu(0), P_nu'(0)) at c_s = c, each to the working precision near its
+    zeros too: nu = 2 sigma/(1 + sqrt(1 + 4 sigma)) and nu - n = (sigma - n (n + 1))/
+    (nu + n + 1) for the nearest integer n >= 0 feed 1/Gamma where it vanishes."""
+    s = _sigma_minus(constraint, c, 0)
+    nu = 2 * s / (1 + ctx.sqrt(1 + 4 * s))  # complex (Re nu = -1/2) when sigma < -1/4
+    n = max(0, int(ctx.nint(ctx.re(nu))))
+    h = -_sigma_minus(constraint, c, n * (n + 1)) / (nu + n + 1) / 2  # (n - nu)/2
+    if n % 2:  # 1/Gamma((1 - nu)/2) = 0 at odd nu
+        g0, g1 = _rgamma_near(ctx, (1 - n) // 2, h), ctx.rgamma(1 - nu / 2)
+    else:  # 1/Gamma(1 - nu/2) = 0 at even nu >= 2
+        g0, g1 = ctx.rgamma((1 - nu) / 2), _rgamma_near(ctx, (2 - n) // 2, h)
+    rp = ctx.sqrt(ctx.pi)
+    return s, nu, rp * g0 * ctx.rgamma(1 + nu / 2), rp * s / 2 * g1 * ctx.rgamma((3 + nu) / 2)
+
+
+def _legendre_integral(s, ctx):
+    """int_0^{pi/2} P_nu(sin l) dl at sigma = nu (nu + 1) = s (real or complex): P_nu(x) =
+    2F1(-nu, nu + 1; 1; (1 - x)/2) term by term, with (-nu)_k (nu + 1)_k =
+    prod_{j<k} (j (j + 1) - s) and J_k = int_0^{pi/2} ((1 - sin l)/2)^k dl =
+    B_{1/2}(k + 1/2, 1/2): J_0 = pi/2, J_{k+1} = (2k + 1)/(2k + 2) J_k - 2^{-k-1}/(k + 1)
+    (the incomplete beta's recurrence), J_k <= 2^-k pi/2; the terms fall like 2^-k once
+    k (k + 1) > |s|.  (Agrees with mpmath's quadrature: ``tests/test_asymptotic_digits.py``.)"""
+    c, J, total = ctx.one, ctx.pi / 2, ctx.pi / 2
+    tail, k = ctx.mpf(2) ** -(ctx.prec + 10), 0
+    while k * (k + 1) <= abs(s) + 2 or abs(c) * ctx.ldexp(ctx.pi, -k) > tail:
+        c = c * (k * (k + 1) - s) / (k + 1) ** 2
+        J = (2 * k + 1) * J / (2 * k + 2) - ctx.ldexp(ctx.one, -k - 1) / (k + 1)
+        k += 1
+        total += c * J
+    return total
+
+
+def _coefficients(constraint, c, fn, ells=(), quadrature=True) -> dict:
+    """Every coefficient by its closed form at c_s = c (real or complex, at fn's
+    precision); with ``quadrature`` also ell_p_slope and the profile at ``ells`` (its
+    integrals of P_nu by mpmath's quadrature)."""
+    ctx = fn.ctx
+    s, nu, P0, dP0 = _legendre_values(constraint, c, ctx)
+    f = gen.near_sphere_area if constraint == "area" else gen.near_sphere_volume
+    v = dict(zip(gen.SPHERE_NAMES, f(c, P0, dP0, fn)))
+    v.update(sigma=s, nu=nu, P_nu_0=P0, dP_nu_0=dP0)
+    if not quadrature:
+        return v
+
+    def P(t):
+        return ctx.legenp(nu, 0, ctx.sin(t))
+    # l_p moves by l1 = A int_0^{pi/2} P_nu(sin l) dl + c0 pi/2 + G
+    v["ell_p_slope"] = v["A"] * _legendre_integral(s, ctx) + v["c0"] * ctx.pi / 2 + v["G"]
+    for i, e in enumerate(ells):  # r1 = cos u + sin U + G sin, z1 = sin u - cos U
+        # + G (1 - cos), Theta1 = -(u' + U + G); u = A P_nu(sin l) + c0, U = int_0^l u
+        sn, cn = ctx.sin(e), ctx.cos(e)
+        u = v["A"] * ctx.legenp(nu, 0, sn) + v["c0"]
+        du = v["A"] * cn * ctx.diff(lambda t: ctx.legenp(nu, 0, t), sn)
+        U = v["A"] * ctx.quad(P, [0, e]) + v["c0"] * e
+        v[f"r1@{i}"] = cn * u + sn * U + v["G"] * sn
+        v[f"z1@{i}"] = sn * u - cn * U + v["G"] * (1 - cn)
+        v[f"Theta1@{i}"] = -(du + U + v["G"])
+    return v
+
+
+def _regular_keys(n_ells):
+    return (*(k for k in gen.SPHERE_NAMES if k not in _IRREGULAR and k != "sigma"),
+            "ell_p_slope", *(f"{q}@{i}" for i in range(n_ells) for q in ("r1", "z1", "Theta1")))
+
+
+def _circle_points(digits) -> int:
+    """Trapezoidal points (even) for ``digits`` on the circle: (rho/R)^N <= 10^-digits."""
+    return 2 * math.ceil((digits + 5) / (2 * math.log10(POLE_DISTANCE / REMOVABLE_RADIUS)))
+
+
+def _input_key(x):
+    q = _rational(x)
+    return ("q", q) if q is not None else ("mpf", x._mpf_) if hasattr(x, "_mpf_") \
+        else ("repr", repr(x))
+
+
+def _circle(constraint, p, digits, ells, ells_key):
+    """The regular coefficients on the circle of radius REMOVABLE_RADIUS about the
+    removable point p (the lower half by conjugation), for ``_interpolate``."""
+    wm = MODEL_STEP * math.ceil(digits / MODEL_STEP)
+    key = (constraint, p, ells_key)
+    have = _MODELS.get(key)
+    if have is not None and have[0] >= wm:
+        return have[1]
+    fn = MPFunctions(wm + CIRCLE_GUARD)
+    ctx = fn.ctx
+    n = _circle_points(wm)
+    rho = ctx.mpf(REMOVABLE_RADIUS)
+    omega = [ctx.expjpi(ctx.mpf(2 * k) / n) for k in range(n)]
+    keys = _regular_keys(len(ells))
+    ls = [_exact(e, fn) for e in ells]
+    half = [_coefficients(constraint, p + rho * omega[k], fn, ls) for k in range(n // 2 + 1)]
+    values = {q: [half[k][q] if k <= n // 2 else ctx.conj(half[n - k][q]) for k in range(n)]
+              for q in keys}
+    circle = (ctx, rho, omega, values)
+    if len(_MODELS) > 32:
+        _MODELS.pop(next(iter(_MODELS)))
+    _MODELS[key] = (wm, circle)
+    return circle
+
+
+def _interpolate(circle, d) -> dict:
+    """The regular coefficients at p + d, |d| < rho: the trapezoidal Cauchy formula
+    (1/N) sum_k f(z_k) (1 - (d/rho)^N)/(1 - d/z_k), z_k = rho omega^k."""
+    ctx, rho, omega, values = circle
+    n = len(omega)
+    d = _into(ctx, d)
+    t = d / rho
+    tn = t**n
+    weights = [(1 - tn) / (1 - t / om) / n for om in omega]
+    return {q: ctx.re(ctx.fdot(weights, vals)) for q, vals in values.items()}
+
+
+def _pole_coefficients(constraint, cs, d, dps) -> dict:
+    """A, c0, G within REMOVABLE_RADIUS/2 of a removable point, where they have poles
+    (simple or double): the closed form at the precision its cancellation needs (the
+    denominator vanishes like d^2); nan at the point itself."""
+    import mpmath
+
+    if d == 0:
+        return dict.fromkeys(_IRREGULAR, mpmath.mpf("nan"))
+    ctx = d.context
+    lost = 2 * (max(0, int((ctx.mag(REMOVABLE_RADIUS) - ctx.mag(d)) * LOG10_2)) + 1)
+    if lost > POLE_MAX_EXTRA:
+        return dict.fromkeys(_IRREGULAR, mpmath.mpf("nan"))
+    fn = MPFunctions(dps + lost + NEAR_SPHERE_GUARD)
+    v = _coefficients(constraint, _exact(cs, fn), fn, quadrature=False)
+    return {k: v[k] for k in _IRREGULAR}
 
 
 def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
     """The near-sphere regime's coefficients at c_s (``asymptotics.near_sphere``): sigma,
     nu, the slopes of theta_dot0, theta_ddot0 and the multiplier, the stiffness K
-    (f0 = K eps), the eps^2 coefficient of h_B, and P_nu(0), P_nu'(0).  Where the closed
-    form is 0/0 (sigma = 0 or 2: c_s = 0, 2 and, at fixed volume, 4) its value is the
-    mean of the function on a small circle around c_s (Cauchy's formula, ``removable``:
-    True).  With ``ells``, also the first-order profile there (``r1``, ``z1``, ``Theta1``:
-    lists; see ``sphere_profile``)."""
-    fn = MPFunctions(dps + 10)
+    (f0 = K eps), the eps^2 coefficient of h_B, A, c0, G, and P_nu(0), P_nu'(0), each
+    right to ``dps`` digits.  The closed forms are 0/0 at sigma = 0 or 2 (c_s = 0, 2 and,
+    at fixed volume, 4; ``removable``: True at one exactly); near one the coefficients
+    are interpolated from a circle around it (Cauchy's formula; see REMOVABLE_RADIUS).
+    A, c0, G have poles there (the profile's combinations of them do not): nan at the
+    point.  With ``ells``, also the first-order profile there (``r1``, ``z1``,
+    ``Theta1``: lists; see ``sphere_profile``)."""
+    w = dps + NEAR_SPHERE_GUARD
+    fn = MPFunctions(w)
     ctx = fn.ctx
-    f = gen.near_sphere_area if constraint == "area" else gen.near_sphere_volume
-    names = gen.SPHERE_NAMES
-
-    def legendre(c):
-        s = c if constraint == "area" else c * (4 - c) / 2
-        nu = (-1 + ctx.sqrt(1 + 4 * s)) / 2  # complex (Re nu = -1/2) when sigma < -1/4
-        return (nu, *_legendre_at_zero(nu, ctx))
-
-    def coefficients(c):
-        nu, P0, dP0 = legendre(c)
-        v = dict(zip(names, f(c, P0, dP0, fn)))
-        # l_p moves by l1 = A int_0^{pi/2} P_nu(sin l) dl + c0 pi/2 + G; that integral is
-        # evaluated by quadrature (no closed form derived)
-        integral = ctx.quad(lambda t: ctx.legenp(nu, 0, ctx.sin(t)), [0, ctx.pi / 2])
-        v["ell_p_slope"] = v["A"] * integral + v["c0"] * ctx.pi / 2 + v["G"]
-        for i, e in enumerate(ells):  # r1 = cos u + sin U + G sin, z1 = sin u - cos U
-            # + G (1 - cos), Theta1 = -(u' + U + G); u = A P_nu(sin l) + c0, U = int_0^l u
-            sn, cn = ctx.sin(e), ctx.cos(e)
-            u = v["A"] * ctx.legenp(nu, 0, sn) + v["c0"]
-            du = v["A"] * cn * ctx.diff(lambda t: ctx.legenp(nu, 0, t), sn)
-            U = v["A"] * ctx.quad(lambda t: ctx.legenp(nu, 0, ctx.sin(t)), [0, e]) \
-                + v["c0"] * e
-            v[f"r1@{i}"] = cn * u + sn * U + v["G"] * sn
-            v[f"z1@{i}"] = sn * u - cn * U + v["G"] * (1 - cn)
-            v[f"Theta1@{i}"] = -(du + U + v["G"])
-        return [v[k] for k in keys]
-
-    ells = [fn.num(e) for e in ells]
-    keys = (*names, "ell_p_slope",
-            *(f"{q}@{i}" for i in range(len(ells)) for q in ("r1", "z1", "Theta1")))
-
-    csm = fn.num(cs)
-    sig = csm if constraint == "area" else csm * (4 - csm) / 2
-    removable = sig == 0 or sig == 2
-    if removable:  # Cauchy: the mean over a circle around c_s (the functions are analytic
-        # in c_s there: P_nu(0), P_nu'(0) are entire in nu (nu + 1)); the error falls like
-        # (REMOVABLE_RADIUS / distance to the nearest pole)^REMOVABLE_POINTS
-        ring = [coefficients(csm + REMOVABLE_RADIUS * ctx.expjpi(2 * ctx.mpf(j) / REMOVABLE_POINTS))
-                for j in range(REMOVABLE_POINTS)]
-        vals = [ctx.fsum(r[i] for r in ring) / REMOVABLE_POINTS for i in range(len(keys))]
+    c = _exact(cs, fn)
+    ls = [_exact(e, fn) for e in ells]
+    p = min(REMOVABLE[constraint], key=lambda q: abs(c - q))
+    d = c - p
+    if abs(d) >= REMOVABLE_RADIUS / 2:
+        v = _coefficients(constraint, c, fn, ls)
     else:
-        vals = coefficients(csm)
-    vals = [ctx.re(v) for v in vals]
-    nu, P0, dP0 = legendre(csm)
-    out = dict(zip(keys, vals))
-    for q in ("r1", "z1", "Theta1"):
-        out[q] = [out.pop(f"{q}@{i}") for i in range(len(ells))]
-    out.update(nu=nu, P_nu_0=P0, dP_nu_0=dP0, removable=removable)
+        s, nu, P0, dP0 = _legendre_values(constraint, c, ctx)
+        v = dict(sigma=s, nu=nu, P_nu_0=P0, dP_nu_0=dP0)
+        v.update(_interpolate(_circle(constraint, p, w, ls,
+                                      tuple(_input_key(e) for e in ells)), d))
+        v.update(_pole_coefficients(constraint, cs, d, w))
     ctx_out = MPFunctions(dps).ctx
 
-    def rounded(v):
-        if isinstance(v, list):
-            return [rounded(t) for t in v]
-        return ctx_out.mpf(ctx.re(v)) if not isinstance(v, bool) and ctx.im(v) == 0 else v
-    return {k: rounded(v) for k, v in out.items()}
+    def rounded(x, real=True):
+        if ctx.isnan(x):
+            return ctx_out.nan
+        if real or ctx.im(x) == 0:
+            return ctx_out.mpf(ctx.re(x))
+        return ctx_out.mpc(x)
+    out = {k: rounded(v[k]) for k in (*gen.SPHERE_NAMES, "ell_p_slope")}
+    for q in ("r1", "z1", "Theta1"):
+        out[q] = [rounded(v[f"{q}@{i}"]) for i in range(len(ells))]
+    out.update(nu=rounded(v["nu"], real=False), P_nu_0=rounded(v["P_nu_0"]),
+               dP_nu_0=rounded(v["dP_nu_0"]), removable=bool(d == 0))
+    return out
 
 
 def sphere_profile(constraint: str, cs, r0, ells, dps: int = 30) -> dict:
@@ -183,56 +456,86 @@ def sphere_profile(constraint: str, cs, r0, ells, dps: int = 30) -> dict:
     z = sin l + eps z1, Theta = pi/2 + l + eps Theta1 (first order; the integral of P_nu
     in r1 by quadrature)."""
     constraint, dps = _check("sphere", constraint, cs, r0, dps)
-    c = near_sphere(constraint, cs, dps, ells)
-    fn = MPFunctions(dps)
-    e = fn.num(r0) - 1
-    ls = [fn.num(t) for t in ells]
-    return {"r": [fn.cos(t) + e * v for t, v in zip(ls, c["r1"])],
-            "z": [fn.sin(t) + e * v for t, v in zip(ls, c["z1"])],
-            "Theta": [fn.pi / 2 + t + e * v for t, v in zip(ls, c["Theta1"])]}
+    coefficients = _near_sphere_memo(constraint, cs, dps, ells)
+
+    def evaluate(w):
+        c = coefficients(w)
+        fn = MPFunctions(w)
+        e = _exact(r0, fn) - 1
+        ls = [_exact(t, fn) for t in ells]
+        return {"r": [fn.cos(t) + e * _into(fn.ctx, v) for t, v in zip(ls, c["r1"])],
+                "z": [fn.sin(t) + e * _into(fn.ctx, v) for t, v in zip(ls, c["z1"])],
+                "Theta": [fn.pi / 2 + t + e * _into(fn.ctx, v)
+                          for t, v in zip(ls, c["Theta1"])]}
+    return _settled(evaluate, dps)
+
+
+def _near_sphere_memo(constraint, cs, dps, ells=()):
+    """near_sphere at the precision ``_settled`` asks for: its first pair shares one
+    evaluation at dps + SETTLE_GUARD (the assemblies differ, the coefficients need not)."""
+    memo = {}
+
+    def coefficients(w):
+        wc = dps + SETTLE_GUARD if w <= dps + SETTLE_GUARD + SETTLE_STEP else w
+        if wc not in memo:
+            memo[wc] = near_sphere(constraint, cs, wc, ells)
+        return memo[wc]
+    return coefficients
 
 
 def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
-    """Asymptotic values of the solve keys at (cs, r0); see the module docstring."""
+    """Asymptotic values of the solve keys at (cs, r0); see the module docstring.  Each is
+    right to ``dps`` digits as an evaluation of its formula (``_settled``); what is zero
+    in exact arithmetic (the force at r0 = 1, p at fixed area) is exactly zero."""
     constraint, dps = _check(regime, constraint, cs, r0, dps)
-    fn = MPFunctions(dps)
-    csm, r0m = fn.num(cs), fn.num(r0)
-    four_pi = 4 * fn.pi
     if regime == "sphere":
-        c = near_sphere(constraint, cs, dps)
-        e = r0m - 1
-        lam0 = csm * (2 - csm) / 2 if constraint == "area" else -csm * (2 - csm)
-        lam = lam0 + c["lambda1"] * e
-        return {"theta_dot0": 1 + c["theta_dot0_slope"] * e,
-                "theta_ddot0": c["theta_ddot0_slope"] * e,
-                "mu": lam if constraint == "area" else fn.num(0),
-                "p": lam if constraint == "volume" else fn.num(0),
-                "energy": (1 - csm / 2) ** 2 + c["energy_eps2"] * e**2,
-                "force": c["stiffness"] * e,
-                ("area" if constraint == "area" else "volume"): fn.num(1),
-                "z_pole": 1 + c["z_pole_slope"] * e,
-                "ell_p": fn.pi / 2 + c["ell_p_slope"] * e,
-                "stiffness": c["stiffness"]}
-    if regime == "neck":
-        mc = _mc(constraint, csm, fn)
-        k_q = mc["k_q"]
-        out = {
-            "theta_dot0": -1 / r0m + csm,
-            "theta_ddot0": (k_q - csm) / r0m,
-            "mu": fn.num(mc["mu"]), "p": fn.num(mc["p"]),
-            "energy": mc["energy"], "force": four_pi * mc["force_over_4pi"],
-            "ell_p": mc["ell_p"], "area": fn.num(mc["area"]), "volume": fn.num(mc["volume"]),
-            "total_mean_curvature": mc["total_mean_curvature"],
-        }
-    else:
+        coefficients = _near_sphere_memo(constraint, cs, dps)
+
+        def evaluate(w):
+            fn = MPFunctions(w)
+            ctx = fn.ctx
+            c = {k: _into(ctx, v) for k, v in coefficients(w).items()
+                 if k in ("theta_dot0_slope", "theta_ddot0_slope", "lambda1", "energy_eps2",
+                          "stiffness", "z_pole_slope", "ell_p_slope")}
+            csm, e = _exact(cs, fn), _exact(r0, fn) - 1
+            lam0 = csm * (2 - csm) / 2 if constraint == "area" else -csm * (2 - csm)
+            lam = lam0 + c["lambda1"] * e
+            return {"theta_dot0": 1 + c["theta_dot0_slope"] * e,
+                    "theta_ddot0": c["theta_ddot0_slope"] * e,
+                    "mu": lam if constraint == "area" else ctx.zero,
+                    "p": lam if constraint == "volume" else ctx.zero,
+                    "energy": (1 - csm / 2) ** 2 + c["energy_eps2"] * e**2,
+                    "force": c["stiffness"] * e,
+                    ("area" if constraint == "area" else "volume"): ctx.one,
+                    "z_pole": 1 + c["z_pole_slope"] * e,
+                    "ell_p": fn.pi / 2 + c["ell_p_slope"] * e,
+                    "stiffness": c["stiffness"]}
+        return _settled(evaluate, dps)
+
+    def evaluate(w):
+        fn = MPFunctions(w)
+        ctx = fn.ctx
+        csm, r0m = _exact(cs, fn), _exact(r0, fn)
+        four_pi = 4 * fn.pi
+        if regime == "neck":
+            mc = _mc(constraint, csm, fn)
+            return {
+                "theta_dot0": -1 / r0m + csm,
+                "theta_ddot0": (mc["k_q"] - csm) / r0m,
+                "mu": ctx.mpf(mc["mu"]), "p": ctx.mpf(mc["p"]),
+                "energy": mc["energy"], "force": four_pi * mc["force_over_4pi"],
+                "ell_p": mc["ell_p"], "area": ctx.mpf(mc["area"]),
+                "volume": ctx.mpf(mc["volume"]),
+                "total_mean_curvature": mc["total_mean_curvature"],
+            }
         d = dict(zip(gen.DISC_NAMES, gen.disc(r0m, fn)))
-        out = {
+        return {
             "theta_dot0": d["theta_dot0"], "theta_ddot0": d["theta_ddot0"],
-            "mu": d["mu"], "p": fn.num(0), "energy": d["energy"],
+            "mu": d["mu"], "p": ctx.zero, "energy": d["energy"],
             "force": four_pi * d["force_over_4pi"], "ell_p": d["ell_p"],
-            "area": fn.num(1), "z_pole": d["z_far"], "rho_D": d["rho_D"],
+            "area": ctx.one, "z_pole": d["z_far"], "rho_D": d["rho_D"],
         }
-    return out
+    return _settled(evaluate, dps)
 
 
 # Above this estimated relative size of the first neglected term an expansion is
@@ -274,11 +577,21 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
 
 
 def neck_profile(constraint: str, cs, r0, t, dps: int = 30, fn=None) -> dict:
-    """Neck at ell = r0 t: catenoid plus first order (r, z, Theta, k) and the catenoid alone."""
+    """Neck at ell = r0 t: catenoid plus first order (r, z, Theta, k) and the catenoid alone.
+    With ``fn`` (e.g. ``numpy_functions()`` for arrays t) at its precision; without, for a
+    real t, right to ``dps`` digits (``_settled``)."""
     constraint, dps = _check("neck", constraint, cs, r0, dps)
+    if fn is None and (_rational(t) is not None or hasattr(t, "_mpf_")):
+        def evaluate(w):
+            f = MPFunctions(w)
+            return _neck_profile(constraint, _exact(cs, f), _exact(r0, f), _exact(t, f), f)
+        return _settled(evaluate, dps)
     fn = MPFunctions(dps) if fn is None else fn
-    csm, r0m = fn.num(cs), fn.num(r0)
     tm = t if not isinstance(t, (int, float, str)) else fn.num(t)
+    return _neck_profile(constraint, fn.num(cs), fn.num(r0), tm, fn)
+
+
+def _neck_profile(constraint, csm, r0m, tm, fn):
     k_q = _mc(constraint, csm, fn)["k_q"]
     v = dict(zip(gen.NECK_NAMES, gen.neck(tm, k_q - csm, csm, fn)))
     return {
@@ -299,12 +612,15 @@ def disc_at_rho(rho_D, cs=0, dps: int = 30) -> dict:
 
     Leading order: mu = 1/(2 rho^2), ddotTheta_0 = -1/(2 rho^2), f0/(4 pi) =
     sqrt2/(2 rho^2), h_B = (2 - sqrt2)/(2 rho); the next order adds the
-    1/rho terms (and the O(1) term of h_B) of ``disc_limit.next_order``.
+    1/rho terms (and the O(1) term of h_B) of ``disc_limit.next_order``.  Right to
+    ``dps`` digits (``_settled``).
     """
-    fn = MPFunctions(dps)
-    rho, csm = fn.num(rho_D), fn.num(cs)
-    nxt = dict(zip(gen.DISC_NEXT_NAMES, gen.disc_next(rho, csm, fn)))
-    two = fn.sqrt(2)
-    lead = {"mu": 1 / (2 * rho**2), "theta_ddot0": -1 / (2 * rho**2),
-            "force_over_4pi": two / (2 * rho**2), "energy": (2 - two) / (2 * rho)}
-    return {k: (lead[k], nxt[k]) for k in lead}
+    def evaluate(w):
+        fn = MPFunctions(w)
+        rho, csm = _exact(rho_D, fn), _exact(cs, fn)
+        nxt = dict(zip(gen.DISC_NEXT_NAMES, gen.disc_next(rho, csm, fn)))
+        two = fn.sqrt(2)
+        lead = {"mu": 1 / (2 * rho**2), "theta_ddot0": -1 / (2 * rho**2),
+                "force_over_4pi": two / (2 * rho**2), "energy": (2 - two) / (2 * rho)}
+        return {k: (lead[k], nxt[k]) for k in lead}
+    return {k: tuple(v) for k, v in _settled(evaluate, dps).items()}
