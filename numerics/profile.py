@@ -69,6 +69,7 @@ class Profile:
         self.system = system
         self.x = x
         self.cs = system.params.cs
+        self.r0 = system.r0
         self.segments = []
         offset = [ctx.zero] * len(STATE_FIELDS)
         bounds = [ctx.zero] + [ctx.mpf(v) for v in system.layout.nodes]
@@ -89,12 +90,13 @@ class Profile:
         """ell as a number of the working precision: a float or a string is read as the
         decimal it spells (0.1 is 1/10, not the nearest double)."""
         ctx = self.ctx
-        if isinstance(ell, float):
-            ell = repr(ell)
-        try:
+        if type(ell).__name__ == "mpf":
             v = ctx.mpf(ell)
-        except (TypeError, ValueError):
-            raise ValueError(f"ell: expected a real number, got {ell!r}") from None
+        else:  # every digit given (asymptotics.inputs.exact_real: decimals, numpy, ...)
+            try:
+                v = pb.exact_real("ell", ell).at(ctx)
+            except pb.InputError:
+                raise ValueError(f"ell: expected a real number, got {ell!r}") from None
         slack = ctx.mpf(10) ** (-self.dps) * 10  # ell_p as printed is rounded to dps
         if not (-slack <= v <= self.ell_p + slack):
             raise ValueError(f"ell: expected 0 <= ell <= ell_p = {ctx.nstr(self.ell_p, 8)}, "
@@ -103,12 +105,16 @@ class Profile:
 
     def __call__(self, ell) -> ProfileState:
         ell = self._ell(ell)
+        if ell == 0:  # the ring: its boundary values, not an interpolant's (r = r0, z = 0)
+            y = pb.equator_state(self.ctx.mpf, self.r0, self.x[0], self.x[1], self.ctx.pi / 2)
+            return ProfileState(*y)
         for lo, hi, seg, off in self.segments:
             if lo <= ell <= hi:
                 y = seg(ell)
                 return ProfileState(*[y[i] + off[i] if i not in pb.DYNAMIC else y[i]
                                       for i in range(len(y))])
-        # pole side: integrals relative to the pole, shift by the totals
+        # pole side: integrals relative to the pole, shift by the totals; at ell = ell_p
+        # the series' constant terms, the boundary values r = 0, Theta = pi exactly
         if ell >= self.ell_p - self.s0:
             y = pb.pole_state(self.coefs, self.ell_p - ell, self.ctx.pi)
         else:
@@ -132,7 +138,9 @@ class Profile:
         """n points evenly spaced in ell over [0, ell_p] (both ends included), as floats."""
         if isinstance(n, bool) or not isinstance(n, int) or n < 2:
             raise ValueError(f"n: expected an integer >= 2, got {n!r}")
-        ells = [self.ell_p * i / (n - 1) for i in range(n)]
+        # the last point is ell_p itself, not ell_p * (n-1) / (n-1), which can be an ulp
+        # off and put the pole at r = +-1e-41 (an outline that does not close)
+        ells = [self.ell_p * i / (n - 1) for i in range(n - 1)] + [self.ell_p]
         cols = {k: [] for k in ProfileSample._fields}
         for e in ells:
             q = self.quantities(e)

@@ -5,8 +5,13 @@ again, and the on-disk cache safe with concurrent writers."""
 import json
 import os
 import pathlib
+import queue
+import re
+import signal
 import subprocess
 import sys
+import threading
+import time
 
 import parallel_units as pu
 import pytest
@@ -165,39 +170,144 @@ def _descendants(pid):
     return out
 
 
+def _group_members(pgid):
+    """The live (not zombie) processes of process group ``pgid`` (Linux /proc)."""
+    out = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/stat") as fh:
+                fields = fh.read().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":  # state, ppid, pgrp
+            out.append(int(d))
+    return out
+
+
+def _lines_until(stream, pattern, timeout):
+    """Lines read from ``stream`` until one contains ``pattern`` (a reader thread, so a
+    command that never says it fails the test after ``timeout`` s instead of hanging)."""
+    q: queue.Queue = queue.Queue()
+
+    def read():
+        with stream:
+            for ln in iter(stream.readline, ""):
+                q.put(ln)
+        q.put(None)
+
+    threading.Thread(target=read, daemon=True).start()
+    seen = []
+    while True:
+        ln = q.get(timeout=timeout)
+        assert ln is not None, f"ended before {pattern!r}: {''.join(seen)[-3000:]}"
+        seen.append(ln)
+        if pattern in ln:
+            return seen, q
+
+
+# Each command with a first progress line that says the cluster is up and computing,
+# and far more work after it (a sweep point, a column, the first of several units).
+CTRL_C_COMMANDS = {
+    "reproduce": (["-m", "derivations.reproduce", "--quick", "--out", "{tmp}/o", "--cache",
+                   "{tmp}/c", "--workers", "2", "--only", "fig16", "fig24", "catenoid",
+                   "disc"], "[1/"),
+    "sweep": (["-m", "numerics.cli", "sweep", "--constraint", "area", "--cs", "0", "--from",
+               "0.2", "--to", "0.9", "--points", "40", "--dps", "40", "--cache", "{tmp}/c",
+               "--workers", "2", "--out", "{tmp}/rows.json"], "[1/40]"),
+    "phase": (["-m", "numerics.cli", "phase", "--constraint", "area", "--cs-from", "0",
+               "--cs-to", "3", "--workers", "2", "--progress", "--cache", "{tmp}/c",
+               "--json"], "[1/61]"),
+}
+PROGRESS_LINE = r"^(ringvesicle \w+: )?\[\d+/\d+\] |^wrote "
+
+
 @needs_dask
 @pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
-def test_ctrl_c_on_two_workers_exits_130_and_leaves_no_worker(tmp_path):
-    """SIGINT while units run on a local cluster: one line, exit status 130, no
-    traceback, and the worker processes are gone."""
-    import signal
-    import time
-
-    proc = subprocess.Popen([sys.executable, "-m", "derivations.reproduce", "--quick",
-                             "--out", str(tmp_path / "o"), "--cache", str(tmp_path / "c"),
-                             "--workers", "2", "--only", "fig24", "fig16", "catenoid"],
+@pytest.mark.parametrize("command", sorted(CTRL_C_COMMANDS))
+def test_ctrl_c_on_two_workers_exits_130_and_leaves_no_worker(tmp_path, command):
+    """Ctrl-C as a terminal sends it, SIGINT to the whole process group (the cluster's
+    worker processes too), once the command computes: exit status 130, one line (after
+    the progress lines printed before it), no traceback (issue 24.6: there were 30-75
+    lines of the workers'), and no process of the group left."""
+    args, ready = CTRL_C_COMMANDS[command]
+    proc = subprocess.Popen([sys.executable, *[a.format(tmp=tmp_path) for a in args]],
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
-                            env={**os.environ, "PYTHONPATH": ROOT})
-    line = proc.stderr.readline()  # "N units to run on 2 worker processes (Dask)"
-    assert "units to run on 2 worker processes" in line, line
-    time.sleep(2)
-    workers = _descendants(proc.pid)
-    assert workers  # the cluster's processes are running
-    proc.send_signal(signal.SIGINT)
-    rest = proc.stderr.read()
-    proc.stderr.close()
-    assert proc.wait(timeout=120) == 130, rest
-    assert "Traceback" not in rest and rest.strip().splitlines()[-1].startswith("interrupted")
-    deadline = time.time() + 30
-    while time.time() < deadline and any(os.path.exists(f"/proc/{w}") for w in workers):
-        time.sleep(0.5)
-    alive = [w for w in workers if os.path.exists(f"/proc/{w}")]
-    zombies = []
-    for w in alive:
+                            env={**os.environ, "PYTHONPATH": ROOT}, cwd=tmp_path,
+                            start_new_session=True)  # its own group, as a shell's job
+    pgid = proc.pid
+    try:
+        before, lines = _lines_until(proc.stderr, ready, timeout=600)  # generous: load
+        workers = _descendants(proc.pid)
+        assert len(workers) >= 2, workers  # the cluster's processes are running
+        os.killpg(pgid, signal.SIGINT)
+        assert proc.wait(timeout=300) == 130, "".join(before)[-3000:]
+        rest = []
+        while (ln := lines.get(timeout=60)) is not None:
+            rest.append(ln.rstrip("\n"))
+    finally:
+        if proc.poll() is None:
+            os.killpg(pgid, signal.SIGKILL)
+            proc.wait()
+    text = "\n".join(rest)
+    assert "Traceback" not in text, text[-3000:]
+    assert rest and "interrupted" in rest[-1], text[-3000:]
+    assert sum("interrupted" in ln for ln in rest) == 1
+    # only progress lines that raced the signal before it
+    assert all(re.match(PROGRESS_LINE, ln) for ln in rest[:-1]), rest
+    deadline = time.time() + 60
+    while time.time() < deadline:
         try:
-            with open(f"/proc/{w}/stat") as fh:
-                if fh.read().split(")")[-1].split()[0] == "Z":
-                    zombies.append(w)
-        except OSError:
-            pass
-    assert set(alive) <= set(zombies), alive
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            break
+        if not _group_members(pgid):  # zombies only, waiting to be reaped
+            break
+        time.sleep(0.2)
+    assert not _group_members(pgid), _group_members(pgid)
+
+
+@needs_dask
+def test_workers_ignore_sigint_and_so_does_a_replacement():
+    """The mechanism of the test above: the worker processes of a local cluster ignore
+    SIGINT from the start, and a worker that replaces a killed one does too; this
+    process's own handler is as it was."""
+    here = signal.getsignal(signal.SIGINT)
+    with par.Session(2) as s:
+        assert signal.getsignal(signal.SIGINT) is here
+        handlers = s.client.run(signal.getsignal, signal.SIGINT)
+        assert len(handlers) == 2 and set(handlers.values()) == {signal.SIG_IGN}, handlers
+        pids = s.client.run(os.getpid)
+        killed = next(iter(pids.values()))
+        os.kill(killed, signal.SIGKILL)
+        deadline, now = time.time() + 120, pids
+        while time.time() < deadline:
+            time.sleep(0.2)
+            try:
+                now = s.client.run(os.getpid)
+            except OSError:  # the killed worker's connection, before the scheduler knows
+                continue
+            if len(now) == 2 and killed not in now.values():
+                break
+        assert len(now) == 2 and killed not in now.values(), now
+        handlers = s.client.run(signal.getsignal, signal.SIGINT)
+        assert set(handlers.values()) == {signal.SIG_IGN}, handlers
+    assert signal.getsignal(signal.SIGINT) is here
+
+
+@pytest.mark.skipif(threading.current_thread() is not threading.main_thread()
+                    or signal.getsignal(signal.SIGINT) is not signal.default_int_handler,
+                    reason="Python handles signals in the main thread only; Ctrl-C is"
+                           " not KeyboardInterrupt here")
+def test_a_ctrl_c_while_a_cluster_starts_is_held_then_raised():
+    """``_sigint_held``: a SIGINT inside does not interrupt the block (a cluster half
+    started), it is raised as KeyboardInterrupt when the block is done."""
+    done = []
+    with pytest.raises(KeyboardInterrupt):
+        with par._sigint_held():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.2)
+            done.append(True)
+    assert done == [True]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -72,8 +72,18 @@ def test_sample_and_outline(sphere):
     assert s.ell[0] == 0 and abs(s.ell[-1] - np.pi / 2) < 1e-12
     assert np.allclose(s.r, np.cos(s.ell), atol=1e-12)
     assert np.allclose(s.energy_density, 1.5**2 / 2, atol=1e-12)
+    # the ends are the boundary conditions, exact by construction (not computed values):
+    # the ring r = r0, z = 0 and the pole r = 0, Theta = pi, for every n (n = 50 put the
+    # pole at ell_p * 49 / 49, an ulp off: r = 2.3e-41 and an outline that did not close)
+    for n in (2, 7, 50, 51, 200):
+        t = sphere.profile.sample(n)
+        assert t.ell[-1] == float(sphere.profile.ell_p) and t.r[-1] == 0.0, n
+        assert t.Theta[-1] == float(mpmath.pi) and (t.r[0], t.z[0]) == (1.0, 0.0), n
+    pole, ring = sphere.profile(sphere.profile.ell_p), sphere.profile(0)
+    assert pole.r == 0 and pole.Theta == sphere.profile.ctx.pi and ring.z == 0 and ring.r == 1
+    assert abs(pole.z - sphere.z_pole) < 1e-28
     x, y, e = sphere.profile.outline(50)
-    assert x[0] == x[-1] and y[0] == y[-1]  # closed
+    assert x[0] == x[-1] == 0 and y[0] == y[-1]  # closed, through the poles on the axis
     assert np.allclose(x**2 + y**2, 1, atol=1e-12)  # the unit circle
     assert len(x) == 4 * 49 + 1 and np.isclose(x.min(), -1) and np.isclose(y.min(), -1)
 
@@ -106,7 +116,7 @@ def test_profile_csv_round_trips(tmp_path, shape):
     for name in ProfileSample._fields:
         back = np.array([float(r[name]) for r in rows])
         assert np.allclose(back, getattr(s, name), rtol=1e-13, atol=1e-14), name
-    assert float(rows[0]["r"]) == 0.5 and float(rows[0]["z"]) == 0.0
+    assert float(rows[0]["r"]) == 0.5 and float(rows[0]["z"]) == 0.0  # the ring, by construction
 
 
 @pytest.mark.parametrize("option, value, says", [

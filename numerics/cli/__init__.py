@@ -21,7 +21,11 @@ __all__ = ["main", "build_parser"]
 
 def main(argv=None) -> int:
     ap = build_parser()
-    ns = ap.parse_args(argv)
+    try:
+        ns = ap.parse_args(argv)
+    except KeyboardInterrupt:  # Ctrl-C while the arguments are read: the same one line
+        sys.stderr.write("ringvesicle: interrupted\n")
+        return EXIT_INTERRUPTED
     if ns.command in COMMANDS:
         try:
             return COMMANDS[ns.command](ns)

@@ -15,14 +15,23 @@ need it are skipped, the others go on.  Dask's own rescheduling is left for a wo
 that dies mid-task: the scheduler runs the task again on another worker (up to
 ``distributed.scheduler.allowed-failures`` times).  Design: docs/parallel.md.
 
+Ctrl-C: a terminal sends SIGINT to the whole process group, the local cluster's worker
+processes too.  They ignore it (started with SIGINT ignored, ``_start_without_sigint``;
+a worker started later, in place of a dead one, by a plugin), so only this process sees
+it: its ``KeyboardInterrupt`` closes the cluster (``Session``) and the command says one
+line, with no worker's traceback.
+
 Dask (``dask.distributed``) is an optional dependency, imported only for N > 1 or a
 scheduler (``pip install -e ".[parallel]"``).
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import os
+import signal
+import threading
 import time
 import traceback
 import uuid
@@ -149,10 +158,7 @@ class Session:
         return self
 
     def __exit__(self, *exc):
-        if self.client is not None:
-            self.client.close()
-        if self.cluster is not None:
-            self.cluster.close()
+        _close(self.client, self.cluster)
         return False
 
     def run(self, units, on_done=None) -> dict[str, Outcome]:
@@ -193,11 +199,145 @@ def client_for(workers: int, scheduler: str | None):
                                 f"{type(exc).__name__}") from None
     # no dashboard; the scheduler's HTTP endpoint on a free port (the default 8787 may be
     # taken by another run, which distributed reports as a warning)
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=":0", scheduler_kwargs={"dashboard": False},
-                           silence_logs=logging.CRITICAL)  # a closing cluster's
-    # workers log lost heartbeats as errors; a unit's own errors are reported as outcomes
-    return Client(cluster), cluster
+    cluster = _start_without_sigint(workers, lambda: LocalCluster(
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0",
+        scheduler_kwargs={"dashboard": False}, silence_logs=logging.CRITICAL))  # a closing
+    # cluster's workers log lost heartbeats as errors; a unit's own errors are outcomes
+    client = None
+    try:
+        with _sigint_held():
+            client = Client(cluster)
+            # a worker started later (one that replaces a dead worker) ignores it too
+            client.register_plugin(_ignore_sigint_plugin())
+    except BaseException:  # an error, or the KeyboardInterrupt of a Ctrl-C held meanwhile
+        _close(client, cluster)
+        raise
+    return client, cluster
+
+
+def _close(client, cluster) -> None:
+    if client is not None:
+        client.close()
+    if cluster is not None:
+        cluster.close()
+
+
+def _start_without_sigint(n: int, make):
+    """``make()``, a local cluster of n worker processes, started so that they ignore
+    SIGINT for their whole life: this process ignores it until they exist (an ignored
+    signal stays ignored across fork and exec, and Python then installs no
+    ``KeyboardInterrupt`` handler, nor does asyncio), then holds it until the cluster
+    is up (then closes it and raises).  ``make`` runs in a helper thread meanwhile, so
+    that a Ctrl-C is lost only while the processes are spawned (0.1 s on 2 busy cores),
+    not in the seconds the workers take to start."""
+    if not _may_set_sigint():
+        return make()  # the workers get only the plugin
+    try:
+        import psutil  # a dependency of distributed
+    except ImportError:  # pragma: no cover
+        psutil = None
+
+    def spawned():  # the worker processes started here (multiprocessing's spawn)
+        out = set()
+        if psutil is None:  # then SIGINT is ignored until the cluster is up
+            return out
+        for child in psutil.Process().children():
+            with contextlib.suppress(psutil.Error):
+                if "spawn_main" in " ".join(child.cmdline()):
+                    out.add(child.pid)
+        return out
+
+    box: dict = {}
+
+    def target():
+        try:
+            box["cluster"] = make()
+        except BaseException as exc:  # given back to the main thread
+            box["error"] = exc
+
+    before = spawned()
+    helper = threading.Thread(target=target, name="ringvesicle: starting the cluster",
+                              daemon=True)
+    with _sigint_ignored():
+        helper.start()
+        while helper.is_alive() and len(spawned() - before) < n:
+            time.sleep(0.01)
+    try:
+        with _sigint_held():
+            helper.join()
+            if "error" in box:
+                raise box["error"]
+    except BaseException:
+        helper.join()
+        if "cluster" in box:
+            box["cluster"].close()
+        raise
+    return box["cluster"]
+
+
+def _may_set_sigint() -> bool:
+    """Whether this thread may set the SIGINT handler and put the old one back: the main
+    thread, with a handler set from Python (``getsignal`` gives None for one that was
+    not, which could not be put back)."""
+    return (threading.current_thread() is threading.main_thread()
+            and signal.getsignal(signal.SIGINT) is not None)
+
+
+def _ignore_sigint() -> None:
+    """SIGINT ignored in this process, if this thread may set it."""
+    if _may_set_sigint():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _ignore_sigint_plugin():
+    """A Dask worker plugin that runs ``_ignore_sigint`` on every worker that joins (in the
+    worker's event loop: its main thread)."""
+    from distributed import WorkerPlugin
+
+    class IgnoreSigint(WorkerPlugin):
+        name = "ringvesicle-ignore-sigint"
+        idempotent = True
+
+        def setup(self, worker):
+            _ignore_sigint()
+
+    return IgnoreSigint()
+
+
+@contextlib.contextmanager
+def _sigint_ignored():
+    """SIGINT ignored while inside (a Ctrl-C then is lost), if this thread may set it."""
+    if not _may_set_sigint():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
+@contextlib.contextmanager
+def _sigint_held():
+    """SIGINT inside is held: on leaving, the previous handler is back and, if a SIGINT
+    came, it is called (the default raises ``KeyboardInterrupt``, in place of an error
+    the body raised), if this thread may set it; else a no-op."""
+    if not _may_set_sigint():
+        yield
+        return
+    came: list = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: came.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if came:
+            if previous is signal.default_int_handler:
+                raise KeyboardInterrupt
+            if previous == signal.SIG_DFL:
+                signal.raise_signal(signal.SIGINT)
+            elif callable(previous):
+                previous(signal.SIGINT, None)
 
 
 def _run_on_dask(client, units, on_done):
