@@ -199,7 +199,7 @@ _FAMILIES: dict = {}
 
 def families_of(tr: dict):
     """[(family, its refined events)] of a trace, computed once per trace and process."""
-    key = (tr["constraint"], float(tr["cs"]), tuple(
+    key = (tr["constraint"], pb.exact_real("cs", tr["cs"]).key, tuple(
         (b["start"], b["direction"], len(b.get("points", [])), b["end"].get("r0"))
         for b in tr["branches"]))
     if key not in _FAMILIES:
@@ -237,7 +237,8 @@ def quantity_curves(tr: dict) -> dict:
     contacts = [{"r0": float(e["r0"]), "where": e.get("where", ""),
                  "refined": bool(e.get("refined"))}
                 for e in tr["events"] if e["kind"] == "self_contact"]
-    return {"constraint": tr["constraint"], "cs": tr["cs"], "curves": curves,
+    return {"constraint": tr["constraint"], "cs": float(pb.exact_real("cs", tr["cs"])),
+            "curves": curves,
             "markers": markers, "limit_events": limit_events, "self_contacts": contacts,
             "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")}
 

@@ -62,6 +62,13 @@ class ContinuationOutcome:
 BASE_FRACTIONS = (0.4, 0.75)
 # Consecutive secants (in the arclength weights) must not turn by more than ~45 degrees.
 MIN_TANGENT_COSINE = 0.7
+# The corrector's distance from the secant prediction per unit step (arclength weights):
+# about curvature x step / 2 on a smooth curve; a point beyond this is rejected (shorter
+# steps, the exact tangent): the corrector went far, often to another curve (fixed area,
+# c_s = 2.729: from the sphere's curve onto the isola at r0 ~ 0.39, dist 0.53).
+MAX_CORRECTOR_DISTANCE = 0.35
+# A change of orientation that persists down to this step is a branch point crossed.
+BRANCH_POINT_DS = 1e-5
 # The corrector keeps its Jacobian while each step shrinks the residual by this factor
 # (a chord step costs one evaluation, a fresh exact Jacobian about three).
 CHORD_CONTRACTION = 0.2
@@ -208,6 +215,12 @@ class Tracker:
         self.fold_values = []  # chart value (r0 or c_s) at each fold, from the step before
         self.message = ""
         self.last_iterations = 0
+        self.y_predicted = None  # the last secant prediction (the corrector's start)
+        self.tangent_is_exact = False
+        self.jumps_avoided = 0  # steps rejected for a corrector far from its prediction
+        self.corrector_orientation = 0  # sign of the last converged corrector's det
+        self.orientation = 0  # of the last accepted step (0: none yet, or a new layout)
+        self.branch_points = []  # chart values where the orientation changed at ds_min
 
     def system(self, eta, layout=None):
         r0, cs = self.chart.params(eta)
@@ -233,6 +246,7 @@ class Tracker:
                     return None, it
                 fn = np.max(np.abs(F))
                 if fn < 1e-10 * max(1.0, float(np.max(np.abs(y)))):
+                    self.corrector_orientation = J.det_sign() if J is not None else 0
                     return y, it
                 # chord: keep the Jacobian while it contracts the residual well
                 if J is None or fn > CHORD_CONTRACTION * last:
@@ -244,6 +258,7 @@ class Tracker:
                 return None, it
             y = y + dy
             if np.max(np.abs(dy) / np.maximum(1.0, np.abs(y))) < 1e-11:
+                self.corrector_orientation = J.det_sign()
                 return y, it
         return None, max_iter
 
@@ -257,6 +272,36 @@ class Tracker:
         """Newton at fixed eta (double precision)."""
         return sh.newton(self.system(eta), list(x), 10.5, max_iter=max_iter)
 
+    def exact_tangent(self):
+        """The tangent at the current point: the null vector of [F_x, F_eta] (bordered with
+        the current tangent, which also orients it), in the arclength weights; the
+        current tangent if the linearisation fails."""
+        try:
+            system = self.system(self.y[-1])
+            Jx, Jeta = self.linearisation(system, self.y)
+            w = self.w
+            rhs = np.zeros(len(self.y))
+            rhs[-1] = 1.0
+            t = linear.Factor(linear.bordered(Jx, Jeta, w * w * self.tangent)).solve(rhs)
+            t = np.asarray(t, dtype=float) / np.linalg.norm(w * t)
+        except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
+            return self.tangent
+        if not np.all(np.isfinite(t)):
+            return self.tangent
+        return t if float(np.dot(w * t, w * self.tangent)) >= 0 else -t
+
+    def _use_exact_tangent(self):
+        """Replace the secant by the exact tangent at the current point (once per point).
+        Where the two point different ways in eta the point lies just past a fold that
+        the secant stepped over: it is counted here."""
+        if self.tangent_is_exact:
+            return
+        t = self.exact_tangent()
+        if np.sign(t[-1]) != np.sign(self.tangent[-1]) and self.tangent[-1] != 0:
+            self.folds += 1
+            self.fold_values.append(self.value)
+        self.tangent, self.tangent_is_exact = t, True
+
     def shrink(self) -> bool:
         self.ds /= 2
         if self.ds < self.ds_min:
@@ -267,6 +312,7 @@ class Tracker:
 
     def propose(self):
         """The next point, or None after a failed try (then call ``shrink``)."""
+        self.y_predicted = None
         if self.tangent is None:
             eta_try = self.y[-1] + self.direction * self.ds
             out = self.natural(self.y[:-1], eta_try)
@@ -276,7 +322,8 @@ class Tracker:
             return np.array([float(v) for v in out.x] + [eta_try])
         # arclength in relative units: unknowns that grow (mu ~ 1/rho_D^2 in
         # the disc limit) must not stall the step in r0
-        y_new, its = self._corrector(self.y + self.ds * self.tangent)
+        self.y_predicted = self.y + self.ds * self.tangent
+        y_new, its = self._corrector(self.y_predicted)
         self.last_iterations = its
         return y_new
 
@@ -292,11 +339,40 @@ class Tracker:
             new_tangent /= np.linalg.norm(w * new_tangent)
         if not np.all(np.isfinite(new_tangent)):
             return False
+        if self.tangent is not None and self.y_predicted is not None:
+            # the corrector's distance from the predictor, per unit step: the secant
+            # predictor's error is O(curvature ds^2); far more means the corrector went to
+            # another curve (near a branch point the curves pass within less than a step)
+            dist = float(np.linalg.norm(w * (y_new - self.y_predicted))) / self.ds
+            self.y_predicted = None
+            if dist > MAX_CORRECTOR_DISTANCE:
+                # shorter steps; and the secant, which may itself be off by that angle
+                # where the curve bends sharply (dist/ds then stays at the angle however
+                # short the step), is replaced by the exact tangent at the point
+                self._use_exact_tangent()
+                self.jumps_avoided += 1
+                return False
+        # the orientation det [F_x F_eta; t] keeps its sign along a smooth curve (through
+        # folds too) and changes it where the path crosses a branch point -- or jumps
+        # between the two curves that pass close to one (Allgower and Georg, Introduction
+        # to Numerical Continuation Methods, Sec. 8.1): shorter steps, until the step is
+        # so short that the crossing is real
+        orientation = self.corrector_orientation
+        self.corrector_orientation = 0
+        if orientation and self.orientation and orientation != self.orientation:
+            if self.ds > BRANCH_POINT_DS:
+                self._use_exact_tangent()
+                self.jumps_avoided += 1
+                return False
         if self.tangent is not None and float(np.dot(w * new_tangent, w * self.tangent)) < \
                 MIN_TANGENT_COSINE:
             # the secant turned sharply: the corrector jumped (onto the far side of a
             # fold and back along the curve, or to another curve) -- shorter step
             return False
+        if orientation and self.orientation and orientation != self.orientation:
+            self.branch_points.append(self.chart.value(y_new[-1]))
+        if orientation:
+            self.orientation = orientation
         self.w = w
         self.folded = (self.tangent is not None
                        and np.sign(new_tangent[-1]) != np.sign(self.tangent[-1]))
@@ -304,6 +380,7 @@ class Tracker:
             self.folds += 1
             self.fold_values.append(self.value)
         self.tangent = new_tangent
+        self.tangent_is_exact = False
         self.y_before = self.y
         self.y = y_new
         if _DEBUG:
@@ -327,6 +404,7 @@ class Tracker:
             self.direction = float(np.sign(self.tangent[-1])) or self.direction
             y_new = np.array(xn + [self.y[-1]])
             self.tangent = None
+            self.orientation = 0  # another system: its determinant is not comparable
             # keep the secant: the previous point re-expressed on the new nodes (a restart
             # with a natural step would lose the direction along the curve, e.g. right
             # after the secant stepped across a fold; and at the disc, where nodes are

@@ -99,6 +99,18 @@ class Factor:
                     raise np.linalg.LinAlgError(str(exc)) from None
         self.n = J.shape[0]
 
+    def det_sign(self) -> int:
+        """The sign of det J from the factors (-1, 0 or 1): the product of U's diagonal
+        signs and the permutations' parities (LAPACK: P J = L U; SuperLU: Pr J Pc = L U,
+        L unit lower triangular in both)."""
+        if self._dense is not None:
+            lu, piv = self._dense
+            sign = int(np.prod(np.sign(np.diag(lu))))
+            swaps = int(np.count_nonzero(piv != np.arange(piv.size)))
+            return sign * (-1) ** swaps
+        sign = int(np.prod(np.sign(self._lu.U.diagonal())))
+        return sign * _parity(self._lu.perm_r) * _parity(self._lu.perm_c)
+
     def solve(self, b) -> np.ndarray:
         b = np.asarray(b, dtype=float)
         if self._dense is not None:
@@ -108,6 +120,20 @@ class Factor:
         if not np.all(np.isfinite(x)):
             raise np.linalg.LinAlgError("singular Jacobian")
         return x
+
+
+def _parity(perm) -> int:
+    """+1 for an even permutation (an index array), -1 for an odd one."""
+    seen = np.zeros(len(perm), dtype=bool)
+    cycles = 0
+    for i in range(len(perm)):
+        if not seen[i]:
+            cycles += 1
+            j = i
+            while not seen[j]:
+                seen[j] = True
+                j = perm[j]
+    return -1 if (len(perm) - cycles) % 2 else 1
 
 
 def solve(J, b) -> np.ndarray:

@@ -9,6 +9,7 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
 
 from numerics import branches
@@ -268,3 +269,47 @@ def test_closure_digits_come_from_the_last_decade_of_the_neck_radius():
     d = closure_digits(pts)
     assert 4.1 < d < 5.1  # r0 moved 8.2e-7 while the radius fell from 1e-11 (less 1.5)
     assert closure_digits(pts[-2:]) == 2.0  # no decade traced: no claim beyond 2 digits
+
+
+@pytest.mark.parametrize("cs", ["2.729", "2.7301"])
+def test_the_sphere_curve_does_not_jump_onto_the_isola(cs):
+    """Fixed area, just below the branch point c_s = 2.7301345 where the isola touches the
+    sphere's curve: the sphere's curve passes within less than a step of the isola near
+    r0 = 0.39.  It has no fold there (natural continuation in r0 from 0.416 passes 0.30
+    without one); 0.7.0's tracer jumped onto the isola at 2.729, went round it twice and
+    reported four folds and 206 crossings.  The orientation of the continuation (the sign
+    of det [F_x F_eta; t]) changes where the path jumps: such steps are refused."""
+    bs = branches.trace_branches("area", cs, refine=False)
+    assert bs.folds == [] and bs.crossings == []
+    assert [b.end["kind"] for b in bs.branches] == ["max_constriction", "disc_limit"]
+    rs = [p.r0 for p in bs.branches[0].points]
+    assert all(a > b for a, b in zip(rs, rs[1:]))  # r0 falls monotonically to r0 -> 0
+    # the shape at r0 = 0.35 on the traced curve is the one natural continuation reaches
+    from numerics.branches.points import solve_between
+
+    def system_of(r, layout):
+        return sh.ShootingSystem(sh.FloatBackend(), "area", float(cs), r, layout)
+
+    seg = sorted(bs.branches[0].points, key=lambda p: p.r0)
+    x, lay = solve_between(system_of, seg, 0.35)
+    p = min(seg, key=lambda q: abs(q.r0 - 0.416))
+    y = list(p.x)
+    for r in np.linspace(p.r0, 0.35, 60)[1:]:
+        out = sh.newton(system_of(float(r), p.layout), y, 10.5, max_iter=30)
+        assert out.converged
+        y = [float(v) for v in out.x]
+    assert max(abs(a - b) for a, b in zip(x[:sh.N_HEAD], y[:sh.N_HEAD])) < 1e-6
+
+
+def test_double_precision_folds_claim_the_digits_they_have():
+    """Every unrefined fold's ``digits`` (from the spread of the parabola and the two
+    cubics through the points around it) is borne out by its refinement at dps 15: the
+    double estimate lies within 10^-digits of the refined fold (fixed volume, c_s = 2.4:
+    three folds, claims 2.7 to 4.8 digits, errors 5e-4 to 3e-6)."""
+    bs = branches.trace_branches("volume", "2.4", refine=False)
+    assert len(bs.folds) == 3
+    for f in bs.folds:
+        r = refine.refine_fold("volume", "2.4", 15, bs.all_points, f["index"])
+        assert r["refined"], r
+        assert 1.0 <= f["digits"] <= 8.0
+        assert abs(float(r["r0"]) - f["r0"]) <= 10 ** -f["digits"], (f, r["r0"])

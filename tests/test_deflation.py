@@ -69,7 +69,12 @@ def test_deflation_rediscovers_the_branches_left_out(area3):
     assert len(known) == 3
     first = [k for k in known if k.origin == "traced: curve 0 piece 1"]
     assert len(first) == 1
-    new = df.search_at("area", 3.0, 0.7, first)
+    # (started from the first shape on the standard nodes: deflated Newton depends on the
+    # layout, and a traced shape's nodes are wherever the continuation left them -- from
+    # the 0.7.0 trace's layout both shapes were found, from the 0.8.0 one's only one)
+    std = df.on_standard_nodes("area", 3.0, first[0])
+    new = df.search_at("area", 3.0, 0.7, first,
+                       starts=[df.nudged(std, size) for size in df.NUDGES])
     assert len(new) == 2
     others = [k for k in known if k is not first[0]]
     for k in others:

@@ -13,6 +13,7 @@ import pytest
 from numerics import branches
 from numerics.branches import fold_curves as fc
 from numerics.branches import refine
+from numerics.branches.trace import came_back
 
 ROOT = str(__import__("pathlib").Path(__file__).resolve().parents[1])
 
@@ -111,7 +112,11 @@ def test_the_isola_at_cs_2_5_is_a_closed_curve(area_map):
     last = curve.points[-1]
     at = fc.locate_fold("area", 2.5, last)
     assert 1.0 < at.r0 < 1.1
-    run = branches.trace_run("area", 2.5, -1, start=(at.r0, at.x, at.layout), label="isola")
+    # (stopped when it comes back round: without the test it goes round again and again;
+    # 0.7.0 stalled near its start after 1515 points)
+    run = branches.trace_run("area", 2.5, -1, start=(at.r0, at.x, at.layout), label="isola",
+                             closed=came_back)
+    assert run.end["kind"] == "closed_curve"
     r0s = [p.r0 for p in run.points]
     assert 0.4 < min(r0s) < 0.5 and max(r0s) <= at.r0 + 1e-9
     # the run came back around to its start: a closed curve

@@ -32,9 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import continuation as co
 from .. import shooting as sh
 from .points import json_value, point_quantities, solve_between
-from .trace import came_back, pieces, trace_run
+from .trace import came_back, fold_estimates, pieces, trace_run
 
 POWER = 2.0  # p of the deflation operator (Farrell et al. use 2 for Newton's method)
 SHIFT = 1.0  # sigma: m -> 1 far from the known solutions
@@ -153,6 +154,31 @@ def traced_roots(bs, r0, failures=None) -> list:
     return _distinct(out)
 
 
+def on_standard_nodes(constraint, cs, root: Root) -> Root:
+    """The root with its nodes at the standard fractions of ell_p
+    (``continuation.fractions_for``), re-solved; the root itself if that fails.  A traced
+    shape's nodes are where the continuation last moved them, and deflated Newton from
+    nudged starts depends on the layout (fixed area, c_s = 3, r0 = 0.7: from one trace's
+    layouts one of the two missing shapes is found, from another's both); the search
+    starts from both layouts."""
+    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, root.r0, root.layout)
+    try:
+        x, lay = co.relayout(system, list(root.x), co.fractions_for(root.x, constraint))
+        out = sh.newton(sh.ShootingSystem(sh.FloatBackend(), constraint, cs, root.r0, lay),
+                        x, 11.0)
+    except (ArithmeticError, ValueError):
+        return root
+    if not out.converged:
+        return root
+    return Root(root.r0, [float(v) for v in out.x], lay, root.q, root.origin, root.curve)
+
+
+def starts_around(constraint, cs, roots) -> list:
+    """Starts next to each root (``NUDGES``), on its own nodes and on the standard ones."""
+    both = list(roots) + [on_standard_nodes(constraint, cs, r) for r in roots]
+    return [nudged(r, size) for r in both for size in NUDGES]
+
+
 def _distinct(roots) -> list:
     out = []
     for r in roots:
@@ -178,7 +204,7 @@ def search_at(constraint, cs, r0, known: list, *, starts=None, max_rounds=4) -> 
     found: list = []
 
     def around(roots):
-        return [nudged(r, size) for r in roots for size in NUDGES]
+        return starts_around(constraint, cs, roots)
 
     frontier = around(known) if starts is None else list(starts)
     for _ in range(max_rounds):
@@ -227,8 +253,10 @@ def _trace_through(constraint, cs, root: Root) -> tuple:
                       label="found", max_steps=400, closed=came_back) for d in (-1, +1)]
     pts = runs[0].points[::-1] + runs[1].points[1:]
     rs = [p.r0 for p in pts]
-    folds = [{"r0": rs[i], "energy": float(pts[i].q["energy"])} for i in range(1, len(rs) - 1)
-             if (rs[i] - rs[i - 1]) * (rs[i + 1] - rs[i]) < 0]
+    # located on the parabola through the extremal point (0.7.0 gave the point itself:
+    # the four-bead curve's fold as 0.32222 where two shapes exist at 0.32235)
+    folds = [{"r0": f["r0"], "energy": f["energy"], "digits": f["digits"], "kind": f["kind"]}
+             for f in fold_estimates(pts)]
     energies = [float(p.q["energy"]) for p in pts]
     info = {"r0_range": [min(rs), max(rs)], "folds": folds,
             "ends": [{"kind": r.end["kind"], "r0": r.end["r0"], "message": r.end["message"]}
@@ -261,7 +289,7 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
     for r0 in r0s:
         unsolved: list = []
         known = traced_roots(bs, r0, unsolved)
-        starts = [nudged(r, size) for r in known for size in NUDGES] + carried
+        starts = starts_around(constraint, cs, known) + carried
         new = search_at(constraint, cs, r0, known, starts=starts)
         carried = new
         new_total += len(new)
@@ -305,4 +333,5 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
             "curves": found.info, "precision": "double"}
 
 
-__all__ = ["Root", "deflated_newton", "traced_roots", "nudged", "search_at", "search"]
+__all__ = ["Root", "deflated_newton", "traced_roots", "nudged", "on_standard_nodes",
+           "starts_around", "search_at", "search"]

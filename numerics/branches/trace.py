@@ -185,7 +185,7 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
     pts = bs.all_points
     offset = 0
     for ci, curve in enumerate(bs.curves):
-        for f in _folds(curve):
+        for f in fold_estimates(curve):
             bs.folds.append(dict(f, index=f["index"] + offset, curve=ci))
         for e in find_events(curve, constraint, neck_threshold):
             bs.events.append(dict(e, index=e["index"] + offset, curve=ci))
@@ -250,7 +250,27 @@ def _arclength(pts):
     return s
 
 
-def _folds(pts):
+def _extremum(s, r, near):
+    """(s*, r(s*)) of the polynomial through the points (s, r) (degree len - 1) at its
+    stationary point nearest ``near``; None if it has none."""
+    coef = np.polyfit(s, r, len(s) - 1)
+    roots = [z.real for z in np.roots(np.polyder(coef)) if abs(z.imag) < 1e-12]
+    if not roots:
+        return None
+    s_star = min(roots, key=lambda z: abs(z - near))
+    return s_star, float(np.polyval(coef, s_star))
+
+
+FOLD_MAX_DIGITS = 8.0  # the double-precision trace converges to ~1e-10
+
+
+def fold_estimates(pts) -> list:
+    """The folds of a traced curve: each extremum of r0 over the points, located on the
+    parabola through the extremal point and its neighbours, in arclength.  ``digits``:
+    the digits that estimate has, from its difference with the cubics through one more
+    point on either side (the interpolation's next term), less half a digit; at most
+    FOLD_MAX_DIGITS.  (0.7.0 claimed 4 everywhere: at c_s = 2.825, fixed area, a fold so
+    labelled was 1e-4 from its refinement.)"""
     rs = [p.r0 for p in pts]
     s = _arclength(pts)
     folds = []
@@ -258,15 +278,23 @@ def _folds(pts):
         if (rs[i] - rs[i - 1]) * (rs[i + 1] - rs[i]) < 0:
             a, b, c = np.polyfit(s[i - 1:i + 2], rs[i - 1:i + 2], 2)
             s_star = -b / (2 * a)
+            r_star = float(np.polyval([a, b, c], s_star))
+            others = [_extremum(s[j:j + 4], rs[j:j + 4], s_star) for j in (i - 2, i - 1)
+                      if j >= 0 and j + 4 <= len(rs)]
+            spread = max([abs(o[1] - r_star) for o in others if o is not None] or
+                         [abs(rs[i] - r_star)])
+            scale = max(1.0, abs(r_star))
+            digits = FOLD_MAX_DIGITS if spread == 0 else min(
+                FOLD_MAX_DIGITS, -math.log10(spread / scale) - 0.5)
 
             def at(key, s_star=s_star, i=i):
                 coef = np.polyfit(s[i - 1:i + 2], [p.q[key] for p in pts[i - 1:i + 2]], 2)
                 return float(np.polyval(coef, s_star))
 
-            folds.append({"index": i, "r0": float(np.polyval([a, b, c], s_star)),
+            folds.append({"index": i, "r0": r_star,
                           "energy": at("energy"), "force": at("force"),
                           "kind": "minimum of r0" if a > 0 else "maximum of r0",
-                          "refined": False, "digits": 4.0})
+                          "refined": False, "digits": round(max(0.0, digits), 1)})
     return folds
 
 
