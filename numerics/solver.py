@@ -255,9 +255,13 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     profile = Profile(ctx, system, out.x, dps, out.evaluation.totals)
 
     ctx_out = working_context(dps)
+    below = ctx_out.mpf(10) ** -dps  # the absolute accuracy of an O(1) quantity
 
     def rnd(v):
-        return ctx_out.mpf(v)  # round to the requested digits
+        # round to the requested digits; a value below the absolute accuracy is zero at
+        # these digits (at r0 = 1 the force is 0, not the 1e-39 of the working precision)
+        v = ctx_out.mpf(v)
+        return ctx_out.zero if abs(v) < below else v
 
     res = Shape(
         constraint=constraint, cs=cs, r0=r0, dps=dps, working_dps=wp,

@@ -16,6 +16,7 @@ def test_generated_header_names_its_origin():
     assert "python -m derivations.generate_asymptotic" in gen.__doc__ and "SymPy" in gen.__doc__
 
 
+@pytest.mark.slow  # 35 s: SymPy regenerates the module (as the shape module's)
 def test_regenerate_and_compare():
     from derivations import generate_asymptotic
 

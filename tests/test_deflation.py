@@ -83,6 +83,7 @@ def test_deflation_rediscovers_the_branches_left_out(area3):
         assert abs(n.q["area"] - 1) < 1e-10
 
 
+@pytest.mark.slow  # 50 s; the four-bead test runs the search in the default set
 def test_branches_search_finds_the_isola(tmp_path, capsys):
     """Fixed area, c_s = 2.6, r0 = 0.5 (`ringvesicle branches --search-r0 0.5`): the traced
     curves have one shape there; deflation finds the two shapes of the isola, the lower

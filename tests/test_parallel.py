@@ -225,7 +225,9 @@ PROGRESS_LINE = r"^(ringvesicle \w+: )?\[\d+/\d+\] |^wrote "
 
 @needs_dask
 @pytest.mark.skipif(not os.path.isdir("/proc/self/task"), reason="needs Linux /proc")
-@pytest.mark.parametrize("command", sorted(CTRL_C_COMMANDS))
+@pytest.mark.parametrize("command", [
+    pytest.param(c, marks=pytest.mark.slow) if c == "reproduce" else c  # 14 s; sweep, phase
+    for c in sorted(CTRL_C_COMMANDS)])
 def test_ctrl_c_on_two_workers_exits_130_and_leaves_no_worker(tmp_path, command):
     """Ctrl-C as a terminal sends it, SIGINT to the whole process group (the cluster's
     worker processes too), once the command computes: exit status 130, one line (after

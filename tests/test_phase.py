@@ -56,6 +56,7 @@ def test_the_isola_is_counted_and_holds_the_lowest_energy_at_cs_2_6(area_map):
     assert set(n for r, n in zip(r0s, col["counts"]) if r < 0.38 or r > 1.15) == {1}
 
 
+@pytest.mark.slow  # 44 s
 def test_isola_energy_below_the_sphere_curve_at_working_precision():
     """The claim behind the label, checked at 20 and 30 digits: at c_s = 2.6, r0 = 0.5 the
     isola's lower shape has h_B = 0.1215164111940, the sphere's curve 0.1286533712324

@@ -174,3 +174,17 @@ def test_folded_branch_and_the_curve_to_max_constriction():
     assert "--branch max_constriction" in s.message  # the form a CLI user types
     s = solve("area", 3, "0.4", dps=20, check_digits=False, branch="max_constriction")
     assert s.success and s.residuals["force_agreement"] < 1e-18
+
+
+@pytest.mark.parametrize("constraint", ["area", "volume"])
+def test_zero_quantities_of_the_sphere_print_as_zero(constraint):
+    """At r0 = 1 the shape is the sphere: theta_ddot0 and the force are 0.  The solve's
+    working precision leaves ~1e-39 there; printed at dps 30 that was 30 digits of noise
+    (0.7.0: force 2.63081983509927975468611535744e-39).  Below the absolute accuracy
+    10^-dps a value is zero at the digits asked for; the multiplier is not touched."""
+    s = solve(constraint, "0.5", "1", dps=30, check_digits=False)
+    d = s.to_dict()
+    assert d["theta_ddot0"] == d["force"] == d["force_scaling"] == "0.0"
+    lam = d["mu"] if constraint == "area" else d["p"]
+    assert lam == ("0.375000000000000000000000000000" if constraint == "area"
+                   else "-0.750000000000000000000000000000")  # c_s (2 - c_s)/2, -c_s (2 - c_s)
