@@ -164,6 +164,19 @@ class _Parser:
         raise _Syntax(f"unexpected {value!r}")
 
 
+def _arithmetic(op, a, b):
+    """a op b for + - * / (Fractions, mpf or Decimal alike)."""
+    if op == "+":
+        return a + b
+    if op == "-":
+        return a - b
+    if op == "*":
+        return a * b
+    if b == 0:
+        raise ZeroDivisionError("division by zero")
+    return a / b
+
+
 def _rational(node):
     """The exact value of a node as a Fraction, or None where it is not rational."""
     kind = node[0]
@@ -177,16 +190,8 @@ def _rational(node):
     a, b = _rational(node[1]), _rational(node[2])
     if a is None or b is None:
         return None
-    if kind == "+":
-        return a + b
-    if kind == "-":
-        return a - b
-    if kind == "*":
-        return a * b
-    if kind == "/":
-        if b == 0:
-            raise ZeroDivisionError("division by zero")
-        return a / b
+    if kind != "^":
+        return _arithmetic(kind, a, b)
     # "^": exact only for an integer exponent
     if b.denominator != 1:
         return None
@@ -214,16 +219,8 @@ def _evaluate(node, ctx):
         a = _evaluate(node[1], ctx)
         return ctx.cbrt(a) if a >= 0 else -ctx.cbrt(-a)
     a, b = _evaluate(node[1], ctx), _evaluate(node[2], ctx)
-    if kind == "+":
-        return a + b
-    if kind == "-":
-        return a - b
-    if kind == "*":
-        return a * b
-    if kind == "/":
-        if b == 0:
-            raise ZeroDivisionError("division by zero")
-        return a / b
+    if kind != "^":
+        return _arithmetic(kind, a, b)
     if abs(b) > MAX_EXPONENT:
         raise _Syntax(f"exponent beyond +-{MAX_EXPONENT}")
     if a == 0 and b <= 0:
