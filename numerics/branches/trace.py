@@ -147,6 +147,8 @@ def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAUL
             end = {"kind": "closed_curve", "r0": r0,
                    "message": "the run came back round to its start"}
             break
+    if tr.branch_points:  # crossed at the smallest step: a branch point on this curve
+        end["branch_points"] = [float(v) for v in tr.branch_points]
     return Branch(constraint, cs, label, direction, pts, end)
 
 
@@ -201,6 +203,12 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
             e["digits"] = closure_digits(b.points)
             e["neck_radius"] = b.end["neck_radius"]
         bs.events.append(e)
+        for r in b.end.get("branch_points", ()):
+            bs.events.append({
+                "kind": "branch_point", "r0": r, "run": e["run"], "refined": False,
+                "digits": 4.0, "message": "the orientation of the continuation changed at "
+                "its smallest step: a branch point on the curve, crossed (the other curve "
+                "through it is not followed)"})
     bs.crossings = _crossings(pts, bs.pieces)
     for c in bs.crossings:
         for i, r_close, r_open in gaps(pts, neck_threshold):
