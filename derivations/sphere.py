@@ -110,8 +110,8 @@ def figure(path) -> None:
             es, ratio = [], []
             for e in EPS_FIGURE:
                 for sign in (1, -1):
-                    s = solve(c, cs, repr(1 + sign * float(e)), 15, check_digits=False,
-                              throw=False)
+                    r0 = f"1{'+' if sign > 0 else '-'}{e}"  # exact: 1 +- eps, no double
+                    s = solve(c, cs, r0, 15, check_digits=False, throw=False)
                     if s.success:
                         es.append(sign * float(e))
                         ratio.append(float(s.force) / (sign * float(e)))

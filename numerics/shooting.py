@@ -268,8 +268,13 @@ class ShootingSystem:
     def __init__(self, backend, constraint, cs, r0, layout: Layout):
         self.b = backend
         self.constraint = constraint
-        self.params = pb.Params(constraint, backend.num(cs))
-        self.r0 = backend.num(r0)
+        # an exact input (ExactReal) at the backend's precision, every digit (a float
+        # backend takes its double view)
+        at = getattr(backend, "ctx", None)
+        self.params = pb.Params(constraint, cs.at(at) if at is not None and isinstance(
+            cs, pb.ExactReal) else backend.num(cs))
+        self.r0 = r0.at(at) if at is not None and isinstance(r0, pb.ExactReal) else \
+            backend.num(r0)
         self.layout = layout
         self.i_constraint = pb.I_A if constraint == "area" else pb.I_V
         self.n = N_HEAD + 4 * layout.n_interior

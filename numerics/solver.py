@@ -188,7 +188,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     else:
         cont = co.follow_max_constriction(constraint, csf, r0f, progress=along)
         notes.append("on the curve that reaches r0 -> 0 (continued in c_s at fixed r0 from "
-                     f"c_s = {min(csf, co.CS_SIMPLE):g})")
+                     f"c_s = {csf if csf <= co.CS_SIMPLE else co.CS_SIMPLE})")
     if not cont.success:
         if branch == "sphere" and cont.folds and r0f < 1:
             cont.message += ("; the curve that reaches r0 -> 0 is the branch "
@@ -264,7 +264,8 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         return ctx_out.zero if abs(v) < below else v
 
     res = Shape(
-        constraint=constraint, cs=cs, r0=r0, dps=dps, working_dps=wp,
+        constraint=constraint, cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0),
+        dps=dps, working_dps=wp,
         theta_dot0=rnd(q["theta_dot0"]), theta_ddot0=rnd(q["theta_ddot0"]),
         mu=rnd(q["mu"]), p=rnd(q["p"]), ell_p=rnd(q["ell_p"]), area=rnd(q["area"]),
         volume=rnd(q["volume"]), total_mean_curvature=rnd(q["total_mean_curvature"]),
@@ -285,7 +286,7 @@ def _residual_checks(ctx, q, dps, wp, r0):
     eps = ctx.mpf(10) ** (-dps)
     fscale = max(1, abs(q["force"]))
     # the scaling relation divides global quantities by r0
-    f_tol = eps * fscale * max(1, 1 / ctx.mpf(r0)) * 10
+    f_tol = eps * fscale * max(1, 1 / exact_value(ctx, r0)) * 10
     return {
         "matching": (abs(q["matching_residual"]), eps),
         "constraint": (abs(q["constraint_residual"]), eps),
@@ -298,7 +299,8 @@ def _residual_checks(ctx, q, dps, wp, r0):
 def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw, branch="sphere"):
     nan = mpmath.mpf("nan")
     res = Shape(
-        constraint=constraint, cs=cs, r0=r0, dps=dps, working_dps=wp, theta_dot0=nan,
+        constraint=constraint, cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0),
+        dps=dps, working_dps=wp, theta_dot0=nan,
         theta_ddot0=nan, mu=nan, p=nan, ell_p=nan, area=nan, volume=nan,
         total_mean_curvature=nan, energy=nan, force=nan, force_scaling=nan, z_pole=nan,
         c_pole=nan, residuals={}, correct_digits=0.0, seconds=time.perf_counter() - t_start,

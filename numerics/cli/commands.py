@@ -382,7 +382,7 @@ def _cmd_folds(ns) -> int:
     if ns.json:
         print(json.dumps(data, indent=1))
         return 0
-    print(f"constraint {data['constraint']}, cs = {data['cs']:g}, c_s range "
+    print(f"constraint {data['constraint']}, cs = {data['cs']}, c_s range "
           f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
     print("folds at cs:" + ("" if data["folds"] else " none"))
     for f in data["folds"]:

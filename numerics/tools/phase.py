@@ -278,7 +278,8 @@ def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress,
     # the folds of the fold curves at the paper's table columns inside the range
     paper = [{"cs": cs, "folds": sorted(s[0] for s in _crossings_of(curves, cs, constraint))}
              for cs in PAPER_COLUMNS[constraint] if lo <= cs <= hi]
-    return {"constraint": constraint, "cs": grid, "r0": r0s, "columns": columns,
+    return {"constraint": constraint, "cs_from": str(lo), "cs_to": str(hi), "cs": grid,
+            "r0": r0s, "columns": columns,
             "paper_columns": paper,
             "failed_columns": failed, "labels": labels,
             "fold_curves": [c.to_json() for c in curves],

@@ -37,7 +37,9 @@ NOTE_SEPARATOR = " | "
 
 
 def point_key(constraint, cs, r0, dps, check, branch="sphere") -> str:
-    return cache.key("sweep point", {"constraint": constraint, "cs": str(cs), "r0": str(r0),
+    return cache.key("sweep point", {"constraint": constraint,
+                                     "cs": pb.exact_real("cs", cs).key,
+                                     "r0": pb.exact_real("r0", r0).key,
                                      "dps": dps, "check": bool(check), "branch": branch})
 
 
@@ -152,7 +154,8 @@ def _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where, progr
         if outcome.ok:
             rows[r0] = outcome.value
         else:  # an exception in the solve itself (not a non-convergence): say so in the row
-            rows[r0] = {"constraint": constraint, "cs": str(cs), "r0": r0, "dps": dps,
+            rows[r0] = {"constraint": constraint, "cs": str(pb.exact_real("cs", cs)),
+                        "r0": r0, "dps": dps,
                         "converged": False, "status": "error", "message": outcome.error,
                         "notes": [f"the point's task failed: {outcome.error}"]}
         done[0] += 1
