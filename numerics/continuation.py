@@ -64,8 +64,10 @@ BASE_FRACTIONS = (0.4, 0.75)
 MIN_TANGENT_COSINE = 0.7
 # The corrector's distance from the secant prediction per unit step (arclength weights):
 # about curvature x step / 2 on a smooth curve; a point beyond this is rejected (shorter
-# steps, the exact tangent): the corrector went far, often to another curve (fixed area,
-# c_s = 2.729: from the sphere's curve onto the isola at r0 ~ 0.39, dist 0.53).
+# steps, the exact tangent): the corrector went far, perhaps to another curve (jumps near
+# branch points are caught by the orientation, ``accept``).  Costs ordinary traces 15-40 %
+# in refused steps; at 0.6, fixed area c_s = 3 did not finish in 10 minutes (not
+# understood yet: a loop of refusals near the closing neck?).
 MAX_CORRECTOR_DISTANCE = 0.35
 # A change of orientation that persists down to this step is a branch point crossed.
 BRANCH_POINT_DS = 1e-5

@@ -109,6 +109,7 @@ def test_curves_and_events_at_cs_3(area_cs3):
     assert any(e["curve"] == 1 for e in zeros)  # where the neck leaves the equator
 
 
+@pytest.mark.slow  # 22 s
 def test_folds_agree_across_precisions(area_cs3):
     """The maximum of r0 refined at dps 30 agrees with dps 15 to 15 digits."""
     f = max(area_cs3.folds, key=lambda f: float(f["r0"]))
@@ -271,7 +272,7 @@ def test_closure_digits_come_from_the_last_decade_of_the_neck_radius():
     assert closure_digits(pts[-2:]) == 2.0  # no decade traced: no claim beyond 2 digits
 
 
-@pytest.mark.parametrize("cs", ["2.729", "2.7301"])
+@pytest.mark.parametrize("cs", ["2.729", pytest.param("2.7301", marks=pytest.mark.slow)])
 def test_the_sphere_curve_does_not_jump_onto_the_isola(cs):
     """Fixed area, just below the branch point c_s = 2.7301345 where the isola touches the
     sphere's curve: the sphere's curve passes within less than a step of the isola near

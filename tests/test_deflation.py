@@ -83,7 +83,7 @@ def test_deflation_rediscovers_the_branches_left_out(area3):
         assert abs(n.q["area"] - 1) < 1e-10
 
 
-@pytest.mark.slow  # 50 s; the four-bead test runs the search in the default set
+@pytest.mark.slow  # 50 s; test_deflation_rediscovers_the_branches_left_out stays in the default set
 def test_branches_search_finds_the_isola(tmp_path, capsys):
     """Fixed area, c_s = 2.6, r0 = 0.5 (`ringvesicle branches --search-r0 0.5`): the traced
     curves have one shape there; deflation finds the two shapes of the isola, the lower
@@ -106,6 +106,7 @@ def test_branches_search_finds_the_isola(tmp_path, capsys):
     assert data["search"]["summary"].startswith("2 shape(s) on none of the traced curves")
 
 
+@pytest.mark.slow  # 38 s
 def test_the_four_bead_curve_joins_at_the_fold_curves_branch_point(tmp_path):
     """Fixed volume, c_s = 2^(4/3), r0 = 0.325: deflation finds two shapes on none of the
     traced curves (one curve, from r0 -> 0 to a fold and back).  Its fold, continued in

@@ -85,6 +85,7 @@ def _png_ok(path):
     assert float(np.std(img[..., :3])) > 0.01, f"{path} is blank"
 
 
+@pytest.mark.slow  # 88 s; test_parallel runs the quick reproduction too
 def test_quick_reproduction_writes_every_file_of_its_index(tmp_path):
     """The CI form of the reproduction: every file the index names exists, every PNG
     is a real image, the disc-rim data agree with the disc-limit theory, and a rerun

@@ -83,6 +83,7 @@ def volume243():
     return branches.trace_branches("volume", "2^(4/3)", refine=False)
 
 
+@pytest.mark.slow  # 33 s
 def test_central_contact_and_crossing_see_every_digit_of_an_expression_cs(volume243):
     """Fixed volume, c_s = 2^(4/3) given as the expression: the central self-contact
     r^v_02 and the energy crossing, refined at the working precision, move with c_s
