@@ -22,8 +22,6 @@ from . import linear
 from . import problem as pb
 from . import shooting as sh
 
-_DEBUG = __import__("os").environ.get("RV_DEBUG") == "1"
-
 
 def eta_of_r0(r0: float, side: int) -> float:
     if side < 0:
@@ -103,6 +101,21 @@ def fractions_for(x, constraint, base=BASE_FRACTIONS, digits=FLOAT_GROWTH_DIGITS
         ladder = int(math.ceil(ladder * 1.5))
     k = ladder
     return tuple((j + 1) / (k + 2) for j in range(k + 1))
+
+
+# The nodes move when the last one is this far (relative) from its fraction of ell_p.
+RELAYOUT_DRIFT = 0.08
+
+
+def relayout_wanted(layout: sh.Layout, x, constraint, fractions=BASE_FRACTIONS):
+    """The node fractions to move to (``relayout``), or None while ``layout`` still fits
+    the shape x: the node count is right and the last node within RELAYOUT_DRIFT of
+    its fraction of ell_p."""
+    want = fractions_for(x, constraint, fractions)
+    if len(want) != len(layout.nodes) or abs(
+            layout.nodes[-1] / (want[-1] * float(x[4])) - 1) > RELAYOUT_DRIFT:
+        return want
+    return None
 
 
 def sphere_start(constraint, cs, fractions):
@@ -385,8 +398,6 @@ class Tracker:
         self.tangent_is_exact = False
         self.y_before = self.y
         self.y = y_new
-        if _DEBUG:
-            print("step", self.value, self.ds, self.last_iterations, len(self.layout.nodes))
         its = self.last_iterations
         if its <= 5:
             self.ds = min(self.ds * 1.6, self.ds_max)
@@ -397,10 +408,8 @@ class Tracker:
     def maybe_relayout(self):
         """Keep the nodes at their fractions of ell_p when ell_p has moved, and add
         nodes when the membrane gets stiff (restarts with a natural step)."""
-        ell_p = float(self.y[4])
-        want = fractions_for(self.y[:-1], self.constraint, self.fractions)
-        if len(want) != len(self.layout.nodes) or abs(
-                self.layout.nodes[-1] / (want[-1] * ell_p) - 1) > 0.08:
+        want = relayout_wanted(self.layout, self.y[:-1], self.constraint, self.fractions)
+        if want is not None:
             old = self.layout
             xn, self.layout = relayout(self.system(self.y[-1], old), list(self.y[:-1]), want)
             self.direction = float(np.sign(self.tangent[-1])) or self.direction
@@ -483,49 +492,112 @@ def follow_cs(constraint, r0, cs_from, cs_to, x, layout, *, fractions=BASE_FRACT
                    "continuation in c_s could not start")
 
 
+@dataclass
+class Ending:
+    """Why a ``Walk`` stopped.
+
+    ``kind``: "stalled" (the step fell below its minimum; ``rejected``: after a point
+    the tracker refused, else after a corrector that failed), "error" (one of the
+    exceptions the walk was told to catch, ``message`` its text), "steps" (the step
+    limit) or "reached" (a proposal crossed the target, and ``x`` is the solution there).
+    """
+
+    kind: str
+    message: str = ""
+    rejected: bool = False
+    x: list | None = None
+
+
+class Walk:
+    """The continuation loop: every curve followed in double precision runs on it (the
+    sphere's curve to a requested r0, the continuation in c_s, the traced branches, the
+    limit-shape families).
+
+    Iterating yields the tracker after each accepted point (``tracker.y``); the nodes
+    are moved (``Tracker.maybe_relayout``) when the next point is asked for, so a
+    consumer sees each point on the layout it was computed on, and stops by leaving
+    the loop (its own stop conditions, ``numerics.branches.stops``).  When the loop
+    ends by itself, ``ending`` says why.  ``target``: a chart value; a proposal that
+    crosses it ends the walk with the solution there (Newton at fixed parameter from
+    the linear interpolant; if that fails the step is halved and the walk goes on).
+    ``errors``: exception types that end the walk (kind "error") instead of
+    propagating.  The design follows BifurcationKit's ``ContIterable`` (the iterator
+    over continuation states, with events and stops outside the stepping).
+    """
+
+    def __init__(self, tracker: Tracker, max_steps: int, *, target=None, errors=()):
+        self.tracker, self.max_steps, self.target = tracker, max_steps, target
+        self.errors = tuple(errors)
+        self.steps = 0
+        self.ending = Ending("steps", f"{max_steps} steps taken")
+
+    def _crosses(self, y_new, eta_t) -> bool:
+        e0, e1 = self.tracker.y[-1], y_new[-1]
+        return (e0 - eta_t) * (e1 - eta_t) <= 0
+
+    def _solve_at(self, y_new, eta_t):
+        """The solution at eta_t between the current point and y_new, or None."""
+        tr = self.tracker
+        e0, e1 = tr.y[-1], y_new[-1]
+        t = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
+        out = tr.natural(list((1 - t) * tr.y[:-1] + t * y_new[:-1]), eta_t)
+        return [float(v) for v in out.x] if out.converged else None
+
+    def __iter__(self):
+        tr = self.tracker
+        eta_t = None if self.target is None else tr.chart.eta(self.target)
+        while self.steps < self.max_steps:
+            self.steps += 1
+            try:
+                y_new = tr.propose()
+                if y_new is not None and eta_t is not None and self._crosses(y_new, eta_t):
+                    x = self._solve_at(y_new, eta_t)
+                    if x is not None:
+                        self.ending = Ending("reached", x=x)
+                        return
+                    tr.ds /= 2
+                    continue
+                accepted = y_new is not None and tr.accept(y_new)
+            except self.errors as exc:
+                self.ending = Ending("error", str(exc))
+                return
+            if not accepted:
+                if not tr.shrink():
+                    self.ending = Ending("stalled", tr.message, rejected=y_new is not None)
+                    return
+                continue
+            yield tr
+            tr.maybe_relayout()
+
+
 def _follow(tr: Tracker, target, max_steps, progress, out_of_range, no_start):
     """Step ``tr`` to the first passage through chart value ``target``."""
-    eta_t = tr.chart.eta(target)
     path = [(tr.value, [float(v) for v in tr.y[:-1]])]
     layouts = [tr.layout]
-    steps = 0
-    while steps < max_steps:
-        steps += 1
-        y_new = tr.propose()
-        if y_new is None:
-            if not tr.shrink():
-                msg = no_start if tr.tangent is None and len(path) == 1 else tr.message
-                if tr.fold_values:
-                    msg += ", after turning at " + ", ".join(
-                        f"{v:.6g}" for v in tr.fold_values)
-                return ContinuationOutcome(False, msg, None, tr.folds, steps, path, layouts)
-            continue
-        # crossed the target?
-        e0, e1 = tr.y[-1], y_new[-1]
-        if (e0 - eta_t) * (e1 - eta_t) <= 0:
-            t = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
-            x_guess = list((1 - t) * tr.y[:-1] + t * y_new[:-1])
-            out = tr.natural(x_guess, eta_t)
-            if out.converged:
-                xf = [float(v) for v in out.x]
-                path.append((target, xf))
-                layouts.append(tr.layout)
-                return ContinuationOutcome(True, "reached", ContinuationPoint(
-                    target, xf, tr.layout), tr.folds, steps, path, layouts)
-            tr.ds /= 2
-            continue
-        if not tr.accept(y_new):
-            if not tr.shrink():  # the corrector ran away: reject the point
-                return ContinuationOutcome(False, "continuation diverged", None, tr.folds,
-                                           steps, path, layouts)
-            continue
+    walk = Walk(tr, max_steps, target=target)
+
+    def outcome(success, message, point=None):
+        return ContinuationOutcome(success, message, point, tr.folds, walk.steps, path,
+                                   layouts)
+
+    for _ in walk:
         path.append((tr.value, [float(v) for v in tr.y[:-1]]))
         layouts.append(tr.layout)
         if progress:
             progress(tr.value)
-        tr.maybe_relayout()
         why = out_of_range(tr)
         if why:
-            return ContinuationOutcome(False, why, None, tr.folds, steps, path, layouts)
-    return ContinuationOutcome(False, "branch did not reach the target (step limit)", None,
-                               tr.folds, steps, path, layouts)
+            return outcome(False, why)
+    end = walk.ending
+    if end.kind == "reached":
+        path.append((target, end.x))
+        layouts.append(tr.layout)
+        return outcome(True, "reached", ContinuationPoint(target, end.x, tr.layout))
+    if end.kind == "steps":
+        return outcome(False, "branch did not reach the target (step limit)")
+    if end.rejected:  # the corrector ran away: the point was rejected
+        return outcome(False, "continuation diverged")
+    msg = no_start if tr.tangent is None and len(path) == 1 else end.message
+    if tr.fold_values:
+        msg += ", after turning at " + ", ".join(f"{v:.6g}" for v in tr.fold_values)
+    return outcome(False, msg)

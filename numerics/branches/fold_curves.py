@@ -216,8 +216,8 @@ def follow_fold(constraint, start: FoldPoint, direction: float, *, cs_min=-2.0, 
         if refining == 0:
             ds = min(ds_max, ds * (1.5 if its <= 3 else 1.0))
         # keep the nodes at their fractions of ell_p (a fold curve can go far)
-        want = co.fractions_for(z[:n], constraint)
-        if len(want) != len(layout.nodes) or abs(layout.nodes[-1] / (want[-1] * z[4]) - 1) > 0.08:
+        want = co.relayout_wanted(layout, z[:n], constraint)
+        if want is not None:
             system = sh.ShootingSystem(ext.backend, constraint, float(z[n + 1]), float(z[n]),
                                        layout)
             xn, layout = co.relayout(system, list(z[:n]), want)

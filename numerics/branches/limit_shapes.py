@@ -46,6 +46,7 @@ from .. import shooting as sh
 from .. import solver as sv
 from . import points as br
 from . import refine as rf
+from . import stops as st
 
 
 def _fn():
@@ -230,49 +231,19 @@ def trace_family(constraint, cs, start_run: str, point: dict, direction: int, *,
     chart = co.Chart("r0", cs=cs, side=-1)
     tr = LimitTracker(constraint, chart, x, layout, chart.eta(r_start), float(direction),
                       ds_max=ds_max, root=root)
-    fam.points.append(br.BranchPoint(r_start, list(x), layout,
-                                     quantities(constraint, cs, r_start, x, layout, root)))
-    sign0 = None
-    fam.end = {"kind": "step_limit", "r0": r_start, "message": f"{max_steps} steps taken"}
-    for _ in range(max_steps):
-        try:
-            y_new = tr.propose()
-            ok = y_new is not None and tr.accept(y_new)
-        except ArithmeticError as exc:
-            fam.end = {"kind": "stalled", "r0": fam.points[-1].r0,
-                       "message": f"no free sphere or integration failed: {exc}"}
-            break
-        if not ok:
-            if not tr.shrink():
-                fam.end = {"kind": "stalled", "r0": fam.points[-1].r0, "message": tr.message}
-                break
-            continue
-        r0 = tr.value
-        xs = [float(v) for v in tr.y[:-1]]
-        try:
-            q = quantities(constraint, cs, r0, xs, tr.layout, root)
-        except ArithmeticError as exc:
-            fam.end = {"kind": "stalled", "r0": r0, "message": f"evaluation failed: {exc}"}
-            break
-        fam.points.append(br.BranchPoint(r0, xs, tr.layout, q))
-        tr.maybe_relayout()
-        kiss = q["kissing"]
-        if sign0 is None and abs(kiss) > 1e-3:
-            sign0 = math.copysign(1.0, kiss)
-        elif sign0 is not None and kiss * sign0 < 0:
-            fam.end = {"kind": "kissing", "r0": r0,
-                       "message": "the kissing condition holds again: another smooth branch "
-                                  "ends here"}
-            break
-        if constraint == "volume" and q["z_neck"] < 0:
-            fam.end = {"kind": "self_contact", "r0": r0,
-                       "message": "the central pole crossed the equatorial plane: the necks "
-                                  "touch (self-contact passed)"}
-            break
-        if not (br.DEFAULT_R_MIN < r0 < (pb.SQRT2 if constraint == "area" else
-                                          pb.MAX_R0_VOLUME)):
-            fam.end = {"kind": "range", "r0": r0, "message": "r0 left the range"}
-            break
+    first = br.BranchPoint(r_start, list(x), layout,
+                           quantities(constraint, cs, r_start, x, layout, root))
+    stops = [st.Kissing()]
+    if constraint == "volume":
+        stops.append(st.NecksTouch())
+    stops.append(st.LeavesRange(br.DEFAULT_R_MIN, pb.SQRT2 if constraint == "area" else
+                                pb.MAX_R0_VOLUME, "r0 left the range"))
+    fam.points, fam.end = st.follow_points(
+        tr, first, lambda r0, xs, lay: quantities(constraint, cs, r0, xs, lay, root), stops,
+        max_steps=max_steps, errors=(ArithmeticError,),
+        error_message="no free sphere or integration failed: ",
+        stalled=lambda pts, ending: {"kind": "stalled", "r0": pts[-1].r0,
+                                     "message": ending.message})
     return fam
 
 

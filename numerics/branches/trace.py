@@ -49,6 +49,7 @@ from .. import continuation as co
 from .. import problem as pb
 from .. import shooting as sh
 from . import refine as rf
+from . import stops as st
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -97,56 +98,29 @@ def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAUL
     chart = co.Chart("r0", cs=cs, side=-1)
     tr = co.Tracker(constraint, chart, x, layout, chart.eta(r_start), float(direction),
                     ds_max=ds_max)
-    pts = [BranchPoint(r_start, list(x), layout,
-                       point_quantities(constraint, cs, r_start, x, layout))]
-    end = {"kind": "step_limit", "r0": r_start, "message": f"{max_steps} steps taken"}
-    for _ in range(max_steps):
-        y_new = tr.propose()
-        if y_new is None or not tr.accept(y_new):
-            if not tr.shrink():
-                r_here, neck_here = pts[-1].r0, pts[-1].q["neck_radius"]
-                if neck_here < neck_threshold:
-                    end = {"kind": "neck_closes", "r0": r_here, "neck_radius": neck_here,
-                           "message": f"the neck radius falls to {neck_here:.3g} as r0 -> "
-                           f"{r_here:.7g}: the smooth branch ends where the neck pinches off"}
-                else:
-                    end = {"kind": "stalled", "r0": r_here,
-                           "message": tr.message + f"; neck radius {neck_here:.3g}"}
-                break
-            continue
-        r0 = tr.value
-        xs = [float(v) for v in tr.y[:-1]]
-        try:
-            q = point_quantities(constraint, cs, r0, xs, tr.layout)
-        except ArithmeticError as exc:
-            end = {"kind": "stalled", "r0": r0, "message": f"evaluation failed: {exc}"}
-            break
-        pts.append(BranchPoint(r0, xs, tr.layout, q))
-        if progress:
-            progress(r0)
-        tr.maybe_relayout()
-        if r0 < r_min:
-            end = {"kind": "max_constriction", "r0": r0,
-                   "message": f"r0 < {r_min:g}: the limit r0 -> 0 is reached"}
-            break
-        if constraint == "area" and pb.SQRT2 - r0 < disc_gap:
-            end = {"kind": "disc_limit", "r0": r0,
-                   "message": f"sqrt(2) - r0 < {disc_gap:g}: the disc limit is reached"}
-            break
-        if constraint == "volume" and q["z_contact"] < 0 < pts[-2].q["z_contact"]:
-            where = "the poles have" if q["z_contact"] == q["z_pole"] else \
-                "the central region has"
-            end = {"kind": "self_contact", "r0": r0,
-                   "message": f"z < 0: {where} crossed the equatorial plane (self-contact "
-                   "passed)"}
-            break
-        if constraint == "volume" and r0 > pb.MAX_R0_VOLUME:
-            end = {"kind": "range", "r0": r0, "message": f"r0 > {pb.MAX_R0_VOLUME:g}"}
-            break
-        if closed is not None and closed(pts):
-            end = {"kind": "closed_curve", "r0": r0,
-                   "message": "the run came back round to its start"}
-            break
+    first = BranchPoint(r_start, list(x), layout,
+                        point_quantities(constraint, cs, r_start, x, layout))
+    stops = [st.MaxConstriction(r_min)]
+    if constraint == "area":
+        stops.append(st.DiscLimit(disc_gap))
+    else:
+        stops += [st.SelfContactPassed(),
+                  st.LeavesRange(-math.inf, pb.MAX_R0_VOLUME, f"r0 > {pb.MAX_R0_VOLUME:g}")]
+    if closed is not None:
+        stops.append(st.ComesBackRound(closed))
+
+    def stalled(pts, ending):
+        r_here, neck_here = pts[-1].r0, pts[-1].q["neck_radius"]
+        if neck_here < neck_threshold:
+            return {"kind": "neck_closes", "r0": r_here, "neck_radius": neck_here,
+                    "message": f"the neck radius falls to {neck_here:.3g} as r0 -> "
+                    f"{r_here:.7g}: the smooth branch ends where the neck pinches off"}
+        return {"kind": "stalled", "r0": r_here,
+                "message": ending.message + f"; neck radius {neck_here:.3g}"}
+
+    pts, end = st.follow_points(
+        tr, first, lambda r0, xs, lay: point_quantities(constraint, cs, r0, xs, lay), stops,
+        max_steps=max_steps, stalled=stalled, progress=progress)
     if tr.branch_points:  # crossed at the smallest step: a branch point on this curve
         end["branch_points"] = [float(v) for v in tr.branch_points]
     return Branch(constraint, cs, label, direction, pts, end)
