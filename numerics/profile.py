@@ -65,26 +65,36 @@ class Profile:
     """Dense profile: the state (integrals from the equator) at any ell in [0, ell_p]."""
 
     def __init__(self, ctx, system, x, dps, totals):
+        # the dense integrations run on first use (a solve that is only printed needs
+        # none of them: 0.25 s of a 1.8 s profiled 30-digit solve)
         self.ctx, self.dps = ctx, dps
         self.system = system
         self.x = x
         self.cs = system.params.cs
         self.r0 = system.r0
-        self.segments = []
-        offset = [ctx.zero] * len(STATE_FIELDS)
-        bounds = [ctx.zero] + [ctx.mpf(v) for v in system.layout.nodes]
-        for j, key in enumerate(system.segment_keys()[:-1]):
-            y, seg = system.run_segment(key, x, dense=True)
-            self.segments.append((bounds[j], bounds[j + 1], seg, list(offset)))
-            offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
-        y, seg = system.run_segment("pole", x, dense=True)
-        self.pole_seg = seg
         self.ell_p = x[4]
         self.s0 = ctx.mpf(system.layout.s0)
-        self.coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
-        self.ell_K = bounds[-1]
+        self.ell_K = ctx.mpf(system.layout.nodes[-1])
         # integrals at the pole (from the converged evaluation, not recomputed)
         self.pole_totals = [totals.get(i, ctx.zero) for i in range(len(STATE_FIELDS))]
+        self._dense = None
+
+    def _segments(self):
+        """(interior segments [(lo, hi, dense, offsets)], the pole segment's dense
+        solution, the pole series' coefficients), integrated once."""
+        if self._dense is None:
+            ctx, system, x = self.ctx, self.system, self.x
+            segments = []
+            offset = [ctx.zero] * len(STATE_FIELDS)
+            bounds = [ctx.zero] + [ctx.mpf(v) for v in system.layout.nodes]
+            for j, key in enumerate(system.segment_keys()[:-1]):
+                y, seg = system.run_segment(key, x, dense=True)
+                segments.append((bounds[j], bounds[j + 1], seg, list(offset)))
+                offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
+            _y, pole_seg = system.run_segment("pole", x, dense=True)
+            coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
+            self._dense = (segments, pole_seg, coefs)
+        return self._dense
 
     def _ell(self, ell):
         """ell as a number of the working precision: a float or a string is read as the
@@ -108,7 +118,8 @@ class Profile:
         if ell == 0:  # the ring: its boundary values, not an interpolant's (r = r0, z = 0)
             y = pb.equator_state(self.ctx.mpf, self.r0, self.x[0], self.x[1], self.ctx.pi / 2)
             return ProfileState(*y)
-        for lo, hi, seg, off in self.segments:
+        segments, pole_seg, coefs = self._segments()
+        for lo, hi, seg, off in segments:
             if lo <= ell <= hi:
                 y = seg(ell)
                 return ProfileState(*[y[i] + off[i] if i not in pb.DYNAMIC else y[i]
@@ -116,9 +127,9 @@ class Profile:
         # pole side: integrals relative to the pole, shift by the totals; at ell = ell_p
         # the series' constant terms, the boundary values r = 0, Theta = pi exactly
         if ell >= self.ell_p - self.s0:
-            y = pb.pole_state(self.coefs, self.ell_p - ell, self.ctx.pi)
+            y = pb.pole_state(coefs, self.ell_p - ell, self.ctx.pi)
         else:
-            y = self.pole_seg(ell)
+            y = pole_seg(ell)
         tot = self.pole_totals
         return ProfileState(*[y[i] + tot[i] if i not in pb.DYNAMIC else y[i]
                               for i in range(len(y))])
