@@ -10,7 +10,7 @@ curve (``numerics.branches.traced_json``): the curve is cut into pieces on which
 r0 is monotone, counted from the start of a run (``"sphere -"``, the run from the
 sphere towards smaller r0 first; ``"sphere +"``; ``"max_constriction +"``, the
 curve from r0 -> 0 upwards).  The two trace points bracketing r0 on that piece
-give the start of a double-precision Newton solve at r0 (``shooting.newton``).
+give the start of a double-precision Newton solve at r0 (``newton.newton``).
 """
 
 from __future__ import annotations
@@ -21,7 +21,9 @@ import numpy as np
 
 from asymptotics import _generated_asymptotic as gen
 from asymptotics.predict import _mc, neck_profile, numpy_functions, predict
+from numerics import backends as bk
 from numerics import branches, solve
+from numerics import newton as nt
 from numerics import problem as pb
 from numerics import shooting as sh
 from numerics.branches import limit_shapes as ls
@@ -47,7 +49,7 @@ def meridian(constraint, cs, r0, x, layout, samples=SAMPLES) -> dict:
     Energy density: (k - c_s)^2 / 2, the bending energy per unit area in units of
     k_B / R_S^2 (Eq. eq:HBscl).
     """
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, layout)
     keys = system.segment_keys()
     runs = {k: system.run_segment(k, x, dense=True) for k in keys}
     shift, parts = 0.0, []
@@ -152,7 +154,7 @@ def shape_on_piece(constraint, cs, trace, run, piece, r0) -> dict:
 
     try:
         x, layout = branches.solve_between(
-            lambda r, L: sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, L), seq,
+            lambda r, L: sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r, L), seq,
             float(r0), tol_digits=11)
     except ArithmeticError as exc:
         return {"r0": float(r0), "computed": False,
@@ -169,8 +171,8 @@ def shape_at_marker(constraint, cs, trace, marker) -> dict:
     p = pts[marker["index"]]
     if not marker.get("fold", True):
         layout = sh.Layout(tuple(p["nodes"]), p["s0"])
-        system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, marker["r0"], layout)
-        out = sh.newton(system, p["x"], tol_digits=11)
+        system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, marker["r0"], layout)
+        out = nt.newton(system, p["x"], tol_digits=11)
         if out.converged:
             x = [float(v) for v in out.x]
             return {"r0": marker["r0"], "computed": True, "marker": marker["name"],
@@ -251,7 +253,7 @@ def limit_shape_at(constraint, cs, trace, r0) -> dict | None:
         if min(rs) <= r0 <= max(rs):
             q = ls.family_at(fam, r0)
             x, layout = branches.solve_between(
-                lambda r, L, root=fam.root: ls.LimitSystem(sh.FloatBackend(), constraint, cs, r,
+                lambda r, L, root=fam.root: ls.LimitSystem(bk.FloatBackend(), constraint, cs, r,
                                                            L, root), fam.points, r0)
             m = meridian(constraint, cs, float(r0), x, layout)
             R = q["sphere_radius"]

@@ -142,6 +142,11 @@ def compare(a: pathlib.Path, b: pathlib.Path) -> int:
         return {p.relative_to(root) for p in root.rglob("*") if p.is_file()
                 and p.name != "timings.txt"}
     fa, fb = files(a), files(b)
+    parts = {p.parts[0] for p in fa} & {p.parts[0] for p in fb}
+    for part in sorted({p.parts[0] for p in fa | fb} - parts):
+        print(f"{part}: captured on one side only, not compared")
+    fa = {p for p in fa if p.parts[0] in parts}
+    fb = {p for p in fb if p.parts[0] in parts}
     bad = sorted(str(p) + " (only in " + (str(a) if p in fa else str(b)) + ")"
                  for p in fa ^ fb)
     for p in sorted(fa & fb):

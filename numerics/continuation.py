@@ -18,7 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import backends as bk
 from . import linear
+from . import newton as nt
 from . import problem as pb
 from . import shooting as sh
 
@@ -87,8 +89,8 @@ def fractions_for(x, constraint, base=BASE_FRACTIONS, digits=FLOAT_GROWTH_DIGITS
     like exp(sqrt(mu) ell) across the flat discs (mu ~ 1/(2 rho_D^2) in the
     disc limit): nodes are spaced so each segment loses at most ``digits``.
     """
-    ell_p = float(x[4])
-    lam = float(x[2])
+    ell_p = float(x[pb.X_ELL])
+    lam = float(x[pb.X_LAM])
     rate = math.sqrt(lam) if (constraint == "area" and lam > 0) else 0.0
     growth = rate * ell_p / (digits * math.log(10.0))
     k = int(math.ceil(growth))
@@ -113,14 +115,14 @@ def relayout_wanted(layout: sh.Layout, x, constraint, fractions=BASE_FRACTIONS):
     its fraction of ell_p."""
     want = fractions_for(x, constraint, fractions)
     if len(want) != len(layout.nodes) or abs(
-            layout.nodes[-1] / (want[-1] * float(x[4])) - 1) > RELAYOUT_DRIFT:
+            layout.nodes[-1] / (want[-1] * float(x[pb.X_ELL])) - 1) > RELAYOUT_DRIFT:
         return want
     return None
 
 
 def sphere_start(constraint, cs, fractions):
     """Unknowns and layout of the sphere r0 = 1 (exact)."""
-    b = sh.FloatBackend()
+    b = bk.FloatBackend()
     u = pb.sphere_unknowns(constraint, cs)
     par = pb.Params(constraint, cs)(u["lam"], 0.0)
     coefs = pb.pole_coefficients(u["c_p"], par, b.q)
@@ -152,7 +154,7 @@ def relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
     for key in system.segment_keys():
         y, dense = system.run_segment(key, x, dense=True)
         ends[key], segs[key] = y, dense
-    ell_p = float(x[4])
+    ell_p = float(x[pb.X_ELL])
     new_nodes = tuple(nodes) if nodes is not None else tuple(f * ell_p for f in fractions)
     old = system.layout.nodes
     keys = system.segment_keys()
@@ -169,9 +171,9 @@ def relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
     for ell in new_nodes[:-1]:
         st = state_at(ell)
         xn.extend(st[i] for i in pb.DYNAMIC)
-    coefs = pb.pole_coefficients(x[3], system._par(x), b.q)
+    coefs = pb.pole_coefficients(x[pb.X_CP], system._par(x), b.q)
     s0 = pb.pole_offset(coefs, b.digits + 1, ell_p,
-                        pb.pole_sensitivity_coefficients(x[3], system._par(x)))
+                        pb.pole_sensitivity_coefficients(x[pb.X_CP], system._par(x)))
     return xn, sh.Layout(new_nodes, s0)
 
 
@@ -218,7 +220,7 @@ class Tracker:
 
     def __init__(self, constraint, chart: Chart, x, layout, eta, direction, *,
                  fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3, ds_min=1e-7):
-        self.b = sh.FloatBackend()
+        self.b = bk.FloatBackend()
         self.constraint, self.chart, self.fractions = constraint, chart, fractions
         self.layout = layout
         self.y = np.array(list(x) + [eta])
@@ -285,7 +287,7 @@ class Tracker:
 
     def natural(self, x, eta, max_iter=15):
         """Newton at fixed eta (double precision)."""
-        return sh.newton(self.system(eta), list(x), 10.5, max_iter=max_iter)
+        return nt.newton(self.system(eta), list(x), 10.5, max_iter=max_iter)
 
     def exact_tangent(self):
         """The tangent at the current point: the null vector of [F_x, F_eta] (bordered with

@@ -13,7 +13,7 @@ II.10), so results agree with scipy's to the tolerance.
 
 Compiled code is cached on disk (numba ``cache=True``): the first process
 compiles (about 10 s), later ones load it.  Dense output stays with scipy
-(``shooting.FloatBackend`` uses it for profiles and relayouts).
+(``backends.FloatBackend`` uses it for profiles and relayouts).
 """
 
 from __future__ import annotations

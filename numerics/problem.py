@@ -36,6 +36,16 @@ from . import _generated_shape as gen
 N_STATE = len(gen.STATE_NAMES)
 I_R, I_Z, I_TH, I_P, I_Q, I_A, I_V, I_M, I_E = range(N_STATE)
 DYNAMIC = (I_R, I_TH, I_P, I_Q)  # matched at interior nodes (z only adds up)
+# The head of the shooting unknown vector (then r, Theta, P_Theta, P_R per interior node).
+X_P0, X_Q0, X_LAM, X_CP, X_ELL = range(5)
+N_HEAD = 5
+# Columns of the variational equations' parameter sensitivities (JACOBIAN_VARIABLES).
+S_MU, S_P, S_CS = (gen.JACOBIAN_VARIABLES.index(v) for v in ("mu", "p", "c_s"))
+
+
+def lam_column(constraint: str) -> int:
+    """The sensitivity column of the constraint's multiplier: mu (area) or p (volume)."""
+    return S_MU if constraint == "area" else S_P
 
 
 @dataclass(frozen=True)

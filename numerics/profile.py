@@ -72,7 +72,7 @@ class Profile:
         self.x = x
         self.cs = system.params.cs
         self.r0 = system.r0
-        self.ell_p = x[4]
+        self.ell_p = x[pb.X_ELL]
         self.s0 = ctx.mpf(system.layout.s0)
         self.ell_K = ctx.mpf(system.layout.nodes[-1])
         # integrals at the pole (from the converged evaluation, not recomputed)
@@ -92,7 +92,7 @@ class Profile:
                 segments.append((bounds[j], bounds[j + 1], seg, list(offset)))
                 offset = [o + y[i] if i not in pb.DYNAMIC else 0 for i, o in enumerate(offset)]
             _y, pole_seg = system.run_segment("pole", x, dense=True)
-            coefs = pb.pole_coefficients(x[3], system._par(x), system.b.q)
+            coefs = pb.pole_coefficients(x[pb.X_CP], system._par(x), system.b.q)
             self._dense = (segments, pole_seg, coefs)
         return self._dense
 
@@ -116,7 +116,8 @@ class Profile:
     def __call__(self, ell) -> ProfileState:
         ell = self._ell(ell)
         if ell == 0:  # the ring: its boundary values, not an interpolant's (r = r0, z = 0)
-            y = pb.equator_state(self.ctx.mpf, self.r0, self.x[0], self.x[1], self.ctx.pi / 2)
+            y = pb.equator_state(self.ctx.mpf, self.r0, self.x[pb.X_P0], self.x[pb.X_Q0],
+                                 self.ctx.pi / 2)
             return ProfileState(*y)
         segments, pole_seg, coefs = self._segments()
         for lo, hi, seg, off in segments:
@@ -140,7 +141,7 @@ class Profile:
         v = self._ell(ell)
         y = self(v)
         r = y.r
-        kappa = 2 * self.x[3] - self.cs if r == 0 else y.P_Theta / r  # the pole: 2 c_p - c_s
+        kappa = 2 * self.x[pb.X_CP] - self.cs if r == 0 else y.P_Theta / r  # the pole: 2 c_p - c_s
         return {"ell": v, "r": r, "z": y.z, "Theta": y.Theta, "kappa": kappa,
                 "k": kappa + self.cs, "energy_density": kappa**2 / 2,
                 "energy_per_length": kappa**2 * r / 4}

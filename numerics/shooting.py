@@ -1,4 +1,5 @@
-"""Multiple shooting with Newton, over either number backend.
+"""Multiple shooting over any number backend (``numerics.backends``): the residual
+and the Jacobian.  Newton is ``numerics.newton``.
 
 Segments: the equator segment [0, l_1] (forward), interior segments
 [l_j, l_{j+1}] started from unknown states, and the pole segment started
@@ -16,8 +17,8 @@ segment: a change of one unknown re-integrates only the segments it enters.
 
 from __future__ import annotations
 
+import copy
 import math
-import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,221 +27,7 @@ from . import _generated_shape as gen
 from . import linear
 from . import problem as pb
 
-N_HEAD = 5  # P0, Q0, lam, c_p, ell_p
-
-
-class MPBackend:
-    """mpmath numbers on a private context, Taylor integrator."""
-
-    def __init__(self, ctx, integrator):
-        self.ctx = ctx
-        self.integrator = integrator
-        self.num = ctx.mpf
-        self.sin, self.cos = ctx.sin, ctx.cos
-        self.pi = ctx.pi
-        self.half_pi = ctx.pi / 2
-        self.zero = ctx.zero
-        self.digits = ctx.dps
-
-    def q(self, n, d):
-        return self.ctx.mpf(n) / d
-
-    def integrate(self, y0, t0, t1, params, dense=False):
-        y, seg, n = self.integrator.integrate(y0, t0, t1, params, dense=dense)
-        return y, seg
-
-    def solve(self, J, F):
-        ctx = self.ctx
-        return list(ctx.lu_solve(ctx.matrix(J), ctx.matrix(F)))
-
-    def fd_step(self, x):
-        return self.ctx.mpf(10) ** (-(self.ctx.dps // 2)) * max(1, abs(x))
-
-    def norm(self, v):
-        return max(abs(t) for t in v) if len(v) else self.zero
-
-    @staticmethod
-    def residual_scale(x):
-        """1: the guard digits absorb the unknowns' magnitude, and the solver's
-        residual checks are absolute."""
-        return 1
-
-    def cond(self, J):
-        ctx = self.ctx
-        try:
-            return float(ctx.mnorm(ctx.matrix(J), 1) * ctx.mnorm(ctx.inverse(ctx.matrix(J)), 1))
-        except ZeroDivisionError:
-            return math.inf
-
-
-def _sensitivity_start(m):
-    """(m, 9, 7) initial sensitivities: unit vectors of the dynamic components, zero
-    for the parameters."""
-    S0 = np.zeros((m, pb.N_STATE, len(gen.JACOBIAN_VARIABLES)))
-    for j, i in enumerate(pb.DYNAMIC):
-        S0[:, i, j] = 1.0
-    return S0
-
-
-class FloatBackend:
-    """Double precision on the generated right-hand side.
-
-    ``method``: "DOP853" (default) the compiled Dormand-Prince 8(5,3) of
-    ``numerics.dop853`` (dense output from scipy's); "scipy-DOP853" and "Radau"
-    scipy's solvers stepped from Python (the benchmark's peers).
-    """
-
-    digits = 15
-    METHODS = ("DOP853", "scipy-DOP853", "Radau")
-
-    def __init__(self, rtol=1e-12, atol=1e-13, method="DOP853"):
-        if method not in self.METHODS:
-            raise ValueError(f"method: expected one of {self.METHODS}, got {method!r}")
-        self.rtol, self.atol, self.method = rtol, atol, method
-        self.num = float
-        self.sin, self.cos = math.sin, math.cos
-        self.pi = math.pi
-        self.half_pi = math.pi / 2
-        self.zero = 0.0
-
-    @staticmethod
-    def q(n, d):
-        return n / d
-
-    # A trial state far from the solution can make DOP853 creep with ever
-    # smaller steps long before anything overflows; past this many steps the
-    # trial integration counts as failed (a converged segment takes < 2000).
-    MAX_STEPS = 20000
-
-    def integrate(self, y0, t0, t1, params, dense=False):
-        if self.method == "DOP853" and not dense:
-            return list(self._compiled(y0, t0, t1, params, False)), None
-        sin, cos = math.sin, math.cos
-
-        def f(t, y):
-            return gen.rhs(*y, *params, sin, cos, self.q)
-
-        if t0 == t1:
-            return list(y0), None
-        y1, sol = self._run(f, t0, t1, np.array([float(v) for v in y0]), dense)
-        return list(y1), sol
-
-    def _run(self, f, t0, t1, Y0, dense):
-        """Step scipy's solver from t0 to t1; (end state, OdeSolution or None)."""
-        # scipy's integrators only for the scipy methods (import numerics stays light)
-        from scipy.integrate import DOP853, OdeSolution, Radau
-
-        if t0 == t1:
-            return Y0, None
-        ts, interps = [float(t0)], []
-        # overflow in a trial step is a failed integration (checked below), not a warning
-        with np.errstate(all="ignore"), warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            cls = Radau if self.method == "Radau" else DOP853
-            solver = cls(f, float(t0), Y0, float(t1), rtol=self.rtol, atol=self.atol)
-            for _ in range(self.MAX_STEPS):
-                msg = solver.step()
-                if solver.status == "failed" or not np.all(np.isfinite(solver.y)):
-                    raise ArithmeticError(f"scipy integration failed: {msg}")
-                if dense:
-                    ts.append(solver.t)
-                    interps.append(solver.dense_output())
-                if solver.status == "finished":
-                    break
-            else:
-                raise ArithmeticError(f"integration took more than {self.MAX_STEPS} steps")
-        return solver.y, (OdeSolution(ts, interps) if dense else None)
-
-    def integrate_variational(self, y0, t0, t1, params):
-        """End state and its first-order sensitivities, in one DOP853 pass.
-
-        Integrates y' = f(y) together with the variational equations
-        S' = (df/dy) S + df/dparams (``gen.rhs_jacobian``, generated by SymPy),
-        S(t0) = [unit vectors of the dynamic components | 0].
-
-        Returns
-        -------
-        y1 : list of 9 floats
-        S1 : ndarray (9, 7)
-            d y1 / d (r, Theta, P_Theta, P_R at t0; mu, p, c_s).  z and the
-            running integrals never feed back, so d y1 / d y0 over them is the
-            identity (not stored).
-        """
-        sin, cos, q = math.sin, math.cos, self.q
-        nv = len(gen.JACOBIAN_VARIABLES)
-        dyn = list(pb.DYNAMIC)
-        ny = pb.N_STATE
-
-        rows, cols = np.array(gen.JACOBIAN_NONZERO).T
-
-        def f(t, Y):
-            y = Y[:ny]
-            fy = gen.rhs(*y, *params, sin, cos, q)
-            Jf = np.zeros((ny, nv))
-            Jf[rows, cols] = gen.rhs_jacobian(*y, *params, sin, cos, q)
-            S = Y[ny:].reshape(ny, nv)
-            dS = Jf[:, :4] @ S[dyn, :]
-            dS[:, 4:] += Jf[:, 4:]
-            return np.concatenate((fy, dS.ravel()))
-
-        Y0 = np.concatenate((np.array([float(v) for v in y0]), _sensitivity_start(1)[0].ravel()))
-        if self.method == "DOP853":
-            Y1 = self._compiled(Y0, t0, t1, params, True)
-        else:
-            Y1 = self._run(f, t0, t1, Y0, False)[0]
-        return list(Y1[:ny]), Y1[ny:].reshape(ny, nv)
-
-    def integrate_interior(self, y0s, t0s, t1s, params, variational=False):
-        """All interior segments in one compiled call (the DOP853 method only).
-
-        Returns (ends (m, 9), S (m, 9, 7) or None); raises ArithmeticError if any
-        segment failed.
-        """
-        from . import dop853  # numba is imported on first use (import numerics stays light)
-
-        ny, nv = pb.N_STATE, len(gen.JACOBIAN_VARIABLES)
-        Y0 = np.asarray(y0s, dtype=float)
-        if variational:
-            S0 = _sensitivity_start(Y0.shape[0])
-            Y0 = np.concatenate((Y0, S0.reshape(Y0.shape[0], -1)), axis=1)
-        Y1, status = dop853.run_many(Y0, t0s, t1s, params, self.rtol, self.atol,
-                                     self.MAX_STEPS, variational)
-        bad = np.flatnonzero(status != dop853.OK)
-        if bad.size:
-            raise ArithmeticError("DOP853 integration failed: "
-                                  f"{dop853.STATUS[int(status[bad[0]])]}")
-        if not variational:
-            return Y1, None
-        return Y1[:, :ny], Y1[:, ny:].reshape(-1, ny, nv)
-
-    def _compiled(self, Y0, t0, t1, params, variational):
-        """The compiled DOP853 (``numerics.dop853``): same method, no interpreter in
-        the loop."""
-        from . import dop853  # numba is imported (and the kernel loaded) on first use
-
-        y1, status, _steps = dop853.run(Y0, t0, t1, params, self.rtol, self.atol,
-                                        self.MAX_STEPS, variational)
-        if status != dop853.OK:
-            raise ArithmeticError(f"DOP853 integration failed: {dop853.STATUS[status]}")
-        return y1
-
-    def solve(self, J, F):
-        return list(linear.solve(J, np.array(F, dtype=float)))
-
-    def fd_step(self, x):
-        return 2e-6 * max(1.0, abs(x))
-
-    def norm(self, v):
-        return max(abs(t) for t in v) if len(v) else 0.0
-
-    @staticmethod
-    def residual_scale(x):
-        """The largest head unknown, at least 1: the residual of an exact solution is
-        that times the rounding error (at the disc limit mu ~ 1/rho_D^2)."""
-        return max(1.0, max(abs(float(v)) for v in x[:N_HEAD]))
-
-    def cond(self, J):
-        return float(np.linalg.cond(linear.dense(J)))
+N_HEAD = pb.N_HEAD  # P0, Q0, lam, c_p, ell_p (problem.X_*)
 
 
 @dataclass
@@ -281,46 +68,49 @@ class ShootingSystem:
 
     # -- segments -----------------------------------------------------------------
     def _par(self, x):
-        return self.params(x[2], self.b.zero)
+        return self.params(x[pb.X_LAM], self.b.zero)
 
-    def seg_equator(self, x, dense=False):
+    def segment_start(self, key, x):
+        """(y0, t0, t1) of a segment: the ring's state at 0 to the first node ("eq"), an
+        interior node's state to the next (("in", j): node j+1 to node j+2), or the
+        pole series at ell_p - s0 back to the last node ("pole")."""
         b = self.b
-        y0 = pb.equator_state(b.num, self.r0, x[0], x[1], b.half_pi)
-        return b.integrate(y0, b.zero, b.num(self.layout.nodes[0]), self._par(x), dense)
-
-    def seg_interior(self, x, j, dense=False):
-        """Segment from node j+1 to node j+2 (j = 0 .. n_interior-1)."""
-        b = self.b
+        nodes = self.layout.nodes
+        if key == "eq":
+            y0 = pb.equator_state(b.num, self.r0, x[pb.X_P0], x[pb.X_Q0], b.half_pi)
+            return y0, b.zero, b.num(nodes[0])
+        if key == "pole":
+            coefs = pb.pole_coefficients(x[pb.X_CP], self._par(x), b.q)
+            s0 = b.num(self.layout.s0)
+            return pb.pole_state(coefs, s0, b.pi), x[pb.X_ELL] - s0, b.num(nodes[-1])
+        j = key[1]
         k = N_HEAD + 4 * j
         z = b.zero
         y0 = [x[k], z, x[k + 1], x[k + 2], x[k + 3], z, z, z, z]
-        lay = self.layout.nodes
-        return b.integrate(y0, b.num(lay[j]), b.num(lay[j + 1]), self._par(x), dense)
-
-    def seg_pole(self, x, dense=False):
-        b = self.b
-        coefs = pb.pole_coefficients(x[3], self._par(x), b.q)
-        s0 = b.num(self.layout.s0)
-        y0 = pb.pole_state(coefs, s0, b.pi)
-        return b.integrate(y0, x[4] - s0, b.num(self.layout.nodes[-1]), self._par(x), dense)
+        return y0, b.num(nodes[j]), b.num(nodes[j + 1])
 
     def segment_keys(self):
         return ["eq"] + [("in", j) for j in range(self.layout.n_interior)] + ["pole"]
 
     def run_segment(self, key, x, dense=False):
-        if key == "eq":
-            return self.seg_equator(x, dense)
-        if key == "pole":
-            return self.seg_pole(x, dense)
-        return self.seg_interior(x, key[1], dense)
+        """(end state, dense solution or None) of one segment."""
+        y0, t0, t1 = self.segment_start(key, x)
+        return self.b.integrate(y0, t0, t1, self._par(x), dense)
+
+    def at_r0(self, r0):
+        """The same system at another ring radius (a shallow copy; r0 enters only the
+        equator segment's start)."""
+        other = copy.copy(self)
+        other.r0 = r0
+        return other
 
     def depends(self, i):
         """Segments that unknown i enters."""
-        if i in (0, 1):
+        if i in (pb.X_P0, pb.X_Q0):
             return ["eq"]
-        if i == 2:
+        if i == pb.X_LAM:
             return self.segment_keys()
-        if i in (3, 4):
+        if i in (pb.X_CP, pb.X_ELL):
             return ["pole"]
         return [("in", (i - N_HEAD) // 4)]
 
@@ -343,19 +133,24 @@ class ShootingSystem:
         return res, totals
 
     def evaluate(self, x):
-        if self._batched():
-            ends = {"eq": self.seg_equator(x)[0]}
-            E, _S = self._interior_batch(x, False)
-            ends.update({("in", j): list(E[j]) for j in range(len(E))})
-            ends["pole"] = self.seg_pole(x)[0]
-        else:
-            ends = {k: self.run_segment(k, x)[0] for k in self.segment_keys()}
+        ends = {"eq": self.run_segment("eq", x)[0]}
+        ends.update(self._interior_ends(x))
+        ends["pole"] = self.run_segment("pole", x)[0]
         res, totals = self.assemble(x, ends)
         return Evaluation(res, ends, totals)
 
     def _batched(self) -> bool:
         """Interior segments in one compiled call (double precision, several nodes)."""
-        return self.layout.n_interior > 1 and getattr(self.b, "method", None) == "DOP853"
+        return self.layout.n_interior > 1 and self.b.batched
+
+    def _interior_ends(self, x):
+        """End states of the interior segments: one compiled call for all of them where
+        the backend batches, else one integration each."""
+        K = self.layout.n_interior
+        if self._batched():
+            E, _S = self._interior_batch(x, False)
+            return {("in", j): list(E[j]) for j in range(K)}
+        return {("in", j): self.run_segment(("in", j), x)[0] for j in range(K)}
 
     def _interior_batch(self, x, variational):
         K = self.layout.n_interior
@@ -377,7 +172,7 @@ class ShootingSystem:
     def jacobian(self, x, base: Evaluation):
         """dF/dx at x: from the variational equations where the backend integrates
         them (double precision), else by forward differences."""
-        if hasattr(self.b, "integrate_variational"):
+        if self.b.variational:
             return self.linearise(x)[1]
         return _fd_jacobian(self, x, base)
 
@@ -390,7 +185,7 @@ class ShootingSystem:
         """
         b = self.b
         par = self._par(x)
-        i_lam = 4 if self.constraint == "area" else 5  # mu or p in JACOBIAN_VARIABLES
+        i_lam = pb.lam_column(self.constraint)  # mu or p in JACOBIAN_VARIABLES
         ny = pb.N_STATE
         out = {}
         keys = self.segment_keys()
@@ -399,38 +194,30 @@ class ShootingSystem:
             out["interior"] = (E, S, i_lam)
             keys = ["eq", "pole"]
         for key in keys:
+            y0, t0, t1 = self.segment_start(key, x)
+            y1, S = b.integrate_variational(y0, t0, t1, par)
             if key == "pole":
-                out[key] = self._pole_sensitivities(x, par, i_lam)
+                out[key] = y1, self._pole_columns(x, par, i_lam, y0, S)
                 continue
             if key == "eq":
-                y0 = pb.equator_state(b.num, self.r0, x[0], x[1], b.half_pi)
-                t0, t1 = b.zero, b.num(self.layout.nodes[0])
-                y1, S = b.integrate_variational(y0, t0, t1, par)
-                cols = {0: S[:, 2], 1: S[:, 3], "r0": S[:, 0]}
+                # S columns: d / d(r, Theta, P_Theta, P_R at the start; mu, p, c_s)
+                cols = {pb.X_P0: S[:, 2], pb.X_Q0: S[:, 3], "r0": S[:, 0]}
             else:
-                j = key[1]
-                k = N_HEAD + 4 * j
-                z = b.zero
-                y0 = [x[k], z, x[k + 1], x[k + 2], x[k + 3], z, z, z, z]
-                lay = self.layout.nodes
-                y1, S = b.integrate_variational(y0, b.num(lay[j]), b.num(lay[j + 1]), par)
+                k = N_HEAD + 4 * key[1]
                 cols = {k + m: S[:, m] for m in range(4)}
-            cols[2] = S[:, i_lam].copy()
-            cols["cs"] = S[:, 6].copy()
+            cols[pb.X_LAM] = S[:, i_lam].copy()
+            cols["cs"] = S[:, pb.S_CS].copy()
             out[key] = (y1, cols)
         assert all(len(out[k][0]) == ny for k in ("eq", "pole"))
         return out
 
-    def _pole_sensitivities(self, x, par, i_lam):
-        """The pole segment: its start (the series at ell_p - s0) moves with c_p, the
-        multiplier and c_s (derivatives of the series by a complex step: the
+    def _pole_columns(self, x, par, i_lam, y0, S):
+        """The pole segment's columns: its start (the series at ell_p - s0) moves with
+        c_p, the multiplier and c_s (derivatives of the series by a complex step: the
         coefficients are polynomials, so the step is exact to rounding), its start
-        point with ell_p."""
+        point with ell_p; ``S`` the sensitivities of the integration from that start."""
         b = self.b
         s0 = b.num(self.layout.s0)
-        t0, t1 = x[4] - s0, b.num(self.layout.nodes[-1])
-        y0 = pb.pole_state(pb.pole_coefficients(x[3], par, b.q), s0, b.pi)
-        y1, S = b.integrate_variational(y0, t0, t1, par)
         dyn = list(pb.DYNAMIC)
 
         def phi(v):  # d y1 / d y0 applied to v (identity on z and the integrals)
@@ -439,14 +226,13 @@ class ShootingSystem:
             return out + S[:, :4] @ np.asarray(v, dtype=float)[dyn]
 
         def dstart(wrt):  # d(start state)/d(c_p, mu, p, c_s)[wrt]
-            coefs = pb.pole_coefficient_derivatives(x[3], par, wrt)
+            coefs = pb.pole_coefficient_derivatives(x[pb.X_CP], par, wrt)
             return np.array(pb.pole_state(coefs, float(s0), 0.0), dtype=float)
 
         d_cp, d_lam, d_cs = dstart(0), dstart(1 if self.constraint == "area" else 2), dstart(3)
         f0 = np.array(gen.rhs(*y0, *par, math.sin, math.cos, b.q), dtype=float)
-        cols = {3: phi(d_cp), 2: phi(d_lam) + S[:, i_lam], "cs": phi(d_cs) + S[:, 6],
-                4: -phi(f0)}
-        return y1, cols
+        return {pb.X_CP: phi(d_cp), pb.X_LAM: phi(d_lam) + S[:, i_lam],
+                "cs": phi(d_cs) + S[:, pb.S_CS], pb.X_ELL: -phi(f0)}
 
     def linearise(self, x, extra=()):
         """(Evaluation, J, {name: dF/dname}) at x from one variational pass.
@@ -527,8 +313,8 @@ class ShootingSystem:
         rows.append(np.repeat(row_of[:, :, None], 4, axis=2).ravel())
         cols.append(np.repeat(node_cols[:, None, :], 5, axis=1).ravel())
         vals.append(Sr[:, :, :4].ravel())
-        for name, c in ((2, i_lam), ("cs", 6)):
-            col = index.get(name, name) if name == 2 else index.get(name)
+        for name, c in ((pb.X_LAM, i_lam), ("cs", pb.S_CS)):
+            col = index.get(name, name) if name == pb.X_LAM else index.get(name)
             if col is None:
                 continue
             rows.append(row_of.ravel())
@@ -550,185 +336,6 @@ def _fd_jacobian(system, x, base: Evaluation):
         res = system.column(x, base, i, h)
         cols.append([(a - c) / h for a, c in zip(res, base.residual)])
     return [[cols[j][i] for j in range(n)] for i in range(n)]
-
-
-@dataclass
-class NewtonOutcome:
-    x: list
-    evaluation: Evaluation | None
-    converged: bool
-    iterations: int
-    status: str
-    step_norm: object
-    jacobian: list | None = None
-
-
-# Above this many unknowns a working-precision Jacobian is factored in double
-# precision (an O(n^3) LU in mpmath would dominate); the residual stays at wp,
-# so this is iterative refinement gaining ~(16 - log10 cond) digits a step.
-DENSE_WP_LIMIT = 40
-
-
-def _size(J) -> int:
-    return J.shape[0] if hasattr(J, "shape") else len(J)
-
-
-def _double_lu(J):
-    """LU in double of a Jacobian at any precision (dense list of rows, ndarray or
-    sparse)."""
-    if linear.issparse(J) or isinstance(J, np.ndarray):
-        return linear.Factor(J)
-    return linear.Factor(np.array([[float(v) for v in row] for row in J]))
-
-
-def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
-                 max_iter: int = 40) -> NewtonOutcome:
-    """Newton with Jacobian reuse.
-
-    Starts from ``J0`` (the double-precision Jacobian, factored once in
-    double precision: each step then costs one residual at working precision)
-    and switches to a working-precision Jacobian whenever a step gains fewer
-    than two digits; falls back to a damped step if the residual grows.
-    """
-    b = system.b
-    tol = b.num(10) ** (-tol_digits)
-    x = [b.num(v) for v in x0]
-    try:
-        ev = system.evaluate(x)
-    except (ArithmeticError, ValueError, OverflowError):
-        return NewtonOutcome(x, None, False, 0, "integration_failed", None)
-    fnorm = b.norm(ev.residual)
-    # A double-precision Jacobian is used in double precision (mixed-precision
-    # iterative refinement: residual at wp, correction from an LU in double);
-    # a working-precision Jacobian is used at wp.
-    lu = None
-    if J0 is not None:
-        lu = _double_lu(J0)
-        J = J0
-        fresh = False
-    else:
-        J = system.jacobian(x, ev)
-        lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
-        fresh = True
-    step = None
-    for it in range(1, max_iter + 1):
-        try:
-            if lu is not None:
-                rhs = np.array([float(-f) for f in ev.residual])
-                dx = [b.num(float(v)) for v in lu.solve(rhs)]
-            else:
-                dx = b.solve(J, [-f for f in ev.residual])
-        except (ArithmeticError, ValueError, ZeroDivisionError):
-            return NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
-        # the Newton step estimates the error of x: below tol, x is the answer and
-        # its evaluation is in hand (no further residual needed)
-        size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
-        if size <= tol and fnorm <= tol * b.residual_scale(x):
-            return NewtonOutcome(x, ev, True, it, "converged", size, J)
-        t = b.num(1)
-        accepted = False
-        for _ in range(12):
-            xt = [xi + t * di for xi, di in zip(x, dx)]
-            try:
-                evt = system.evaluate(xt)
-                ft = b.norm(evt.residual)
-            except (ArithmeticError, ValueError, OverflowError):
-                ft = None
-            if ft is not None and (ft < fnorm or ft <= tol):
-                accepted = True
-                break
-            if not fresh:
-                break  # a stale Jacobian: refresh it before damping
-            t = t / 2
-        if not accepted:
-            if fresh:
-                return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
-            J = system.jacobian(x, ev)
-            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
-            fresh = True
-            continue
-        step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
-        gain = ft / fnorm if fnorm > 0 else 0
-        x, ev, fnorm = xt, evt, ft
-        if step <= tol and fnorm <= tol * 1000 * b.residual_scale(x):
-            return NewtonOutcome(x, ev, True, it, "converged", step, J)
-        # refresh the Jacobian when the chord gains too slowly: fewer than two
-        # digits a step, or more than five steps still to go at this rate
-        to_go = (math.log10(float(fnorm / tol)) / -math.log10(float(gain))
-                 if 0 < gain < 1 and fnorm > tol else 0.0)
-        # (a working-precision Jacobian of more than DENSE_WP_LIMIT unknowns would be
-        # factored in double, no better than the exact double J0: the chord goes on)
-        refresh_pays = system.n <= DENSE_WP_LIMIT or hasattr(b, "integrate_variational")
-        if (gain > 1e-2 or to_go > 5) and not fresh and refresh_pays:
-            J = system.jacobian(x, ev)
-            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
-            fresh = True
-        else:
-            fresh = False
-    return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
-
-
-# Digits a chord step with the double-precision Jacobian is assumed to gain before
-# one has been measured (the exact Jacobian is good to ~1e-13; cond ~1e2 is common).
-CHORD_GAIN_DIGITS = 10.0
-# Digits the residual of a rung is computed beyond the digits the step should reach.
-RUNG_GUARD_DIGITS = 6
-
-
-def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
-                  start_digits: float = 12.0, max_iter: int = 40,
-                  progress=None) -> NewtonOutcome:
-    """Newton climbing in precision: chord steps with the double-precision ``J0``
-    whose residuals are computed at only the digits the step can reach, then
-    ``newton`` at the working precision ``wp`` for the last digits.
-
-    ``make_system(dps)`` builds the shooting system at ``dps`` digits.  A chord step
-    from x with d correct digits reaches about d + g (g measured from successive
-    steps), so its residual is computed at d + g + RUNG_GUARD_DIGITS: the early
-    rungs cost a fraction of a working-precision pass (the Taylor order and the
-    integer sizes both shrink with the digits).  ``progress(text)``, if given, hears of
-    each rung.
-    """
-    say = progress or (lambda text: None)
-    x = list(x0)
-    digits = start_digits
-    gain = CHORD_GAIN_DIGITS
-    lu = _double_lu(J0) if J0 is not None else None
-    last_size = None
-    rungs = 0
-    while lu is not None and rungs < max_iter:
-        p = int(math.ceil(digits + gain + RUNG_GUARD_DIGITS))
-        if digits + gain + 2 >= tol_digits or p >= wp:
-            break
-        say(f"Newton: chord step with the residual at {p} digits")
-        system = make_system(p)
-        b = system.b
-        xs = [b.num(v) for v in x]
-        try:
-            ev = system.evaluate(xs)
-        except (ArithmeticError, ValueError, OverflowError):
-            break
-        rhs = np.array([float(-f) for f in ev.residual])
-        try:
-            dx = lu.solve(rhs)
-        except np.linalg.LinAlgError:
-            break
-        size = float(np.max(np.abs(dx) / np.maximum(1.0, np.abs(np.array(
-            [float(v) for v in xs])))))
-        if not np.isfinite(size) or size > 1e-4:
-            break  # not in the chord's basin: leave it to the full Newton
-        if last_size is not None:
-            if size >= last_size * 1e-2:
-                break  # the chord gains too little here (ill-conditioned)
-            gain = -math.log10(size / last_size)
-        rungs += 1
-        x = [xi + b.num(float(d)) for xi, d in zip(xs, dx)]
-        last_size = size
-        digits = (-math.log10(size) if size > 0 else digits) + gain
-    say(f"Newton: at the working precision, {wp} digits")
-    out = newton(make_system(wp), x, tol_digits, J0, max_iter=max_iter)
-    out.iterations += rungs
-    return out
 
 
 class FixedUnknownSystem:
@@ -753,25 +360,21 @@ class FixedUnknownSystem:
         return x, r0
 
     def evaluate(self, y):
-        x, self.base.r0 = self.split(y)
-        return self.base.evaluate(x)
+        x, r0 = self.split(y)
+        return self.base.at_r0(r0).evaluate(x)
 
     def column(self, y, ev: Evaluation, i: int, h):
-        base = self.base
         x, r0 = self.split(y)
         if i != self.k:
-            base.r0 = r0
-            return base.column(x, ev, i, h)
-        base.r0 = r0 + h
+            return self.base.at_r0(r0).column(x, ev, i, h)
+        moved = self.base.at_r0(r0 + h)
         ends = dict(ev.ends)
-        ends["eq"] = base.seg_equator(x)[0]
-        res = base.assemble(x, ends)[0]
-        base.r0 = r0
-        return res
+        ends["eq"] = moved.run_segment("eq", x)[0]
+        return moved.assemble(x, ends)[0]
 
     def jacobian(self, y, ev: Evaluation):
-        if hasattr(self.b, "integrate_variational"):
-            x, self.base.r0 = self.split(y)
-            _ev, J, extra = self.base.linearise(x, extra=("r0",))
+        if self.b.variational:
+            x, r0 = self.split(y)
+            _ev, J, extra = self.base.at_r0(r0).linearise(x, extra=("r0",))
             return linear.with_column(J, self.k, extra["r0"])
         return _fd_jacobian(self, y, ev)

@@ -16,7 +16,9 @@ import time
 import mpmath
 
 from . import _generated_shape as gen
+from . import backends as bk
 from . import continuation as co
+from . import newton as nt
 from . import problem as pb
 from . import shooting as sh
 from .profile import Profile
@@ -61,11 +63,11 @@ def mp_system(constraint, cs, r0, x, nodes, wp):
     """(context, shooting system) at wp digits on the Taylor backend, for unknowns x of a
     double-precision solve on ``nodes`` (the pole offset chosen for wp)."""
     ctx = working_context(wp)
-    backend = sh.MPBackend(ctx, TaylorIntegrator(ctx))
+    backend = bk.MPBackend(ctx, TaylorIntegrator(ctx))
     csm, r0m = exact_value(ctx, cs), exact_value(ctx, r0)
-    par = pb.Params(constraint, csm)(ctx.mpf(x[2]), ctx.zero)
-    coefs = pb.pole_coefficients(ctx.mpf(x[3]), par, backend.q)
-    s0 = pb.pole_offset(coefs, wp + 2, float(x[4]))
+    par = pb.Params(constraint, csm)(ctx.mpf(x[pb.X_LAM]), ctx.zero)
+    coefs = pb.pole_coefficients(ctx.mpf(x[pb.X_CP]), par, backend.q)
+    s0 = pb.pole_offset(coefs, wp + 2, float(x[pb.X_ELL]))
     layout = sh.Layout(tuple(float(v) for v in nodes), s0)
     return ctx, sh.ShootingSystem(backend, constraint, csm, r0m, layout)
 
@@ -197,7 +199,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                        t_start, throw, branch)
     xf, layout = cont.point.x, cont.point.layout
     # Double-precision Jacobian at the double-precision solution: Newton's start.
-    fsys = sh.ShootingSystem(sh.FloatBackend(), constraint, csf, r0f, layout)
+    fsys = sh.ShootingSystem(bk.FloatBackend(), constraint, csf, r0f, layout)
     try:
         J0 = fsys.jacobian(xf, fsys.evaluate(xf))
     except (ArithmeticError, ValueError):
@@ -216,7 +218,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
 
     try:
         say(f"continuation reached r0 with {len(layout.nodes)} interior nodes")
-        out = sh.newton_ladder(system_at, xf, dps + 2, wp, J0, max_iter=max_iter,
+        out = nt.newton_ladder(system_at, xf, dps + 2, wp, J0, max_iter=max_iter,
                                progress=say)
     except StepLimitError as exc:
         return _failed(constraint, cs, r0, dps, wp, "integration_failed", str(exc), t_start,
@@ -231,7 +233,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         wp2 = wp + CHECK_EXTRA_DIGITS
         say(f"digit check: an independent Newton at {wp2} digits")
         ctx2, system2 = mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
-        out2 = sh.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
+        out2 = nt.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
                             max_iter=max_iter)
         if out2.converged:
             q2 = shape_quantities(ctx2, system2, out2.x, out2.evaluation)

@@ -12,7 +12,9 @@ import time
 import numpy as np
 import pytest
 
+from numerics import backends as bk
 from numerics import branches
+from numerics import newton as nt
 from numerics import shooting as sh
 from numerics.branches import refine
 
@@ -130,16 +132,18 @@ def test_fixed_unknown_system_at_the_sphere():
     x, layout = co.sphere_start("area", 1.0, co.BASE_FRACTIONS)
     ctx, base = sv.mp_system("area", 1.0, 0.9, x, layout.nodes, 30)
     system = sh.FixedUnknownSystem(base, 0, ctx.mpf(1))  # P0 = kappa r0 = 1 at the sphere
+    r0_base = base.r0
     y = list(x)
     y[0] = 0.97  # r0 guess
-    out = sh.newton(system, y, 28)
+    out = nt.newton(system, y, 28)
     assert out.converged
     assert abs(out.x[0] - 1) < mpmath.mpf(10) ** -27
     ev = system.evaluate(out.x)
     J = system.jacobian(out.x, ev)
+    assert base.r0 == r0_base  # the base system is not changed by solving the other
     xb, r0 = system.split(out.x)
-    base.r0 = r0
-    Jb = base.jacobian(xb, base.evaluate(xb))
+    moved = base.at_r0(r0)
+    Jb = moved.jacobian(xb, moved.evaluate(xb))
     for i in range(len(J)):
         for j in range(1, len(J)):
             assert abs(J[i][j] - Jb[i][j]) < 1e-10 * max(1, abs(Jb[i][j]))
@@ -209,7 +213,7 @@ def test_central_self_contact_at_dps_30():
     near = min(run.points, key=lambda p: abs(p.r0 - float(hi["r0"])))
     ctx, system = sv.mp_system("volume", cs, near.r0, near.x, near.layout.nodes, 45)
     system.r0 = hi["r0"]
-    out = sh.newton(system, near.x, 32, max_iter=40)
+    out = nt.newton(system, near.x, 32, max_iter=40)
     assert out.converged
     prof = Profile(ctx, system, out.x, 40, out.evaluation.totals)
     ell = hi["ell_contact"]
@@ -289,14 +293,14 @@ def test_the_sphere_curve_does_not_jump_onto_the_isola(cs):
     from numerics.branches.points import solve_between
 
     def system_of(r, layout):
-        return sh.ShootingSystem(sh.FloatBackend(), "area", float(cs), r, layout)
+        return sh.ShootingSystem(bk.FloatBackend(), "area", float(cs), r, layout)
 
     seg = sorted(bs.branches[0].points, key=lambda p: p.r0)
     x, lay = solve_between(system_of, seg, 0.35)
     p = min(seg, key=lambda q: abs(q.r0 - 0.416))
     y = list(p.x)
     for r in np.linspace(p.r0, 0.35, 60)[1:]:
-        out = sh.newton(system_of(float(r), p.layout), y, 10.5, max_iter=30)
+        out = nt.newton(system_of(float(r), p.layout), y, 10.5, max_iter=30)
         assert out.converged
         y = [float(v) for v in out.x]
     assert max(abs(a - b) for a, b in zip(x[:sh.N_HEAD], y[:sh.N_HEAD])) < 1e-6

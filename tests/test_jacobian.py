@@ -4,6 +4,7 @@ import mpmath
 import numpy as np
 import pytest
 
+from numerics import backends as bk
 from numerics import continuation as co
 from numerics import shooting as sh
 from numerics.taylor import TaylorIntegrator
@@ -13,7 +14,7 @@ def _mp_central_jacobian(constraint, cs, r0, x, layout, dps=40, extra=()):
     """Central differences at 40 digits (step 1e-12): error ~1e-24, far below double."""
     ctx = mpmath.MPContext()
     ctx.dps = dps
-    b = sh.MPBackend(ctx, TaylorIntegrator(ctx))
+    b = bk.MPBackend(ctx, TaylorIntegrator(ctx))
 
     def residual(xx, r0_=r0, cs_=cs):
         system = sh.ShootingSystem(b, constraint, ctx.mpf(cs_), ctx.mpf(r0_), layout)
@@ -41,7 +42,7 @@ def _mp_central_jacobian(constraint, cs, r0, x, layout, dps=40, extra=()):
 def test_variational_jacobian_matches_high_precision_differences(constraint, cs, r0):
     out = co.follow_to(constraint, cs, r0)
     x, layout = out.point.x, out.point.layout
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, layout)
     _ev, J, extra = system.linearise(x, extra=("r0", "cs"))
     ref = _mp_central_jacobian(constraint, cs, r0, x, layout, extra=("r0", "cs"))
     scale = np.abs(ref["J"]).max()
@@ -59,7 +60,7 @@ def test_fixed_unknown_and_many_node_jacobians():
     out = co.follow_to("area", 0.5, 1.40)
     x, layout = out.point.x, out.point.layout
     assert len(layout.nodes) > 5
-    base = sh.ShootingSystem(sh.FloatBackend(), "area", 0.5, 1.40, layout)
+    base = sh.ShootingSystem(bk.FloatBackend(), "area", 0.5, 1.40, layout)
     ev = base.evaluate(x)
     J = base.jacobian(x, ev)
     fd = np.array(sh._fd_jacobian(base, x, ev))
@@ -80,7 +81,7 @@ def test_sparse_factor_matches_dense(monkeypatch):
 
     out = co.follow_to("area", 0.5, 1.40)
     x, layout = out.point.x, out.point.layout
-    system = sh.ShootingSystem(sh.FloatBackend(), "area", 0.5, 1.40, layout)
+    system = sh.ShootingSystem(bk.FloatBackend(), "area", 0.5, 1.40, layout)
     _ev, Jd, extra = system.linearise(x, extra=("r0",))
     monkeypatch.setattr(linear, "SPARSE_MIN", 0)
     _ev, Js, extra_s = system.linearise(x, extra=("r0",))

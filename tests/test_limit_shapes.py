@@ -138,16 +138,16 @@ def test_free_sphere_radii_solve_the_sphere_relation():
 def test_limit_events_do_not_move_with_the_integration_tolerance(volume243, monkeypatch):
     """The 8 digits claimed for a refined limit-shape event: rtol 1e-12 (the default)
     against 1e-10 moves r^v_04 and r^v_06 by less than 1e-9 (measured: 4e-13, 2e-12)."""
-    from numerics import shooting as sh
+    from numerics import backends as bk
 
     tr, fams = volume243
     base = {e["kind"]: e["r0"] for e in ls.family_events(fams[0], tr)}
-    original = sh.FloatBackend.__init__
+    original = bk.FloatBackend.__init__
 
     def looser(self, rtol=1e-10, atol=1e-11, method="DOP853"):
         original(self, rtol=1e-10, atol=1e-11, method=method)
 
-    monkeypatch.setattr(sh.FloatBackend, "__init__", looser)
+    monkeypatch.setattr(bk.FloatBackend, "__init__", looser)
     moved = {e["kind"]: e["r0"] for e in ls.family_events(fams[0], tr)}
     for kind in ("self_contact", "crossing"):
         assert abs(moved[kind] - base[kind]) < 1e-9, kind

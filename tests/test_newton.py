@@ -5,7 +5,9 @@ import numpy as np
 import pytest
 
 from numerics import ShootingError, solve, solver
+from numerics import backends as bk
 from numerics import continuation as co
+from numerics import newton as nt
 from numerics import shooting as sh
 
 
@@ -14,8 +16,8 @@ from numerics import shooting as sh
 def test_compiled_dop853_agrees_with_scipy(constraint, cs, r0):
     out = co.follow_to(constraint, cs, r0)
     x, layout = out.point.x, out.point.layout
-    ours = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout).evaluate(x)
-    scipy = sh.ShootingSystem(sh.FloatBackend(method="scipy-DOP853"), constraint, cs, r0,
+    ours = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, layout).evaluate(x)
+    scipy = sh.ShootingSystem(bk.FloatBackend(method="scipy-DOP853"), constraint, cs, r0,
                               layout).evaluate(x)
     for key in ours.ends:
         a, b = np.array(ours.ends[key]), np.array(scipy.ends[key])
@@ -26,7 +28,7 @@ def test_compiled_dop853_agrees_with_scipy(constraint, cs, r0):
 
 def test_compiled_dop853_reports_failure():
     """A state that blows up is a failed integration (ArithmeticError), not NaNs."""
-    b = sh.FloatBackend()
+    b = bk.FloatBackend()
     y0 = [1e-300, 0, 1.0, 1e3, 1e3, 0, 0, 0, 0]
     with pytest.raises(ArithmeticError):
         b.integrate(y0, 0.0, 5.0, (1e6, 0.0, 0.0))
@@ -36,9 +38,9 @@ def test_ladder_agrees_with_a_direct_solve_at_working_precision(monkeypatch):
     laddered = solve("volume", 1, "0.6", dps=60, check_digits=False)
 
     def direct(make_system, x0, tol_digits, wp, J0, **kw):
-        return sh.newton(make_system(wp), x0, tol_digits, J0, max_iter=kw.get("max_iter", 40))
+        return nt.newton(make_system(wp), x0, tol_digits, J0, max_iter=kw.get("max_iter", 40))
 
-    monkeypatch.setattr(sh, "newton_ladder", direct)
+    monkeypatch.setattr(nt, "newton_ladder", direct)
     plain = solve("volume", 1, "0.6", dps=60, check_digits=False)
     tol = mpmath.mpf(10) ** -58
     for k in ("theta_dot0", "theta_ddot0", "p", "ell_p", "energy", "force", "area"):

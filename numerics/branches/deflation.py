@@ -32,7 +32,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .. import backends as bk
 from .. import continuation as co
+from .. import newton as nt
 from .. import shooting as sh
 from .points import json_value, point_quantities, solve_between
 from .trace import came_back, fold_estimates, pieces, trace_run
@@ -142,7 +144,7 @@ def traced_roots(bs, r0, failures=None) -> list:
                 seg = seg[::-1]
 
             def system_of(r, layout):
-                return sh.ShootingSystem(sh.FloatBackend(), bs.constraint, bs.cs, r, layout)
+                return sh.ShootingSystem(bk.FloatBackend(), bs.constraint, bs.cs, r, layout)
             try:
                 x, lay = solve_between(system_of, seg, r0)
             except ArithmeticError:
@@ -161,10 +163,10 @@ def on_standard_nodes(constraint, cs, root: Root) -> Root:
     nudged starts depends on the layout (fixed area, c_s = 3, r0 = 0.7: from one trace's
     layouts one of the two missing shapes is found, from another's both); the search
     starts from both layouts."""
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, root.r0, root.layout)
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, root.r0, root.layout)
     try:
         x, lay = co.relayout(system, list(root.x), co.fractions_for(root.x, constraint))
-        out = sh.newton(sh.ShootingSystem(sh.FloatBackend(), constraint, cs, root.r0, lay),
+        out = nt.newton(sh.ShootingSystem(bk.FloatBackend(), constraint, cs, root.r0, lay),
                         x, 11.0)
     except (ArithmeticError, ValueError):
         return root
@@ -211,7 +213,7 @@ def search_at(constraint, cs, r0, known: list, *, starts=None, max_rounds=4) -> 
         new = []
         for s in frontier:
             heads = [k.head for k in known + found + new]
-            system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, s.layout)
+            system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, s.layout)
             x, status = deflated_newton(system, s.x, heads)
             if status != "converged":
                 continue

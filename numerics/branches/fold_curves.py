@@ -34,8 +34,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .. import backends as bk
 from .. import continuation as co
 from .. import linear
+from .. import newton as nt
 from .. import shooting as sh
 
 
@@ -73,7 +75,7 @@ class _Extended:
     def __init__(self, constraint, layout, n):
         self.constraint, self.layout, self.n = constraint, layout, n
         self.b_vec = self.c_vec = None
-        self.backend = sh.FloatBackend()
+        self.backend = bk.FloatBackend()
 
     def _parts(self, z):
         n = self.n
@@ -123,8 +125,8 @@ def fold_sides(constraint, cs, r0, x, layout, eps=0.02, delta=1e-5) -> list:
     out = []
     for sign in (1.0, -1.0):
         for dr in (delta, -delta):
-            system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0 + dr, layout)
-            res = sh.newton(system, list(np.array(x) + sign * eps * v), 10.5, max_iter=20)
+            system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0 + dr, layout)
+            res = nt.newton(system, list(np.array(x) + sign * eps * v), 10.5, max_iter=20)
             if res.converged:
                 out.append((r0 + dr, [float(t) for t in res.x], 1 if dr > 0 else -1))
                 break

@@ -40,7 +40,9 @@ import numpy as np
 from asymptotics import _generated_asymptotic as gen
 from asymptotics.predict import numpy_functions
 
+from .. import backends as bk
 from .. import continuation as co
+from .. import newton as nt
 from .. import problem as pb
 from .. import shooting as sh
 from .. import solver as sv
@@ -101,7 +103,7 @@ class LimitSystem(sh.ShootingSystem):
 
     def assemble(self, x, ends):
         res, totals = super().assemble(x, ends)
-        res[-1] = res[-1] + self._pair_constraint(x[2])
+        res[-1] = res[-1] + self._pair_constraint(x[pb.X_LAM])
         return res, totals
 
     def pair_of(self, lam) -> dict:
@@ -115,7 +117,7 @@ class LimitSystem(sh.ShootingSystem):
     def adjust_linearisation(self, x, add, index):
         # the pair's share of the constraint depends on the multiplier only, in closed
         # form: its derivative by a central difference (no integration involved)
-        lam = float(x[2])
+        lam = float(x[pb.X_LAM])
         h = 1e-6 * max(1.0, abs(lam))
         add(self.n - 1, 2, (self._pair_constraint(lam + h)
                             - self._pair_constraint(lam - h)) / (2 * h))
@@ -134,15 +136,15 @@ class LimitTracker(co.Tracker):
 def quantities(constraint, cs, r0, x, layout, root=0) -> dict:
     """Every quantity of a limit shape (the totals include the pair of spheres)."""
     q = br.point_quantities(constraint, cs, r0, x, layout, with_neck=False)
-    lam = x[2]
+    lam = x[pb.X_LAM]
     R = sphere_radius(constraint, cs, lam, root)
     pr = pair(cs, R)
-    k_central = 2 * x[3]  # mean curvature at the central pole (kappa = 2 c_p - c_s)
+    k_central = 2 * x[pb.X_CP]  # mean curvature at the central pole (kappa = 2 c_p - c_s)
     out = dict(q)
     out.update({
         "area": q["area"] + pr["area"], "volume": q["volume"] + pr["volume"],
         "total_mean_curvature": q["total_mean_curvature"] + pr["total_mean_curvature"],
-        "energy": q["energy"] + pr["energy"], "ell_p": x[4] + pr["ell_p"],
+        "energy": q["energy"] + pr["energy"], "ell_p": x[pb.X_ELL] + pr["ell_p"],
         "central_area": q["area"], "central_volume": q["volume"], "central_energy": q["energy"],
         "sphere_radius": R, "k_central": k_central, "k_sphere": 2 / R,
         "kissing": k_central + 2 / R - 2 * cs,
@@ -169,7 +171,7 @@ def start_at_closure(constraint, cs, point: dict):
     its last traced point (``figure_data``-style dict with r0, x, nodes, s0)."""
     r0 = point["r0"]
     layout = sh.Layout(tuple(point["nodes"]), point["s0"])
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, layout)
     # one dense integration serves the neck search and the states read off below
     runs = {k: system.run_segment(k, point["x"], dense=True) for k in system.segment_keys()}
     radius, ell_n, _z = br.profile_features(system, point["x"], runs=runs)
@@ -197,13 +199,13 @@ def start_at_closure(constraint, cs, point: dict):
         x.extend(s[i] for i in pb.DYNAMIC)
     root = _sphere_root(constraint, cs, point["x"][2], R_seen)
     lay = sh.Layout(nodes, min(layout.s0, 0.05 * ell_n))
-    ls = LimitSystem(sh.FloatBackend(), constraint, cs, r0, lay, root)
-    out = sh.newton(ls, x, tol_digits=11)
+    ls = LimitSystem(bk.FloatBackend(), constraint, cs, r0, lay, root)
+    out = nt.newton(ls, x, tol_digits=11)
     if not out.converged:
         raise ArithmeticError(f"the limit shape at r0 = {r0:.7g} did not converge "
                               f"({out.status})")
     xn, lay = co.relayout(ls, [float(v) for v in out.x], co.BASE_FRACTIONS)
-    out = sh.newton(LimitSystem(sh.FloatBackend(), constraint, cs, r0, lay, root), xn,
+    out = nt.newton(LimitSystem(bk.FloatBackend(), constraint, cs, r0, lay, root), xn,
                     tol_digits=11)
     if not out.converged:
         raise ArithmeticError(f"the limit shape at r0 = {r0:.7g} did not converge after "
@@ -274,7 +276,7 @@ DOUBLE_DIGITS = 8.0
 def family_solution(fam: Family, r0):
     """(x, layout) of the family's limit shape at r0 (double precision)."""
     def system_of(r, layout):
-        return LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r, layout, fam.root)
+        return LimitSystem(bk.FloatBackend(), fam.constraint, fam.cs, r, layout, fam.root)
 
     return br.solve_between(system_of, fam.points, r0)
 
@@ -288,7 +290,7 @@ def family_at(fam: Family, r0):
 def smooth_at(constraint, cs, pts, r0):
     """Quantities of the smooth shape at r0 on a monotone piece of traced points."""
     def system_of(r, layout):
-        return sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r, layout)
+        return sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r, layout)
 
     x, lay = br.solve_between(system_of, pts, r0)
     return br.point_quantities(constraint, cs, r0, x, lay, with_neck=False)
@@ -418,7 +420,7 @@ class _WorkingPrecision:
         self.ctx = ctx
         self.system = LimitSystem(base.b, fam.constraint, base.params.cs, base.r0,
                                   base.layout, fam.root)
-        double = LimitSystem(sh.FloatBackend(), fam.constraint, fam.cs, r0, lay, fam.root)
+        double = LimitSystem(bk.FloatBackend(), fam.constraint, fam.cs, r0, lay, fam.root)
         self.J = double.jacobian(x, double.evaluate(x))
         self.x = x
 
@@ -427,12 +429,12 @@ class _WorkingPrecision:
         the pair's area, volume and energy added, the kissing function and z_neck."""
         ctx, system = self.ctx, self.system
         system.r0 = ctx.mpf(r0)
-        out = sh.newton(system, self.x, self.dps + 2, self.J, max_iter=30)
+        out = nt.newton(system, self.x, self.dps + 2, self.J, max_iter=30)
         if not out.converged:
             raise rf.RefineError(f"limit shape at r0 = {float(r0):.12g}: {out.status}")
         self.x = list(out.x)
         q = dict(sv.shape_quantities(ctx, system, out.x, out.evaluation))
-        lam = out.x[2]
+        lam = out.x[pb.X_LAM]
         pr = system.pair_of(lam)
         R = sphere_radius(system.constraint, system.params.cs, lam, system.root, system.fn)
         cs = system.params.cs
@@ -441,7 +443,7 @@ class _WorkingPrecision:
         q.update({"area": q["area"] + pr["area"], "volume": q["volume"] + pr["volume"],
                   "energy": q["energy"] + pr["energy"], "ell_p": q["ell_p"] + pr["ell_p"],
                   "central_energy": q["energy"], "sphere_radius": R,
-                  "kissing": 2 * out.x[3] + 2 / R - 2 * cs,  # k_central + k_sphere - 2 c_s
+                  "kissing": 2 * out.x[pb.X_CP] + 2 / R - 2 * cs,  # k_central + k_sphere - 2 c_s
                   "z_neck": z_neck, "z_pole": z_neck + 2 * R})
         return q
 

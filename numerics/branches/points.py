@@ -17,6 +17,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .. import backends as bk
+from .. import newton as nt
 from .. import problem as pb
 from .. import shooting as sh
 
@@ -214,16 +216,16 @@ def _features(system, x, z_pole, runs):
 
 
 def point_quantities(constraint, cs, r0, x, layout, with_neck=True) -> dict:
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, r0, layout)
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, layout)
     # one integration per segment, dense when the profile features are wanted
     runs = {k: system.run_segment(k, x, dense=with_neck) for k in system.segment_keys()}
     _res, tot = system.assemble(x, {k: r[0] for k, r in runs.items()})
-    P0, Q0, lam = x[0], x[1], x[2]
+    P0, Q0, lam = x[pb.X_P0], x[pb.X_Q0], x[pb.X_LAM]
     mu, p = (lam, 0.0) if constraint == "area" else (0.0, lam)
     a, v, m = tot[pb.I_A], tot[pb.I_V], tot[pb.I_M]
     return {
         "theta_dot0": (P0 - 1) / r0 + cs, "theta_ddot0": Q0 / r0, "mu": mu, "p": p,
-        "ell_p": x[4], "area": a, "volume": v, "total_mean_curvature": m,
+        "ell_p": x[pb.X_ELL], "area": a, "volume": v, "total_mean_curvature": m,
         "energy": tot[pb.I_E], "force": -4 * math.pi * Q0,
         "force_scaling": 4 * math.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m),
         "z_pole": tot[pb.I_Z],
@@ -253,7 +255,7 @@ def solve_between(system_of, pts, r0, tol_digits=12):
         x0 = [u + w * (v - u) for u, v in zip(xa, xb)]
     else:
         x0 = list(get(near, "x"))
-    out = sh.newton(system_of(r0, ln), x0, tol_digits=tol_digits)
+    out = nt.newton(system_of(r0, ln), x0, tol_digits=tol_digits)
     if not out.converged:
         raise ArithmeticError(f"Newton failed at r0 = {r0:.10g} ({out.status})")
     return [float(v) for v in out.x], ln

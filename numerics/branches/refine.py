@@ -23,7 +23,9 @@ precision-doubling check (``derivations.tables --check`` is one).
 
 from __future__ import annotations
 
+from .. import backends as bk
 from .. import continuation as co
+from .. import newton as nt
 from .. import problem as pb
 from .. import shooting as sh
 from .. import solver as sv
@@ -69,13 +71,12 @@ class _Parametrised:
     def solve(self, v, y_guess):
         ctx = self.ctx
         system = sh.FixedUnknownSystem(self.base, self.k, v)
-        out = sh.newton(system, y_guess, self.dps + 2, self.J, max_iter=30)
+        out = nt.newton(system, y_guess, self.dps + 2, self.J, max_iter=30)
         if not out.converged:
             raise RefineError(f"Newton at x_{self.k} = {float(v):.12g}: {out.status}")
         self.J = out.jacobian
         x, r0 = system.split(out.x)
-        self.base.r0 = r0
-        q = sv.shape_quantities(ctx, self.base, x, out.evaluation)
+        q = sv.shape_quantities(ctx, self.base.at_r0(r0), x, out.evaluation)
         self.solved.append((ctx.mpf(v), r0, q, list(out.x)))
         return r0, q, list(out.x)
 
@@ -141,7 +142,7 @@ def _on_layout_of(constraint, cs, pts, i, idx):
     for j in idx:
         p = pts[j]
         if p.layout != lay:
-            system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, p.r0, p.layout)
+            system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, p.r0, p.layout)
             x, _ = co.relayout(system, list(p.x), nodes=lay.nodes)
             out[j] = BranchPoint(p.r0, x, sh.Layout(lay.nodes, lay.s0), p.q)
     return out
@@ -266,8 +267,8 @@ def _seed(pts, piece, r0, cache):
 def _solve_double(constraint, cs, pts, piece, r0, cache):
     """Double-precision solve at fixed r0 on a piece: (energy, x, nodes, Jacobian)."""
     seed, last = _seed(pts, piece, r0, cache)
-    system = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0), seed.layout)
-    out = sh.newton(system, last or seed.x, 11.0, max_iter=20)
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, float(r0), seed.layout)
+    out = nt.newton(system, last or seed.x, 11.0, max_iter=20)
     if not out.converged:
         raise RefineError(f"double-precision Newton at r0 = {float(r0):.10g}: {out.status}")
     x = [float(v) for v in out.x]
@@ -281,7 +282,7 @@ def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
     wp = dps + sv.guard_digits(constraint, float(r0))
     ctx, system = sv.mp_system(constraint, cs, float(r0), seed.x, seed.layout.nodes, wp)
     system.r0 = ctx.mpf(r0)
-    out = sh.newton(system, last or seed.x, dps + 2, cache.get("J"), max_iter=30)
+    out = nt.newton(system, last or seed.x, dps + 2, cache.get("J"), max_iter=30)
     if not out.converged:
         raise RefineError(f"Newton at r0 = {float(r0):.10g}: {out.status}")
     cache.update(x=list(out.x), nodes=seed.layout.nodes, J=out.jacobian)
@@ -341,7 +342,7 @@ def _contact_double(constraint, cs, pts, i, max_iter=30):
     pts = _on_layout_of(constraint, cs, pts, i, [i, i + 1])
     a, b = pts[i], pts[i + 1]
     lay = a.layout
-    backend = sh.FloatBackend()
+    backend = bk.FloatBackend()
     solved = [(a.r0, list(a.x)), (b.r0, list(b.x))]
     last = {}
 
@@ -349,7 +350,7 @@ def _contact_double(constraint, cs, pts, i, max_iter=30):
         (r1, x1), (r2, x2) = solved[-2:]
         t = (r0 - r1) / (r2 - r1) if r2 != r1 else 0.0
         guess = [u + t * (v - u) for u, v in zip(x1, x2)]
-        out = sh.newton(sh.ShootingSystem(backend, constraint, cs, r0, lay), guess, 11.0,
+        out = nt.newton(sh.ShootingSystem(backend, constraint, cs, r0, lay), guess, 11.0,
                         max_iter=20)
         if not out.converged:
             raise RefineError(f"Newton at r0 = {r0:.10g}: {out.status}")
@@ -416,7 +417,7 @@ def refine_contact(constraint, cs, dps, pts, i, max_iter=30) -> dict:
 
         def contact(r0):
             system.r0 = r0
-            out = sh.newton(system, state["x"], dps + 2, state["J"], max_iter=30)
+            out = nt.newton(system, state["x"], dps + 2, state["J"], max_iter=30)
             if not out.converged:
                 raise RefineError(f"Newton at r0 = {float(r0):.12g}: {out.status}")
             prof = Profile(ctx, system, out.x, wp, out.evaluation.totals)

@@ -15,7 +15,9 @@ import numpy as np
 from scipy.integrate import solve_bvp
 
 from ... import _generated_shape as gen
+from ... import backends as bk
 from ... import continuation as co
+from ... import newton as nt
 from ... import problem as pb
 from ... import shooting as sh
 from ...solver import exact_value, guard_digits, working_context
@@ -36,7 +38,7 @@ def start_point(constraint, cs, r0):
 def _quantities_float(system, x, ev, constraint):
     r0 = system.r0
     cs = system.params.cs
-    P0, Q0, lam = x[0], x[1], x[2]
+    P0, Q0, lam = x[pb.X_P0], x[pb.X_Q0], x[pb.X_LAM]
     return {"constraint": constraint, "theta_dot0": (P0 - 1) / r0 + cs,
             "theta_ddot0": Q0 / r0, "mu": lam if constraint == "area" else 0.0,
             "p": lam if constraint == "volume" else 0.0, "energy": ev.totals[8],
@@ -44,9 +46,9 @@ def _quantities_float(system, x, ev, constraint):
 
 
 def run_scipy_shooting(constraint, cs, r0, method, start):
-    b = sh.FloatBackend(method=method)
+    b = bk.FloatBackend(method=method)
     system = sh.ShootingSystem(b, constraint, float(cs), float(r0), start.layout)
-    out = sh.newton(system, start.x, PEER_TOL_DIGITS, max_iter=30)
+    out = nt.newton(system, start.x, PEER_TOL_DIGITS, max_iter=30)
     if not out.converged:
         raise RuntimeError(f"{method} Newton: {out.status}")
     return _quantities_float(system, out.x, out.evaluation, constraint)
@@ -54,7 +56,7 @@ def run_scipy_shooting(constraint, cs, r0, method, start):
 
 def run_solve_bvp(constraint, cs, r0, start, tol=1e-10):
     """Collocation (scipy.solve_bvp) on [0, l_p - s0]; pole series at the right end."""
-    fb = sh.FloatBackend()
+    fb = bk.FloatBackend()
     r0f, csf = float(r0), float(cs)
     x0 = start.x
     s0 = 1e-2  # pole offset: the series is accurate to ~1e-2^13 there
@@ -157,20 +159,20 @@ class OdefunIntegrator:
 def run_odefun(constraint, cs, r0, dps, start):
     wp = dps + guard_digits(constraint, float(r0))
     ctx = working_context(wp)
-    backend = sh.MPBackend(ctx, OdefunIntegrator(ctx))
+    backend = bk.MPBackend(ctx, OdefunIntegrator(ctx))
     csm, r0m = exact_value(ctx, cs), exact_value(ctx, r0)
-    par = pb.Params(constraint, csm)(ctx.mpf(start.x[2]), ctx.zero)
-    coefs = pb.pole_coefficients(ctx.mpf(start.x[3]), par, backend.q)
-    s0 = pb.pole_offset(coefs, wp + 2, float(start.x[4]))
+    par = pb.Params(constraint, csm)(ctx.mpf(start.x[pb.X_LAM]), ctx.zero)
+    coefs = pb.pole_coefficients(ctx.mpf(start.x[pb.X_CP]), par, backend.q)
+    s0 = pb.pole_offset(coefs, wp + 2, float(start.x[pb.X_ELL]))
     layout = sh.Layout(tuple(start.layout.nodes), s0)
     system = sh.ShootingSystem(backend, constraint, csm, r0m, layout)
-    fsys = sh.ShootingSystem(sh.FloatBackend(), constraint, float(cs), float(r0), start.layout)
+    fsys = sh.ShootingSystem(bk.FloatBackend(), constraint, float(cs), float(r0), start.layout)
     J0 = fsys.jacobian(start.x, fsys.evaluate(start.x))
-    out = sh.newton(system, start.x, dps + 2, J0, max_iter=40)
+    out = nt.newton(system, start.x, dps + 2, J0, max_iter=40)
     if not out.converged:
         raise RuntimeError(f"odefun Newton: {out.status}")
     x, ev = out.x, out.evaluation
-    P0, Q0, lam = x[0], x[1], x[2]
+    P0, Q0, lam = x[pb.X_P0], x[pb.X_Q0], x[pb.X_LAM]
     vals = {"theta_dot0": (P0 - 1) / r0m + csm, "theta_ddot0": Q0 / r0m,
             "mu": lam if constraint == "area" else ctx.zero,
             "p": lam if constraint == "volume" else ctx.zero, "energy": ev.totals[pb.I_E],
@@ -190,7 +192,7 @@ class HeyokaBackend:
     def __init__(self):
         import heyoka as hy  # optional (not a dependency): imported when used
 
-        self._fb = sh.FloatBackend()
+        self._fb = bk.FloatBackend()
         for name in ("num", "sin", "cos", "pi", "half_pi", "zero", "digits", "q", "solve",
                      "fd_step", "norm", "cond", "residual_scale"):
             setattr(self, name, getattr(self._fb, name))
@@ -214,7 +216,7 @@ class HeyokaBackend:
 def run_heyoka(constraint, cs, r0, start):
     b = HeyokaBackend()
     system = sh.ShootingSystem(b, constraint, float(cs), float(r0), start.layout)
-    out = sh.newton(system, start.x, PEER_TOL_DIGITS, max_iter=30)
+    out = nt.newton(system, start.x, PEER_TOL_DIGITS, max_iter=30)
     if not out.converged:
         raise RuntimeError(f"heyoka Newton: {out.status}")
     return _quantities_float(system, out.x, out.evaluation, constraint)

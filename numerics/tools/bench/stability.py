@@ -12,6 +12,7 @@ import time
 
 import numpy as np
 
+from ... import backends as bk
 from ... import continuation as co
 from ... import linear
 from ... import shooting as sh
@@ -69,7 +70,7 @@ def stability(quick=False, dps_ladder=(15, 30, 60), progress=None) -> list:
                 cont = (co.follow_max_constriction(constraint, cs, float(r0))
                         if branch == "max_constriction" else
                         co.follow_to(constraint, cs, float(r0)))
-                fs = sh.ShootingSystem(sh.FloatBackend(), constraint, cs, float(r0),
+                fs = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, float(r0),
                                        cont.point.layout)
                 J = fs.jacobian(cont.point.x, fs.evaluate(cont.point.x))
                 # the 2-norm condition needs an SVD: skipped above 2000 unknowns

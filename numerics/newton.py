@@ -1,0 +1,197 @@
+"""Newton on a shooting system, at any precision: the chord with the double-precision
+Jacobian (mixed-precision iterative refinement), a working-precision Jacobian when the
+chord gains too slowly, and the precision ladder (``newton_ladder``).
+
+A system here is anything with ``b`` (its backend), ``n``, ``evaluate(x)`` ->
+``shooting.Evaluation`` and ``jacobian(x, evaluation)``: ``shooting.ShootingSystem``,
+``shooting.FixedUnknownSystem``, ``branches.limit_shapes.LimitSystem``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import linear
+from .shooting import Evaluation, ShootingSystem
+
+
+@dataclass
+class NewtonOutcome:
+    x: list
+    evaluation: Evaluation | None
+    converged: bool
+    iterations: int
+    status: str
+    step_norm: object
+    jacobian: list | None = None
+
+
+# Above this many unknowns a working-precision Jacobian is factored in double
+# precision (an O(n^3) LU in mpmath would dominate); the residual stays at wp,
+# so this is iterative refinement gaining ~(16 - log10 cond) digits a step.
+DENSE_WP_LIMIT = 40
+
+
+def _size(J) -> int:
+    return J.shape[0] if hasattr(J, "shape") else len(J)
+
+
+def _double_lu(J):
+    """LU in double of a Jacobian at any precision (dense list of rows, ndarray or
+    sparse)."""
+    if linear.issparse(J) or isinstance(J, np.ndarray):
+        return linear.Factor(J)
+    return linear.Factor(np.array([[float(v) for v in row] for row in J]))
+
+
+def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
+                 max_iter: int = 40) -> NewtonOutcome:
+    """Newton with Jacobian reuse.
+
+    Starts from ``J0`` (the double-precision Jacobian, factored once in
+    double precision: each step then costs one residual at working precision)
+    and switches to a working-precision Jacobian whenever a step gains fewer
+    than two digits; falls back to a damped step if the residual grows.
+    """
+    b = system.b
+    tol = b.num(10) ** (-tol_digits)
+    x = [b.num(v) for v in x0]
+    try:
+        ev = system.evaluate(x)
+    except (ArithmeticError, ValueError, OverflowError):
+        return NewtonOutcome(x, None, False, 0, "integration_failed", None)
+    fnorm = b.norm(ev.residual)
+    # A double-precision Jacobian is used in double precision (mixed-precision
+    # iterative refinement: residual at wp, correction from an LU in double);
+    # a working-precision Jacobian is used at wp.
+    lu = None
+    if J0 is not None:
+        lu = _double_lu(J0)
+        J = J0
+        fresh = False
+    else:
+        J = system.jacobian(x, ev)
+        lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
+        fresh = True
+    step = None
+    for it in range(1, max_iter + 1):
+        try:
+            if lu is not None:
+                rhs = np.array([float(-f) for f in ev.residual])
+                dx = [b.num(float(v)) for v in lu.solve(rhs)]
+            else:
+                dx = b.solve(J, [-f for f in ev.residual])
+        except (ArithmeticError, ValueError, ZeroDivisionError):
+            return NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
+        # the Newton step estimates the error of x: below tol, x is the answer and
+        # its evaluation is in hand (no further residual needed)
+        size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
+        if size <= tol and fnorm <= tol * b.residual_scale(x):
+            return NewtonOutcome(x, ev, True, it, "converged", size, J)
+        t = b.num(1)
+        accepted = False
+        for _ in range(12):
+            xt = [xi + t * di for xi, di in zip(x, dx)]
+            try:
+                evt = system.evaluate(xt)
+                ft = b.norm(evt.residual)
+            except (ArithmeticError, ValueError, OverflowError):
+                ft = None
+            if ft is not None and (ft < fnorm or ft <= tol):
+                accepted = True
+                break
+            if not fresh:
+                break  # a stale Jacobian: refresh it before damping
+            t = t / 2
+        if not accepted:
+            if fresh:
+                return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
+            J = system.jacobian(x, ev)
+            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
+            fresh = True
+            continue
+        step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
+        gain = ft / fnorm if fnorm > 0 else 0
+        x, ev, fnorm = xt, evt, ft
+        if step <= tol and fnorm <= tol * 1000 * b.residual_scale(x):
+            return NewtonOutcome(x, ev, True, it, "converged", step, J)
+        # refresh the Jacobian when the chord gains too slowly: fewer than two
+        # digits a step, or more than five steps still to go at this rate
+        to_go = (math.log10(float(fnorm / tol)) / -math.log10(float(gain))
+                 if 0 < gain < 1 and fnorm > tol else 0.0)
+        # (a working-precision Jacobian of more than DENSE_WP_LIMIT unknowns would be
+        # factored in double, no better than the exact double J0: the chord goes on)
+        refresh_pays = system.n <= DENSE_WP_LIMIT or b.variational
+        if (gain > 1e-2 or to_go > 5) and not fresh and refresh_pays:
+            J = system.jacobian(x, ev)
+            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
+            fresh = True
+        else:
+            fresh = False
+    return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
+
+
+# Digits a chord step with the double-precision Jacobian is assumed to gain before
+# one has been measured (the exact Jacobian is good to ~1e-13; cond ~1e2 is common).
+CHORD_GAIN_DIGITS = 10.0
+# Digits the residual of a rung is computed beyond the digits the step should reach.
+RUNG_GUARD_DIGITS = 6
+
+
+def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
+                  start_digits: float = 12.0, max_iter: int = 40,
+                  progress=None) -> NewtonOutcome:
+    """Newton climbing in precision: chord steps with the double-precision ``J0``
+    whose residuals are computed at only the digits the step can reach, then
+    ``newton`` at the working precision ``wp`` for the last digits.
+
+    ``make_system(dps)`` builds the shooting system at ``dps`` digits.  A chord step
+    from x with d correct digits reaches about d + g (g measured from successive
+    steps), so its residual is computed at d + g + RUNG_GUARD_DIGITS: the early
+    rungs cost a fraction of a working-precision pass (the Taylor order and the
+    integer sizes both shrink with the digits).  ``progress(text)``, if given, hears of
+    each rung.
+    """
+    say = progress or (lambda text: None)
+    x = list(x0)
+    digits = start_digits
+    gain = CHORD_GAIN_DIGITS
+    lu = _double_lu(J0) if J0 is not None else None
+    last_size = None
+    rungs = 0
+    while lu is not None and rungs < max_iter:
+        p = int(math.ceil(digits + gain + RUNG_GUARD_DIGITS))
+        if digits + gain + 2 >= tol_digits or p >= wp:
+            break
+        say(f"Newton: chord step with the residual at {p} digits")
+        system = make_system(p)
+        b = system.b
+        xs = [b.num(v) for v in x]
+        try:
+            ev = system.evaluate(xs)
+        except (ArithmeticError, ValueError, OverflowError):
+            break
+        rhs = np.array([float(-f) for f in ev.residual])
+        try:
+            dx = lu.solve(rhs)
+        except np.linalg.LinAlgError:
+            break
+        size = float(np.max(np.abs(dx) / np.maximum(1.0, np.abs(np.array(
+            [float(v) for v in xs])))))
+        if not np.isfinite(size) or size > 1e-4:
+            break  # not in the chord's basin: leave it to the full Newton
+        if last_size is not None:
+            if size >= last_size * 1e-2:
+                break  # the chord gains too little here (ill-conditioned)
+            gain = -math.log10(size / last_size)
+        rungs += 1
+        x = [xi + b.num(float(d)) for xi, d in zip(xs, dx)]
+        last_size = size
+        digits = (-math.log10(size) if size > 0 else digits) + gain
+    say(f"Newton: at the working precision, {wp} digits")
+    out = newton(make_system(wp), x, tol_digits, J0, max_iter=max_iter)
+    out.iterations += rungs
+    return out
