@@ -6,6 +6,7 @@ import subprocess
 import sys
 
 import pytest
+from processes import sigint_as_in_a_terminal
 
 from numerics import cli
 
@@ -136,7 +137,7 @@ def test_ctrl_c_ends_with_one_line_and_status_130(tmp_path):
     p = subprocess.Popen([sys.executable, "-m", "numerics.cli", "solve", "--constraint",
                           "area", "--cs", "0", "--r0", "0.9", "--dps", "300"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         cwd=tmp_path)
+                         cwd=tmp_path, preexec_fn=sigint_as_in_a_terminal)
     time.sleep(4)
     p.send_signal(signal.SIGINT)
     out, err = p.communicate(timeout=60)

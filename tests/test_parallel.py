@@ -15,6 +15,7 @@ import time
 
 import parallel_units as pu
 import pytest
+from processes import sigint_as_in_a_terminal
 
 from numerics.support import parallel as par
 
@@ -237,7 +238,8 @@ def test_ctrl_c_on_two_workers_exits_130_and_leaves_no_worker(tmp_path, command)
     proc = subprocess.Popen([sys.executable, *[a.format(tmp=tmp_path) for a in args]],
                             stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True,
                             env={**os.environ, "PYTHONPATH": ROOT}, cwd=tmp_path,
-                            start_new_session=True)  # its own group, as a shell's job
+                            start_new_session=True,  # its own group, as a shell's job
+                            preexec_fn=sigint_as_in_a_terminal)
     pgid = proc.pid
     try:
         before, lines = _lines_until(proc.stderr, ready, timeout=600)  # generous: load
