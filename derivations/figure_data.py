@@ -26,6 +26,7 @@ from numerics import branches, solve
 from numerics import newton as nt
 from numerics import problem as pb
 from numerics import shooting as sh
+from numerics.branches import Kind
 from numerics.branches import limit_shapes as ls
 
 #: samples per shooting segment of a drawn profile
@@ -104,44 +105,10 @@ def shape_from_solve(constraint, cs, r0, branch="sphere", dps=15) -> dict:
             **out}
 
 
-def runs_of(trace: dict) -> dict:
-    """{"sphere -": points, "sphere +": points, "max_constriction +": points}."""
-    out = {}
-    for b in trace["branches"]:
-        out[f"{b['start']} {'+' if b['direction'] > 0 else '-'}"] = b.get("points", [])
-    return out
-
-
-def curves_of(trace: dict) -> list:
-    """The connected curves of a trace, as point lists in order along the curve."""
-    runs = runs_of(trace)
-    down, up = runs.get("sphere -", []), runs.get("sphere +", [])
-    curves = [list(reversed(down)) + (up[1:] if down else up)]
-    if runs.get("max_constriction +"):
-        curves.append(runs["max_constriction +"])
-    return curves
-
-
-def monotone_pieces(points) -> list:
-    """Split a run into maximal pieces on which r0 is monotone (a fold ends a piece)."""
-    if len(points) < 2:
-        return [points]
-    pieces, cur, sign = [], [points[0]], 0
-    for p in points[1:]:
-        s = 1 if p["r0"] > cur[-1]["r0"] else -1
-        if sign and s != sign:
-            pieces.append(cur)
-            cur = [cur[-1]]
-        sign = s
-        cur.append(p)
-    pieces.append(cur)
-    return pieces
-
-
 def shape_on_piece(constraint, cs, trace, run, piece, r0) -> dict:
     """The shape at r0 on piece number ``piece`` of ``run`` (see the module docstring)."""
-    pts = runs_of(trace).get(run, [])
-    pcs = monotone_pieces(pts) if pts else []
+    pts = branches.runs_of(trace).get(run, [])
+    pcs = branches.monotone_pieces(pts) if pts else []
     where = f"piece {piece} of run {run!r}"
     if piece >= len(pcs):
         return {"r0": float(r0), "computed": False,
@@ -167,7 +134,7 @@ def shape_at_marker(constraint, cs, trace, marker) -> dict:
     """The shape at a branch marker.  At a fold r0 cannot be held fixed, so the converged
     trace point nearest to it is drawn; at an event (a self-contact, dotTheta_0 = 0, a
     crossing) the shape is solved at the marker's r0 from that point."""
-    pts = curves_of(trace)[marker["curve"]]
+    pts = branches.curves_of(trace)[marker["curve"]]
     p = pts[marker["index"]]
     if not marker.get("fold", True):
         layout = sh.Layout(tuple(p["nodes"]), p["s0"])
@@ -214,7 +181,7 @@ def quantity_curves(tr: dict) -> dict:
     its closing necks (``numerics.branches.limit_shapes``; flagged ``limit``), and the paper's
     markers."""
     curves = []
-    for pts in curves_of(tr):
+    for pts in branches.curves_of(tr):
         curves.append({"r0": _finite([p["r0"] for p in pts]),
                        **{q: _finite([p.get(q, math.nan) if p.get(q) is not None else math.nan
                                       for p in pts]) for q in QUANTITIES},
@@ -230,19 +197,20 @@ def quantity_curves(tr: dict) -> dict:
         ci = len(curves) - 1
         for e in events:
             limit_events.append(e)
-            sym = {"crossing": ("*", "r_04" if tr["constraint"] == "area" else "r_06"),
-                   "self_contact": ("D", "r_04")}.get(e["kind"])
+            sym = {Kind.CROSSING: ("*", "r_04" if tr["constraint"] == "area"
+                                            else "r_06"),
+                   Kind.SELF_CONTACT: ("D", "r_04")}.get(e["kind"])
             if sym and e.get("refined"):
                 i = _value_near(curves, ci, e["r0"], "any")
                 markers.append({"symbol": sym[0], "name": sym[1], "r0": e["r0"], "curve": ci,
                                 "index": i, "fold": False, "limit": True})
     contacts = [{"r0": float(e["r0"]), "where": e.get("where", ""),
                  "refined": bool(e.get("refined"))}
-                for e in tr["events"] if e["kind"] == "self_contact"]
+                for e in tr["events"] if e["kind"] == Kind.SELF_CONTACT]
     return {"constraint": tr["constraint"], "cs": float(pb.exact_real("cs", tr["cs"])),
             "curves": curves,
             "markers": markers, "limit_events": limit_events, "self_contacts": contacts,
-            "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == "neck_closes")}
+            "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == Kind.NECK_CLOSES)}
 
 
 def limit_shape_at(constraint, cs, trace, r0) -> dict | None:
@@ -282,7 +250,7 @@ def paper_markers(tr: dict, curves) -> list:
     fixed volume: circle r_01, square r_02 (the central self-contact), triangle r_03
     (the maximum where the second branch begins), star r_06 (a crossing above r_03)."""
     folds = tr["folds"]
-    maxs = sorted((f for f in folds if f["kind"] == "maximum of r0"), key=lambda f: -f["r0"])
+    maxs = sorted((f for f in folds if f["kind"] == Kind.FOLD_MAX), key=lambda f: -f["r0"])
     out = []
 
     def add(symbol, name, item, ci, kind="fold"):
@@ -293,7 +261,7 @@ def paper_markers(tr: dict, curves) -> list:
 
     if tr["constraint"] == "area":
         r02 = maxs[0] if maxs else None
-        mins = sorted((f for f in folds if f["kind"] == "minimum of r0" and (
+        mins = sorted((f for f in folds if f["kind"] == Kind.FOLD_MIN and (
             r02 is None or f["r0"] < r02["r0"])), key=lambda f: -f["r0"])
         if not (r02 and mins):
             return out
@@ -301,7 +269,7 @@ def paper_markers(tr: dict, curves) -> list:
         add("o", "r_01", r01, r01.get("curve", 0))
         add("s", "r_02", r02, r02.get("curve", 0))
         bend = [f for f in maxs if f["r0"] < r01["r0"]]
-        zeros = [e for e in tr["events"] if e["kind"] == "theta_dot0_zero" and
+        zeros = [e for e in tr["events"] if e["kind"] == Kind.THETA_DOT0_ZERO and
                  "curve" in e and e["r0"] < r01["r0"]]
         if bend:
             add("^", "r_03", bend[0], bend[0].get("curve", 0))
@@ -312,12 +280,12 @@ def paper_markers(tr: dict, curves) -> list:
                 add("*", "r_04", c, 0, "any")
         return out
     mins0 = sorted((f for f in folds if f.get("curve", 0) == 0 and
-                    f["kind"] == "minimum of r0"), key=lambda f: -f["r0"])
+                    f["kind"] == Kind.FOLD_MIN), key=lambda f: -f["r0"])
     if not mins0:
         return out
     add("o", "r_01", mins0[0], 0)
     for e in tr["events"]:
-        if e["kind"] == "self_contact" and e.get("where") == "central region" and \
+        if e["kind"] == Kind.SELF_CONTACT and e.get("where") == "central region" and \
                 e.get("curve") == 0:
             add("s", "r_02", e, 0, "any")
             break

@@ -33,7 +33,8 @@ import numpy as np
 from derivations import figure_data as fd
 from derivations._out import make_dir, write
 from derivations.tables import _cs_value
-from numerics import drawing
+from numerics import branches, drawing
+from numerics.branches import Kind
 from numerics.support import cache
 from numerics.support.arguments import OneLineParser, output_dir
 
@@ -195,7 +196,7 @@ def _shape_panel(spec, p, ctx):
         tr = ctx.trace(constraint, cs)
         piece = p["piece"]
         if piece < 0:
-            piece += len(fd.monotone_pieces(fd.runs_of(tr).get(p["run"], [])))
+            piece += len(branches.monotone_pieces(branches.runs_of(tr).get(p["run"], [])))
         d = fd.shape_on_piece(constraint, cs, tr, p["run"], piece, p["r0"])
         if not d["computed"]:
             reason = _closed_neck_reason(tr, p["run"], p["r0"])
@@ -207,7 +208,7 @@ def _shape_panel(spec, p, ctx):
 
 def _closed_neck_reason(tr, run, r0):
     """Why r0 has no shape on ``run`` when the neck closes there (docs/branches.md)."""
-    closes = {e["run"]: e["r0"] for e in tr["events"] if e["kind"] == "neck_closes"}
+    closes = {e["run"]: e["r0"] for e in tr["events"] if e["kind"] == Kind.NECK_CLOSES}
     limit = ("there are only limit shapes with a closed neck, which the package does not "
              "compute")
     if len(closes) == 2:

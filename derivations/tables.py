@@ -60,8 +60,8 @@ from derivations._out import make_dir, write
 from derivations.figure_data import families_of
 from numerics import branches, solve
 from numerics import problem as pb
+from numerics.branches import Kind, refine
 from numerics.branches import limit_shapes as ls
-from numerics.branches import refine
 from numerics.support import cache as cachelib
 from numerics.support import parallel as par
 from numerics.support.arguments import OneLineParser, output_dir, workers
@@ -219,9 +219,9 @@ def column_table1(cs_text, dps):
                                  runs_cache=branches.shared_runs("area", cs))
     out = {}
     folds = [f for f in bs.folds if f.get("refined")]
-    maxs = sorted((f for f in folds if f["kind"] == "maximum of r0"), key=lambda f: -f["r0"])
+    maxs = sorted((f for f in folds if f["kind"] == Kind.FOLD_MAX), key=lambda f: -f["r0"])
     r02 = maxs[0] if maxs else None
-    mins = sorted((f for f in folds if f["kind"] == "minimum of r0" and (
+    mins = sorted((f for f in folds if f["kind"] == Kind.FOLD_MIN and (
         r02 is None or f["r0"] < r02["r0"])), key=lambda f: -f["r0"])
     r01 = mins[0] if mins else None
     for key, f in (("r01", r01), ("r02", r02)):
@@ -229,7 +229,7 @@ def column_table1(cs_text, dps):
             None, 0, "no fold on the computed curves")
     r01v = float(r01["r0"]) if r01 else 1.0
     s_bend = [f for f in maxs if float(f["r0"]) < r01v]
-    zeros = sorted((e for e in bs.events if e["kind"] == "theta_dot0_zero" and
+    zeros = sorted((e for e in bs.events if e["kind"] == Kind.THETA_DOT0_ZERO and
                     e.get("refined") and float(e["r0"]) < r01v), key=lambda e: e["r0"])
     if s_bend:
         out["r03"] = _cell(_num(s_bend[0]["r0"], dps), s_bend[0]["digits"],
@@ -239,7 +239,7 @@ def column_table1(cs_text, dps):
                            "no S-bend: dotTheta_0 = 0, where the neck merges into the waist")
     else:
         out["r03"] = _cell(None, 0, "no S-bend and no dotTheta_0 = 0 below r^a_01")
-    closes = {e["run"]: e for e in bs.events if e["kind"] == "neck_closes"}
+    closes = {e["run"]: e for e in bs.events if e["kind"] == Kind.NECK_CLOSES}
     lim_ev = _limit_events("area", cs, dps) if closes else []
     for key, run in (("neck_closes_sphere", "sphere -"), ("neck_closes_mc",
                                                          "max_constriction +")):
@@ -254,7 +254,7 @@ def column_table1(cs_text, dps):
     elif closes:
         lo = min(float(e["r0"]) for e in closes.values())
         hi = max(float(e["r0"]) for e in closes.values())
-        cross = [e for e in lim_ev if e["kind"] == "crossing" and
+        cross = [e for e in lim_ev if e["kind"] == Kind.CROSSING and
                  e.get("refined") and lo_hi[0] < e["r0"] < lo_hi[1]]
         out["r04"] = _cell(_num(cross[0]["r0"], dps), cross[0]["digits"],
                            f"on the limit-shape family between the closing necks "
@@ -289,7 +289,7 @@ def _closure_cell(closure, lim_ev, dps):
     the family only there), so the cell is the family's kissing point refined at the
     working precision, checked against the trace."""
     r_trace, d_trace = float(closure["r0"]), closure.get("digits", 2.0)
-    kiss = [e for e in lim_ev if e["kind"] == "kissing" and e.get("precision") == "working"
+    kiss = [e for e in lim_ev if e["kind"] == Kind.KISSING and e.get("precision") == "working"
             and abs(float(e["r0"]) - r_trace) < CLOSURE_MATCH]
     if not kiss:
         return _cell(repr(round(r_trace, 8)), d_trace, "the trace's last point")
@@ -340,7 +340,7 @@ def column_table3(cs_text, dps):
     cs = pb.exact_real("cs", cs_text)  # every digit (a double view in the traces)
     run = branches.trace_run("volume", cs, +1)
     evs = [e for e in branches.find_events(run.points, "volume", branches.DEFAULT_NECK_THRESHOLD)
-           if e["kind"] == "self_contact"]
+           if e["kind"] == Kind.SELF_CONTACT]
     out = {}
     sc = None
     if evs and evs[0].get("where") == "poles":
@@ -383,25 +383,25 @@ def column_table4(cs_text, dps):
         return _cell(_num(it["r0"], dps) if it.get("refined") else repr(float(it["r0"])),
                      it.get("digits", 2.0))
 
-    mins0 = sorted((f for f in bs.folds if f["curve"] == 0 and f["kind"] == "minimum of r0"),
+    mins0 = sorted((f for f in bs.folds if f["curve"] == 0 and f["kind"] == Kind.FOLD_MIN),
                    key=lambda f: -float(f["r0"]))
     out["r01"] = first(mins0, "no fold on the curve through the sphere")
-    out["r02"] = first([e for e in bs.events if e["kind"] == "self_contact" and
+    out["r02"] = first([e for e in bs.events if e["kind"] == Kind.SELF_CONTACT and
                         e.get("where") == "central region" and e.get("curve") == 0],
                        "no central self-contact on the first branch")
     r01v = float(mins0[0]["r0"]) if mins0 else 1.0
     # the fold where the second branch begins: on the curve from r0 -> 0 when that is a
     # curve of its own, else the S-bend maximum below r^v_01 on the sphere's curve
-    maxs = [f for f in bs.folds if f["kind"] == "maximum of r0" and (
+    maxs = [f for f in bs.folds if f["kind"] == Kind.FOLD_MAX and (
         f["curve"] == 1 or float(f["r0"]) < r01v)]
     out["r03"] = first(sorted(maxs, key=lambda f: -float(f["r0"])),
                        "no fold below r^v_01 on the curves to r0 -> 0")
     lim_ev = _limit_events("volume", cs, dps)
-    touch = [e for e in lim_ev if e["kind"] == "self_contact"]
+    touch = [e for e in lim_ev if e["kind"] == Kind.SELF_CONTACT]
     out["r04"] = first(touch, "the necks of the limit-shape family do not touch")
     if out["r04"]["value"] is not None:
         out["r04"]["note"] = f"limit-shape family: the necks touch ({_precision(touch[0])})"
-    closing = [e for e in bs.events if e["kind"] == "neck_closes" and
+    closing = [e for e in bs.events if e["kind"] == Kind.NECK_CLOSES and
                e.get("run") == "max_constriction +"]
     out["r05"] = _closure_cell(closing[0], lim_ev, dps) if closing else _cell(
         None, 0, "the neck does not close")
@@ -409,7 +409,7 @@ def column_table4(cs_text, dps):
     # a crossing within the S-bend (below r^v_03) is between pieces of the bend itself
     crossings = [c for c in bs.crossings if c.get("refined") and float(c["r0"]) > r03v]
     if not crossings:
-        crossings = [e for e in lim_ev if e["kind"] == "crossing" and e.get("refined")]
+        crossings = [e for e in lim_ev if e["kind"] == Kind.CROSSING and e.get("refined")]
         out["r06"] = first(crossings, "no energy crossing on the smooth curves or the "
                            "limit-shape family")
         if out["r06"]["value"] is not None:

@@ -11,9 +11,5 @@ from .result import MESSAGES, Shape, ShootingError
 from .solver import guard_digits, solve
 from .support.version import __version__
 
-# The names moved in 0.6.0 (numerics.sweep, .bench, .limit_checks -> numerics.tools;
-# numerics.refine, .limit_shapes -> numerics.branches) kept their old aliases for one
-# release; 0.7.0 removed them.
-
 __all__ = ["solve", "Shape", "ShootingError", "InputError", "MESSAGES", "guard_digits",
            "__version__"]

@@ -59,6 +59,18 @@ class ContinuationOutcome:
     layouts: list = None  # the node layout of each path point (x depends on it)
 
 
+@dataclass(frozen=True)
+class StepOptions:
+    """Arclength steps of a continuation: the first, the largest, the smallest (below it
+    the walk stalls) and the step limit."""
+
+    ds0: float = 0.05
+    ds_max: float = 0.3
+    ds_min: float = 1e-7
+    max_steps: int = 2000
+
+
+DEFAULT_STEPS = StepOptions()
 BASE_FRACTIONS = (0.4, 0.75)
 # Consecutive secants (in the arclength weights) must not turn by more than ~45 degrees.
 MIN_TANGENT_COSINE = 0.7
@@ -132,10 +144,7 @@ def sphere_start(constraint, cs, fractions):
     kappa = 2.0 - cs
     p = u["lam"] if constraint == "volume" else 0.0
     for ell in layout.nodes[:-1]:  # sphere of radius 1: r = cos ell, Theta = ell + pi/2
-        # Q on the sphere: -(p/2) r sin(ell).  Until 0.4.0 the nodes had Q = 0, exact only
-        # for p = 0: at fixed volume with c_s != 0 (p = c_s (c_s - 2)) the start was off
-        # (c_s = -1: residual 1.1 at the pole match), and the traced curve's first point,
-        # the sphere, carried a wrong h_B (2.342 for 2.25).
+        # Q on the sphere: -(p/2) r sin(ell) (not 0 unless p = 0: CHANGELOG.md)
         x.extend([math.cos(ell), ell + math.pi / 2, kappa * math.cos(ell),
                   -0.5 * p * math.cos(ell) * math.sin(ell)])
     system = sh.ShootingSystem(b, constraint, cs, 1.0, layout)
@@ -219,13 +228,13 @@ class Tracker:
     """
 
     def __init__(self, constraint, chart: Chart, x, layout, eta, direction, *,
-                 fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3, ds_min=1e-7):
+                 fractions=BASE_FRACTIONS, steps: StepOptions = DEFAULT_STEPS):
         self.b = bk.FloatBackend()
         self.constraint, self.chart, self.fractions = constraint, chart, fractions
         self.layout = layout
         self.y = np.array(list(x) + [eta])
         self.direction = direction
-        self.ds, self.ds_max, self.ds_min = ds0, ds_max, ds_min
+        self.ds, self.ds_max, self.ds_min = steps.ds0, steps.ds_max, steps.ds_min
         self.tangent = None
         self.w = None
         self.folds = 0
@@ -436,8 +445,8 @@ class Tracker:
             self.y = y_new
 
 
-def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, ds_max=0.3,
-              ds_min=1e-7, max_steps=2000, progress=None) -> ContinuationOutcome:
+def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS,
+              steps: StepOptions = DEFAULT_STEPS, progress=None) -> ContinuationOutcome:
     """Follow the branch from the sphere to the first passage through r0_target."""
     x, layout = sphere_start(constraint, cs, fractions)
     if r0_target == 1.0:
@@ -448,7 +457,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
     eta_t = chart.eta(r0_target)
     eta = chart.eta(1.0)
     tr = Tracker(constraint, chart, x, layout, eta, 1.0 if eta_t > eta else -1.0,
-                 fractions=fractions, ds0=ds0, ds_max=ds_max, ds_min=ds_min)
+                 fractions=fractions, steps=steps)
     r_max = pb.SQRT2 if constraint == "area" else pb.MAX_R0_VOLUME
 
     def out_of_range(tr):
@@ -460,7 +469,7 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS, ds0=0.05, 
         return (f"the branch from the sphere turns at r0 = {turned or 'none'} and leaves "
                 f"the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}")
 
-    return _follow(tr, r0_target, max_steps, progress, out_of_range,
+    return _follow(tr, r0_target, steps.max_steps, progress, out_of_range,
                    "continuation could not leave the sphere")
 
 
@@ -480,17 +489,17 @@ def follow_max_constriction(constraint, cs, r0, progress=None) -> ContinuationOu
 
 
 def follow_cs(constraint, r0, cs_from, cs_to, x, layout, *, fractions=BASE_FRACTIONS,
-              ds0=0.05, ds_max=0.3, ds_min=1e-7, max_steps=2000) -> ContinuationOutcome:
+              steps: StepOptions = DEFAULT_STEPS) -> ContinuationOutcome:
     """Continue a solution (x, layout) at fixed r0 in c_s, from cs_from to cs_to."""
     chart = Chart("cs", r0=r0)
     tr = Tracker(constraint, chart, x, layout, float(cs_from), 1.0 if cs_to > cs_from else -1.0,
-                 fractions=fractions, ds0=ds0, ds_max=ds_max, ds_min=ds_min)
+                 fractions=fractions, steps=steps)
 
     def out_of_range(tr):
         return None if abs(tr.value) <= 50 else f"c_s left |c_s| <= 50 (turns at " \
             f"{tr.fold_values})"
 
-    return _follow(tr, float(cs_to), max_steps, None, out_of_range,
+    return _follow(tr, float(cs_to), steps.max_steps, None, out_of_range,
                    "continuation in c_s could not start")
 
 

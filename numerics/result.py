@@ -9,8 +9,6 @@ from typing import Any
 
 import mpmath
 
-from . import drawing
-
 # One table of termination messages: status -> message.
 MESSAGES = {
     "converged": "Newton converged; residuals below the working precision.",
@@ -175,6 +173,10 @@ class Shape:
         """Draw the shape as the paper's figures do: the meridian in four quadrants
         coloured by the energy density (k - c_s)^2 / 2, the ring as two red dots, equal
         aspect (``numerics.drawing.draw_shape``; needs matplotlib).  Returns the axes."""
+        # plotting sits on top of the library (numerics.drawing); this is the one call down
+        # into it from the core, lazy (import-linter: an ignored import, pyproject.toml)
+        from . import drawing
+
         return drawing.draw_shape(self, ax, **kwargs)
 
     def to_json(self, indent: int | None = 1) -> str:

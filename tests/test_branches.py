@@ -20,8 +20,8 @@ from numerics.branches import refine
 
 
 @pytest.fixture(scope="module")
-def area_cs3():
-    return branches.trace_branches("area", 3.0, dps=15, refine=True)
+def area_cs3(shared_trace):
+    return shared_trace("area", 3.0, refine=True)
 
 
 def test_table_i_folds_at_cs_3(area_cs3):

@@ -54,10 +54,8 @@ def test_deflated_newton_leaves_the_known_root_for_the_other():
 
 
 @pytest.fixture(scope="module")
-def area3(tmp_path_factory):
-    cache = tmp_path_factory.mktemp("c")
-    return branches.trace_branches("area", 3.0, refine=False,
-                                   runs_cache=branches.shared_runs("area", 3.0, cache))
+def area3(shared_trace):
+    return shared_trace("area", 3.0)
 
 
 def test_deflation_rediscovers_the_branches_left_out(area3):

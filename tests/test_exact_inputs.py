@@ -87,7 +87,8 @@ def test_equality_hash_and_pickling():
 def test_cache_keys_see_every_digit():
     """0.7.0 keyed a trace by repr(float(c_s)): a long c_s was served the double's."""
     def key(cs):
-        return store.cache_key("area", cs, 30, True, 0.01, 0.01, 1e-3)
+        return store.cache_key("area", cs, 30, True, store.TraceOptions(
+            r_min=0.01, disc_gap=1e-3, neck_threshold=0.01))
 
     assert key("2.732") == key("2.7320") == key(2.732)
     assert key("2.73200000000000000001") != key("2.732")

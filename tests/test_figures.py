@@ -19,6 +19,7 @@ pytest.importorskip("matplotlib")
 
 from derivations import figure_data as fd  # noqa: E402
 from derivations import figures  # noqa: E402
+from numerics import branches  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
@@ -65,7 +66,7 @@ def test_deformed_catenoid_reduces_to_the_catenoid():
 
 def test_monotone_pieces_and_an_r0_off_the_piece():
     pts = [{"r0": v} for v in (1.0, 0.8, 0.5, 0.6, 0.9, 0.7)]
-    pieces = fd.monotone_pieces(pts)
+    pieces = branches.monotone_pieces(pts)
     assert [[p["r0"] for p in q] for q in pieces] == [[1.0, 0.8, 0.5], [0.5, 0.6, 0.9],
                                                       [0.9, 0.7]]
     tr = {"branches": [{"start": "sphere", "direction": -1, "points": pts}]}

@@ -4,6 +4,7 @@ naming the option, exit status 2, no traceback, nothing computed."""
 
 from __future__ import annotations
 
+import importlib
 import subprocess
 import sys
 
@@ -54,16 +55,31 @@ def bad_values(option, kind, tmp):
 
 @pytest.mark.parametrize("argv, option, kind", OPTIONS,
                          ids=[f"{' '.join(a[2:4])} {o}" for a, o, _ in OPTIONS])
-def test_bad_path_is_refused_before_computing(tmp_path, argv, option, kind):
+def test_bad_path_is_refused_before_computing(tmp_path, argv, option, kind, capsys,
+                                             monkeypatch):
+    """The first bad value through a real process (``python -m ...``: the exit status and
+    the stream a user sees), the others through the same ``main(argv)`` in this process
+    (a process start costs about a second, 0.1 s of such runs per value here)."""
     argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
-    for value in bad_values(option, kind, tmp_path):
-        if "generate_" in argv[-1] and value.endswith(".csv"):
+    module, args = argv[2], argv[3:]
+    main = importlib.import_module(module).main
+    monkeypatch.chdir(tmp_path)
+    for k, value in enumerate(bad_values(option, kind, tmp_path)):
+        if "generate_" in module and value.endswith(".csv"):
             value = value[:-4] + ".py"
-        p = subprocess.run(argv + [option, value], capture_output=True, text=True,
-                           timeout=60, cwd=tmp_path)
-        assert p.returncode == 2, (value, p.stderr[-500:])
-        assert p.stderr.count("\n") == 1 and f"argument {option}" in p.stderr, (value, p.stderr)
-        assert "Traceback" not in p.stderr and p.stdout == "", value
+        if k == 0:
+            p = subprocess.run(argv + [option, value], capture_output=True, text=True,
+                               timeout=60, cwd=tmp_path)
+            code, out, err = p.returncode, p.stdout, p.stderr
+        else:
+            try:
+                code = main(args + [option, value])
+            except SystemExit as exc:
+                code = exc.code
+            out, err = capsys.readouterr()
+        assert code == 2, (value, err[-500:])
+        assert err.count("\n") == 1 and f"argument {option}" in err, (value, err)
+        assert "Traceback" not in err and out == "", value
 
 
 def test_odd_but_valid_paths_work(tmp_path):

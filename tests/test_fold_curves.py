@@ -19,8 +19,8 @@ ROOT = str(__import__("pathlib").Path(__file__).resolve().parents[1])
 
 
 @pytest.fixture(scope="module")
-def area_map():
-    return branches.fold_map("area", 3, cs_min=2.0, cs_max=3.5)
+def area_map(shared_cache):
+    return branches.fold_map("area", 3, cs_min=2.0, cs_max=3.5, cache_dir=shared_cache)
 
 
 def _near(curves, cs, r0_guess):
@@ -34,10 +34,10 @@ def _near(curves, cs, r0_guess):
     return best[1]
 
 
-def test_a_located_fold_is_the_refined_fold():
+def test_a_located_fold_is_the_refined_fold(shared_trace):
     """The double-precision fold of the extended system (F = 0, g = 0) against the fold
     refined at 15 digits by parabolic interpolation of r0 (an independent method)."""
-    bs = branches.trace_branches("area", 3.0, refine=False)
+    bs = shared_trace("area", 3.0)
     pts = bs.all_points
     for f in bs.folds:
         located = fc.locate_fold("area", 3.0, pts[f["index"]])
@@ -47,11 +47,11 @@ def test_a_located_fold_is_the_refined_fold():
         assert located.residual < 1e-12
 
 
-def test_fold_curves_through_the_folds_at_another_cs(area_map):
+def test_fold_curves_through_the_folds_at_another_cs(area_map, shared_trace):
     """Started at c_s = 3, the fold curves pass through every fold traced at c_s = 2.75
     (four: r^a_01, r^a_02, the S-bend's minimum and r^a_03): a fold located at 2.75 from
     the nearest curve point is the fold located from the 2.75 trace."""
-    bs = branches.trace_branches("area", 2.75, refine=False)
+    bs = shared_trace("area", 2.75)
     pts = bs.all_points
     assert len(bs.folds) == 4
     curves = []
@@ -96,7 +96,7 @@ def test_the_sphere_curve_folds_only_above_the_branch_point(area_map):
     assert all(abs(f["r0"] - r0_star) < 0.03 for f in nearest), nearest
 
 
-def test_the_isola_at_cs_2_5_is_a_closed_curve(area_map):
+def test_the_isola_at_cs_2_5_is_a_closed_curve(area_map, shared_trace):
     """At c_s = 2.5 (between the two branch points) the sphere's curve has no fold, but the
     fold curves cross c_s = 2.5 twice: those folds lie on a closed curve of shapes (an
     isola) that reaches neither the sphere nor r0 -> 0, at a higher bending energy."""
@@ -105,7 +105,7 @@ def test_the_isola_at_cs_2_5_is_a_closed_curve(area_map):
     # the upper fold of the isola: on the fold curve through r^a_02 at c_s = 3
     assert any(abs(a - 2.5) < 0.05 and b > 1.0 for c in area_map["curves"]
                for a, b in zip(c["cs"], c["r0"]))
-    start = branches.trace_branches("area", 3.0, refine=False)
+    start = shared_trace("area", 3.0)
     f02 = max(start.folds, key=lambda f: f["r0"])
     fold = fc.locate_fold("area", 3.0, start.all_points[f02["index"]])
     curve = fc.follow_fold("area", fold, -1.0, cs_min=2.5, cs_max=3.5)

@@ -41,8 +41,8 @@ def test_traced_json_refinements_see_every_digit_of_cs(tmp_path):
 
 
 @pytest.fixture(scope="module")
-def area3():
-    return branches.trace_branches("area", "3", refine=False)
+def area3(shared_trace):
+    return shared_trace("area", "3")
 
 
 def test_refined_fold_sees_every_digit_of_cs(area3):

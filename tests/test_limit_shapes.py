@@ -12,8 +12,8 @@ from numerics.branches import limit_shapes as ls
 
 
 @pytest.fixture(scope="module")
-def area3_cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("c")
+def area3_cache(shared_cache):
+    return shared_cache
 
 
 @pytest.fixture(scope="module")

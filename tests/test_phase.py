@@ -28,14 +28,14 @@ def test_grid_check_every_column_has_the_folds_of_the_fold_curves(area_map):
     assert kinds == [("branch point", 2.73013), ("cusp", 2.82741)], kinds
 
 
-def test_the_fold_curves_give_the_table_folds_at_cs_2_75(area_map):
+def test_the_fold_curves_give_the_table_folds_at_cs_2_75(area_map, shared_trace):
     """Table I's column c_s = 2.75 lies on the map: the fold curves cross it at the four
     folds of the traced curves there (located from the trace independently)."""
     from numerics.branches import fold_curves as fc
 
     (col,) = area_map["paper_columns"]
     assert col["cs"] == 2.75 and len(col["folds"]) == 4
-    bs = branches.trace_branches("area", 2.75, refine=False)
+    bs = shared_trace("area", 2.75)
     traced = sorted(fc.locate_fold("area", 2.75, bs.all_points[f["index"]]).r0
                     for f in bs.folds)
     assert max(abs(a - b) for a, b in zip(col["folds"], traced)) < 1e-10
@@ -57,20 +57,20 @@ def test_the_isola_is_counted_and_holds_the_lowest_energy_at_cs_2_6(area_map):
 
 
 @pytest.mark.slow  # 44 s
-def test_isola_energy_below_the_sphere_curve_at_working_precision():
+def test_isola_energy_below_the_sphere_curve_at_working_precision(shared_trace):
     """The claim behind the label, checked at 20 and 30 digits: at c_s = 2.6, r0 = 0.5 the
     isola's lower shape has h_B = 0.1215164111940, the sphere's curve 0.1286533712324
     (measured), and the isola shape does not touch itself."""
     from numerics import shooting as sh
     from numerics.branches import fold_curves as fc
 
-    start = branches.trace_branches("area", 3.0, refine=False)
+    start = shared_trace("area", 3.0)
     curves = [fc.follow_fold("area", fc.locate_fold("area", 3.0, start.all_points[f["index"]]),
                              -1.0, cs_min=2.5, cs_max=3.5) for f in start.folds]
     seeds = phase._crossings_of(curves, 2.6, "area")
     r0, x, nodes, s0 = max(seeds)
     run = branches.trace_run("area", 2.6, -1, start=(r0, x, sh.Layout(tuple(nodes), s0)),
-                             label="isola", max_steps=400)
+                             label="isola", options=branches.ISOLA_RUN)
     pts, closed = branches.until_closed(run.points)
     assert closed
     assert min(p.q["z_contact"] for p in pts) > 0  # no self-contact along the isola
@@ -79,7 +79,7 @@ def test_isola_energy_below_the_sphere_curve_at_working_precision():
     for name, P in (("isola", pts), ("sphere", main)):
         for a, b in branches.pieces(P) or [(0, len(P) - 1)]:
             if min(P[a].r0, P[b].r0) <= 0.5 <= max(P[a].r0, P[b].r0):
-                vals = [refine._solve_at("area", 2.6, d, P, (a, b), 0.5, {})[1]["energy"]
+                vals = [refine.solve_at("area", 2.6, d, P, (a, b), 0.5, {})[1]["energy"]
                         for d in (20, 30)]
                 assert abs(vals[0] - vals[1]) < 1e-18
                 h.setdefault(name, []).append(float(vals[1]))

@@ -36,7 +36,7 @@ from .. import backends as bk
 from .. import continuation as co
 from .. import newton as nt
 from .. import shooting as sh
-from .points import json_value, point_quantities, solve_between
+from .points import ISOLA_RUN, json_value, point_quantities, solve_between
 from .trace import came_back, fold_estimates, pieces, trace_run
 
 POWER = 2.0  # p of the deflation operator (Farrell et al. use 2 for Newton's method)
@@ -252,11 +252,12 @@ def _trace_through(constraint, cs, root: Root) -> tuple:
     r0 (``trace_run`` from the root; a run round a closed curve stops where it comes
     back), joined into one curve."""
     runs = [trace_run(constraint, cs, d, start=(root.r0, root.x, root.layout),
-                      label="found", max_steps=400, closed=came_back) for d in (-1, +1)]
+                      label="found", options=ISOLA_RUN, closed=came_back)
+            for d in (-1, +1)]
     pts = runs[0].points[::-1] + runs[1].points[1:]
     rs = [p.r0 for p in pts]
-    # located on the parabola through the extremal point (0.7.0 gave the point itself:
-    # the four-bead curve's fold as 0.32222 where two shapes exist at 0.32235)
+    # located on the parabola through the extremal point (the point itself would put the
+    # four-bead curve's fold at 0.32222, where two shapes exist at 0.32235)
     folds = [{"r0": f["r0"], "energy": f["energy"], "digits": f["digits"], "kind": f["kind"]}
              for f in fold_estimates(pts)]
     energies = [float(p.q["energy"]) for p in pts]

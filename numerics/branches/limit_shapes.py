@@ -232,7 +232,7 @@ def trace_family(constraint, cs, start_run: str, point: dict, direction: int, *,
     fam = Family(constraint, cs, start_run, root)
     chart = co.Chart("r0", cs=cs, side=-1)
     tr = LimitTracker(constraint, chart, x, layout, chart.eta(r_start), float(direction),
-                      ds_max=ds_max, root=root)
+                      steps=co.StepOptions(ds_max=ds_max), root=root)
     first = br.BranchPoint(r_start, list(x), layout,
                            quantities(constraint, cs, r_start, x, layout, root))
     stops = [st.Kissing()]
@@ -244,7 +244,7 @@ def trace_family(constraint, cs, start_run: str, point: dict, direction: int, *,
         tr, first, lambda r0, xs, lay: quantities(constraint, cs, r0, xs, lay, root), stops,
         max_steps=max_steps, errors=(ArithmeticError,),
         error_message="no free sphere or integration failed: ",
-        stalled=lambda pts, ending: {"kind": "stalled", "r0": pts[-1].r0,
+        stalled=lambda pts, ending: {"kind": br.Kind.STALLED, "r0": pts[-1].r0,
                                      "message": ending.message})
     return fam
 
@@ -256,14 +256,14 @@ def families(trace: dict, ds_max=br.TRACE_DS_MAX) -> list:
     constraint, cs = trace["constraint"], pb.exact_real("cs", trace["cs"])  # every digit
     out = []
     for b in trace["branches"]:
-        if b["end"]["kind"] != "neck_closes" or len(b.get("points", [])) < 2:
+        if b["end"]["kind"] != br.Kind.NECK_CLOSES or len(b.get("points", [])) < 2:
             continue
         pts = b["points"]
-        if any(f.end.get("kind") == "kissing" and abs(f.end["r0"] - pts[-1]["r0"]) < 1e-3
+        if any(f.end.get("kind") == br.Kind.KISSING and abs(f.end["r0"] - pts[-1]["r0"]) < 1e-3
                for f in out):
             continue
         direction = 1 if pts[-1]["r0"] > pts[-2]["r0"] else -1
-        label = f"{b['start']} {'+' if b['direction'] > 0 else '-'}"
+        label = br.run_label(b["start"], b["direction"])
         out.append(trace_family(constraint, cs, label, pts[-1], direction, ds_max=ds_max))
     return out
 
@@ -331,14 +331,14 @@ def family_events(fam: Family, trace: dict) -> list:
     rs = [p.r0 for p in fam.points]
     # a kissing zero next to the start is the closure point itself, refined (the traced
     # run only creeps up to it); another one is where a second smooth branch ends
-    events = _refined("kissing", lambda r: family_at(fam, r)["kissing"], rs,
+    events = _refined(br.Kind.KISSING, lambda r: family_at(fam, r)["kissing"], rs,
                       [p.q["kissing"] for p in fam.points])
     for e in events:
         e["at"] = "start" if abs(e["r0"] - rs[0]) < abs(e["r0"] - rs[-1]) else "end"
     if fam.constraint == "volume":
-        events += _refined("self_contact", lambda r: family_at(fam, r)["z_neck"], rs,
+        events += _refined(br.Kind.SELF_CONTACT, lambda r: family_at(fam, r)["z_neck"], rs,
                            [p.q["z_neck"] for p in fam.points], where="necks")
-    down = _runs_of(trace).get("sphere -", [])
+    down = br.runs_of(trace).get("sphere -", [])
     piece = [down[0]] if down else []
     for p in down[1:]:  # the original sequence: from the sphere to its first fold
         if p["r0"] > piece[-1]["r0"]:
@@ -347,24 +347,6 @@ def family_events(fam: Family, trace: dict) -> list:
     return events + _crossing_events(fam, piece,
                                      "the original sequence (sphere -, piece 0)",
                                      run="sphere -", piece=0)
-
-
-def _runs_of(trace: dict) -> dict:
-    return {f"{b['start']} {'+' if b['direction'] > 0 else '-'}": b.get("points", [])
-            for b in trace["branches"]}
-
-
-def _monotone_pieces(pts: list) -> list:
-    """Runs of traced points (dicts) on which r0 is monotone; adjacent ones share a fold."""
-    out, cur = [], pts[:1]
-    for p in pts[1:]:
-        if len(cur) >= 2 and (cur[-1]["r0"] - cur[-2]["r0"]) * (p["r0"] - cur[-1]["r0"]) < 0:
-            out.append(cur)
-            cur = [cur[-1]]
-        cur.append(p)
-    if cur:
-        out.append(cur)
-    return out
 
 
 def _crossing_events(fam: Family, seq_points: list, against: str, **where) -> list:
@@ -383,15 +365,15 @@ def _crossing_events(fam: Family, seq_points: list, against: str, **where) -> li
                                                        r)["energy"]
     vals = [p.q["energy"] - smooth_at(fam.constraint, fam.cs, seq, p.r0)["energy"]
             for p in inside]
-    return _refined("crossing", gap, [p.r0 for p in inside], vals, against=against, **where)
+    return _refined(br.Kind.CROSSING, gap, [p.r0 for p in inside], vals, against=against, **where)
 
 
 def all_crossings(fam: Family, trace: dict) -> list:
     """Energy crossings of the family with every monotone piece of every traced run of
     ``trace`` (``against`` names the run and its piece, counted from the run's start)."""
     out = []
-    for label, pts in _runs_of(trace).items():
-        for k, piece in enumerate(_monotone_pieces(pts)):
+    for label, pts in br.runs_of(trace).items():
+        for k, piece in enumerate(br.monotone_pieces(pts)):
             name = f"{label}, piece {k}" + (" (the original sequence)"
                                              if (label, k) == ("sphere -", 0) else "")
             out += _crossing_events(fam, piece, name, run=label, piece=k)
@@ -460,8 +442,8 @@ def refine_family_event(fam: Family, event: dict, trace: dict, dps: int) -> dict
         wp = _WorkingPrecision(fam, event["r0"], dps)
         ctx = wp.ctx
         last = {}
-        if kind == "crossing":
-            seq = sorted(_monotone_pieces(_runs_of(trace)[event["run"]])[event["piece"]],
+        if kind == br.Kind.CROSSING:
+            seq = sorted(br.monotone_pieces(br.runs_of(trace)[event["run"]])[event["piece"]],
                          key=lambda p: p["r0"])
             pts = [br.BranchPoint(p["r0"], p["x"], sh.Layout(tuple(p["nodes"]), p["s0"]), p)
                    for p in seq]
@@ -469,25 +451,25 @@ def refine_family_event(fam: Family, event: dict, trace: dict, dps: int) -> dict
 
             def g(r):
                 q = wp.at(r)
-                _ctx, qs = rf._solve_at(fam.constraint, fam.cs, dps, pts, (0, len(pts) - 1),
+                _ctx, qs = rf.solve_at(fam.constraint, fam.cs, dps, pts, (0, len(pts) - 1),
                                         r, smooth)
                 last["q"] = q
                 return q["energy"] - qs["energy"]
         else:
-            key = {"kissing": "kissing", "self_contact": "z_neck"}[kind]
+            key = {br.Kind.KISSING: "kissing", br.Kind.SELF_CONTACT: "z_neck"}[kind]
 
             def g(r):
                 last["q"] = wp.at(r)
                 return last["q"][key]
 
         a = ctx.mpf(repr(float(event["r0"])))
-        root, change, it, value = rf._secant(g, a * (1 - ctx.mpf("1e-8")), a,
+        root, change, it, value = rf.secant(g, a * (1 - ctx.mpf("1e-8")), a,
                                              ctx.mpf(10) ** (-(dps + 1)), 30)
         if abs(value) > ctx.mpf(10) ** (-(dps - 2)):
             raise rf.RefineError(f"the {kind} function did not vanish "
                                  f"({ctx.nstr(value, 3)})")
         q = last["q"]
-        out = rf._result(ctx, q, root, dps, change, it, {
+        out = rf.refined_result(ctx, q, root, dps, change, it, {
             "residual": value, "precision": "working", "sphere_radius": q["sphere_radius"],
             "z_neck": q["z_neck"], "kissing": q["kissing"]})
         return {**{k: v for k, v in event.items() if k in ("at", "where", "against", "run",

@@ -11,6 +11,8 @@ Double precision throughout; the tracer (``trace``), the refinement
 
 from __future__ import annotations
 
+import dataclasses
+import enum
 import math
 from dataclasses import dataclass, field
 
@@ -29,9 +31,72 @@ DEFAULT_NECK_THRESHOLD = 0.01
 # r0 -> 0 at fixed volume, c_s = 2.55, jumped onto another branch at r0 = 0.362
 # (dotTheta_0 from 0.07 to -0.22 in one step); 0.1 follows it to its closing neck.
 TRACE_DS_MAX = 0.1
+
+
+@dataclass(frozen=True)
+class TraceOptions:
+    """How a curve is traced (one object for every function that traces or caches):
+    where a run stops (``r_min``: r0 -> 0 reached; ``disc_gap``: sqrt(2) - r0 below it,
+    fixed area; ``neck_threshold``: a neck below it is closing), the largest arclength
+    step and the step limit of a run."""
+
+    r_min: float = DEFAULT_R_MIN
+    disc_gap: float = DEFAULT_DISC_GAP
+    neck_threshold: float = DEFAULT_NECK_THRESHOLD
+    ds_max: float = TRACE_DS_MAX
+    max_steps: int = 2000
+
+    def replace(self, **changes) -> TraceOptions:
+        return dataclasses.replace(self, **changes)
+
+    def key(self) -> dict:
+        """The cache key's part for these options (exact reprs of the floats)."""
+        return {"neck": repr(float(self.neck_threshold)), "r_min": repr(float(self.r_min)),
+                "disc_gap": repr(float(self.disc_gap)), "ds_max": self.ds_max,
+                "max_steps": self.max_steps}
+
+
+DEFAULT_TRACE = TraceOptions()
+# A run round a curve that is not the sphere's (an isola, a curve found by deflation): it
+# comes back round (``trace.came_back``) long before this.
+ISOLA_RUN = TraceOptions(max_steps=400)
 QUANTITY_KEYS = ("theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area", "volume",
                  "total_mean_curvature", "energy", "force", "force_scaling", "z_pole",
                  "neck_radius", "z_contact")
+
+
+class Kind(str, enum.Enum):
+    """What a fold, an event or the end of a run is: the ``kind`` of its record.  A
+    member is its text (equal to it, hashed, printed and written to JSON as it), so
+    readers of a trace's JSON compare the text they read with ``Kind.NECK_CLOSES``."""
+
+    __str__ = str.__str__
+    __format__ = str.__format__
+    __hash__ = str.__hash__
+
+    # folds
+    FOLD_MAX = "maximum of r0"
+    FOLD_MIN = "minimum of r0"
+    # events along a traced curve (``trace.find_events``, the refinements)
+    THETA_DOT0_ZERO = "theta_dot0_zero"
+    SELF_CONTACT = "self_contact"
+    SMALL_NECK = "small_neck"
+    NECK_REOPENS = "neck_reopens"
+    NECK_CLOSES = "neck_closes"
+    NECK_OPENS = "neck_opens"
+    BRANCH_POINT = "branch_point"
+    BRANCH_END = "branch_end"
+    # events on a limit-shape family
+    KISSING = "kissing"
+    CROSSING = "crossing"
+    # ends of a run (``stops``)
+    MAX_CONSTRICTION = "max_constriction"
+    DISC_LIMIT = "disc_limit"
+    STALLED = "stalled"
+    RANGE = "range"
+    CLOSED_CURVE = "closed_curve"
+    STEP_LIMIT = "step_limit"
+    NOT_STARTED = "not_started"
 
 
 @dataclass
@@ -61,6 +126,11 @@ class Branch:
     points: list
     end: dict  # kind, r0, message
 
+    @property
+    def label(self) -> str:
+        """The run's name: "sphere -", "sphere +", "max_constriction +", ..."""
+        return run_label(self.start, self.direction)
+
 
 @dataclass
 class BranchSet:
@@ -79,14 +149,8 @@ class BranchSet:
     def points(self):
         """The whole curve in order, from the end of the descending run to the end of
         the ascending one (through the sphere)."""
-        down = [b for b in self.branches if b.direction < 0]
-        up = [b for b in self.branches if b.direction > 0]
-        pts = []
-        for b in down:
-            pts.extend(reversed(b.points))
-        for b in up:
-            pts.extend(b.points[1:] if pts else b.points)
-        return pts
+        return joined([b.points for b in self.branches if b.direction < 0],
+                      [b.points for b in self.branches if b.direction > 0])
 
     @property
     def all_points(self):
@@ -116,6 +180,63 @@ class BranchSet:
                                 "nodes": [float(t) for t in p.layout.nodes],
                                 "s0": float(p.layout.s0)} for p in b.points]
         return out
+
+
+def run_label(start: str, direction) -> str:
+    """A run's name in the JSON, the tables and the figures: "sphere -" (from the sphere
+    towards smaller r0), "sphere +", "max_constriction +"."""
+    return f"{start} {'+' if direction > 0 else '-'}"
+
+
+def joined(down_runs, up_runs) -> list:
+    """One curve from runs that leave a common start: the descending runs reversed, then
+    the ascending ones without their repeated start."""
+    pts = []
+    for run in down_runs:
+        pts.extend(reversed(run))
+    for run in up_runs:
+        pts.extend(run[1:] if pts else run)
+    return pts
+
+
+def monotone_ranges(r0s) -> list:
+    """Index ranges [i0, i1] of a sequence of r0 values on which r0 is monotone
+    (adjacent ranges share the fold point between them)."""
+    out, i0 = [], 0
+    for i in range(1, len(r0s) - 1):
+        if (r0s[i] - r0s[i - 1]) * (r0s[i + 1] - r0s[i]) < 0:
+            out.append((i0, i))
+            i0 = i
+    out.append((i0, len(r0s) - 1))
+    return out
+
+
+def pieces(pts) -> list:
+    """``monotone_ranges`` of a list of ``BranchPoint``."""
+    return monotone_ranges([p.r0 for p in pts])
+
+
+def monotone_pieces(points: list) -> list:
+    """A run of JSON points (dicts with "r0") split where r0 turns: a list of point
+    lists, adjacent ones sharing the fold point."""
+    return [points[i0:i1 + 1] for i0, i1 in monotone_ranges([p["r0"] for p in points])]
+
+
+def runs_of(trace: dict) -> dict:
+    """The runs of a trace's JSON (``BranchSet.to_json(points=True)``) by label:
+    {"sphere -": points, "sphere +": points, "max_constriction +": points}."""
+    return {run_label(b["start"], b["direction"]): b.get("points", [])
+            for b in trace["branches"]}
+
+
+def curves_of(trace: dict) -> list:
+    """The connected curves of a trace's JSON in order along each (``BranchSet.curves``):
+    the one through the sphere, and the maximum-constriction run if it was traced."""
+    runs = runs_of(trace)
+    curves = [joined([runs.get("sphere -", [])], [runs.get("sphere +", [])])]
+    if runs.get("max_constriction +"):
+        curves.append(runs["max_constriction +"])
+    return curves
 
 
 def json_value(v, dps):

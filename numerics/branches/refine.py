@@ -30,7 +30,7 @@ from .. import problem as pb
 from .. import shooting as sh
 from .. import solver as sv
 from ..profile import Profile
-from .points import BranchPoint, point_quantities
+from .points import BranchPoint, Kind, point_quantities
 
 # quantities of the shape at a refined fold or event (at the working precision)
 RESULT_KEYS = ("energy", "force", "theta_dot0", "theta_ddot0", "mu", "p", "ell_p", "area",
@@ -148,7 +148,7 @@ def _on_layout_of(constraint, cs, pts, i, idx):
     return out
 
 
-def _result(ctx, q, r0, dps, last_change, it, kind_extra=None):
+def refined_result(ctx, q, r0, dps, last_change, it, kind_extra=None):
     digits = float(dps) if last_change == 0 else min(float(dps), max(
         0.0, float(-ctx.log10(abs(last_change)))))
     # mpf values at the working precision; ``BranchSet.to_json`` prints dps digits
@@ -208,12 +208,12 @@ def refine_fold(constraint, cs, dps, pts, i, max_iter=25) -> dict:
         sides = {(s_[0] > best[0]) - (s_[0] < best[0]) for s_ in par.solved}
         if not {-1, 1} <= sides:
             raise RefineError("the refinement found no solutions on both sides of the fold")
-        return _result(ctx, best[2], best[1], dps, change, it, {"parameter": k})
+        return refined_result(ctx, best[2], best[1], dps, change, it, {"parameter": k})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}
 
 
-_EVENT_VALUE = {"theta_dot0_zero": "theta_dot0", "self_contact": "z_pole"}
+_EVENT_VALUE = {Kind.THETA_DOT0_ZERO: "theta_dot0", Kind.SELF_CONTACT: "z_pole"}
 
 
 def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
@@ -251,7 +251,7 @@ def refine_event(constraint, cs, dps, pts, i, kind, max_iter=25) -> dict:
         (r_p, f_p), (r_l, f_l) = seen[-2:]
         change = f_l * (r_l - r_p) / (f_l - f_p) if f_l != f_p else r_l - r_p
         _check_on_branch([pts[i], pts[i + 1]], par.split_head(par.solved[-1]))
-        return _result(ctx, q, r0, dps, change, it, {"parameter": k, "residual": f})
+        return refined_result(ctx, q, r0, dps, change, it, {"parameter": k, "residual": f})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}
 
@@ -276,7 +276,7 @@ def _solve_double(constraint, cs, pts, piece, r0, cache):
     return float(out.evaluation.totals[pb.I_E])
 
 
-def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
+def solve_at(constraint, cs, dps, pts, piece, r0, cache):
     """Working-precision solve at fixed r0 on a piece, from the last solution there."""
     seed, last = _seed(pts, piece, r0, cache)
     wp = dps + sv.guard_digits(constraint, float(r0))
@@ -289,7 +289,7 @@ def _solve_at(constraint, cs, dps, pts, piece, r0, cache):
     return ctx, sv.shape_quantities(ctx, system, out.x, out.evaluation)
 
 
-def _secant(f, a, b, tol, max_iter):
+def secant(f, a, b, tol, max_iter):
     """Secant iteration on f from a, b; returns (root, last change, iterations, value)."""
     fa, fb = f(a), f(b)
     change, it = b - a, 0
@@ -314,23 +314,23 @@ def refine_crossing(constraint, cs, dps, pts, crossing, max_iter=20) -> dict:
     c1, c2 = {}, {}
     try:
         r = crossing["r0"]
-        r_d, _chg, _it, _f = _secant(
+        r_d, _chg, _it, _f = secant(
             lambda t: _solve_double(constraint, cs, pts, p1, t, c1)
             - _solve_double(constraint, cs, pts, p2, t, c2),
             r * (1 - 2e-3), r * (1 + 2e-3), 1e-10, max_iter)
         last = {}
 
         def diff(t):
-            ctx, q1 = _solve_at(constraint, cs, dps, pts, p1, t, c1)
-            _, q2 = _solve_at(constraint, cs, dps, pts, p2, t, c2)
+            ctx, q1 = solve_at(constraint, cs, dps, pts, p1, t, c1)
+            _, q2 = solve_at(constraint, cs, dps, pts, p2, t, c2)
             last.update(ctx=ctx, q=q1)
             return q1["energy"] - q2["energy"]
 
         ctx0 = sv.working_context(dps + sv.guard_digits(constraint, r_d))
         a = ctx0.mpf(repr(r_d))
-        root, change, it, _f = _secant(diff, a * (1 - ctx0.mpf("1e-7")), a,
+        root, change, it, _f = secant(diff, a * (1 - ctx0.mpf("1e-7")), a,
                                        ctx0.mpf(10) ** (-(dps + 1)), max_iter)
-        return _result(last["ctx"], last["q"], root, dps, change, it)
+        return refined_result(last["ctx"], last["q"], root, dps, change, it)
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}
 
@@ -359,7 +359,7 @@ def _contact_double(constraint, cs, pts, i, max_iter=30):
         last.update(q=point_quantities(constraint, cs, r0, x, lay), x=x)
         return last["q"]["z_contact"]
 
-    r, _change, _it, _f = _secant(contact, a.r0, b.r0, 1e-11, max_iter)
+    r, _change, _it, _f = secant(contact, a.r0, b.r0, 1e-11, max_iter)
     return r, last["x"], lay, last["q"]
 
 
@@ -433,14 +433,14 @@ def refine_contact(constraint, cs, dps, pts, i, max_iter=30) -> dict:
             return found[1]
 
         a = ctx.mpf(repr(r_d))
-        root, change, it, z = _secant(contact, a * (1 - ctx.mpf("1e-8")), a,
+        root, change, it, z = secant(contact, a * (1 - ctx.mpf("1e-8")), a,
                                       ctx.mpf(10) ** (-(dps + 1)), max_iter)
         if ctx.mpf(root) != system.r0:
             z = contact(root)
         if abs(z) > ctx.mpf(10) ** (-(dps - 2)):
             raise RefineError(f"the contact height did not vanish (z = {ctx.nstr(z, 3)})")
         q = sv.shape_quantities(ctx, system, state["x"], state["ev"])
-        return _result(ctx, q, root, dps, change, it, {
+        return refined_result(ctx, q, root, dps, change, it, {
             "z_contact": z, "slope": state["slope"], "ell_contact": state["ell"],
             "precision": "working"})
     except (RefineError, ArithmeticError, ValueError, ZeroDivisionError) as exc:

@@ -15,13 +15,13 @@ import math
 
 from .. import continuation as co
 from .. import problem as pb
-from .points import BranchPoint
+from .points import BranchPoint, Kind
 
 
 class MaxConstriction:
     """r0 fell below ``r_min``: the limit r0 -> 0 is reached."""
 
-    kind = "max_constriction"
+    kind = Kind.MAX_CONSTRICTION
 
     def __init__(self, r_min):
         self.r_min = r_min
@@ -35,7 +35,7 @@ class MaxConstriction:
 class DiscLimit:
     """Fixed area: sqrt(2) - r0 below ``gap``."""
 
-    kind = "disc_limit"
+    kind = Kind.DISC_LIMIT
 
     def __init__(self, gap):
         self.gap = gap
@@ -50,7 +50,7 @@ class SelfContactPassed:
     """Fixed volume: the lowest point off the axis (``z_contact``) went below the
     equatorial plane in the last step (past it the profile self-intersects)."""
 
-    kind = "self_contact"
+    kind = Kind.SELF_CONTACT
 
     def __call__(self, pts):
         q, before = pts[-1].q, pts[-2].q
@@ -65,7 +65,7 @@ class SelfContactPassed:
 class LeavesRange:
     """r0 is not inside (lo, hi)."""
 
-    kind = "range"
+    kind = Kind.RANGE
 
     def __init__(self, lo, hi, message):
         self.lo, self.hi, self.message = lo, hi, message
@@ -77,7 +77,7 @@ class LeavesRange:
 class ComesBackRound:
     """``closed(points)`` holds: a run round an isola has come back to its start."""
 
-    kind = "closed_curve"
+    kind = Kind.CLOSED_CURVE
 
     def __init__(self, closed):
         self.closed = closed
@@ -91,7 +91,7 @@ class Kissing:
     left zero by ``leave``: another smooth branch ends here.  (At the family's start it
     is ~1e-5, the closure point; the sign counted is the first beyond ``leave``.)"""
 
-    kind = "kissing"
+    kind = Kind.KISSING
 
     def __init__(self, leave=1e-3):
         self.leave, self.sign = leave, None
@@ -108,7 +108,7 @@ class Kissing:
 class NecksTouch:
     """Limit shapes at fixed volume: the central pole crossed the equatorial plane."""
 
-    kind = "self_contact"
+    kind = Kind.SELF_CONTACT
 
     def __call__(self, pts):
         if pts[-1].q["z_neck"] < 0:
@@ -135,7 +135,7 @@ def follow_points(tracker: co.Tracker, first: BranchPoint, quantities, stops, *,
         try:
             q = quantities(r0, xs, tr.layout)
         except ArithmeticError as exc:
-            return pts, {"kind": "stalled", "r0": r0, "message": f"evaluation failed: {exc}"}
+            return pts, {"kind": Kind.STALLED, "r0": r0, "message": f"evaluation failed: {exc}"}
         pts.append(BranchPoint(r0, xs, tr.layout, q))
         if progress:
             progress(r0)
@@ -145,8 +145,8 @@ def follow_points(tracker: co.Tracker, first: BranchPoint, quantities, stops, *,
                 return pts, {"kind": stop.kind, "r0": r0, "message": why}
     end = walk.ending
     if end.kind == "steps":
-        return pts, {"kind": "step_limit", "r0": first.r0, "message": end.message}
+        return pts, {"kind": Kind.STEP_LIMIT, "r0": first.r0, "message": end.message}
     if end.kind == "error":
-        return pts, {"kind": "stalled", "r0": pts[-1].r0,
+        return pts, {"kind": Kind.STALLED, "r0": pts[-1].r0,
                      "message": error_message + end.message}
     return pts, stalled(pts, end)

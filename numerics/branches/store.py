@@ -21,24 +21,22 @@ from . import deflation as df
 from . import fold_curves as fc
 from . import limit_shapes as ls
 from .points import (
-    DEFAULT_DISC_GAP,
-    DEFAULT_NECK_THRESHOLD,
-    DEFAULT_R_MIN,
-    TRACE_DS_MAX,
+    DEFAULT_TRACE,
     Branch,
     BranchPoint,
+    Kind,
+    TraceOptions,
     json_value,
 )
 from .trace import trace_branches
 
 
-def shared_runs(constraint, cs, cache_dir=None, neck_threshold=DEFAULT_NECK_THRESHOLD,
-                r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP) -> RunCache:
+def shared_runs(constraint, cs, cache_dir=None,
+                options: TraceOptions = DEFAULT_TRACE) -> RunCache:
     """The run cache shared by every trace of (constraint, c_s) whatever its dps and
     refinement (the runs are double precision): under ``cache_dir`` or
     $RINGVESICLE_CACHE or ./.ringvesicle-cache."""
-    return RunCache(cache.root(cache_dir),
-                    cache_key(constraint, float(cs), 15, False, neck_threshold, r_min, disc_gap))
+    return RunCache(cache.root(cache_dir), cache_key(constraint, float(cs), 15, False, options))
 
 
 class RunCache:
@@ -80,23 +78,20 @@ class RunCache:
             p.unlink()
 
 
-def cache_key(constraint, cs, dps, refine, neck_threshold, r_min, disc_gap) -> str:
+def cache_key(constraint, cs, dps, refine, options: TraceOptions = DEFAULT_TRACE) -> str:
     return cache.key("branches", {
         "constraint": constraint, "cs": pb.exact_real("cs", cs).key, "dps": dps,
-        "refine": bool(refine),
-        "neck": repr(float(neck_threshold)), "r_min": repr(float(r_min)),
-        "disc_gap": repr(float(disc_gap)), "ds_max": TRACE_DS_MAX})
+        "refine": bool(refine), **options.key()})
 
 
-def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_NECK_THRESHOLD,
-                r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP, points=True, cache_dir=None,
-                use_cache=True, progress=None) -> dict:
+def traced_json(constraint, cs, *, dps=15, refine=True, options: TraceOptions = DEFAULT_TRACE,
+                points=True, cache_dir=None, use_cache=True, progress=None) -> dict:
     """``trace_branches(...).to_json(points)``, read from or written to the on-disk cache
     (atomic write; keyed by every input, the package version and the code digest).
     The cache directory is checked before tracing (``PermissionError`` if it cannot be
     written)."""
     constraint, csf, _r0, dps = pb.check_inputs(constraint, cs, 1.0, dps)
-    key = cache_key(constraint, csf, dps, refine, neck_threshold, r_min, disc_gap)
+    key = cache_key(constraint, csf, dps, refine, options)
     root = cache.root(cache_dir)
     path = root / f"branches-{key}.json"
     if use_cache:  # fail now, not after the trace, when the cache cannot be written
@@ -105,10 +100,8 @@ def traced_json(constraint, cs, *, dps=15, refine=True, neck_threshold=DEFAULT_N
     if data is not None:
         data["cached"] = True
     else:
-        runs = shared_runs(constraint, csf, root, neck_threshold, r_min, disc_gap) \
-            if use_cache else None
-        bs = trace_branches(constraint, csf, dps=dps, refine=refine,
-                            neck_threshold=neck_threshold, r_min=r_min, disc_gap=disc_gap,
+        runs = shared_runs(constraint, csf, root, options) if use_cache else None
+        bs = trace_branches(constraint, csf, dps=dps, refine=refine, options=options,
                             progress=progress, runs_cache=runs)
         data = bs.to_json(points=True)
         if use_cache:
@@ -128,7 +121,7 @@ def limit_families(data: dict, dps=None) -> list:
     event is refined at dps + guard digits (``limit_shapes.refine_family_event``)."""
     out = []
     for fam in ls.families(data):
-        events = [e for e in ls.family_events(fam, data) if e["kind"] != "crossing"]
+        events = [e for e in ls.family_events(fam, data) if e["kind"] != Kind.CROSSING]
         events += ls.all_crossings(fam, data)
         if dps is not None:
             events = [ls.refine_family_event(fam, e, data, dps) if e.get("refined") else e
@@ -179,8 +172,10 @@ def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tu
     return starts, curves
 
 
-def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None) -> dict:
-    """Every fold of the curves traced at ``cs`` (double precision, from the run cache),
+def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
+             cache_dir=None) -> dict:
+    """Every fold of the curves traced at ``cs`` (double precision, from the run cache
+    under ``cache_dir``),
     each continued in c_s both ways over [cs_min, cs_max] (default cs -/+ 1.5), and the
     turning points of c_s found on them, each once (``fold_curves``): JSON-ready."""
     constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
@@ -189,7 +184,8 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None) -> dict
     if not lo <= csf <= hi:
         raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
     t0 = time.perf_counter()
-    bs = trace_branches(constraint, csf, refine=False, runs_cache=shared_runs(constraint, csf))
+    bs = trace_branches(constraint, csf, refine=False,
+                        runs_cache=shared_runs(constraint, csf, cache_dir))
     starts, curves = fold_curves_from(constraint, csf, bs.folds, bs.all_points, lo, hi,
                                       progress)
     return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "folds": starts,

@@ -51,13 +51,13 @@ from .. import shooting as sh
 from . import refine as rf
 from . import stops as st
 from .points import (
-    DEFAULT_DISC_GAP,
-    DEFAULT_NECK_THRESHOLD,
-    DEFAULT_R_MIN,
-    TRACE_DS_MAX,
+    DEFAULT_TRACE,
     Branch,
     BranchPoint,
     BranchSet,
+    Kind,
+    TraceOptions,
+    pieces,
     point_quantities,
 )
 
@@ -65,8 +65,8 @@ from .points import (
 def closure_digits(points) -> float:
     """Digits of the r0 where a neck closes: from the change of r0 over the last decade
     of the neck radius, less CLOSURE_SAFETY_DIGITS.  The trace stops where double
-    precision can follow the pinch no further, not at the limit; until 0.5.0 the claim
-    was the last step in r0 (8 digits), and two tracers that stopped at different radii
+    precision can follow the pinch no further, not at the limit; the last step in r0
+    (8 digits) would claim too much: two tracers that stopped at different radii
     disagreed by 2.2e-6 (c_s = 3 fixed area: 0.92802542 and 0.92802763), where the last
     decade's change alone would claim 7 digits."""
     last = points[-1]
@@ -84,20 +84,19 @@ CLOSURE_SAFETY_DIGITS = 1.5
 
 # -- tracing ----------------------------------------------------------------------------
 
-def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAULT_DISC_GAP,
-              ds_max=TRACE_DS_MAX, max_steps=2000, progress=None,
-              neck_threshold=DEFAULT_NECK_THRESHOLD, start=None, label="sphere",
-              closed=None) -> Branch:
+def trace_run(constraint, cs, direction, *, options: TraceOptions = DEFAULT_TRACE,
+              progress=None, start=None, label="sphere", closed=None) -> Branch:
     """One continuation run in ln r0 from ``start`` = (r0, x, layout) (default: the sphere).
     ``closed(points)``: a test after each step; True ends the run (kind ``closed_curve``:
     a run round an isola has come back to its start)."""
+    r_min, disc_gap, neck_threshold = options.r_min, options.disc_gap, options.neck_threshold
     if start is None:
         x, layout = co.sphere_start(constraint, cs, co.BASE_FRACTIONS)
         start = (1.0, x, layout)
     r_start, x, layout = start
     chart = co.Chart("r0", cs=cs, side=-1)
     tr = co.Tracker(constraint, chart, x, layout, chart.eta(r_start), float(direction),
-                    ds_max=ds_max)
+                    steps=co.StepOptions(ds_max=options.ds_max))
     first = BranchPoint(r_start, list(x), layout,
                         point_quantities(constraint, cs, r_start, x, layout))
     stops = [st.MaxConstriction(r_min)]
@@ -112,24 +111,23 @@ def trace_run(constraint, cs, direction, *, r_min=DEFAULT_R_MIN, disc_gap=DEFAUL
     def stalled(pts, ending):
         r_here, neck_here = pts[-1].r0, pts[-1].q["neck_radius"]
         if neck_here < neck_threshold:
-            return {"kind": "neck_closes", "r0": r_here, "neck_radius": neck_here,
+            return {"kind": Kind.NECK_CLOSES, "r0": r_here, "neck_radius": neck_here,
                     "message": f"the neck radius falls to {neck_here:.3g} as r0 -> "
                     f"{r_here:.7g}: the smooth branch ends where the neck pinches off"}
-        return {"kind": "stalled", "r0": r_here,
+        return {"kind": Kind.STALLED, "r0": r_here,
                 "message": ending.message + f"; neck radius {neck_here:.3g}"}
 
     pts, end = st.follow_points(
         tr, first, lambda r0, xs, lay: point_quantities(constraint, cs, r0, xs, lay), stops,
-        max_steps=max_steps, stalled=stalled, progress=progress)
+        max_steps=options.max_steps, stalled=stalled, progress=progress)
     if tr.branch_points:  # crossed at the smallest step: a branch point on this curve
         end["branch_points"] = [float(v) for v in tr.branch_points]
     return Branch(constraint, cs, label, direction, pts, end)
 
 
 def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = True,
-                   r_min: float = DEFAULT_R_MIN, disc_gap: float = DEFAULT_DISC_GAP,
-                   neck_threshold: float = DEFAULT_NECK_THRESHOLD, ds_max: float = TRACE_DS_MAX,
-                   max_steps: int = 2000, progress=None, runs_cache=None) -> BranchSet:
+                   options: TraceOptions = DEFAULT_TRACE, progress=None,
+                   runs_cache=None) -> BranchSet:
     """All of the solution curve through the sphere, with its folds, crossings and events.
 
     ``runs_cache``: a ``RunCache`` (or None); each finished continuation run is stored
@@ -137,8 +135,8 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
     at the first unfinished run)."""
     constraint, cs, _r0, dps = pb.check_inputs(constraint, cs, 1.0, dps)
     t0 = time.perf_counter()
-    kw = dict(r_min=r_min, disc_gap=disc_gap, ds_max=ds_max, max_steps=max_steps,
-              progress=progress, neck_threshold=neck_threshold)
+    kw = dict(options=options, progress=progress)
+    neck_threshold = options.neck_threshold
 
     def run(label, make):
         if runs_cache is None:
@@ -153,7 +151,7 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
             for d in (-1, +1)]
     bs = BranchSet(constraint, cs, dps, runs)
     bs.curves = [bs.points]
-    if not any(b.end["kind"] == "max_constriction" for b in runs):
+    if not any(b.end["kind"] == Kind.MAX_CONSTRICTION for b in runs):
         mc = run("max_constriction", lambda: _max_constriction_run(constraint, cs, kw))
         runs.append(mc)
         if len(mc.points) > 1:
@@ -170,16 +168,16 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
         offset += len(curve)
     for b in runs:
         e = {"kind": b.end["kind"], "r0": b.end["r0"], "message": b.end["message"],
-             "run": f"{b.start} {'+' if b.direction > 0 else '-'}"}
-        if e["kind"] == "self_contact":  # the run stopped past it; the event is refined
-            e["kind"], e["reason"] = "branch_end", "self_contact passed"
-        if e["kind"] == "neck_closes" and len(b.points) > 2:
+             "run": b.label}
+        if e["kind"] == Kind.SELF_CONTACT:  # the run stopped past it; the event is refined
+            e["kind"], e["reason"] = Kind.BRANCH_END, "self_contact passed"
+        if e["kind"] == Kind.NECK_CLOSES and len(b.points) > 2:
             e["digits"] = closure_digits(b.points)
             e["neck_radius"] = b.end["neck_radius"]
         bs.events.append(e)
         for r in b.end.get("branch_points", ()):
             bs.events.append({
-                "kind": "branch_point", "r0": r, "run": e["run"], "refined": False,
+                "kind": Kind.BRANCH_POINT, "r0": r, "run": e["run"], "refined": False,
                 "digits": 4.0, "message": "the orientation of the continuation changed at "
                 "its smallest step: a branch point on the curve, crossed (the other curve "
                 "through it is not followed)"})
@@ -193,10 +191,10 @@ def trace_branches(constraint: str, cs: float, *, dps: int = 15, refine: bool = 
         for f in bs.folds:
             f.update(rf.refine_fold(constraint, cs, dps, pts, f["index"]))
         for e in bs.events:
-            if "index" in e and (e["kind"] == "theta_dot0_zero" or (
-                    e["kind"] == "self_contact" and e.get("where") == "poles")):
+            if "index" in e and (e["kind"] == Kind.THETA_DOT0_ZERO or (
+                    e["kind"] == Kind.SELF_CONTACT and e.get("where") == "poles")):
                 e.update(rf.refine_event(constraint, cs, dps, pts, e["index"], e["kind"]))
-            elif e["kind"] == "self_contact" and "index" in e:
+            elif e["kind"] == Kind.SELF_CONTACT and "index" in e:
                 e.update(rf.refine_contact(constraint, cs, dps, pts, e["index"]))
         for c in bs.crossings:
             c.update(rf.refine_crossing(constraint, cs, dps, pts, c))
@@ -218,7 +216,7 @@ def _max_constriction_run(constraint, cs, kw) -> Branch:
                     label="max_constriction", **kw)
     why = out.message
     return Branch(constraint, cs, "max_constriction", +1, [], {
-        "kind": "not_started", "r0": MC_START,
+        "kind": Kind.NOT_STARTED, "r0": MC_START,
         "message": f"no start at r0 = {MC_START} on the maximum-constriction side: {why}"})
 
 
@@ -251,8 +249,8 @@ def fold_estimates(pts) -> list:
     parabola through the extremal point and its neighbours, in arclength.  ``digits``:
     the digits that estimate has, from its difference with the cubics through one more
     point on either side (the interpolation's next term), less half a digit; at most
-    FOLD_MAX_DIGITS.  (0.7.0 claimed 4 everywhere: at c_s = 2.825, fixed area, a fold so
-    labelled was 1e-4 from its refinement.)"""
+    FOLD_MAX_DIGITS.  (A fixed claim of 4 digits was wrong: at c_s = 2.825, fixed area, a
+    fold so labelled was 1e-4 from its refinement.)"""
     rs = [p.r0 for p in pts]
     s = _arclength(pts)
     folds = []
@@ -275,7 +273,7 @@ def fold_estimates(pts) -> list:
 
             folds.append({"index": i, "r0": r_star,
                           "energy": at("energy"), "force": at("force"),
-                          "kind": "minimum of r0" if a > 0 else "maximum of r0",
+                          "kind": Kind.FOLD_MIN if a > 0 else "maximum of r0",
                           "refined": False, "digits": round(max(0.0, digits), 1)})
     return folds
 
@@ -285,22 +283,22 @@ def find_events(pts, constraint, neck_threshold):
     for i, (a, b) in enumerate(zip(pts, pts[1:])):
         t = a.theta_dot0 / (a.theta_dot0 - b.theta_dot0) if a.theta_dot0 != b.theta_dot0 else 0
         if a.theta_dot0 * b.theta_dot0 < 0:
-            out.append({"kind": "theta_dot0_zero", "index": i, "refined": False,
+            out.append({"kind": Kind.THETA_DOT0_ZERO, "index": i, "refined": False,
                         "r0": a.r0 + t * (b.r0 - a.r0)})
         if constraint == "volume" and a.z_contact * b.z_contact < 0:
             t = a.z_contact / (a.z_contact - b.z_contact)
             at_pole = a.z_contact == a.z_pole and b.z_contact == b.z_pole
-            out.append({"kind": "self_contact", "index": i, "refined": False,
+            out.append({"kind": Kind.SELF_CONTACT, "index": i, "refined": False,
                         "r0": a.r0 + t * (b.r0 - a.r0),
                         "where": "poles" if at_pole else "central region"})
         na, nb = a.neck_radius, b.neck_radius
         if (na >= neck_threshold) != (nb >= neck_threshold):
-            kind = "small_neck" if nb < neck_threshold else "neck_reopens"
+            kind = Kind.SMALL_NECK if nb < neck_threshold else Kind.NECK_REOPENS
             out.append({"kind": kind, "index": i, "refined": False, "r0": b.r0 if
-                        kind == "small_neck" else a.r0, "neck_radius": min(na, nb),
+                        kind == Kind.SMALL_NECK else a.r0, "neck_radius": min(na, nb),
                         "threshold": neck_threshold})
     for i, r_close, r_open in gaps(pts, neck_threshold):
-        for kind, r in (("neck_closes", r_close), ("neck_opens", r_open)):
+        for kind, r in ((Kind.NECK_CLOSES, r_close), (Kind.NECK_OPENS, r_open)):
             out.append({"kind": kind, "index": i, "refined": False, "r0": r, "digits": 2.0,
                         "gap": [pts[i].r0, pts[i + 1].r0],
                         "message": "neck radius extrapolated linearly to zero; no smooth "
@@ -366,17 +364,6 @@ def until_closed(points, away=0.3, back=0.1):
                 j += 1
             return points[:j + 1], True
     return points, False
-
-
-def pieces(pts):
-    """Index ranges [i0, i1] on which r0 is monotone (adjacent pieces share a fold point)."""
-    out, i0 = [], 0
-    for i in range(1, len(pts) - 1):
-        if (pts[i].r0 - pts[i - 1].r0) * (pts[i + 1].r0 - pts[i].r0) < 0:
-            out.append((i0, i))
-            i0 = i
-    out.append((i0, len(pts) - 1))
-    return out
 
 
 def _interp(pts, piece, r0, key="energy"):

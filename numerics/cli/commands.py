@@ -232,7 +232,8 @@ def _cmd_branches(ns) -> int:
         if bad:  # before the trace: nothing is computed for a bad argument
             raise InputError("search-r0", f"values of r0 below {top:.6g}", bad[0])
         data = branches.traced_json(ns.constraint, ns.cs, dps=ns.dps, refine=not ns.no_refine,
-                                    neck_threshold=neck, points=True, cache_dir=ns.cache,
+                                    options=branches.TraceOptions(neck_threshold=neck),
+                                    points=True, cache_dir=ns.cache,
                                     use_cache=not ns.no_cache, progress=progress)
         if say:
             say("limit-shape families (closed necks)")

@@ -154,7 +154,7 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
         for r_side, x_side, direction in fc.fold_sides(constraint, cs, r0, x, layout):
             run = branches.trace_run(constraint, cs, direction,
                                      start=(r_side, x_side, layout), label="isola",
-                                     max_steps=400, closed=branches.came_back)
+                                     options=branches.ISOLA_RUN, closed=branches.came_back)
             got, closed = branches.until_closed(run.points)
             if closed:
                 runs = [got]
