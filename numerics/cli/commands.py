@@ -259,55 +259,68 @@ def _cmd_branches(ns) -> int:
     if ns.json:
         print(json.dumps(data, indent=1))
     else:
-        print(f"constraint {data['constraint']}, cs = {data['cs']}, dps {data['dps']}, "
-              f"{data['seconds']} s{' (cached)' if data['cached'] else ''}")
-        for title, rows, keys in (("folds", data["folds"], ("kind", "r0", "energy", "force")),
-                                  ("crossings", data["crossings"], ("r0", "energy")),
-                                  ("events", data["events"], ("kind", "r0"))):
-            print(f"{title}:" + ("" if rows else " none"))
-            for d in rows:
-                cells = [f"{k} = {d[k]}" for k in keys if k in d]
-                note = (f"  [{d['digits']} digits]" if d.get("refined") else
-                        f"  [not refined: {d['why']}]" if d.get("why") else
-                        "  [double-precision estimate]")
-                print("  " + ", ".join(cells) + note)
-        print("limit-shape families (closed necks; traced in double precision, events "
-              + ("in double" if ns.no_refine else f"refined at {ns.dps} digits") + "):"
-              + ("" if data["limit_families"] else " none"))
-        for f in data["limit_families"]:
-            lo, hi = f["r0_range"]
-            print(f"  from the closing neck of {f['start']}: r0 {lo:.6g} .. {hi:.6g}, "
-                  f"ends: {f['end']['kind']} ({f['end']['message']})")
-            for e in f["events"]:
-                what = e["kind"] + (f" with {e['against']}" if "against" in e else "")
-                note = (f"  [{e['digits']} digits]" if e.get("refined") else
-                        f"  [not refined: {e.get('why')}]")
-                r0 = e["r0"] if isinstance(e["r0"], str) else \
-                    f"{e['r0']:.{int(e.get('digits', 2)) + 1}g}"
-                print(f"    {what}, r0 = {r0}" + note)
-        if "search" in data:
-            d = data["search"]
-            print(f"search for shapes on none of the traced curves ({d['precision']} "
-                  f"precision, {d['seconds']} s): {d['summary']}")
-            for row in d["rows"]:
-                for n in row["new"]:
-                    print(f"  r0 = {row['r0']:.6g}: h_B = {n['energy']:.10g}, "
-                          f"theta_dot0 = {n['theta_dot0']:.6g}, neck radius "
-                          f"{n['neck_radius']:.3g}"
-                          + ("" if n["physical"] else "  [self-touching: not physical]")
-                          + (f"  (curve {n['curve']})" if "curve" in n else ""))
-            for k, c in enumerate(d.get("curves", [])):
-                lo, hi = c["r0_range"]
-                folds = ", ".join(f"{f['r0']:.6g}" for f in c["folds"]) or "none"
-                ends = " and ".join(f"{e['kind']} at r0 = {e['r0']:.6g}" for e in c["ends"])
-                print(f"  curve {k}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
-                      f"{ends}; h_B {c['energy_range'][0]:.6g} .. {c['energy_range'][1]:.6g}"
-                      + (f"; {c['self_touching_points']} self-touching points"
-                         if c["self_touching_points"] else "")
-                      + (f"; passes through a traced shape at r0 = {c['joins_traced_at']:.6g}"
-                         " (a traced curve continued past its trace's end)"
-                         if c.get("joins_traced_at") is not None else ""))
+        _print_branches(data, ns.dps, ns.no_refine)
     return 1 if failed else 0
+
+
+def _print_branches(data, dps, no_refine) -> None:
+    """``ringvesicle branches`` as text: folds, crossings, events, the limit-shape
+    families and the search, each value with its digits or why it was not refined."""
+    print(f"constraint {data['constraint']}, cs = {data['cs']}, dps {data['dps']}, "
+          f"{data['seconds']} s{' (cached)' if data['cached'] else ''}")
+    for title, rows, keys in (("folds", data["folds"], ("kind", "r0", "energy", "force")),
+                              ("crossings", data["crossings"], ("r0", "energy")),
+                              ("events", data["events"], ("kind", "r0"))):
+        print(f"{title}:" + ("" if rows else " none"))
+        for d in rows:
+            cells = [f"{k} = {d[k]}" for k in keys if k in d]
+            note = (f"  [{d['digits']} digits]" if d.get("refined") else
+                    f"  [not refined: {d['why']}]" if d.get("why") else
+                    "  [double-precision estimate]")
+            print("  " + ", ".join(cells) + note)
+    _print_families(data, dps, no_refine)
+    if "search" in data:
+        _print_search(data["search"])
+
+
+def _print_families(data, dps, no_refine) -> None:
+    print("limit-shape families (closed necks; traced in double precision, events "
+          + ("in double" if no_refine else f"refined at {dps} digits") + "):"
+          + ("" if data["limit_families"] else " none"))
+    for f in data["limit_families"]:
+        lo, hi = f["r0_range"]
+        print(f"  from the closing neck of {f['start']}: r0 {lo:.6g} .. {hi:.6g}, "
+              f"ends: {f['end']['kind']} ({f['end']['message']})")
+        for e in f["events"]:
+            what = e["kind"] + (f" with {e['against']}" if "against" in e else "")
+            note = (f"  [{e['digits']} digits]" if e.get("refined") else
+                    f"  [not refined: {e.get('why')}]")
+            r0 = e["r0"] if isinstance(e["r0"], str) else \
+                f"{e['r0']:.{int(e.get('digits', 2)) + 1}g}"
+            print(f"    {what}, r0 = {r0}" + note)
+
+
+def _print_search(d) -> None:
+    print(f"search for shapes on none of the traced curves ({d['precision']} "
+          f"precision, {d['seconds']} s): {d['summary']}")
+    for row in d["rows"]:
+        for n in row["new"]:
+            print(f"  r0 = {row['r0']:.6g}: h_B = {n['energy']:.10g}, "
+                  f"theta_dot0 = {n['theta_dot0']:.6g}, neck radius "
+                  f"{n['neck_radius']:.3g}"
+                  + ("" if n["physical"] else "  [self-touching: not physical]")
+                  + (f"  (curve {n['curve']})" if "curve" in n else ""))
+    for k, c in enumerate(d.get("curves", [])):
+        lo, hi = c["r0_range"]
+        folds = ", ".join(f"{f['r0']:.6g}" for f in c["folds"]) or "none"
+        ends = " and ".join(f"{e['kind']} at r0 = {e['r0']:.6g}" for e in c["ends"])
+        print(f"  curve {k}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
+              f"{ends}; h_B {c['energy_range'][0]:.6g} .. {c['energy_range'][1]:.6g}"
+              + (f"; {c['self_touching_points']} self-touching points"
+                 if c["self_touching_points"] else "")
+              + (f"; passes through a traced shape at r0 = {c['joins_traced_at']:.6g}"
+                 " (a traced curve continued past its trace's end)"
+                 if c.get("joins_traced_at") is not None else ""))
 
 
 def _cmd_bench(ns) -> int:

@@ -50,6 +50,18 @@ def build_parser() -> argparse.ArgumentParser:
     ap.add_argument("--version", action="version", version=f"ringvesicle {__version__}")
     sub = ap.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     sub.required = True
+    _add_solve(sub)
+    _add_asymptotic(sub)
+    _add_sweep(sub)
+    _add_branches(sub)
+    _add_folds(sub)
+    _add_phase(sub)
+    _add_bench(sub)
+    return ap
+
+
+def _add_solve(sub) -> None:
+    """``ringvesicle solve``."""
     sp = sub.add_parser(
         "solve",
         help="solve one shape on the branch connected to the sphere r0 = 1",
@@ -81,6 +93,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="points of --plot and --profile along the meridian (default 400)")
     _progress_arguments(sp)
 
+
+def _add_asymptotic(sub) -> None:
+    """``ringvesicle asymptotic``."""
     sa = sub.add_parser(
         "asymptotic",
         help="asymptotic prediction (small neck, disc limit or near-sphere) at one point",
@@ -104,6 +119,10 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also solve numerically (at --dps, without the digit check) and "
                     "print numeric values and differences")
     _progress_arguments(sa)
+
+
+def _add_sweep(sub) -> None:
+    """``ringvesicle sweep``."""
     sw = sub.add_parser(
         "sweep",
         help="solve at evenly spaced r0 along the primary branch (resumable)",
@@ -134,6 +153,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="solve the points on an existing Dask cluster (tcp://host:8786); "
                     "--cache must be visible to every worker")
 
+
+def _add_branches(sub) -> None:
+    """``ringvesicle branches``."""
     sr = sub.add_parser(
         "branches",
         help="trace the solution curve through the sphere: folds, crossings, events",
@@ -169,6 +191,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="the r0 of the search (instead of --search N)")
     _progress_arguments(sr)
 
+
+def _add_folds(sub) -> None:
+    """``ringvesicle folds``."""
     sf = sub.add_parser(
         "folds",
         help="the folds of the curves at c_s continued in c_s: fold curves, cusps, "
@@ -191,6 +216,9 @@ def build_parser() -> argparse.ArgumentParser:
                     help="draw the fold curves in the (c_s, r0) plane into this file")
     _progress_arguments(sf)
 
+
+def _add_phase(sub) -> None:
+    """``ringvesicle phase``."""
     sp = sub.add_parser(
         "phase",
         help="the map over (c_s, r0): how many smooth equilibria, which has the lowest h_B",
@@ -218,6 +246,9 @@ def build_parser() -> argparse.ArgumentParser:
     sp.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
     _progress_arguments(sp)
 
+
+def _add_bench(sub) -> None:
+    """``ringvesicle bench``."""
     sb = sub.add_parser(
         "bench",
         help="error against run time of our solver and its peers; stability report",
@@ -251,4 +282,3 @@ def build_parser() -> argparse.ArgumentParser:
                     "error, seconds)")
     sb.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
                     help="also draw error against time (log-log) into FILE (needs matplotlib)")
-    return ap
