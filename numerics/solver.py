@@ -22,7 +22,7 @@ from . import newton as nt
 from . import problem as pb
 from . import shooting as sh
 from .profile import Profile
-from .result import MESSAGES, Shape, ShootingError
+from .result import MESSAGES, QUANTITY_KEYS, Shape, ShootingError
 from .taylor import StepLimitError, TaylorIntegrator
 
 BRANCHES = ("sphere", "max_constriction")
@@ -265,19 +265,13 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         v = ctx_out.mpf(v)
         return ctx_out.zero if abs(v) < below else v
 
-    res = Shape(
-        constraint=constraint, cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0),
-        dps=dps, working_dps=wp,
-        theta_dot0=rnd(q["theta_dot0"]), theta_ddot0=rnd(q["theta_ddot0"]),
-        mu=rnd(q["mu"]), p=rnd(q["p"]), ell_p=rnd(q["ell_p"]), area=rnd(q["area"]),
-        volume=rnd(q["volume"]), total_mean_curvature=rnd(q["total_mean_curvature"]),
-        energy=rnd(q["energy"]), force=rnd(q["force"]), force_scaling=rnd(q["force_scaling"]),
-        z_pole=rnd(q["z_pole"]), c_pole=rnd(q["c_pole"]),
+    res = _shape(
+        constraint, cs, r0, dps, wp, t_start, branch,
+        **{k: rnd(q[k]) for k in QUANTITY_KEYS},
         residuals={k: float(v) for k, (v, _tol) in residuals.items()},
-        correct_digits=correct, seconds=time.perf_counter() - t_start, status=status,
-        message=message, success=success, first_passage=True, folds_before=cont.folds,
-        n_nodes=len(layout.nodes), unknowns=tuple(out.x), profile=profile, notes=tuple(notes),
-        branch=branch)
+        correct_digits=correct, status=status, message=message, success=success,
+        first_passage=True, folds_before=cont.folds, n_nodes=len(layout.nodes),
+        unknowns=tuple(out.x), profile=profile, notes=tuple(notes))
     if not success and throw:
         raise ShootingError(res)
     return res
@@ -298,17 +292,20 @@ def _residual_checks(ctx, q, dps, wp, r0):
     }
 
 
+def _shape(constraint, cs, r0, dps, wp, t_start, branch, **fields) -> Shape:
+    """A ``Shape`` with the inputs as given (every digit), its precisions and run time."""
+    return Shape(constraint=constraint, cs=pb.exact_real("cs", cs),
+                 r0=pb.exact_real("r0", r0), dps=dps, working_dps=wp,
+                 seconds=time.perf_counter() - t_start, branch=branch, **fields)
+
+
 def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw, branch="sphere"):
     nan = mpmath.mpf("nan")
-    res = Shape(
-        constraint=constraint, cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0),
-        dps=dps, working_dps=wp, theta_dot0=nan,
-        theta_ddot0=nan, mu=nan, p=nan, ell_p=nan, area=nan, volume=nan,
-        total_mean_curvature=nan, energy=nan, force=nan, force_scaling=nan, z_pole=nan,
-        c_pole=nan, residuals={}, correct_digits=0.0, seconds=time.perf_counter() - t_start,
-        status=status, message=message if message else MESSAGES[status], success=False,
-        first_passage=False, folds_before=0, n_nodes=0, unknowns=(), profile=None,
-        branch=branch)
+    res = _shape(
+        constraint, cs, r0, dps, wp, t_start, branch, **dict.fromkeys(QUANTITY_KEYS, nan),
+        residuals={}, correct_digits=0.0, status=status,
+        message=message if message else MESSAGES[status], success=False,
+        first_passage=False, folds_before=0, n_nodes=0, unknowns=(), profile=None)
     if throw:
         raise ShootingError(res)
     return res
