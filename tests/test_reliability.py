@@ -10,7 +10,7 @@ import math
 
 import mpmath
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from asymptotics import predict as P
@@ -161,8 +161,9 @@ def _is_valid(argv):
 @given(st.data())
 def test_fuzz_cli_bad_input_is_one_line_exit_2(data):
     argv = _invalid_solve_argv(data)
-    if _is_valid(argv):
-        return  # a valid command line: covered by the solve tests (it would run a solve)
+    # a valid command line is covered by the solve tests (it would run a solve): not
+    # drawn, rather than passed silently (hypothesis fails if most draws are so rejected)
+    assume(not _is_valid(argv))
     _check_bad_input(argv)
 
 
@@ -171,8 +172,7 @@ def test_fuzz_cli_bad_input_is_one_line_exit_2(data):
 @given(st.data())
 def test_fuzz_cli_long_run(data):
     argv = _invalid_solve_argv(data)
-    if _is_valid(argv):
-        return
+    assume(not _is_valid(argv))
     _check_bad_input(argv)
 
 
