@@ -27,12 +27,14 @@ import pathlib
 import sys
 import textwrap
 import time
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from derivations import figure_data as fd
 from derivations._out import make_dir, write
-from derivations.tables import _cs_value
+from derivations.table_columns import _cs_value
 from numerics import branches, drawing
 from numerics.branches import Kind
 from numerics.support import cache
@@ -152,12 +154,7 @@ def traces_of(name: str, quick: bool = False) -> list:
     """[(constraint, c_s)] of the branch traces the figure reads (its curves, or the
     panels placed on a traced curve)."""
     spec = spec_of(name, quick)
-    if spec["kind"] == "curves":
-        return [(spec["constraint"], float(cs)) for cs in spec["cs_values"]]
-    if spec["kind"] == "shapes":
-        return sorted({(spec["constraint"], float(p.get("cs", spec["cs"])))
-                       for _label, p in spec["panels"] if "marker" in p or "run" in p})
-    return []
+    return KINDS[spec["kind"]].traces(spec)
 
 
 def names(quick: bool = False) -> list:
@@ -221,32 +218,32 @@ def _closed_neck_reason(tr, run, r0):
     return None
 
 
+def _shapes_data(spec, ctx):
+    panels = []
+    for label, p in spec["panels"]:
+        d = _shape_panel(spec, p, ctx)
+        d.update(label=label, cs=p.get("cs", spec["cs"]))
+        panels.append(d)
+    return {"constraint": spec["constraint"], "panels": panels}
+
+
+def _curves_data(spec, ctx):
+    return {"constraint": spec["constraint"],
+            "series": [fd.quantity_curves(ctx.trace(spec["constraint"], cs))
+                       for cs in spec["cs_values"]]}
+
+
+def _neck_k_data(spec, ctx):
+    return {"constraint": spec["constraint"],
+            "series": [fd.neck_curvature(spec["constraint"], cs, spec["r0"])
+                       for cs in spec["cs"]]}
+
+
 def compute(name: str, spec: dict, ctx: Context) -> dict:
     kind = spec["kind"]
-    data = {"figure": name, "kind": kind}
-    if kind == "shapes":
-        data["constraint"] = spec["constraint"]
-        data["panels"] = []
-        for label, p in spec["panels"]:
-            d = _shape_panel(spec, p, ctx)
-            d.update(label=label, cs=p.get("cs", spec["cs"]))
-            data["panels"].append(d)
-    elif kind == "curves":
-        data["constraint"] = spec["constraint"]
-        data["series"] = [fd.quantity_curves(ctx.trace(spec["constraint"], cs))
-                          for cs in spec["cs_values"]]
-    elif kind == "neck_k":
-        data["constraint"] = spec["constraint"]
-        data["series"] = [fd.neck_curvature(spec["constraint"], cs, spec["r0"])
-                          for cs in spec["cs"]]
-    elif kind == "deformed_catenoid":
-        data.update(fd.deformed_catenoid(spec["constraint"], spec["cs"], spec["r0"],
-                                         spec["amplify"]))
-    elif kind == "disc_rim":
-        data.update(fd.disc_rim(spec["cs"], spec["r0"]))
-    else:
+    if kind not in KINDS:
         raise ValueError(f"unknown figure kind {kind!r}")
-    return data
+    return {"figure": name, "kind": kind, **KINDS[kind].compute(spec, ctx)}
 
 
 def cache_key(name: str, spec: dict) -> str:
@@ -552,14 +549,38 @@ def draw_disc_rim(data, plt):
     return fig
 
 
+@dataclass(frozen=True)
+class FigureKind:
+    """What a kind of figure (``FIGURES[name]["kind"]``) does: ``compute(spec, ctx)`` its
+    data, ``draw(data, spec, plt)`` the figure, ``traces(spec)`` the branch traces it
+    reads [(constraint, c_s)]."""
+
+    compute: Callable
+    draw: Callable
+    traces: Callable = lambda spec: []
+
+
+KINDS = {
+    "shapes": FigureKind(
+        _shapes_data, lambda data, spec, plt: draw_shapes(data, plt),
+        lambda spec: sorted({(spec["constraint"], float(p.get("cs", spec["cs"])))
+                             for _label, p in spec["panels"] if "marker" in p or "run" in p})),
+    "curves": FigureKind(
+        _curves_data, draw_curves,
+        lambda spec: [(spec["constraint"], float(cs)) for cs in spec["cs_values"]]),
+    "neck_k": FigureKind(_neck_k_data, lambda data, spec, plt: draw_neck_k(data, plt)),
+    "deformed_catenoid": FigureKind(
+        lambda spec, ctx: fd.deformed_catenoid(spec["constraint"], spec["cs"], spec["r0"],
+                                               spec["amplify"]),
+        lambda data, spec, plt: draw_deformed_catenoid(data, plt)),
+    "disc_rim": FigureKind(lambda spec, ctx: fd.disc_rim(spec["cs"], spec["r0"]),
+                           lambda data, spec, plt: draw_disc_rim(data, plt)),
+}
+
+
 def draw(name: str, data: dict, spec: dict):
     plt = _plt()
-    kind = data["kind"]
-    fig = {"shapes": lambda: draw_shapes(data, plt),
-           "curves": lambda: draw_curves(data, spec, plt),
-           "neck_k": lambda: draw_neck_k(data, plt),
-           "deformed_catenoid": lambda: draw_deformed_catenoid(data, plt),
-           "disc_rim": lambda: draw_disc_rim(data, plt)}[kind]()
+    fig = KINDS[data["kind"]].draw(data, spec, plt)
     fig.text(0.005, 0.005, f"Fig. {int(name[3:])} (computed by ringvesicle)", fontsize=6)
     return fig, plt
 

@@ -1,6 +1,6 @@
 """The phase maps (new, not in the paper): ``python -m derivations.phase --out DIR``.
 
-For each constraint, the (c_s, r0) map of ``ringvesicle phase`` (numerics/tools/phase.py):
+For each constraint, the (c_s, r0) map of ``ringvesicle phase`` (numerics/branches/phase.py):
 the number of smooth equilibria found and the piece of the lowest bending energy, with
 the fold curves and their turning points.  Writes ``phase_area.png/.pdf/.json`` and
 ``phase_volume.png/.pdf/.json``.  Ranges: fixed area c_s in [2, 3.2], fixed volume
@@ -17,8 +17,8 @@ import sys
 
 from derivations._out import make_dir, write
 from numerics import drawing
+from numerics.branches import phase
 from numerics.support.arguments import OneLineParser, output_dir
-from numerics.tools import phase
 
 RANGES = {"area": (2.0, 3.2), "volume": (2.0, 3.0)}
 STEP, POINTS = 0.1, 120  # the reproduction's grid

@@ -118,7 +118,7 @@ def draw_fold_curves(data: dict, path) -> None:
 
 
 def draw_phase_map(data: dict, path) -> None:
-    """``tools.phase.phase_map`` as two panels over (c_s, r0): the piece of the lowest
+    """``branches.phase.phase_map`` as two panels over (c_s, r0): the piece of the lowest
     bending energy among the smooth shapes found, and how many were found; the fold
     curves and their turning points on both.  Into the file ``path``."""
     from matplotlib.colors import BoundaryNorm, ListedColormap

@@ -230,17 +230,8 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
 
     correct = math.nan
     if check_digits:
-        wp2 = wp + CHECK_EXTRA_DIGITS
-        say(f"digit check: an independent Newton at {wp2} digits")
-        ctx2, system2 = mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
-        out2 = nt.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
-                            max_iter=max_iter)
-        if out2.converged:
-            q2 = shape_quantities(ctx2, system2, out2.x, out2.evaluation)
-            correct = _agreement_digits(q, q2, float(dps))
-        else:
-            correct = 0.0
-            notes.append("the higher-precision check did not converge")
+        correct = _digit_check(constraint, cs, r0, dps, wp, q, out, layout, max_iter, say,
+                               notes)
 
     status, success = "converged", True
     residuals = _residual_checks(ctx, q, dps, wp, r0f)
@@ -256,15 +247,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                      "self-intersects and is not a physical vesicle")
     profile = Profile(ctx, system, out.x, dps, out.evaluation.totals)
 
-    ctx_out = working_context(dps)
-    below = ctx_out.mpf(10) ** -dps  # the absolute accuracy of an O(1) quantity
-
-    def rnd(v):
-        # round to the requested digits; a value below the absolute accuracy is zero at
-        # these digits (at r0 = 1 the force is 0, not the 1e-39 of the working precision)
-        v = ctx_out.mpf(v)
-        return ctx_out.zero if abs(v) < below else v
-
+    rnd = _rounding(dps)
     res = _shape(
         constraint, cs, r0, dps, wp, t_start, branch,
         **{k: rnd(q[k]) for k in QUANTITY_KEYS},
@@ -275,6 +258,35 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     if not success and throw:
         raise ShootingError(res)
     return res
+
+
+def _digit_check(constraint, cs, r0, dps, wp, q, out, layout, max_iter, say, notes):
+    """Correct digits: the agreement of ``q`` with an independent Newton at
+    CHECK_EXTRA_DIGITS more digits from the converged unknowns (0 and a note if that
+    does not converge)."""
+    wp2 = wp + CHECK_EXTRA_DIGITS
+    say(f"digit check: an independent Newton at {wp2} digits")
+    ctx2, system2 = mp_system(constraint, cs, r0, out.x, layout.nodes, wp2)
+    out2 = nt.newton(system2, out.x, dps + 2 + CHECK_EXTRA_DIGITS, out.jacobian,
+                     max_iter=max_iter)
+    if not out2.converged:
+        notes.append("the higher-precision check did not converge")
+        return 0.0
+    q2 = shape_quantities(ctx2, system2, out2.x, out2.evaluation)
+    return _agreement_digits(q, q2, float(dps))
+
+
+def _rounding(dps):
+    """Rounding to the requested digits: a value below the absolute accuracy of an O(1)
+    quantity, 10^-dps, is zero at these digits (at r0 = 1 the force is 0, not the 1e-39
+    of the working precision)."""
+    ctx_out = working_context(dps)
+    below = ctx_out.mpf(10) ** -dps
+
+    def rnd(v):
+        v = ctx_out.mpf(v)
+        return ctx_out.zero if abs(v) < below else v
+    return rnd
 
 
 def _residual_checks(ctx, q, dps, wp, r0):

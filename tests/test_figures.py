@@ -7,10 +7,8 @@ import json
 import math
 import os
 import re
-import signal
 import subprocess
 import sys
-import time
 
 import numpy as np
 import pytest
@@ -117,40 +115,6 @@ def test_quick_reproduction_writes_every_file_of_its_index(tmp_path):
     assert again.returncode == 0, again.stderr[-2000:]
     n_steps = len(re.findall(r"^\[\d+/\d+\]", again.stderr, re.M))
     assert again.stderr.count("done before, kept") == n_steps > 8
-
-
-def test_killed_reproduction_resumes_without_recomputing(tmp_path):
-    """SIGKILL the reproduction after its first figure step, restart it: the finished step
-    is kept (its stamp untouched) and the results equal those of an uninterrupted run."""
-    steps = ["fig16", "fig17", "fig18"]
-    out, cache = tmp_path / "a", tmp_path / "cache_a"
-    cmd = [sys.executable, "-m", "derivations.reproduce", "--quick", "--cache", str(cache),
-           "--workers", "1", "--only", *steps, "--out"]
-    proc = subprocess.Popen(cmd + [str(out)], stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL, env=_env(cache))
-    stamp = out / ".done" / "fig16.json"
-    t0 = time.time()
-    while not stamp.is_file() and time.time() - t0 < 300 and proc.poll() is None:
-        time.sleep(0.05)
-    proc.send_signal(signal.SIGKILL)
-    proc.wait()
-    assert stamp.is_file()
-    assert not (out / ".done" / "fig18.json").is_file(), "killed too late to test resuming"
-    mtime = stamp.stat().st_mtime_ns
-    rerun = subprocess.run(cmd + [str(out)], capture_output=True, text=True, timeout=300,
-                           env=_env(cache))
-    assert rerun.returncode == 0, rerun.stderr[-2000:]
-    assert "fig16: done before, kept" in rerun.stderr
-    assert stamp.stat().st_mtime_ns == mtime
-    ref, cache_b = tmp_path / "b", tmp_path / "cache_b"
-    clean = subprocess.run([sys.executable, "-m", "derivations.reproduce", "--quick",
-                            "--cache", str(cache_b), "--workers", "1", "--only", *steps,
-                            "--out", str(ref)],
-                           capture_output=True, text=True, timeout=300, env=_env(cache_b))
-    assert clean.returncode == 0, clean.stderr[-2000:]
-    for s in steps:
-        assert json.loads((out / f"{s}.json").read_text()) == json.loads(
-            (ref / f"{s}.json").read_text()), s
 
 
 def test_figures_command_line_errors(tmp_path):

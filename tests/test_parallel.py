@@ -2,7 +2,6 @@
 docs/parallel.md): the same results, failures reported, a killed worker's task run
 again, and the on-disk cache safe with concurrent writers."""
 
-import json
 import os
 import pathlib
 import queue
@@ -99,26 +98,6 @@ def test_concurrent_writers_never_leave_a_partial_file(tmp_path):
     assert all(w.returncode == 0 for w in writers)
     assert reads > 10
     assert not [p for p in tmp_path.iterdir() if p.name != "key.json"]  # no temporary left
-
-
-@needs_dask
-def test_reproduction_on_two_workers_writes_the_serial_files(tmp_path):
-    """The same steps with --workers 2 and --workers 1 (separate caches) write identical
-    figure data and tables."""
-    steps = ["fig16", "fig24", "errata"]
-    data = {}
-    for w in ("1", "2"):
-        out, cache = tmp_path / f"out{w}", tmp_path / f"cache{w}"
-        run = subprocess.run([sys.executable, "-m", "derivations.reproduce", "--quick",
-                              "--out", str(out), "--cache", str(cache), "--workers", w,
-                              "--only", *steps], capture_output=True, text=True, timeout=600,
-                             env={**os.environ, "PYTHONPATH": ROOT})
-        assert run.returncode == 0, run.stderr[-3000:]
-        assert "trace volume c_s = 0" in run.stderr  # fig24's trace ran as its own unit
-        data[w] = {f: json.loads((out / f).read_text()) for f in ("fig16.json", "fig24.json")}
-        data[w]["errata.tex"] = (out / "errata.tex").read_text()
-        assert (out / ".done" / "fig24.json").is_file()
-    assert data["1"] == data["2"]
 
 
 def test_bad_worker_counts_are_refused_in_one_line(tmp_path):

@@ -1,4 +1,4 @@
-"""The phase map over (c_s, r0) (numerics/tools/phase.py): counts and lowest-energy pieces
+"""The phase map over (c_s, r0) (numerics/branches/phase.py): counts and lowest-energy pieces
 per column, the isola found from the fold curves, the grid check."""
 
 import json
@@ -8,8 +8,7 @@ import sys
 import pytest
 
 from numerics import branches
-from numerics.branches import refine
-from numerics.tools import phase
+from numerics.branches import phase, refine
 
 
 @pytest.fixture(scope="module")

@@ -33,17 +33,14 @@ from .points import (
     runs_of,
     solve_between,
 )
-from .store import (
+from .store import RunCache, cache_key, shared_runs, traced_json
+from .studies import (
     SEARCH_TOP,
-    RunCache,
-    cache_key,
     deflation_search,
     fold_curves_from,
     fold_map,
     limit_families,
     search_grid,
-    shared_runs,
-    traced_json,
 )
 from .trace import (
     CLOSURE_SAFETY_DIGITS,

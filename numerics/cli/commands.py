@@ -415,7 +415,7 @@ def _cmd_folds(ns) -> int:
 
 
 def _cmd_phase(ns) -> int:
-    from ..tools import phase  # lazy: see the module docstring
+    from ..branches import phase  # lazy: see the module docstring
 
     say = progress_printer(ns, "phase")
     try:

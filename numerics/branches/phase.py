@@ -34,8 +34,8 @@ import numpy as np
 from .. import branches
 from .. import problem as pb
 from .. import shooting as sh
-from ..branches import fold_curves as fc
 from ..support import parallel as par
+from . import fold_curves as fc
 
 NO_SHAPE = "none"
 # The paper's Table I (fixed area) and IV (fixed volume) columns: where the map's fold

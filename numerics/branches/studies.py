@@ -1,0 +1,99 @@
+"""The studies a trace on disk feeds: the limit-shape families that continue its closing
+necks (``limit_families``), the deflation search for shapes on none of its curves
+(``deflation_search``, ``search_grid``), and its folds continued in c_s (``fold_map``,
+``fold_curves_from``).  Each reads the trace's runs from the run cache (``store``) and
+returns JSON-ready data.
+"""
+
+from __future__ import annotations
+
+import time
+
+from .. import problem as pb
+from . import deflation as df
+from . import fold_curves as fc
+from . import limit_shapes as ls
+from .points import Kind, json_value
+from .store import shared_runs
+from .trace import trace_branches
+
+
+def limit_families(data: dict, dps=None) -> list:
+    """The limit-shape families (closed necks, ``limit_shapes``) that continue the closing
+    necks of a trace (``traced_json(..., points=True)``), each with its kissing points,
+    the necks' self-contact (fixed volume) and its energy crossings with every monotone
+    piece of every traced run: JSON-ready.  Found in double precision; with ``dps`` each
+    event is refined at dps + guard digits (``limit_shapes.refine_family_event``)."""
+    out = []
+    for fam in ls.families(data):
+        events = [e for e in ls.family_events(fam, data) if e["kind"] != Kind.CROSSING]
+        events += ls.all_crossings(fam, data)
+        if dps is not None:
+            events = [ls.refine_family_event(fam, e, data, dps) if e.get("refined") else e
+                      for e in events]
+        d = ls.family_json(fam, [{k: json_value(v, dps) for k, v in e.items()}
+                                 for e in events])
+        if dps is not None:
+            d["precision"] = f"events at {dps} digits (the family traced in double)"
+        out.append(d)
+    return out
+
+
+def deflation_search(constraint, cs, r0s, *, cache_dir=None, progress=None) -> dict:
+    """Shapes at (c_s, r0) on none of the traced curves, for each r0 of ``r0s``: the
+    deflation search (``deflation.search``) with every traced shape deflated (the trace's
+    runs from the run cache under ``cache_dir``).  JSON-ready."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    t0 = time.perf_counter()
+    bs = trace_branches(constraint, csf, refine=False,
+                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    out = df.search(constraint, csf, bs, [float(r) for r in r0s], progress=progress)
+    out["seconds"] = round(time.perf_counter() - t0, 2)
+    return out
+
+
+# r0 of the deflation search: fixed area below the disc limit; fixed volume below 2 (the
+# traced curves end in self-contact by r0 ~ 1.97 at the paper's c_s)
+SEARCH_TOP = {"area": pb.SQRT2, "volume": 2.0}
+
+
+def search_grid(constraint, n) -> list:
+    """n values of r0 evenly inside (0, SEARCH_TOP[constraint]), the ends left out."""
+    top = SEARCH_TOP[constraint]
+    return [round(top * (k + 0.5) / n, 6) for k in range(n)]
+
+
+def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tuple:
+    """(starts, curves): each fold of ``folds`` (indices into ``points``, a trace at
+    ``cs``) located and continued both ways in c_s over [lo, hi]."""
+    starts, curves = [], []
+    for f in folds:
+        start = fc.locate_fold(constraint, cs, points[f["index"]])
+        starts.append({"kind": f["kind"], "r0": start.r0, "residual": start.residual})
+        for direction in (-1.0, 1.0):
+            curves.append(fc.follow_fold(constraint, start, direction, cs_min=lo, cs_max=hi,
+                                         r_max=1.41 if constraint == "area" else 2.0,
+                                         progress=progress))
+    return starts, curves
+
+
+def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
+             cache_dir=None) -> dict:
+    """Every fold of the curves traced at ``cs`` (double precision, from the run cache
+    under ``cache_dir``),
+    each continued in c_s both ways over [cs_min, cs_max] (default cs -/+ 1.5), and the
+    turning points of c_s found on them, each once (``fold_curves``): JSON-ready."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    lo = csf - 1.5 if cs_min is None else float(cs_min)
+    hi = csf + 1.5 if cs_max is None else float(cs_max)
+    if not lo <= csf <= hi:
+        raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
+    t0 = time.perf_counter()
+    bs = trace_branches(constraint, csf, refine=False,
+                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    starts, curves = fold_curves_from(constraint, csf, bs.folds, bs.all_points, lo, hi,
+                                      progress)
+    return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "folds": starts,
+            "curves": [c.to_json() for c in curves],
+            "turning_points": fc.turning_points(curves),
+            "seconds": round(time.perf_counter() - t0, 2)}
