@@ -185,6 +185,7 @@ def test_self_contact_of_the_poles_at_dps_30():
     assert round(float(sc["r0"]), 2) == 1.66
 
 
+@pytest.mark.slow  # 42-95 s; the dps-15 Table IV cell r^v_02 (test_leaks_branches) stays
 def test_central_self_contact_at_dps_30():
     """Fixed volume, c_s = 2^(4/3) (Table IV, r^v_02; printed 1.90): the lowered central
     region touches the equatorial plane.  Refined at dps 30 as the two equations z(l_c) = 0
