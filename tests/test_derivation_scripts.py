@@ -1,5 +1,11 @@
-"""The derivation scripts write their LaTeX and say so."""
+"""The derivation scripts write their LaTeX and say so.
 
+The scripts run in this process (``main(argv)``, as ``derivations.reproduce`` runs
+them), so the SymPy derivations they share -- the disc's rim profile is in disc.tex and
+errata.tex -- are derived once per test worker; one run through ``python -m`` checks
+the entry point."""
+
+import importlib
 import subprocess
 import sys
 
@@ -14,12 +20,12 @@ import pytest
     pytest.param("sphere", ["sphere.tex", "sphere_stiffness.png"], [],
                  marks=pytest.mark.slow),
 ])
-def test_script_writes_latex(tmp_path, name, files, extra):
-    p = subprocess.run([sys.executable, "-m", f"derivations.{name}", "--out", str(tmp_path),
-                        *extra], capture_output=True, text=True, timeout=600)
-    assert p.returncode == 0, p.stderr
+def test_script_writes_latex(tmp_path, capsys, name, files, extra):
+    module = importlib.import_module(f"derivations.{name}")
+    assert module.main(["--out", str(tmp_path), *extra]) == 0
+    stdout = capsys.readouterr().out
     for f in files:
-        assert f in p.stdout
+        assert f in stdout
         if f.endswith(".png"):
             assert (tmp_path / f).stat().st_size > 10_000
             continue
@@ -38,6 +44,20 @@ def test_script_writes_latex(tmp_path, name, files, extra):
         assert "2 & 150.79644737231" in text and "K = 0 at c_s = 6, 20, 42" in text
     if name == "disc":
         assert "\\frac{1}{2 \\rho_{D}^{2}}" in (tmp_path / "disc.tex").read_text()
+
+
+def test_script_entry_points_answer_in_one_line():
+    """``python -m derivations.NAME`` as a user runs it (``main`` is tested above): --help
+    exits 0 and an unwritable --out is one line naming the option, exit 2, before any
+    derivation starts."""
+    for name in ("catenoid", "sphere"):  # the others parse with the same helper
+        p = subprocess.run([sys.executable, "-m", f"derivations.{name}", "--help"],
+                           capture_output=True, text=True, timeout=600)
+        assert p.returncode == 0 and "--out" in p.stdout, (name, p.stderr)
+    bad = subprocess.run([sys.executable, "-m", "derivations.catenoid", "--out",
+                          "/proc/ringvesicle/sub"], capture_output=True, text=True, timeout=600)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "--out" in bad.stderr, \
+        bad.stderr
 
 
 def test_tables_quick_writes_every_file_and_compares(tmp_path):

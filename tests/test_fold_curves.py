@@ -132,19 +132,32 @@ def test_the_isola_at_cs_2_5_is_a_closed_curve(area_map, shared_trace):
     assert min(p.q["neck_radius"] for p in run.points) > 0.01
 
 
-def test_folds_command(tmp_path):
+def _folds_command(tmp_path, cs, lo, hi):
     png = tmp_path / "folds.png"
     run = subprocess.run([sys.executable, "-m", "numerics.cli", "folds", "--constraint",
-                          "volume", "--cs", "2.55", "--cs-from", "2", "--cs-to", "3",
+                          "volume", "--cs", cs, "--cs-from", lo, "--cs-to", hi,
                           "--json", "--plot", str(png)], capture_output=True, text=True,
                          timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
-    data = json.loads(run.stdout)
-    kinds = [(t["kind"], round(t["cs"], 5)) for t in data["turning_points"]]
-    assert kinds == [("branch point", 2.37914), ("cusp", 2.82025)], kinds
     assert png.stat().st_size > 10_000
+    data = json.loads(run.stdout)
+    return [(t["kind"], round(t["cs"], 5)) for t in data["turning_points"]]
+
+
+def test_folds_command(tmp_path):
+    """Fixed volume from c_s = 2.4 over [2.3, 2.5] (15 s): the branch point where the
+    isola joins the sphere's curve; a range that misses c_s is one line naming it."""
+    kinds = _folds_command(tmp_path, "2.4", "2.3", "2.5")
+    assert kinds == [("branch point", 2.37914)], kinds
     bad = subprocess.run([sys.executable, "-m", "numerics.cli", "folds", "--constraint",
                           "area", "--cs", "3", "--cs-from", "3.2"], capture_output=True,
                          text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
     assert "cs-from" in bad.stderr
+
+
+@pytest.mark.slow  # 30 s
+def test_folds_command_over_the_wide_range(tmp_path):
+    """From c_s = 2.55 over [2, 3]: the branch point and the cusp at 2.82025."""
+    kinds = _folds_command(tmp_path, "2.55", "2", "3")
+    assert kinds == [("branch point", 2.37914), ("cusp", 2.82025)], kinds

@@ -19,7 +19,7 @@ import pytest
 from numerics.support import parallel as par
 
 ROOT = str(pathlib.Path(__file__).resolve().parents[1])
-STEPS = ["errata", "fig16", "fig17", "fig24"]  # a formula, three figures (fig24 a trace)
+STEPS = ["catenoid", "fig16", "fig17", "fig24"]  # a formula, three figures (fig24 a trace)
 
 
 def _reproduce(out, cache, workers):
@@ -33,7 +33,7 @@ def _env(cache):
 
 def _results(out):
     files = {f"{s}.json": json.loads((out / f"{s}.json").read_text()) for s in STEPS[1:]}
-    files["errata.tex"] = (out / "errata.tex").read_text()
+    files["catenoid.tex"] = (out / "catenoid.tex").read_text()
     return files
 
 

@@ -10,11 +10,25 @@ import pytest
 from numerics import branches
 from numerics.branches import phase, refine
 
+MAP_ARGS = ("area", 2.6, 2.8)
+MAP_OPTIONS = {"step": 0.1, "points": 60}
+
 
 @pytest.fixture(scope="module")
-def area_map(tmp_path_factory):
-    return phase.phase_map("area", 2.6, 2.8, step=0.1, points=60,
-                           cache_dir=tmp_path_factory.mktemp("phase"))
+def map_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("phase")
+
+
+@pytest.fixture(scope="module")
+def area_map(map_cache):
+    return phase.phase_map(*MAP_ARGS, **MAP_OPTIONS, cache_dir=map_cache)
+
+
+def _without_times(data):
+    """The map without its timings (``seconds`` of the map and of each column)."""
+    out = {k: v for k, v in data.items() if k != "seconds"}
+    out["columns"] = [{k: v for k, v in c.items() if k != "seconds"} for c in data["columns"]]
+    return out
 
 
 def test_grid_check_every_column_has_the_folds_of_the_fold_curves(area_map):
@@ -88,19 +102,23 @@ def test_isola_energy_below_the_sphere_curve_at_working_precision(shared_trace):
     assert abs(h["sphere"][0] - 0.1286533712324) < 1e-12
 
 
-def test_phase_command_line(tmp_path):
+def test_phase_command_line(tmp_path, area_map, map_cache):
+    """``ringvesicle phase`` prints the library's map (on the module's run cache: the
+    column traces are read back, the fold curves and the columns computed again) and
+    draws it; a reversed range is one line naming the option."""
     bad = subprocess.run([sys.executable, "-m", "numerics.cli", "phase", "--constraint",
                           "area", "--cs-from", "3", "--cs-to", "2"], capture_output=True,
                          text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "cs-to" in bad.stderr
+    constraint, lo, hi = MAP_ARGS
     run = subprocess.run([sys.executable, "-m", "numerics.cli", "phase", "--constraint",
-                          "volume", "--cs-from", "2.3", "--cs-to", "2.5", "--cs-step", "0.2",
-                          "--points", "30", "--json", "--cache", str(tmp_path / "c"),
-                          "--plot", str(tmp_path / "p.png")], capture_output=True,
-                         text=True, timeout=600)
+                          constraint, "--cs-from", str(lo), "--cs-to", str(hi), "--cs-step",
+                          str(MAP_OPTIONS["step"]), "--points", str(MAP_OPTIONS["points"]),
+                          "--json", "--cache", str(map_cache), "--plot",
+                          str(tmp_path / "p.png")], capture_output=True, text=True,
+                         timeout=600)
     assert run.returncode == 0, run.stderr[-2000:]
-    data = json.loads(run.stdout)
-    assert data["grid_check"]["agree"] == data["grid_check"]["columns"] == 2
+    assert _without_times(json.loads(run.stdout)) == _without_times(area_map)
     assert (tmp_path / "p.png").stat().st_size > 10_000
 
 
