@@ -127,7 +127,12 @@ class Ending:
 class Walk:
     """The continuation loop: every curve followed in double precision runs on it (the
     sphere's curve to a requested r0, the continuation in c_s, the traced branches, the
-    limit-shape families).
+    limit-shape families, the fold curves).
+
+    The stepper (a ``Tracker``, or ``fold_curves.FoldTracker`` on the extended system)
+    offers ``propose()`` (a corrected point or None), ``accept(point)`` (False: refused),
+    ``shrink()`` (False: the step fell below its minimum; ``message`` says where) and
+    ``maybe_relayout()``; with a ``target`` also ``y``, ``chart``, ``natural`` and ``ds``.
 
     Iterating yields the tracker after each accepted point (``tracker.y``); the nodes
     are moved (``Tracker.maybe_relayout``) when the next point is asked for, so a

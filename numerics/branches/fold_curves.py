@@ -18,7 +18,9 @@ and are renewed at every accepted point).  The gradient is g_z = -w^T (F_x)_z v,
 w from the transposed system; (F_x)_z v is the derivative of the full Jacobian
 [F_x F_r0 F_cs] in the direction v, a central difference of two exact Jacobians (the
 variational equations, ``ShootingSystem.linearise``).  The curve z = (x, r0, c_s) is
-followed by pseudo-arclength (secant predictor, Newton corrector), in double precision.
+followed by pseudo-arclength (the tangent, the null vector of DG, as predictor; Newton
+corrector), in double precision, on the loop of every continuation (``FoldTracker``
+stepped by ``continuation.Walk``).
 
 A **cusp**, where two folds are born or die together, is a turning point of c_s along
 the fold curve (the projected curve has a cusp there: c_s - c_s* ~ s^2, r0 - r0* ~
@@ -160,81 +162,132 @@ def locate_fold(constraint, cs, point, max_iter=20) -> FoldPoint:
                          f"(residual {res:.2g} after {max_iter} Newton steps)")
 
 
+class FoldTracker:
+    """One step at a time along a fold curve, for ``continuation.Walk`` (the loop every
+    curve runs on): the pseudo-arclength step of the extended system (the null
+    vector of DG as the predictor's direction, Newton on G = 0 and the arclength condition as
+    corrector), the checks, the cusps and the node layout.
+
+    ``propose`` corrects from the tangent prediction (None: the corrector failed);
+    ``accept`` refuses a point where the tangent turned sharply (the corrector jumped)
+    and, at a turn of c_s, goes back ``cusp_steps`` times with a tenth of the step
+    before the cusp is located (``_cusp``) -- ``shrink`` then keeps that step;
+    ``maybe_relayout`` keeps the nodes at their fractions of ell_p.  ``points`` are the
+    accepted ``FoldPoint`` (the start first), ``cusps`` the turning points found."""
+
+    def __init__(self, constraint, start: FoldPoint, direction: float, *, ds0, ds_max,
+                 ds_min, cusp_steps):
+        self.constraint, self.layout = constraint, start.layout
+        self.n = n = len(start.x)
+        self.ext = _Extended(constraint, self.layout, n)
+        self.z = np.array(list(start.x) + [start.r0, start.cs])
+        _G, DG, _v = self.ext.evaluate(self.z)
+        self.tangent = _null_direction(DG, None, self.z, n)
+        if self.tangent[n + 1] * direction < 0:
+            self.tangent = -self.tangent
+        self.ds, self.ds_max, self.ds_min = ds0, ds_max, ds_min
+        self.cusp_steps = cusp_steps
+        self.points, self.cusps = [start], []
+        self.refining, self.since_turn = 0, None
+        self.message = ""
+        self._why = ""  # why the last proposal was refused ("", "sharp turn", "cusp")
+        self._residual = self._iterations = None
+
+    @property
+    def cs(self) -> float:
+        return float(self.z[self.n + 1])
+
+    @property
+    def r0(self) -> float:
+        return float(self.z[self.n])
+
+    def propose(self):
+        n, z = self.n, self.z
+        self._why = ""
+        z_new, self._residual, self._iterations = _correct(
+            self.ext, z + self.ds * self.tangent, self.tangent, _weights(z, n), n)
+        return z_new
+
+    def accept(self, z_new) -> bool:
+        n, z, tangent = self.n, self.z, self.tangent
+        _G, DG, _v = self.ext.evaluate(z_new)
+        t_new = _null_direction(DG, tangent, z_new, n)
+        w = _weights(z, n)
+        if float(np.dot(w * t_new, w * tangent)) < co.MIN_TANGENT_COSINE:
+            self._why = "sharp turn"  # the corrector jumped to another part of the curve
+            return False
+        if t_new[n + 1] * tangent[n + 1] < 0:  # c_s turns: a cusp between z and z_new
+            if self.refining < self.cusp_steps:
+                self.refining += 1
+                self.since_turn = (z.copy(), tangent.copy(), self.ds)
+                self.ds /= 10  # go again from z with a tenth of the step
+                self._why = "cusp"
+                return False
+            before = self.points[-2] if len(self.points) > 1 else self.points[-1]
+            self.cusps.append(_cusp(before, z_new, z, n, self.ds))
+            self.refining = 0
+            if self.since_turn is not None:
+                self.ds = self.since_turn[2]
+        self.z, self.tangent = z_new, t_new
+        self.ext.border(DG[:n, :n])
+        self.points.append(FoldPoint(self.cs, self.r0, list(z_new[:n]), self.layout,
+                                     self._residual))
+        if self.refining == 0:
+            self.ds = min(self.ds_max, self.ds * (1.5 if self._iterations <= 3 else 1.0))
+        return True
+
+    def shrink(self) -> bool:
+        if self._why == "cusp":
+            return True  # the step is already a tenth of the one that turned
+        self.ds /= 2
+        if self.ds < self.ds_min:
+            where = f"c_s = {self.cs:.6g}" + (
+                " (sharp turn)" if self._why else f", r0 = {self.r0:.6g}")
+            self.message = f"step below {self.ds_min:g} at {where}"
+            return False
+        return True
+
+    def maybe_relayout(self):
+        """Keep the nodes at their fractions of ell_p (a fold curve can go far)."""
+        n, z = self.n, self.z
+        want = co.relayout_wanted(self.layout, z[:n], self.constraint)
+        if want is None:
+            return
+        system = sh.ShootingSystem(self.ext.backend, self.constraint, self.cs, self.r0,
+                                   self.layout)
+        xn, self.layout = co.relayout(system, list(z[:n]), want)
+        n_old, n = n, len(xn)
+        self.n = n
+        self.z = z = np.array(list(xn) + [z[n_old], z[n_old + 1]])
+        self.ext = _Extended(self.constraint, self.layout, n)
+        _G, DG, _v = self.ext.evaluate(z)
+        old = self.tangent
+        tangent = _null_direction(DG, None, z, n)
+        # same sense along the curve: by the head unknowns, r0 and c_s
+        keep = np.r_[np.arange(sh.N_HEAD), [n_old, n_old + 1]]
+        mine = np.r_[np.arange(sh.N_HEAD), [n, n + 1]]
+        self.tangent = -tangent if float(np.dot(tangent[mine], old[keep])) < 0 else tangent
+
+
 def follow_fold(constraint, start: FoldPoint, direction: float, *, cs_min=-2.0, cs_max=6.0,
                 r_min=0.02, r_max=1.41, ds0=0.02, ds_max=0.1, ds_min=1e-6, max_steps=400,
                 cusp_steps=3, progress=None) -> FoldCurve:
     """Continue the fold ``start`` in c_s (``direction`` +1: c_s increasing at the start)
     until c_s or r0 leaves its range, the step falls below ``ds_min`` or after
-    ``max_steps``.  Every turn of c_s is a cusp, located to about the square of the step
-    after ``cusp_steps`` restarts with a tenth of the step each."""
-    curve = FoldCurve(constraint)
-    n = len(start.x)
-    layout = start.layout
-    ext = _Extended(constraint, layout, n)
-    z = np.array(list(start.x) + [start.r0, start.cs])
-    G, DG, v = ext.evaluate(z)
-    tangent = _null_direction(DG, None, z, n)
-    if tangent[n + 1] * direction < 0:
-        tangent = -tangent
-    curve.points.append(start)
-    ds, refining, since_turn = ds0, 0, None
-    for _step in range(max_steps):
-        w = _weights(z, n)
-        z_new, res, its = _correct(ext, z + ds * tangent, tangent, w, n)
-        if z_new is None:
-            ds /= 2
-            if ds < ds_min:
-                curve.end = f"step below {ds_min:g} at c_s = {z[n + 1]:.6g}, r0 = {z[n]:.6g}"
-                return curve
-            continue
-        G, DG, v = ext.evaluate(z_new)
-        t_new = _null_direction(DG, tangent, z_new, n)
-        if float(np.dot(w * t_new, w * tangent)) < co.MIN_TANGENT_COSINE:
-            ds /= 2  # the corrector jumped to another part of the curve
-            if ds < ds_min:
-                curve.end = f"step below {ds_min:g} at c_s = {z[n + 1]:.6g} (sharp turn)"
-                return curve
-            continue
-        if t_new[n + 1] * tangent[n + 1] < 0:  # c_s turns: a cusp between z and z_new
-            if refining < cusp_steps:
-                refining += 1
-                since_turn = (z.copy(), tangent.copy(), ds)
-                ds /= 10  # go again from z with a tenth of the step
-                continue
-            before = curve.points[-2] if len(curve.points) > 1 else curve.points[-1]
-            curve.cusps.append(_cusp(before, z_new, z, n, ds))
-            refining = 0
-            if since_turn is not None:
-                ds = since_turn[2]
-        z, tangent = z_new, t_new
-        ext.border(DG[:n, :n])
-        point = FoldPoint(float(z[n + 1]), float(z[n]), list(z[:n]), layout, res)
-        curve.points.append(point)
+    ``max_steps`` (``continuation.Walk`` over a ``FoldTracker``).  Every turn of c_s is
+    a cusp, located to about the square of the step after ``cusp_steps`` restarts with
+    a tenth of the step each."""
+    tracker = FoldTracker(constraint, start, direction, ds0=ds0, ds_max=ds_max,
+                          ds_min=ds_min, cusp_steps=cusp_steps)
+    curve = FoldCurve(constraint, points=tracker.points, cusps=tracker.cusps)
+    walk = co.Walk(tracker, max_steps)
+    for tr in walk:
         if progress:
-            progress(point)
-        if not (cs_min <= z[n + 1] <= cs_max and r_min <= z[n] <= r_max):
-            curve.end = f"left the range at c_s = {z[n + 1]:.6g}, r0 = {z[n]:.6g}"
+            progress(tr.points[-1])
+        if not (cs_min <= tr.cs <= cs_max and r_min <= tr.r0 <= r_max):
+            curve.end = f"left the range at c_s = {tr.cs:.6g}, r0 = {tr.r0:.6g}"
             return curve
-        if refining == 0:
-            ds = min(ds_max, ds * (1.5 if its <= 3 else 1.0))
-        # keep the nodes at their fractions of ell_p (a fold curve can go far)
-        want = co.relayout_wanted(layout, z[:n], constraint)
-        if want is not None:
-            system = sh.ShootingSystem(ext.backend, constraint, float(z[n + 1]), float(z[n]),
-                                       layout)
-            xn, layout = co.relayout(system, list(z[:n]), want)
-            n_old, n = n, len(xn)
-            z = np.array(list(xn) + [z[n_old], z[n_old + 1]])
-            ext = _Extended(constraint, layout, n)
-            G, DG, v = ext.evaluate(z)
-            old = tangent
-            tangent = _null_direction(DG, None, z, n)
-            # same sense along the curve: by the head unknowns, r0 and c_s
-            keep = np.r_[np.arange(sh.N_HEAD), [n_old, n_old + 1]]
-            mine = np.r_[np.arange(sh.N_HEAD), [n, n + 1]]
-            if float(np.dot(tangent[mine], old[keep])) < 0:
-                tangent = -tangent
-    curve.end = f"{max_steps} steps taken"
+    curve.end = walk.ending.message
     return curve
 
 
