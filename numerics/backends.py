@@ -5,9 +5,15 @@ exact rational, ``zero``), ``integrate(y0, t0, t1, params, dense)`` -> (end stat
 dense solution or None), the linear algebra Newton needs (``solve``, ``fd_step``,
 ``norm``, ``residual_scale``, ``cond``) and says what else it can do:
 
-* ``variational``: ``integrate_variational`` (the end state with its first-order
-  sensitivities, for the exact Jacobian);
+* ``variational``: the exact Jacobian (``integrate_variational``: the end state with
+  its first-order sensitivities) is the one ``ShootingSystem.jacobian`` gives;
 * ``batched``: ``integrate_interior`` (all interior segments in one compiled call).
+
+Both backends have ``integrate_variational`` (the mp one by the tangent-linear Taylor
+recurrences, docs/working_precision_jacobian.md), and the numbers the linearisation is
+assembled in: ``vector``, ``zeros``, ``add_at``, ``from_triplets``.  The mp backend is
+not ``variational``: its exact Jacobian costs about 13 residual integrations, and its
+Newton takes chord steps with a double-precision one unless asked.
 
 ``Backend`` is that protocol (as scipy's ``OdeSolver`` base class is for its
 integrators); ``MPBackend`` (mpmath on a private context, the Taylor integrator) and
@@ -55,6 +61,32 @@ class Backend:
     def cond(self, J):
         raise NotImplementedError
 
+    def integrate_variational(self, y0, t0, t1, params):
+        raise NotImplementedError
+
+    # the numbers of the linearisation
+    @staticmethod
+    def vector(values):
+        return np.array(values, dtype=float)
+
+    @staticmethod
+    def zeros(n):
+        return np.zeros(n)
+
+    @staticmethod
+    def add_at(out, index, values):
+        np.add.at(out, index, values)
+
+    @staticmethod
+    def from_triplets(rows, cols, vals, shape):
+        return linear.from_triplets(rows, cols, vals, shape)
+
+
+# The directions of the variational pass (``gen.JACOBIAN_VARIABLES``): the dynamic
+# components at the segment's start, then the parameters mu, p, c_s.
+VARIATIONAL_DIRECTIONS = tuple([("state", i) for i in pb.DYNAMIC] +
+                               [("param", k) for k in range(len(gen.PARAM_NAMES))])
+
 
 class MPBackend(Backend):
     """mpmath numbers on a private context, Taylor integrator."""
@@ -75,6 +107,49 @@ class MPBackend(Backend):
     def integrate(self, y0, t0, t1, params, dense=False):
         y, seg, n = self.integrator.integrate(y0, t0, t1, params, dense=dense)
         return y, seg
+
+    def integrate_variational(self, y0, t0, t1, params):
+        """End state and its sensitivities at the working precision: the state and its
+        tangents in the seven directions of ``VARIATIONAL_DIRECTIONS`` integrated
+        together (``taylor.tangent_tape``; its steps are chosen for the tangents too, so
+        the end state agrees with ``integrate``'s to the working precision, not to the
+        last bit).  Returns (y1: 9 mpf, S1: (9, 7) object
+        ndarray of mpf), as ``FloatBackend.integrate_variational``."""
+        from . import taylor
+
+        if getattr(self, "_tangent", None) is None:
+            tape = taylor.tangent_tape(self.integrator.tape, VARIATIONAL_DIRECTIONS)
+            self._tangent = taylor.TaylorIntegrator(self.ctx, self.integrator.order,
+                                                    self.integrator.max_steps, tape)
+        ns = len(y0)
+        one, zero = self.ctx.one, self.ctx.zero
+        Y0 = list(y0)
+        for kind, i in VARIATIONAL_DIRECTIONS:
+            Y0 += [one if (kind == "state" and k == i) else zero for k in range(ns)]
+        Y1, _seg, _n = self._tangent.integrate(Y0, t0, t1, params)
+        S = np.empty((ns, len(VARIATIONAL_DIRECTIONS)), dtype=object)
+        for j in range(len(VARIATIONAL_DIRECTIONS)):
+            S[:, j] = Y1[ns * (1 + j): ns * (2 + j)]
+        return list(Y1[:ns]), S
+
+    @staticmethod
+    def vector(values):
+        return np.array(list(values), dtype=object)
+
+    def zeros(self, n):
+        return np.array([self.ctx.zero] * n, dtype=object)
+
+    @staticmethod
+    def add_at(out, index, values):
+        for i, v in zip(index, values):
+            out[i] += v
+
+    def from_triplets(self, rows, cols, vals, shape):
+        """A dense (object) matrix of mpf: the linear algebra is mpmath's."""
+        out = np.array([[self.ctx.zero] * shape[1] for _ in range(shape[0])], dtype=object)
+        for r, c, v in zip(rows, cols, vals):
+            out[r, c] += v
+        return out
 
     def solve(self, J, F):
         ctx = self.ctx

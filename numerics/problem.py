@@ -100,13 +100,21 @@ def pole_offset(coefs, digits: float, ell_p: float, dcoefs=None) -> float:
     return s0
 
 
-def pole_coefficient_derivatives(c_p, params, wrt: int = 0):
-    """d(pole-series coefficients)/d(c_p, mu, p or c_s) in double precision, by a
-    complex step (the coefficients are polynomials: exact to rounding).
+def pole_coefficient_derivatives(c_p, params, wrt: int = 0, ctx=None):
+    """d(pole-series coefficients)/d(c_p, mu, p or c_s) by a complex step (the
+    coefficients are polynomials: exact to rounding), in double precision, or at the
+    precision of the mpmath context ``ctx`` (a step of 2^-(2 prec): its error, of
+    relative size step^2, is far below the working precision).
 
     ``wrt``: 0 for c_p, 1, 2, 3 for mu, p, c_s.  Evaluate with ``pole_state(...,
     pi=0)`` for the derivative of the start state.
     """
+    if ctx is not None:
+        h = ctx.ldexp(ctx.one, -2 * ctx.prec)
+        args = [ctx.mpf(c_p)] + [ctx.mpf(v) for v in params]
+        args[wrt] = ctx.mpc(args[wrt], h)
+        coefs = pole_coefficients(args[0], tuple(args[1:]), lambda n, d: ctx.mpf(n) / d)
+        return [[ctx.mpc(c).imag / h for c in comp] for comp in coefs]
     h = 1e-30
     args = [float(c_p)] + [float(v) for v in params]
     args[wrt] = complex(args[wrt], h)

@@ -18,7 +18,6 @@ segment: a change of one unknown re-integrates only the segments it enters.
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -220,17 +219,19 @@ class ShootingSystem:
         s0 = b.num(self.layout.s0)
         dyn = list(pb.DYNAMIC)
 
+        ctx = getattr(b, "ctx", None)  # the mp backend's context (None: double)
+
         def phi(v):  # d y1 / d y0 applied to v (identity on z and the integrals)
-            out = np.array(v, dtype=float)
+            out = b.vector(v)
             out[dyn] = 0.0
-            return out + S[:, :4] @ np.asarray(v, dtype=float)[dyn]
+            return out + S[:, :4] @ b.vector(v)[dyn]
 
         def dstart(wrt):  # d(start state)/d(c_p, mu, p, c_s)[wrt]
-            coefs = pb.pole_coefficient_derivatives(x[pb.X_CP], par, wrt)
-            return np.array(pb.pole_state(coefs, float(s0), 0.0), dtype=float)
+            coefs = pb.pole_coefficient_derivatives(x[pb.X_CP], par, wrt, ctx=ctx)
+            return b.vector(pb.pole_state(coefs, s0, 0.0))
 
         d_cp, d_lam, d_cs = dstart(0), dstart(1 if self.constraint == "area" else 2), dstart(3)
-        f0 = np.array(gen.rhs(*y0, *par, math.sin, math.cos, b.q), dtype=float)
+        f0 = b.vector(gen.rhs(*y0, *par, b.sin, b.cos, b.q))
         return {pb.X_CP: phi(d_cp), pb.X_LAM: phi(d_lam) + S[:, i_lam],
                 "cs": phi(d_cs) + S[:, pb.S_CS], pb.X_ELL: -phi(f0)}
 
@@ -287,12 +288,12 @@ class ShootingSystem:
             rows, cols, vals = (np.concatenate(p) for p in ((rows, r2), (cols, c2),
                                                                (vals, v2)))
         main = cols < n
-        J = linear.from_triplets(rows[main], cols[main], vals[main], (n, n))
+        J = self.b.from_triplets(rows[main], cols[main], vals[main], (n, n))
         out = {}
         for name in names:
-            col = np.zeros(n)
+            col = self.b.zeros(n)
             sel = cols == index[name]
-            np.add.at(col, rows[sel], vals[sel])
+            self.b.add_at(col, rows[sel], vals[sel])
             out[name] = col
         return Evaluation(res, ends, totals), J, out
 

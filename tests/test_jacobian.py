@@ -101,3 +101,91 @@ def test_sparse_factor_matches_dense(monkeypatch):
     assert np.abs(linear.dense(Cs) - Cd).max() < 1e-14 * scale
     with pytest.raises(np.linalg.LinAlgError):
         linear.Factor(linear.with_column(Js, 2, np.zeros(Jd.shape[0]))).solve(b)
+
+
+# -- the Jacobian at the working precision (tangent-linear Taylor recurrences) -----------
+
+def _mp_system(constraint, cs, r0, x, layout, dps):
+    ctx = mpmath.MPContext()
+    ctx.dps = dps
+    b = bk.MPBackend(ctx, TaylorIntegrator(ctx))
+    return ctx, sh.ShootingSystem(b, constraint, ctx.mpf(cs), ctx.mpf(r0), layout)
+
+
+@pytest.mark.parametrize("constraint, cs, r0", [
+    ("area", 0.0, 0.5), ("volume", 1.0, 0.7),
+    pytest.param("area", 0.5, 1.3, marks=pytest.mark.slow)])  # 8 s each
+def test_working_precision_jacobian_matches_differences_at_twice_the_digits(constraint, cs,
+                                                                           r0):
+    """J, dF/dr0 and dF/dc_s at dps 30 from the tangent-linear Taylor recurrences agree
+    with central differences at dps 60 (step 1e-22: truncation ~1e-44, rounding ~1e-38)
+    of the same map (same nodes and pole offset) to 1e-27 relative to the column; the
+    double-precision variational Jacobian agrees with it to its own accuracy only."""
+    out = co.follow_to(constraint, cs, r0)
+    x, layout = out.point.x, out.point.layout
+    ctx, system = _mp_system(constraint, cs, r0, x, layout, 30)
+    xs = [ctx.mpf(v) for v in x]
+    ev, J, extra = system.linearise(xs, extra=("r0", "cs"))
+    assert max(abs(a - b) for a, b in zip(ev.residual, system.evaluate(xs).residual)) < 1e-28
+    ctx60, ref = _mp_system(constraint, cs, r0, x, layout, 60)
+    x60 = [ctx60.mpf(v) for v in xs]
+    h = ctx60.mpf(10) ** -22
+    n = system.n
+
+    def central(system_at, i=None):
+        """(F(+h) - F(-h)) / 2h: unknown i moved, or the system ``system_at(+-h)``."""
+        ends = []
+        for d in (h, -h):
+            xx = list(x60)
+            if i is not None:
+                xx[i] += d
+            ends.append(system_at(d).evaluate(xx).residual)
+        return [(a - b) / (2 * h) for a, b in zip(*ends)]
+
+    columns = [(J[:, i], central(lambda d: ref, i)) for i in range(n)]
+    columns.append((extra["r0"], central(lambda d: ref.at_r0(ref.r0 + d))))
+    columns.append((extra["cs"], central(lambda d: sh.ShootingSystem(
+        ref.b, constraint, ref.params.cs + d, ref.r0, layout))))
+    worst = 0
+    for got, want in columns:
+        scale = max(1, max(abs(v) for v in want))
+        worst = max(worst, max(abs(a - b) for a, b in zip(got, want)) / scale)
+    assert worst < 1e-27, mpmath.nstr(worst, 3)
+    # the double-precision Jacobian is ~1e-10 off (a check that the comparison can fail)
+    Jd = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, layout).linearise(x)[1]
+    off = max(abs(float(J[r, c]) - Jd[r, c]) / max(1, abs(float(J[r, c])))
+              for r in range(n) for c in range(n))
+    assert 1e-16 < off < 1e-8
+
+
+def test_tangent_tape_sensitivities_of_one_segment():
+    """The tangent tape on its own: the sensitivities of an integration over [0.1, 0.9]
+    at dps 30 agree with central differences at dps 60 to 1e-29, and its end state with
+    the plain integration's to the working precision."""
+    from numerics import taylor
+
+    y0, par = ["0.9", "0", "1.8", "0.3", "-0.2", "0", "0", "0", "0"], ["0.4", "0", "0.7"]
+    ctx = mpmath.MPContext()
+    ctx.dps = 30
+    b = bk.MPBackend(ctx, TaylorIntegrator(ctx))
+    y1, S = b.integrate_variational([ctx.mpf(v) for v in y0], ctx.mpf("0.1"), ctx.mpf("0.9"),
+                                    [ctx.mpf(v) for v in par])
+    plain, _seg = b.integrate([ctx.mpf(v) for v in y0], ctx.mpf("0.1"), ctx.mpf("0.9"),
+                              [ctx.mpf(v) for v in par])
+    assert max(abs(a - b) for a, b in zip(y1, plain)) < 1e-29
+    c60 = mpmath.MPContext()
+    c60.dps = 60
+    integ, h = TaylorIntegrator(c60), c60.mpf("1e-20")
+    for j, (kind, i) in enumerate(bk.VARIATIONAL_DIRECTIONS):
+        ends = []
+        for sign in (1, -1):
+            yy, pp = [c60.mpf(v) for v in y0], [c60.mpf(v) for v in par]
+            (yy if kind == "state" else pp)[i] += sign * h
+            ends.append(integ.integrate(yy, c60.mpf("0.1"), c60.mpf("0.9"), pp)[0])
+        for c in range(9):
+            fd = (ends[0][c] - ends[1][c]) / (2 * h)
+            assert abs(fd - S[c, j]) < 1e-29 * max(1, abs(fd)), (kind, i, c)
+    assert len(taylor.tangent_tape(taylor.SHAPE_TAPE, bk.VARIATIONAL_DIRECTIONS).outputs) \
+        == 9 * (1 + len(bk.VARIATIONAL_DIRECTIONS))
+    with pytest.raises(ValueError, match="directions"):
+        taylor.tangent_tape(taylor.SHAPE_TAPE, [("velocity", 0)])
