@@ -36,9 +36,11 @@ class InputError(ValueError):
         super().__init__(f"{argument}: expected {expected}, got {got!r}")
 
     def cli_line(self, command: str) -> str:
-        """The one line the command line prints for this error."""
+        """The one line the command line prints for this error (an exact real shown as
+        the text it was given)."""
+        got = self.got.text if isinstance(self.got, ExactReal) else self.got
         return (f"ringvesicle {command}: error: argument --{self.argument}: expected "
-                f"{self.expected}, got {self.got!r}\n")
+                f"{self.expected}, got {got!r}\n")
 
 
 # --- exact real inputs -------------------------------------------------------------------

@@ -132,3 +132,69 @@ def test_a_row_is_the_solve_json_and_keeps_its_notes(tmp_path):
                         "15", "--no-check", "--cache", str(tmp_path / "c")],
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 0 and "note: z_pole < 0" in p.stderr and "(cached)" in p.stderr
+
+
+def test_log_grid_is_geometric_to_the_working_digits():
+    """--log: the points between the ends are a (b/a)^(i/(n-1)), exact where a short
+    decimal is, else to dps + 10 digits (the grid's own claim); the ends as given."""
+    import mpmath
+
+    from numerics.tools.sweep import grid
+
+    pts = grid("1e-4", "1e-1", 4, 30, log=True)
+    assert pts == ["1e-4", "0.001", "0.01", "1e-1"]
+    pts = grid("0.001", "0.5", 7, 30, log=True)
+    ctx = mpmath.MPContext()
+    ctx.dps = 60
+    a, b = ctx.mpf("0.001"), ctx.mpf("0.5")
+    for i, text in enumerate(pts):
+        exact = a * (b / a) ** (ctx.mpf(i) / 6)
+        assert abs(ctx.mpf(text) - exact) <= ctx.mpf(10) ** -39 * exact, (i, text)
+    # linear spacing is unchanged by the option
+    assert grid("0.5", "0.9", 5, 30) == ["0.5", "0.6", "0.7", "0.8", "0.9"]
+
+
+def test_sweep_at_chosen_r0_from_numpy_and_its_table(tmp_path, monkeypatch):
+    """The library takes any iterable of r0 (a numpy array: each double as its shortest
+    decimal, exact) and ``table`` makes columns: a structured array without pandas
+    (a DataFrame with it); the same points as the grid sweep give the same rows."""
+    import numpy as np
+
+    from numerics.tools import sweep as sw
+
+    rows = sw.sweep("area", 0, r0=np.array([0.5, 0.7]), dps=15, check_digits=False,
+                    cache_dir=tmp_path)
+    assert [r["r0"] for r in rows] == ["0.5", "0.7"]
+    grid_rows = sw.sweep("area", 0, "0.5", "0.7", 2, 15, check_digits=False,
+                         cache_dir=tmp_path)
+    strip = [{k: v for k, v in r.items() if k != "seconds"} for r in rows]
+    assert strip == [{k: v for k, v in r.items() if k != "seconds"} for r in grid_rows]
+    monkeypatch.setitem(sys.modules, "pandas", None)  # as where pandas is missing
+    t = sw.table(rows)
+    assert t.dtype.names == sw.CSV_COLUMNS and t["converged"].all()
+    assert np.allclose(t["r0"], [0.5, 0.7])
+    assert t["force"][0] == float(rows[0]["force"])
+    with pytest.raises(sw.pb.InputError, match="r0"):
+        sw.sweep("area", 0, r0=[0.5, 1.5], dps=15, cache_dir=tmp_path)
+    with pytest.raises(sw.pb.InputError, match="r0"):
+        sw.sweep("area", 0, "0.5", "0.7", r0=[0.6], dps=15, cache_dir=tmp_path)
+    with pytest.raises(sw.pb.InputError, match="r0"):
+        sw.sweep("area", 0, r0="0.5", dps=15, cache_dir=tmp_path)
+
+
+def test_sweep_command_r0_list_and_file(tmp_path):
+    """--r0 as a comma list and as @FILE (comments, spaces, an expression); with
+    --from/--to, an empty item or a missing file: one line naming --r0, exit 2."""
+    f = tmp_path / "r0.txt"
+    f.write_text("0.5  # the first\n0.7, 2*sqrt(2)/4\n")
+    base = [sys.executable, "-m", "numerics.cli", "sweep", "--constraint", "area", "--cs",
+            "0", "--dps", "15", "--no-check", "--quiet", "--cache", str(tmp_path / "c")]
+    run = subprocess.run(base + ["--r0", f"@{f}"], capture_output=True, text=True,
+                         timeout=600)
+    assert run.returncode == 0, run.stderr
+    assert [r["r0"] for r in json.loads(run.stdout)["rows"]] == ["0.5", "0.7", "2*sqrt(2)/4"]
+    for extra in (["--r0", "0.5", "--from", "0.1"], ["--r0", "0.5,,0.6"],
+                  ["--r0", f"@{tmp_path / 'missing'}"], ["--r0", "0.5", "--log"], []):
+        bad = subprocess.run(base + extra, capture_output=True, text=True, timeout=600)
+        assert bad.returncode == 2 and bad.stderr.count("\n") == 1, (extra, bad.stderr)
+        assert ("--r0" in bad.stderr) or ("--from" in bad.stderr), bad.stderr

@@ -195,10 +195,19 @@ def _cmd_sweep(ns) -> int:
         sys.stderr.write(line + "\n")
         sys.stderr.flush()
 
+    if ns.r0 is not None and (ns.from_ is not None or ns.to is not None or ns.log):
+        sys.stderr.write("ringvesicle sweep: error: argument --r0: not allowed with "
+                         "--from/--to/--log\n")
+        return 2
+    if ns.r0 is None and (ns.from_ is None or ns.to is None):
+        sys.stderr.write("ringvesicle sweep: error: the arguments --from and --to (or --r0) "
+                         "are required\n")
+        return 2
     try:
-        rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps,
-                        check_digits=not ns.no_check, cache_dir=ns.cache, progress=progress,
-                        branch=ns.branch, workers=ns.workers, scheduler=ns.scheduler)
+        rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps, r0=ns.r0,
+                        log=ns.log, check_digits=not ns.no_check, cache_dir=ns.cache,
+                        progress=progress, branch=ns.branch, workers=ns.workers,
+                        scheduler=ns.scheduler)
     except (InputError, ParallelError) as exc:
         return _bad_input("sweep", exc)
     text = sw.render(rows, fmt)

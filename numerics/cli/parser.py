@@ -13,6 +13,7 @@ from ..support.arguments import (
     output_dir,
     output_file,
     positive_reals,
+    r0_values,
     real,
     workers,
 )
@@ -125,17 +126,24 @@ def _add_sweep(sub) -> None:
     """``ringvesicle sweep``."""
     sw = sub.add_parser(
         "sweep",
-        help="solve at evenly spaced r0 along the primary branch (resumable)",
-        description="Solve at --points evenly spaced r0 from --from to --to on the branch "
+        help="solve at evenly spaced r0, or at listed r0, along the primary branch "
+        "(resumable)",
+        description="Solve at --points evenly spaced r0 from --from to --to (--log: evenly "
+        "in ln r0), or at each r0 of --r0, on the branch "
         "connected to the sphere, writing every point (CSV or JSON) with a progress line per "
         "point on stderr.  Finished points are cached on disk (atomic writes; --cache, default "
         "./.ringvesicle-cache or $RINGVESICLE_CACHE), so an interrupted sweep resumes where "
         "it stopped.  Exit status 0 all converged, 1 some did not, 2 bad input.",
     )
     _shape_arguments(sw)
-    sw.add_argument("--from", dest="from_", required=True, type=real, help="first r0")
-    sw.add_argument("--to", required=True, type=real, help="last r0")
+    sw.add_argument("--from", dest="from_", type=real, help="first r0")
+    sw.add_argument("--to", type=real, help="last r0")
     sw.add_argument("--points", type=integer, default=11, help="number of r0 values (default 11)")
+    sw.add_argument("--log", action="store_true",
+                    help="space the points evenly in ln r0 (the neck limit's scale)")
+    sw.add_argument("--r0", type=r0_values, metavar="R0,R0,...|@FILE",
+                    help="solve at these r0 instead of --from/--to: a comma list, or @FILE "
+                    "(values separated by commas, spaces or lines; # comments)")
     sw.add_argument("--dps", type=integer, default=30, help="decimal digits (default 30)")
     sw.add_argument("--out", type=output_file(".csv", ".json"),
                     help="output file, .csv or .json (default: JSON on stdout)")

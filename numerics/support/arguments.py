@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import pathlib
 import re
 import sys
 
@@ -66,6 +67,25 @@ def positive_reals(text: str) -> list:
             raise argparse.ArgumentTypeError(f"expected positive numbers, got {item.strip()!r}")
         out.append(x)
     return out
+
+
+def r0_values(text: str) -> list:
+    """Values of r0: a comma-separated list, or ``@FILE`` -- a file of values separated by
+    commas, spaces or new lines (``#`` starts a comment)."""
+    if text.startswith("@"):
+        try:
+            body = pathlib.Path(text[1:]).read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise argparse.ArgumentTypeError(
+                f"cannot read {text[1:]!r}: {getattr(exc, 'strerror', None) or exc}") from None
+        items = [w for line in body.splitlines()
+                 for w in line.split("#")[0].replace(",", " ").split()]
+    else:
+        items = [w.strip() for w in text.split(",")]
+    if not items or any(not w for w in items):
+        raise argparse.ArgumentTypeError(f"expected values of r0 separated by commas, got "
+                                         f"{text!r}")
+    return positive_reals(",".join(items))
 
 
 def count(text: str) -> int:

@@ -1,4 +1,5 @@
-"""Sweeps: solves along the primary branch at evenly spaced r0, cached and resumable.
+"""Sweeps: solves along the primary branch at evenly (or log-) spaced r0, or at the r0 a
+user lists; cached and resumable.
 
 Every finished point is written to an on-disk cache at once, atomically (a
 temporary file in the cache directory, then ``os.replace``), keyed by the
@@ -46,11 +47,12 @@ def point_key(constraint, cs, r0, dps, check, branch="sphere") -> str:
 GRID_GUARD = 20  # digits the grid values are computed with beyond the sweep's dps
 
 
-def grid(r_from, r_to, points: int, dps: int = 30) -> list[str]:
-    """Evenly spaced r0 as decimal strings, the exact inputs of each solve: the ends as
-    given (every digit, or the expression), the points between them as the shortest
-    decimal (12 digits or more) that equals the exact grid value to dps + GRID_GUARD
-    digits, else that value to dps + 10 digits (a repeating decimal)."""
+def grid(r_from, r_to, points: int, dps: int = 30, log: bool = False) -> list[str]:
+    """Evenly spaced r0 (``log``: evenly in ln r0, a geometric sequence) as decimal
+    strings, the exact inputs of each solve: the ends as given (every digit, or the
+    expression), the points between them as the shortest decimal (12 digits or more)
+    that equals the exact grid value to dps + GRID_GUARD digits, else that value to
+    dps + 10 digits (a repeating decimal)."""
     a, b = pb.exact_real("from", r_from), pb.exact_real("to", r_to)
     if points == 1:
         return [str(a)]
@@ -59,7 +61,8 @@ def grid(r_from, r_to, points: int, dps: int = 30) -> list[str]:
     lo, hi = a.at(ctx), b.at(ctx)
     out = [str(a)]
     for i in range(1, points - 1):
-        v = lo + (hi - lo) * i / (points - 1)
+        f = ctx.mpf(i) / (points - 1)
+        v = lo * (hi / lo) ** f if log else lo + (hi - lo) * f
         tol = ctx.mpf(10) ** -(dps + GRID_GUARD - 2) * abs(v)
         for digits in range(12, dps + 11):
             text = ctx.nstr(v, digits, min_fixed=-5, max_fixed=12)
@@ -72,14 +75,33 @@ def grid(r_from, r_to, points: int, dps: int = 30) -> list[str]:
 
 def check_sweep_inputs(constraint, cs, r_from, r_to, points, dps):
     for name, v in (("from", r_from), ("to", r_to)):
-        try:
-            pb.check_inputs(constraint, cs, v, dps)
-        except pb.InputError as exc:
-            if exc.argument == "r0":  # name the sweep's own argument
-                raise pb.InputError(name, exc.expected, v) from None
-            raise
+        _check_r0(constraint, cs, v, dps, name)
     if isinstance(points, bool) or not isinstance(points, int) or not 1 <= points <= 10000:
         raise pb.InputError("points", "an integer in [1, 10000]", points)
+
+
+def _check_r0(constraint, cs, value, dps, name):
+    try:
+        pb.check_inputs(constraint, cs, value, dps)
+    except pb.InputError as exc:
+        if exc.argument == "r0":  # name the sweep's own argument
+            raise pb.InputError(name, exc.expected, value) from None
+        raise
+
+
+def r0_list(constraint, cs, values, dps) -> list[str]:
+    """The r0 of a sweep over chosen values (any iterable: numbers, decimal text,
+    expressions, numpy arrays and their scalars), each checked and kept exact, as the
+    text of its exact value (``ExactReal``: a double is its shortest decimal)."""
+    if isinstance(values, (str, bytes)) or not hasattr(values, "__iter__"):
+        raise pb.InputError("r0", "a list of values of r0", values)
+    out = []
+    for v in values:
+        _check_r0(constraint, cs, v, dps, "r0")
+        out.append(str(pb.exact_real("r0", v)))
+    if not 1 <= len(out) <= 10000:
+        raise pb.InputError("r0", "1 to 10000 values of r0", f"{len(out)} values")
+    return out
 
 
 def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
@@ -94,16 +116,29 @@ def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
     return row
 
 
-def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
-          cache_dir=None, progress=None, branch="sphere", workers=1,
-          scheduler=None) -> list[dict]:
-    """Solve at ``points`` evenly spaced r0 from ``r_from`` to ``r_to``; cached and resumable.
+def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
+          log=False, check_digits=True, cache_dir=None, progress=None, branch="sphere",
+          workers=1, scheduler=None) -> list[dict]:
+    """Solve at ``points`` evenly spaced r0 from ``r_from`` to ``r_to`` (``log``: evenly
+    in ln r0), or at each value of ``r0`` (any iterable, a numpy array too; then no
+    ends); cached and resumable.
 
     Each row is the point's ``Shape.to_dict()``: the keys of ``ringvesicle solve --json``,
-    its residuals and its notes (a shape past self-contact says so).  ``progress(i, n,
-    r0, row, cached)`` is called after each point.
+    its residuals and its notes (a shape past self-contact says so); ``table(rows)``
+    makes columns of them.  ``progress(i, n, r0, row, cached)`` is called after each
+    point.
     """
-    check_sweep_inputs(constraint, cs, r_from, r_to, points, dps)
+    if r0 is not None:
+        if r_from is not None or r_to is not None:
+            raise pb.InputError("r0", "either a list of r0 or the ends from/to, not both",
+                                "both")
+        r0s = r0_list(constraint, cs, r0, dps)
+    else:
+        if r_from is None or r_to is None:
+            raise pb.InputError("from" if r_from is None else "to",
+                                "the ends of the sweep (or a list of r0)", None)
+        check_sweep_inputs(constraint, cs, r_from, r_to, points, dps)  # r0 > 0: log works
+        r0s = grid(r_from, r_to, points, dps, log=log)
     if branch not in ("sphere", "max_constriction"):
         raise pb.InputError("branch", "'sphere' or 'max_constriction'", branch)
     where = cache.root(cache_dir)
@@ -112,7 +147,6 @@ def sweep(constraint, cs, r_from, r_to, points=11, dps=30, *, check_digits=True,
     except OSError as exc:
         raise pb.InputError("cache", "a writable directory", str(where)) from exc
     rows = []
-    r0s = grid(r_from, r_to, points, dps)
     if workers > 1 or scheduler is not None:
         return _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where,
                                progress, workers, scheduler)
@@ -186,3 +220,38 @@ def render(rows, fmt: str) -> str:
     for r in rows:
         w.writerow(csv_row(r))
     return buf.getvalue()
+
+
+def table(rows):
+    """The rows as columns: a pandas DataFrame when pandas is installed (``df.plot("r0",
+    "force")``), else a numpy structured array (``t["force"]``).  Numbers are doubles
+    here -- for plotting; the rows keep every digit -- and a quantity a row lacks (a
+    point that did not converge) is NaN.  The columns are ``CSV_COLUMNS``."""
+    import numpy as np
+
+    flat = [csv_row(r) for r in rows]
+    numeric = {"dps", "correct_digits", "working_dps", "folds_before", "seconds", "r0",
+               "cs"} | set(QUANTITY_KEYS) | {f"residual_{k}" for k in RESIDUAL_NAMES}
+
+    def value(v, name):
+        if name in flags:
+            return bool(v)
+        if name in numeric:
+            try:
+                return float(v)
+            except (TypeError, ValueError):
+                return float("nan")
+        return "" if v is None else str(v)
+
+    flags = {"converged", "first_passage"}
+    columns = {c: [value(r.get(c), c) for r in flat] for c in CSV_COLUMNS}
+    try:
+        import pandas
+    except ImportError:
+        dtype = [(c, bool if c in flags else float if c in numeric else object)
+                 for c in CSV_COLUMNS]
+        out = np.empty(len(flat), dtype=dtype)
+        for c in CSV_COLUMNS:
+            out[c] = columns[c]
+        return out
+    return pandas.DataFrame(columns)
