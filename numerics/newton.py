@@ -47,6 +47,24 @@ def _double_lu(J):
     return linear.Factor(np.array([[float(v) for v in row] for row in J]))
 
 
+# Below this a residual is scaled by a power of two before it becomes a double (an
+# exact scaling): 10^-308 is where doubles end, and a dps-300 solve's last residuals
+# (1e-310 .. 1e-330) lost their bits as denormals, or became 0.
+TINY_RESIDUAL = 2.0 ** -900
+
+
+def _double_rhs(b, residual):
+    """(-residual as doubles, the power of two they were divided by): the right-hand
+    side of a correction solved in double, with every bit a double holds however small
+    the residual (a linear solve scales exactly by a power of two)."""
+    big = b.norm(residual)
+    scale = 1
+    if 0 < big < TINY_RESIDUAL and hasattr(b, "ctx"):
+        scale = b.ctx.ldexp(b.ctx.one, int(b.ctx.frexp(big)[1]))
+        residual = [f / scale for f in residual]
+    return np.array([float(-f) for f in residual]), scale
+
+
 def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
                  max_iter: int = 40) -> NewtonOutcome:
     """Newton with Jacobian reuse.
@@ -80,8 +98,8 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
     for it in range(1, max_iter + 1):
         try:
             if lu is not None:
-                rhs = np.array([float(-f) for f in ev.residual])
-                dx = [b.num(float(v)) for v in lu.solve(rhs)]
+                rhs, scale = _double_rhs(b, ev.residual)
+                dx = [b.num(float(v)) * scale for v in lu.solve(rhs)]
             else:
                 dx = b.solve(J, [-f for f in ev.residual])
         except (ArithmeticError, ValueError, ZeroDivisionError):
@@ -174,6 +192,8 @@ def newton_ladder(make_system, x0, tol_digits: float, wp: int, J0, *,
             ev = system.evaluate(xs)
         except (ArithmeticError, ValueError, OverflowError):
             break
+        if b.norm(ev.residual) < TINY_RESIDUAL:
+            break  # past the doubles' range: the rest is Newton's (scaled residuals)
         rhs = np.array([float(-f) for f in ev.residual])
         try:
             dx = lu.solve(rhs)

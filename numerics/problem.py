@@ -17,6 +17,7 @@ implies H(0) = 0, which ties lam to P0 -- we keep it as a residual check.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 from asymptotics.inputs import (  # noqa: F401  (the problem's inputs, re-exported)
@@ -94,10 +95,25 @@ def pole_offset(coefs, digits: float, ell_p: float, dcoefs=None) -> float:
     for series in (coefs,) if dcoefs is None else (coefs, dcoefs):
         for comp in (I_R, I_TH, I_P, I_Q):
             for k in (N, N - 1, N - 2):
-                ck = abs(float(series[comp][k]))
+                c = series[comp][k]
+                ck = abs(float(c))
                 if ck > 0:
-                    s0 = min(s0, (10.0 ** (-digits) / ck) ** (1.0 / k))
+                    s0 = min(s0, _series_radius(digits, c, ck, k))
     return s0
+
+
+def _series_radius(digits, c, ck, k):
+    """(10^-digits / |c|)^(1/k), the distance at which the term c s^k is 10^-digits: in
+    double precision where 10^-digits / |c| is a normal double, else in logarithms --
+    past 10^-308 the double underflowed (0.0 at 330 digits: the pole segment then
+    started on the pole, r = 0, and the digit check of a dps-300 solve failed)."""
+    ratio = 10.0 ** (-digits) / ck
+    if ratio >= sys.float_info.min and math.isfinite(ratio):
+        return ratio ** (1.0 / k)
+    # |c| in logarithms: an mpf in its own context (its value may lie outside the
+    # doubles' range; mpmath's global context is not read), else exactly
+    log_c = float(c.context.log10(abs(c))) if hasattr(c, "context") else math.log10(abs(c))
+    return 10.0 ** ((-digits - log_c) / k)
 
 
 def pole_coefficient_derivatives(c_p, params, wrt: int = 0, ctx=None):

@@ -68,3 +68,47 @@ def test_a_wrong_check_makes_correct_digits_fail(monkeypatch):
     assert s.correct_digits < dps - 3
     with pytest.raises(ShootingError):
         solve("area", 0, "0.5", dps=dps)
+
+
+class _Chain:
+    """F_i = x_i + x_{i+1}^2 / 10 - c_i (i < n - 1), F_{n-1} = x_{n-1} - c: 41 unknowns, so
+    Newton solves its corrections in double (above DENSE_WP_LIMIT) at any precision."""
+
+    def __init__(self, b, n=41):
+        self.b, self.n = b, n
+        self.c = [b.num(1) / (i + 3) for i in range(n)]
+
+    def evaluate(self, x):
+        n, c = self.n, self.c
+        res = [x[i] + x[i + 1] ** 2 / 10 - c[i] for i in range(n - 1)] + [x[-1] - c[-1]]
+        return sh.Evaluation(res, {})
+
+    def jacobian(self, x, ev):
+        n = self.n
+        J = [[self.b.zero] * n for _ in range(n)]
+        for i in range(n):
+            J[i][i] = self.b.num(1)
+            if i + 1 < n:
+                J[i][i + 1] = x[i + 1] / 5
+        return J
+
+
+def test_newton_below_the_range_of_doubles():
+    """At 420 digits the last residuals (1e-310 .. 1e-410) are scaled by a power of two
+    before they become doubles: Newton reaches 410 digits, and its answer satisfies the
+    system to 1e-410 (unscaled, they were denormals or 0 past 1e-308 and Newton could
+    not get below ~1e-310)."""
+    ctx = mpmath.MPContext()
+    ctx.dps = 420
+    b = bk.MPBackend(ctx, None)
+    system = _Chain(b)
+    x0 = [float(v) for v in system.c]
+    for _ in range(8):  # the double-precision solution and its Jacobian: the chord's start
+        J0 = np.array(system.jacobian(x0, None), dtype=float)
+        F = np.array([float(f) for f in system.evaluate(x0).residual])
+        x0 = list(np.array(x0) - np.linalg.solve(J0, F))
+    out = nt.newton(system, x0, 410, J0=J0, max_iter=60)
+    assert out.converged, out.status
+    assert b.norm(system.evaluate(out.x).residual) < ctx.mpf(10) ** -410
+    rhs, scale = nt._double_rhs(b, [ctx.mpf("3e-350"), ctx.mpf("-1e-360")])
+    assert abs(-rhs[0] * scale - ctx.mpf("3e-350")) < ctx.mpf("1e-364")  # 52 bits kept

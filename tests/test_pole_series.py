@@ -41,3 +41,41 @@ def test_series_error_order_against_taylor():
     slope = (math.log(errs[0]) - math.log(errs[-1])) / (math.log(ss[0]) - math.log(ss[-1]))
     expected = gen.POLE_ORDER + 1 if gen.POLE_ORDER % 2 == 0 else gen.POLE_ORDER + 2
     assert abs(slope - expected) < 1.0, (slope, errs)
+
+
+def test_pole_offset_past_the_range_of_doubles():
+    """s0 = min over the last coefficients of (10^-digits / |c_k|)^(1/k): beyond 10^-308
+    the double 10^-digits underflowed (s0 = 0.0 at 330 digits, so the pole segment
+    started on the pole and the digit check of every dps >= 306 solve failed; between
+    10^-308 and 10^-323 it was a denormal with a few digits).  Now each term is the
+    exact law in logarithms there, and the double formula where it is a normal double
+    (so every s0 below 300 digits is what it was, bit for bit)."""
+    import math
+
+    import mpmath
+
+    from numerics import problem as pb
+
+    ctx = mpmath.MPContext()
+    ctx.dps = 1100
+    par = pb.Params("area", ctx.zero)(ctx.mpf("-0.56"), ctx.zero)
+    coefs = pb.pole_coefficients(ctx.mpf("0.9"), par, lambda n, d: ctx.mpf(n) / d)
+
+    def law(digits):  # the same minimum, every term in mpmath
+        N = pb.gen.POLE_ORDER
+        out = ctx.mpf(0.25 * 2.0)
+        for comp in (pb.I_R, pb.I_TH, pb.I_P, pb.I_Q):
+            for k in (N, N - 1, N - 2):
+                c = abs(coefs[comp][k])
+                if c > 0:
+                    out = min(out, (ctx.mpf(10) ** -digits / c) ** (ctx.one / k))
+        return out
+
+    for digits in (16, 100, 290, 305, 310, 320, 330, 600, 1000):
+        s0 = pb.pole_offset(coefs, digits, 2.0)
+        assert s0 > 0 and math.isfinite(s0)
+        assert abs(s0 - law(digits)) <= 1e-12 * law(digits), (digits, s0)
+    # below the switch the old double formula, unchanged
+    k = next(k for k in (12, 11, 10) if coefs[pb.I_R][k] != 0)
+    ck = abs(float(coefs[pb.I_R][k]))
+    assert pb._series_radius(100, coefs[pb.I_R][k], ck, k) == (10.0 ** -100 / ck) ** (1.0 / k)
