@@ -37,6 +37,8 @@ def _results(out):
     return files
 
 
+@pytest.mark.slow  # 50-70 s: the default run's longest test (resuming is also tested on
+# the sweep and the branch trace, two workers against serial in test_parallel.py)
 @pytest.mark.skipif(not par.dask_available(), reason="Dask is not installed")
 def test_killed_serial_reproduction_resumes_to_the_two_worker_files(tmp_path):
     out, cache = tmp_path / "serial", tmp_path / "cache-serial"
