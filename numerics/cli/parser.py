@@ -136,8 +136,8 @@ def _add_sweep(sub) -> None:
         "it stopped.  Exit status 0 all converged, 1 some did not, 2 bad input.",
     )
     _shape_arguments(sw)
-    sw.add_argument("--from", dest="from_", type=real, help="first r0")
-    sw.add_argument("--to", type=real, help="last r0")
+    sw.add_argument("--from", dest="from_", type=real, metavar="R0", help="first r0")
+    sw.add_argument("--to", type=real, metavar="R0", help="last r0")
     sw.add_argument("--points", type=integer, default=11, help="number of r0 values (default 11)")
     sw.add_argument("--log", action="store_true",
                     help="space the points evenly in ln r0 (the neck limit's scale)")
