@@ -174,6 +174,9 @@ def test_sweep_at_chosen_r0_from_numpy_and_its_table(tmp_path, monkeypatch):
     assert t.dtype.names == sw.CSV_COLUMNS and t["converged"].all()
     assert np.allclose(t["r0"], [0.5, 0.7])
     assert t["force"][0] == float(rows[0]["force"])
+    expr = sw.table([dict(rows[0], r0="2*sqrt(2)/4", cs="2^(4/3)", force=None)])
+    assert expr["r0"][0] == 2 ** 0.5 / 2 and abs(expr["cs"][0] - 2 ** (4 / 3)) < 1e-15
+    assert np.isnan(expr["force"][0])
     with pytest.raises(sw.pb.InputError, match="r0"):
         sw.sweep("area", 0, r0=[0.5, 1.5], dps=15, cache_dir=tmp_path)
     with pytest.raises(sw.pb.InputError, match="r0"):

@@ -240,7 +240,10 @@ def table(rows):
             try:
                 return float(v)
             except (TypeError, ValueError):
-                return float("nan")
+                pass
+            if name in ("r0", "cs") and v not in (None, ""):  # an expression: its double
+                return float(pb.exact_real(name, v))
+            return float("nan")
         return "" if v is None else str(v)
 
     flags = {"converged", "first_passage"}
