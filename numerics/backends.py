@@ -100,6 +100,7 @@ class MPBackend(Backend):
         self.half_pi = ctx.pi / 2
         self.zero = ctx.zero
         self.digits = ctx.dps
+        self._tangent = None  # the integrator of the tangent tape, built on first use
 
     def q(self, n, d):
         return self.ctx.mpf(n) / d
@@ -117,7 +118,7 @@ class MPBackend(Backend):
         ndarray of mpf), as ``FloatBackend.integrate_variational``."""
         from . import taylor
 
-        if getattr(self, "_tangent", None) is None:
+        if self._tangent is None:
             tape = taylor.tangent_tape(self.integrator.tape, VARIATIONAL_DIRECTIONS)
             self._tangent = taylor.TaylorIntegrator(self.ctx, self.integrator.order,
                                                     self.integrator.max_steps, tape)
