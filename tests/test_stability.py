@@ -1,0 +1,235 @@
+"""The second variation and the stability spectrum (issue 26, part 1).
+
+Witnesses independent of the derivation: the energy of explicitly perturbed surfaces
+computed by quadrature (curvature from numerically differentiated coordinates, volume
+from the divergence theorem), the sphere's spectrum in closed form (Legendre modes, and
+the secular equation of the modes that the ring's constraint mixes), and the
+conventions checked by the first variation vanishing on computed equilibria.
+"""
+
+from math import lgamma, log, exp
+
+import numpy as np
+import pytest
+from numpy.polynomial import legendre as leg
+from scipy.optimize import brentq
+
+import numerics as rv
+from numerics import _generated_stability as sg
+from numerics import problem as pb
+from numerics import stability as st
+
+
+@pytest.fixture(scope="module")
+def shapes():
+    cases = {"sphere": ("area", 0, "1"), "area": ("area", "0.5", "0.7"),
+             "volume": ("volume", 1, "1.2"), "neck": ("area", 0, "0.5")}
+    return {k: rv.solve(*v, dps=20, check_digits=False) for k, v in cases.items()}
+
+
+# -- the explicitly perturbed surface ---------------------------------------------------
+def _surface_lagrangian(shape, psi, m, eps, n_ell=64, n_phi=None):
+    """L = E_bend + mu A - p V of the half surface X0 + eps psi(ell) cos(m phi) N, by
+    quadrature: Gauss-Legendre in ell (coordinates differentiated as their Legendre
+    interpolant), the trapezoid rule in phi (differentiated by FFT); the volume is
+    (1/3) int X . nu (the boundary, the ring, stays in the plane z = 0)."""
+    n_phi = n_phi or 4 * m + 8
+    prof = shape.profile
+    ctx = prof.ctx
+    x, wq = leg.leggauss(n_ell)
+    ell_p = float(prof.ell_p)
+    ells = [prof.ell_p / 2 * (1 + ctx.mpf(float(v))) for v in x]
+    states = [prof(e) for e in ells]
+    r = np.array([float(y.r) for y in states])
+    z = np.array([float(y.z) for y in states])
+    th = np.array([float(y.Theta) for y in states])
+    ell = (x + 1) * ell_p / 2
+    w = psi(ell)
+    phi = 2 * np.pi * np.arange(n_phi) / n_phi
+    cw = np.cos(m * phi)
+    # the displacement eps psi cos(m phi) along N = sin(Theta) e_r - cos(Theta) e_z
+    R = r[:, None] + eps * (w * np.sin(th))[:, None] * cw[None, :]
+    Zc = z[:, None] - eps * (w * np.cos(th))[:, None] * cw[None, :]
+    X = np.stack([R * np.cos(phi)[None, :], R * np.sin(phi)[None, :], Zc], axis=-1)
+
+    V = leg.legvander(x, n_ell - 1)
+    coef = np.linalg.solve(V, X.reshape(n_ell, -1))
+    d1 = leg.legval(x, leg.legder(coef, 1)).T * (2 / ell_p)
+    d2 = leg.legval(x, leg.legder(coef, 2)).T * (2 / ell_p) ** 2
+    Xl, Xll = d1.reshape(X.shape), d2.reshape(X.shape)
+    k = np.fft.fftfreq(n_phi, 1 / n_phi)
+    if n_phi % 2 == 0:
+        k[n_phi // 2] = 0
+    dphi = lambda A: np.real(np.fft.ifft(1j * k[None, :, None] * np.fft.fft(A, axis=1),  # noqa: E731
+                                         axis=1))
+    Xf, Xlf = dphi(X), dphi(Xl)
+    Xff = dphi(Xf)
+    E, F, G = (np.sum(a * b, axis=-1) for a, b in ((Xl, Xl), (Xl, Xf), (Xf, Xf)))
+    nu = np.cross(Xf, Xl)
+    g = E * G - F**2
+    Lb, Mb, Nb = (np.sum(a * nu, axis=-1) for a in (Xll, Xlf, Xff))
+    kk = -(G * Lb - 2 * F * Mb + E * Nb) / g**1.5
+    cs, mu, p = float(prof.cs), float(shape.mu), float(shape.p)
+    dens = 0.5 * (kk - cs) ** 2 * np.sqrt(g) + mu * np.sqrt(g) - p * np.sum(X * nu, -1) / 3
+    weights = wq[:, None] * (ell_p / 2) * (2 * np.pi / n_phi)
+    return float(np.sum(weights * dens))
+
+
+def _richardson(D, eps):
+    """D(0) from D(eps), D(2 eps), D(4 eps) for D even in eps (two Richardson levels:
+    the eps^2 and eps^4 terms removed)."""
+    d1, d2, d4 = D(eps), D(2 * eps), D(4 * eps)
+    r1, r2 = (4 * d1 - d2) / 3, (4 * d2 - d4) / 3
+    return (16 * r1 - r2) / 15
+
+
+def _form(shape, psi, dpsi, ddpsi, m, n=200):
+    """2 pi int Q_m[psi] d ell over the half meridian, from the generated coefficients
+    (the full form and the split form r (delta k)^2 / 2 + R)."""
+    base = st.BaseShape(shape.profile, shape.mu, shape.p, shape.constraint)
+    disc = st.Discretisation(base, n)
+    ell = (disc.x + 1) * disc.ell_p / 2
+    der = (psi(ell), dpsi(ell), ddpsi(ell))
+    args = disc._args(m)
+    full = sum(np.asarray(c) * der[i] * der[j]
+               for (i, j), c in zip(sg.PAIRS, sg.quadratic_coefficients(*args)))
+    dk = sum(np.asarray(d) * der[i] for i, d in enumerate(sg.curvature_change_coefficients(*args)))
+    split = disc.r / 2 * dk**2 + sum(np.asarray(c) * der[i] * der[j] for (i, j), c in
+                                     zip(sg.PAIRS, sg.remainder_coefficients(*args)))
+    return (2 * np.pi * float(np.sum(disc.weights * full)),
+            2 * np.pi * float(np.sum(disc.weights * split)))
+
+
+def _test_functions(ell_p):
+    """(name, psi, psi', psi''): psi(0) = 0 (the ring), psi = psi' = 0 at the pole (any
+    m); 'even' also psi'(0) = 0."""
+    P = np.polynomial.Polynomial
+    t = P([0, 1])
+    polys = {"even": t**2 * (ell_p - t) ** 2 * (1 + t),
+             "odd": t * (ell_p - t) ** 2 * (1 - t / 3)}
+    return [(name, p, p.deriv(), p.deriv(2)) for name, p in polys.items()]
+
+
+@pytest.mark.parametrize("case", ["area", "volume"])
+@pytest.mark.parametrize("m", [0, 1, 2])
+def test_quadratic_form_is_the_energy_of_perturbed_surfaces(shapes, case, m):
+    """d^2 L/d eps^2 / 2 of X0 + eps psi cos(m phi) N by quadrature (Richardson over eps,
+    2 eps) agrees with the quadratic form to 1e-7 relative; the phi average of cos^2 is
+    1/2 for m > 0."""
+    shape = shapes[case]
+    avg = 1.0 if m == 0 else 0.5
+    for name, f, df, ddf in _test_functions(float(shape.profile.ell_p)):
+        full, split = _form(shape, f, df, ddf, m)
+        assert split == pytest.approx(full, rel=1e-10)
+        L0 = _surface_lagrangian(shape, f, m, 0.0)
+
+        def second(eps):
+            return (_surface_lagrangian(shape, f, m, eps) +
+                    _surface_lagrangian(shape, f, m, -eps) - 2 * L0) / (2 * eps**2)
+        # roundoff of the difference ~1e-16 / eps^2
+        witness = _richardson(second, 5e-3)
+        assert witness == pytest.approx(avg * full, rel=1e-7, abs=1e-9), (name, m)
+
+
+def test_first_order_energy_of_perturbed_surfaces_vanishes(shapes):
+    """The witness's first-order term, (L(eps) - L(-eps)) / (2 eps) for m = 0 and an even
+    test function, is zero on an equilibrium; and with the tension off by 1e-3 it is
+    not (so the check can fail)."""
+    shape = shapes["area"]
+    _, f, _, _ = _test_functions(float(shape.profile.ell_p))[0]
+    def first(s, eps):
+        return (_surface_lagrangian(s, f, 0, eps) - _surface_lagrangian(s, f, 0, -eps)) / (
+            2 * eps)
+
+    def richardson(s):
+        return _richardson(lambda eps: first(s, eps), 2.5e-3)
+
+    assert abs(richardson(shape)) < 1e-8
+
+    class Off:
+        profile, p, constraint = shape.profile, shape.p, shape.constraint
+        mu = shape.mu + 1e-4
+    assert abs(richardson(Off)) > 1e-6
+
+
+def test_first_variation_vanishes_on_equilibria(shapes):
+    """The derived first variation (a0 - a1' + a2'' = the normal shape equation) is zero
+    on every computed shape, for every admissible m = 0 test function."""
+    for shape in shapes.values():
+        assert st.first_variation_residual(shape) < 1e-9
+
+
+# -- the sphere in closed form -----------------------------------------------------------
+def _legendre_lambda(l):  # noqa: E741
+    """Hessian eigenvalue of Y_lm on the unit sphere, c_s = 0, mu = p = 0 (Helfrich,
+    Z. Naturforsch. 28c, 693 (1973)): (l - 1) l (l + 1) (l + 2)."""
+    return (l - 1) * l * (l + 1) * (l + 2)
+
+
+def _secular_root(m, lmin):
+    """Lowest eigenvalue of the sphere's modes even about the equator (l - m even) with
+    the ring's constraint psi(equator) = 0 (and l = 0 removed: the area): the root of
+    sum_l P_l^m(0)^2 / (N_l (lambda_l - x)) = 0 between lambda_lmin and lambda_lmin+2."""
+    def weight(l):  # noqa: E741  P_l^m(0)^2 / int (P_l^m)^2, l - m even
+        lp = lgamma(l + m + 1) - l * log(2) - lgamma((l + m) // 2 + 1) - lgamma((l - m) // 2 + 1)
+        ln = log(2) + lgamma(l + m + 1) - log(2 * l + 1) - lgamma(l - m + 1)
+        return exp(2 * lp - ln)
+    ls = np.arange(lmin, 400000, 2)
+    wts = np.array([weight(int(v)) for v in ls[:2000]])
+    # the tail: weight_l -> 2/(pi l) (2 l + 1)/2 / ... summed in closed form is below 1e-12
+    lam = _legendre_lambda(ls[:2000].astype(float))
+    f = lambda x: float(np.sum(wts / (lam - x)))  # noqa: E731
+    return brentq(f, _legendre_lambda(lmin) + 1e-9, _legendre_lambda(lmin + 2) - 1e-9,
+                  xtol=1e-13)
+
+
+def test_sphere_odd_sectors_are_the_legendre_modes(shapes):
+    """Modes odd about the equator (l - m odd) vanish on the ring: the spectrum is
+    (l - 1) l (l + 1) (l + 2); the m = 0 zero mode is the translation along the axis
+    (the ring exerts no force on the sphere), so the sphere is marginal (stable None)."""
+    s = st.stability(shapes["sphere"], m_max=3)
+    for m in range(4):
+        got = s.sector(m, "odd").eigenvalues[:3]
+        want = [_legendre_lambda(l) for l in range(m + 1, m + 7, 2)]
+        assert np.allclose(got, want, rtol=1e-7, atol=1e-6), (m, got, want)
+    assert s.sector(0, "odd").uncertain == 1 and s.stable is None
+
+
+def test_sphere_even_sectors_solve_the_secular_equation(shapes):
+    s = st.stability(shapes["sphere"], m_max=3)
+    for m in range(4):
+        lmin = 2 if m == 0 else m
+        want = _secular_root(m, lmin)
+        got = s.sector(m, "even").eigenvalues[0]
+        assert got == pytest.approx(want, rel=1e-8), m
+
+
+# -- the constricted shapes ---------------------------------------------------------------
+def test_constricted_shape_is_unstable_to_sliding_through_the_ring(shapes):
+    """At fixed area, c_s = 0, r0 = 0.5 the mirror-symmetric shape has one negative
+    eigenvalue, odd about the ring's plane with m = 0: the vesicle slides through the
+    ring (towards the undeformed sphere with the ring at a latitude of radius r0, which
+    is an equilibrium with zero force).  Every other sector is positive."""
+    s = st.stability(shapes["neck"], m_max=2)
+    assert s.sector(0, "odd").index == 1 and s.index == 1 and s.stable is False
+    assert s.sector(0, "odd").eigenvalues[0] == pytest.approx(-4.6109110, rel=1e-6)
+    for sec in s.sectors:
+        if (sec.m, sec.parity) != (0, "odd"):
+            assert sec.index == 0 and sec.eigenvalues[0] > 1
+
+
+def test_stability_inputs(shapes):
+    with pytest.raises(pb.InputError, match="m_max"):
+        st.stability(shapes["sphere"], m_max=-1)
+    with pytest.raises(pb.InputError, match="max_degree"):
+        st.stability(shapes["sphere"], max_degree=4)
+    with pytest.raises(pb.InputError, match="shape"):
+        st.stability(object())
+
+
+@pytest.mark.slow
+def test_regenerate_and_compare():
+    from derivations import generate_stability
+
+    with open(sg.__file__) as fh:
+        assert fh.read() == generate_stability.render()
