@@ -179,6 +179,13 @@ class Shape:
 
         return drawing.draw_shape(self, ax, **kwargs)
 
+    def stability(self, m_max: int = 2, **kwargs):
+        """The spectrum of the second variation about this shape per (m, parity), its
+        index and whether it is stable (``numerics.stability.stability``)."""
+        from . import stability  # a layer above (import-linter: an ignored import)
+
+        return stability.stability(self, m_max, **kwargs)
+
     def to_json(self, indent: int | None = 1) -> str:
         """``to_dict()`` as JSON text (what ``ringvesicle solve --json`` prints)."""
         return json.dumps(self.to_dict(), indent=indent)

@@ -29,6 +29,7 @@ error is estimated by the change from degree n to 3n/2.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -40,6 +41,16 @@ from . import _generated_stability as sg
 from . import problem as pb
 
 PARITIES = ("even", "odd")
+
+
+def with_error(value, error) -> str:
+    """``value`` to the significant digits its ``error`` leaves, plus one guard digit
+    (at least two digits; 0 within its error is still printed with its magnitude)."""
+    value, error = float(value), float(error)
+    if value == 0 or not math.isfinite(value):
+        return repr(value)
+    digits = math.floor(math.log10(abs(value))) - math.floor(math.log10(max(error, 1e-300)))
+    return f"{value:.{max(2, min(17, digits + 2))}g}"
 
 
 @dataclass(frozen=True)
@@ -58,10 +69,13 @@ class Sector:
     uncertain: int
 
     def to_dict(self) -> dict:
+        """Eigenvalues as decimal strings with the digits their error supports and one
+        guard digit; errors with two digits."""
         return {"m": self.m, "parity": self.parity, "index": self.index,
                 "uncertain": self.uncertain,
-                "eigenvalues": [repr(float(v)) for v in self.eigenvalues],
-                "errors": [f"{float(v):.2e}" for v in self.errors]}
+                "eigenvalues": [with_error(v, e) for v, e in zip(self.eigenvalues,
+                                                                  self.errors)],
+                "errors": [f"{float(v):.1e}" for v in self.errors]}
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ the secular equation of the modes that the ring's constraint mixes), and the
 conventions checked by the first variation vanishing on computed equilibria.
 """
 
-from math import lgamma, log, exp
+from math import exp, lgamma, log
 
 import numpy as np
 import pytest
@@ -123,7 +123,7 @@ def test_quadratic_form_is_the_energy_of_perturbed_surfaces(shapes, case, m):
         assert split == pytest.approx(full, rel=1e-10)
         L0 = _surface_lagrangian(shape, f, m, 0.0)
 
-        def second(eps):
+        def second(eps, f=f, L0=L0):
             return (_surface_lagrangian(shape, f, m, eps) +
                     _surface_lagrangian(shape, f, m, -eps) - 2 * L0) / (2 * eps**2)
         # roundoff of the difference ~1e-16 / eps^2
@@ -190,7 +190,7 @@ def test_sphere_odd_sectors_are_the_legendre_modes(shapes):
     s = st.stability(shapes["sphere"], m_max=3)
     for m in range(4):
         got = s.sector(m, "odd").eigenvalues[:3]
-        want = [_legendre_lambda(l) for l in range(m + 1, m + 7, 2)]
+        want = [_legendre_lambda(deg) for deg in range(m + 1, m + 7, 2)]
         assert np.allclose(got, want, rtol=1e-7, atol=1e-6), (m, got, want)
     assert s.sector(0, "odd").uncertain == 1 and s.stable is None
 
@@ -233,3 +233,43 @@ def test_regenerate_and_compare():
 
     with open(sg.__file__) as fh:
         assert fh.read() == generate_stability.render()
+
+
+# -- the command line ----------------------------------------------------------------------
+def test_stability_command(capsys):
+    import json
+
+    from numerics.cli import main
+
+    assert main(["stability", "--constraint", "area", "--cs", "0", "--r0", "0.5", "--m-max",
+                 "1", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["stability"]["index"] == 1 and d["stability"]["stable"] is False
+    odd = [s for s in d["stability"]["sectors"] if (s["m"], s["parity"]) == (0, "odd")][0]
+    assert odd["index"] == 1 and float(odd["eigenvalues"][0]) == pytest.approx(-4.6109110,
+                                                                              rel=1e-6)
+    # digits as the error allows (+ one guard), not every digit of a double
+    assert len(odd["eigenvalues"][0].lstrip("-").replace(".", "")) <= 9
+    assert main(["stability", "--constraint", "area", "--cs", "0", "--r0", "1.2"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("fixed area, c_s = 0, r0 = 1.2, branch sphere: stable, index 0")
+    assert "m = 2 odd" in out
+
+
+@pytest.mark.parametrize("argv, word", [
+    (["--m-max", "21"], "--m-max"), (["--count", "0"], "--count"),
+    (["--max-degree", "8"], "--max-degree"), (["--cs", "x"], "--cs")])
+def test_stability_command_bad_input(capsys, argv, word):
+    from numerics.cli import main
+
+    base = {"--constraint": "area", "--cs": "0", "--r0": "0.5"}
+    args = ["stability"]
+    for k, v in base.items():
+        if k not in argv:
+            args += [k, v]
+    try:
+        code = main(args + argv)
+    except SystemExit as exc:
+        code = exc.code
+    err = capsys.readouterr().err
+    assert code == 2 and word in err and len(err.strip().splitlines()) == 1

@@ -461,6 +461,52 @@ def _cmd_phase(ns) -> int:
     return 1 if data["failed_columns"] else 0
 
 
-COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
+def _cmd_stability(ns) -> int:
+    from .. import stability  # lazy: see the module docstring
+
+    say = progress_printer(ns, "stability")
+    for name, value, lo, hi in (("--m-max", ns.m_max, 0, 20), ("--count", ns.count, 1, 50),
+                                ("--max-degree", ns.max_degree, 16, 400)):
+        if not lo <= value <= hi:
+            sys.stderr.write(f"ringvesicle stability: error: argument {name}: expected an "
+                             f"integer in [{lo}, {hi}], got {value}\n")
+            return EXIT_BAD_INPUT
+    try:
+        shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False,
+                      branch=ns.branch, progress=say)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("stability"))
+        return EXIT_BAD_INPUT
+    full = shape.to_dict()
+    head = {k: full[k] for k in ("constraint", "cs", "r0", "dps", "branch", "status", "energy",
+                                 "force", "mu", "p", "z_pole", "notes")}
+    if not shape.success:
+        print(json.dumps({"shape": head, "stability": None}, indent=1) if ns.json else
+              f"the shape did not converge: {shape.message}")
+        return EXIT_NOT_CONVERGED
+    if say:
+        say("second variation: eigenvalues per (m, parity)")
+    t0 = time.perf_counter()
+    result = stability.stability(shape, ns.m_max, max_degree=ns.max_degree, count=ns.count)
+    data = {"shape": head, "stability": result.to_dict(),
+            "seconds": f"{time.perf_counter() - t0:.3f}"}
+    if ns.json:
+        print(json.dumps(data, indent=1))
+        return EXIT_OK
+    verdict = {True: "stable", False: "unstable", None: "marginal (undecided)"}[result.stable]
+    print(f"fixed {ns.constraint}, c_s = {head['cs']}, r0 = {head['r0']}, branch "
+          f"{ns.branch}: {verdict}, index {result.index} (Legendre degree up to "
+          f"{result.degree}; {data['seconds']} s)")
+    print("  eigenvalues of the Hessian of E + mu A - p V per unit area (k_B / R_S^4), "
+          "lowest first, +- discretisation error")
+    d = result.to_dict()
+    for sec in d["sectors"]:
+        vals = ", ".join(f"{v} +- {e}" for v, e in zip(sec["eigenvalues"], sec["errors"]))
+        print(f"  m = {sec['m']} {sec['parity']:<4}  index {sec['index']}  {vals}")
+    print("notes: " + ("; ".join(result.notes) if result.notes else "none"))
+    return EXIT_OK
+
+
+COMMANDS = {"solve": _cmd_solve, "stability": _cmd_stability, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
             "branches": _cmd_branches, "folds": _cmd_folds, "phase": _cmd_phase,
             "bench": _cmd_bench}

@@ -57,6 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_branches(sub)
     _add_folds(sub)
     _add_phase(sub)
+    _add_stability(sub)
     _add_bench(sub)
     return ap
 
@@ -253,6 +254,35 @@ def _add_phase(sub) -> None:
                     help="run the columns on a local Dask cluster of N processes (default 1)")
     sp.add_argument("--scheduler", metavar="ADDRESS", help="an existing Dask cluster")
     _progress_arguments(sp)
+
+
+def _add_stability(sub) -> None:
+    """``ringvesicle stability``."""
+    st = sub.add_parser(
+        "stability",
+        help="the stability of one shape: the spectrum of its second variation",
+        description="Solve one shape (as `solve` does) and compute the lowest eigenvalues of "
+        "the second variation of the constrained energy for normal displacements psi(ell) "
+        "cos(m phi), even and odd about the ring's plane (the membrane slides through the "
+        "ring; the halves exchange membrane and volume).  Index: the number of negative "
+        "eigenvalues (m > 0 counts twice).  Exit status 0 done, 1 the shape did not "
+        "converge, 2 bad input, 130 interrupted.",
+    )
+    _shape_arguments(st)
+    st.add_argument("--r0", required=True, type=real, help="reduced ring radius r0 = R_0/R_S")
+    st.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
+                    help="which shape at r0, as for solve")
+    st.add_argument("--dps", type=integer, default=20,
+                    help="digits of the shape (default 20; the spectrum is computed in double "
+                    "precision from it)")
+    st.add_argument("--m-max", type=integer, default=2,
+                    help="azimuthal numbers m = 0..M (default 2)")
+    st.add_argument("--count", type=integer, default=3,
+                    help="eigenvalues per (m, parity) (default 3)")
+    st.add_argument("--max-degree", type=integer, default=96,
+                    help="highest Legendre degree of the discretisation (default 96)")
+    st.add_argument("--json", action="store_true", help="print one JSON object")
+    _progress_arguments(st)
 
 
 def _add_bench(sub) -> None:
