@@ -507,6 +507,6 @@ def _cmd_stability(ns) -> int:
     return EXIT_OK
 
 
-COMMANDS = {"solve": _cmd_solve, "stability": _cmd_stability, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
+COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
             "branches": _cmd_branches, "folds": _cmd_folds, "phase": _cmd_phase,
-            "bench": _cmd_bench}
+            "stability": _cmd_stability, "bench": _cmd_bench}
