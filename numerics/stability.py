@@ -224,34 +224,31 @@ def _check_int(name, value, lo, hi):
     return int(value)
 
 
-DEGREES = (12, 16, 24, 32, 48, 64, 96, 128, 192)
-# below this change (relative to the eigenvalue's size, at least 1) a sector is resolved
-RESOLVED = 1e-11
+DEGREES = (12, 16, 24, 32, 48, 64, 96, 128, 192, 256)
 
 
 def _sector(disc, m, parity, degrees, count):
-    """(eigenvalues, errors) of one sector: the degree ladder is climbed until the
-    change of the lowest ``count`` eigenvalues stops falling (roundoff: the pencil's
-    largest eigenvalue grows like degree^8, so high degrees lose digits) or is below
-    RESOLVED; the error is the last change plus the roundoff floor, 64 ulps of the
-    largest eigenvalue of the discrete pencil."""
-    best, prev, rising = None, None, 0
+    """(eigenvalues, errors, degree) of one sector.  Every degree of the ladder is
+    solved; the error at degree d_k is the larger of its changes from d_(k-1) and to
+    d_(k+1) (two under-resolved degrees can agree by accident, three rarely do; at the
+    top degree twice the change from below) plus the roundoff floor, 64 ulps of the
+    pencil's largest eigenvalue (it grows like degree^8: high degrees lose digits);
+    the degree with the smallest error is kept."""
+    lams, floors = [], []
     for d in degrees:
         spectrum = disc.eigenvalues(m, parity, d)
-        lam = spectrum[:count]
-        # the reduction's backward error: a few ulps of the pencil's largest eigenvalue
-        floor = 64 * np.finfo(float).eps * abs(spectrum[-1])
-        if prev is not None:
-            k = min(len(lam), len(prev))
-            err = np.abs(lam[:k] - prev[:k]) + floor
-            size = float(np.max(err / np.maximum(1.0, np.abs(lam[:k]))))
-            if best is None or size < best[0]:
-                best, rising = (size, lam[:k], err, d), 0
-            else:
-                rising += 1
-            if size < RESOLVED or rising >= 2:
-                break
-        prev = lam
+        lams.append(spectrum[:count])
+        floors.append(64 * np.finfo(float).eps * abs(spectrum[-1]))
+    k = min(len(v) for v in lams)
+    lams = [v[:k] for v in lams]
+    changes = [np.abs(b - a) for a, b in zip(lams, lams[1:])]
+    best = None
+    for j in range(1, len(lams)):
+        err = np.maximum(changes[j - 1], changes[j] if j < len(changes) else
+                         2 * changes[j - 1]) + floors[j]
+        size = float(np.max(err / np.maximum(1.0, np.abs(lams[j]))))
+        if best is None or size < best[0]:
+            best = (size, lams[j], err, degrees[j])
     return best[1], best[2], best[3]
 
 
@@ -260,9 +257,9 @@ def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
     """The lowest ``count`` eigenvalues of the second variation of ``shape`` (a converged
     ``Shape`` from ``solve``) for m = 0..m_max, even and odd about the ring's plane.
 
-    Each sector climbs the Legendre degrees 12, 16, 24, ... up to ``max_degree`` and
-    keeps the degree where the eigenvalues changed least from the previous one; that
-    change is the error estimate.  An eigenvalue counts as negative (unstable) only
+    Each sector is solved at the Legendre degrees 12, 16, 24, ... up to ``max_degree``
+    and keeps the degree where the eigenvalues change least (``_sector``); that change
+    is the error estimate.  An eigenvalue counts as negative (unstable) only
     beyond its error; one within its error of zero makes ``stable`` None (undecided,
     said in ``notes``)."""
     m_max = _check_int("m_max", m_max, 0, 20)

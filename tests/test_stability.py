@@ -273,3 +273,59 @@ def test_stability_command_bad_input(capsys, argv, word):
         code = exc.code
     err = capsys.readouterr().err
     assert code == 2 and word in err and len(err.strip().splitlines()) == 1
+
+
+# -- folds ------------------------------------------------------------------------------------
+def _lowest_even_axisymmetric(par, v, max_degree=64):
+    """The lowest even m = 0 eigenvalue of the shape at x_k = v (r0 free) and its r0."""
+    from numerics import shooting as sh
+    from numerics.profile import Profile
+
+    r0, _q, y = par.solve(v, par.guess(v))
+    system = par.base.at_r0(r0)
+    x, _ = sh.FixedUnknownSystem(par.base, par.k, v).split(y)
+    ev = system.evaluate(x)
+    prof = Profile(par.ctx, system, x, par.wp, ev.totals)
+    lam = x[pb.X_LAM]
+    mu, p = (lam, 0) if system.constraint == "area" else (0, lam)
+    base = st.BaseShape(prof, mu, p, system.constraint)
+    disc = st.Discretisation(base, 2 * max_degree + 16)
+    degrees = [d for d in st.DEGREES if d <= max_degree]
+    values, errors, _d = st._sector(disc, 0, "even", degrees, 1)
+    return float(values[0]), float(errors[0]), r0
+
+
+@pytest.mark.slow  # 20 s: a continuation run and a secant of working-precision shapes
+def test_even_axisymmetric_eigenvalue_vanishes_at_the_fold():
+    """Fixed area, c_s = 3: on the sphere's curve the lowest even m = 0 eigenvalue is
+    positive at the sphere and crosses zero where the curve turns (its minimum of r0,
+    0.5503291081...): at a fold the linearised problem at fixed r0 has a solution, the
+    Jacobi field.  The zero of the eigenvalue along the curve (secant in the head
+    unknown x_k, r0 free) is where dr0/dx_k = 0, to 1e-7 in x_k (the eigenvalue's error
+    is ~1e-9)."""
+    from numerics.branches import refine, trace
+
+    run = trace.trace_run("area", 3.0, -1)
+    r = [q.r0 for q in run.points]
+    i = next(j for j in range(1, len(r) - 1) if r[j] < r[j - 1] and r[j] < r[j + 1])
+    k = refine._head_index(run.points[i - 1], run.points[i + 1])
+    par = refine._Parametrised("area", 3, 20, run.points[i], k)
+    for j in (i - 1, i, i + 1):
+        par.solve(par.ctx.mpf(run.points[j].x[k]), par.y_of(run.points[j]))
+    a, b = (par.ctx.mpf(run.points[j].x[k]) for j in (i - 1, i + 1))
+    la, _, _ = _lowest_even_axisymmetric(par, a)
+    lb, _, _ = _lowest_even_axisymmetric(par, b)
+    assert la * lb < 0  # the eigenvalue changes sign across the fold
+    for _ in range(8):  # secant on lambda(v)
+        c = b - (b - a) * lb / (lb - la)
+        lc, err, r_c = _lowest_even_axisymmetric(par, c)
+        a, la, b, lb = b, lb, c, lc
+        if abs(lc) < 10 * err:
+            break
+    assert abs(lc) < 1e-7
+    h = par.ctx.mpf("1e-5")
+    r_m = _lowest_even_axisymmetric(par, c - h)[2]
+    r_p = _lowest_even_axisymmetric(par, c + h)[2]
+    slope, curv = (r_p - r_m) / (2 * h), (r_p - 2 * r_c + r_m) / h**2
+    assert abs(float(slope / curv)) < 1e-7  # the distance from c to the fold in x_k
+    assert float(r_c) == pytest.approx(0.5503291081335, abs=1e-12)  # branches' fold
