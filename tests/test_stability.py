@@ -329,3 +329,48 @@ def test_even_axisymmetric_eigenvalue_vanishes_at_the_fold():
     slope, curv = (r_p - r_m) / (2 * h), (r_p - 2 * r_c + r_m) / h**2
     assert abs(float(slope / curv)) < 1e-7  # the distance from c to the fold in x_k
     assert float(r_c) == pytest.approx(0.5503291081335, abs=1e-12)  # branches' fold
+
+
+def test_sphere_at_fixed_area_softens_at_cs_six(shapes):
+    """The odd sectors of the sphere at fixed area, c_s = 2 and 6, are (l - 1)(l + 2)
+    (l (l + 1) - c_s) (the form printed by Ou-Yang and Helfrich, Phys. Rev. A 39, 5280
+    (1989), for the area-constrained sphere): the l = 2 mode softens at c_s = 6, where
+    the near-sphere stiffness K, derived independently in asymptotics.near_sphere,
+    vanishes too (the critical force of Solis-Cuevas and Vazquez-Montejo 2026)."""
+    from asymptotics.predict import near_sphere
+
+    for cs in (2, 6):
+        s = st.stability(rv.solve("area", cs, "1", dps=20, check_digits=False), m_max=2)
+        for m in range(3):
+            got = s.sector(m, "odd").eigenvalues[:3]
+            want = [(deg - 1) * (deg + 2) * (deg * (deg + 1) - cs)
+                    for deg in range(m + 1, m + 7, 2)]
+            assert np.allclose(got, want, rtol=1e-7, atol=1e-6), (cs, m, got)
+    assert abs(float(near_sphere("area", "6", 15)["stiffness"])) < 1e-10
+
+
+def test_odd_eigenvalue_vanishes_at_the_sphere():
+    """Along the branch the lowest odd m = 0 eigenvalue changes sign at the sphere itself
+    (r0 = 1, exactly: the translation along the axis), negative below (a constricting
+    ring: the vesicle slides towards the sphere with the ring at a latitude), positive
+    above; the refined crossing is 1 to the digits it claims."""
+    from numerics.tools.stability_scan import sector_scan
+
+    d = sector_scan("area", 0, ["0.98", "1.02"])
+    (c,) = d["crossings"]
+    assert c["refined"] and c["digits"] >= 6
+    assert abs(c["r0"] - 1) < 10 ** -c["digits"]
+    assert d["rows"][0]["eigenvalue"] < 0 < d["rows"][1]["eigenvalue"]
+
+
+@pytest.mark.slow
+def test_symmetry_breaking_crossing_is_resolved():
+    """Fixed volume, c_s = 1: the odd eigenvalue is positive again at small r0; its zero
+    between 0.5 and 0.6 is the same with the Legendre degree capped at 64 or at 128 and
+    the shape at 20 or 30 digits, to the digits claimed."""
+    from numerics.tools.stability_scan import sector_scan
+
+    a = sector_scan("volume", 1, ["0.5", "0.6"], max_degree=64)["crossings"][0]
+    b = sector_scan("volume", 1, ["0.5", "0.6"], max_degree=128, dps=30)["crossings"][0]
+    digits = min(a["digits"], b["digits"])
+    assert digits >= 6 and abs(a["r0"] - b["r0"]) < 2 * 10 ** -digits

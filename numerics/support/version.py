@@ -1,3 +1,3 @@
 """The package version (one place; ``numerics.__version__`` and pyproject agree, tested)."""
 
-__version__ = "0.10.0"
+__version__ = "0.11.0"
