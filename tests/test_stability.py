@@ -374,3 +374,25 @@ def test_symmetry_breaking_crossing_is_resolved():
     b = sector_scan("volume", 1, ["0.5", "0.6"], max_degree=128, dps=30)["crossings"][0]
     digits = min(a["digits"], b["digits"])
     assert digits >= 6 and abs(a["r0"] - b["r0"]) < 2 * 10 ** -digits
+
+
+def test_branch_spectra_mark_the_pieces():
+    """``branches --stability``: on the curve through the sphere at fixed area, c_s = 0,
+    every sampled point below r0 = 1 has index 1 (the odd m = 0 mode), every one above
+    index 0; the sphere itself is unresolved (its marginal translation)."""
+    from numerics.branches.spectra import branch_spectra
+    from numerics.branches.store import traced_json
+
+    data = traced_json("area", 0, refine=False, use_cache=False)
+    out = branch_spectra(data, m_max=1, every=25)
+    seen = 0
+    for run in out["runs"]:
+        for mk in run["marks"]:
+            if abs(mk["r0"] - 1) < 1e-9:
+                assert mk["index"] is None and "marginal" in mk["why"]
+                continue
+            assert mk["index"] == (1 if mk["r0"] < 1 else 0), mk
+            assert mk["negative"] == (["m = 0 odd"] if mk["r0"] < 1 else [])
+            seen += 1
+        assert all(pc["index"] in (0, 1) for pc in run["pieces"])
+    assert seen >= 6

@@ -249,7 +249,12 @@ def _cmd_branches(ns) -> int:
         # the families continue the closing necks; they need the traced points
         data["limit_families"] = branches.limit_families(
             data, dps=None if ns.no_refine else ns.dps)
-        if not ns.points:
+        if ns.stability:
+            from ..branches.spectra import branch_spectra
+
+            data["stability"] = branch_spectra(
+                data, every=ns.every, progress=(lambda m: say(m)) if say else None)
+        if not ns.points:  # the points were needed by the stability marks
             for b in data["branches"]:
                 b.pop("points", None)
         if r0s:
@@ -288,8 +293,26 @@ def _print_branches(data, dps, no_refine) -> None:
                     "  [double-precision estimate]")
             print("  " + ", ".join(cells) + note)
     _print_families(data, dps, no_refine)
+    if "stability" in data:
+        _print_stability(data["stability"])
     if "search" in data:
         _print_search(data["search"])
+
+
+def _print_stability(st) -> None:
+    print(f"stability (m = 0..{st['m_max']}, every {st['every']}th traced point; index = "
+          "negative eigenvalues, m > 0 counted twice; the index changes between the r0 "
+          "shown):")
+    for run in st["runs"]:
+        print(f"  {run['label']}:" + ("" if run["pieces"] else " no resolved point"))
+        for pc in run["pieces"]:
+            what = "stable" if pc["index"] == 0 else (
+                f"unstable, index {pc['index']} ({', '.join(pc['negative'])})")
+            print(f"    r0 {pc['r0_from']:.6g} .. {pc['r0_to']:.6g}: {what} "
+                  f"[{pc['points']} points]")
+        bad = [m for m in run["marks"] if m["index"] is None]
+        if bad:
+            print("    unresolved at r0 = " + ", ".join(f"{m['r0']:.6g}" for m in bad))
 
 
 def _print_families(data, dps, no_refine) -> None:

@@ -198,6 +198,13 @@ def _add_branches(sub) -> None:
                     "per r0)")
     sr.add_argument("--search-r0", type=positive_reals, metavar="R0,R0,...",
                     help="the r0 of the search (instead of --search N)")
+    sr.add_argument("--stability", action="store_true",
+                    help="also the index of the shapes (negative eigenvalues of the second "
+                    "variation, m = 0, 1; docs/stability.md) at every --every-th traced point, "
+                    "and the pieces of constant index (each point re-solved at 20 digits: "
+                    "~0.5 s a point)")
+    sr.add_argument("--every", type=count, default=4,
+                    help="with --stability: every how many traced points (default 4)")
     _progress_arguments(sr)
 
 
