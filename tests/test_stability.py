@@ -396,3 +396,39 @@ def test_branch_spectra_mark_the_pieces():
             seen += 1
         assert all(pc["index"] in (0, 1) for pc in run["pieces"])
     assert seen >= 6
+
+
+# -- shapes without mirror symmetry ---------------------------------------------------------
+def test_asymmetric_branch_leaves_where_the_odd_eigenvalue_vanishes():
+    """Fixed volume, c_s = 1: the two-half shapes (tangent axial at the ring on both
+    sides, curvature continuous, multiplier shared; numerics/branches/asymmetric.py)
+    leave the symmetric curve exactly where the stability analysis puts the zero of the
+    odd m = 0 eigenvalue -- two independent computations -- and the branch is a
+    subcritical pitchfork: r0 - r0* ~ -a^2 (on the side where the symmetric shape is
+    stable against odd modes), the energy above the symmetric shape's at the same r0 by
+    ~a^4 (fitted slope), the membrane shared unequally between the halves."""
+    from numerics.branches.asymmetric import asymmetric_branch
+    from numerics.tools.stability_scan import _lowest
+
+    amps = [1e-3, 2e-3, 4e-3, 8e-3, 1.6e-2, 3.2e-2, 6.4e-2]
+    br = asymmetric_branch("volume", 1, "0.53766", amps)  # near the zero (docs/stability.md)
+    r_star = br["r0_bifurcation"]
+
+    def odd(r0):
+        sec, _ = _lowest("volume", 1, repr(r0), 0, "odd", 20, "sphere", 96)
+        return sec.eigenvalues[0], sec.errors[0]
+    lam, err = odd(r_star)
+    assert abs(lam) < 3 * err  # the odd eigenvalue vanishes where the branch leaves
+    below, above = odd(r_star - 1e-6)[0], odd(r_star + 1e-6)[0]
+    assert below > 3 * err and above < -3 * err  # and changes sign there
+    cross = {"r0": r_star}
+    rows = br["rows"]
+    assert all(r["converged"] and r["dropped_residual"] < 1e-11 for r in rows)
+    assert all(abs(r["volume"] - 1) < 1e-12 and r["r0"] < cross["r0"] for r in rows)
+    assert all(r["area_down"] - r["area_up"] > 0.5 * r["amplitude"] for r in rows)
+    a = np.array([r["amplitude"] for r in rows if r["amplitude"] >= 8e-3])
+    gap = np.array([r["energy"] - r["energy_symmetric"] for r in rows
+                    if r["amplitude"] >= 8e-3])
+    assert np.all(gap > 0)
+    slope = np.polyfit(np.log(a), np.log(gap), 1)[0]
+    assert slope == pytest.approx(4, abs=0.1)

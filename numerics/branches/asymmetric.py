@@ -1,0 +1,139 @@
+"""Shapes whose two halves differ (issue 26, part 2): the two-half shooting system and the
+branches that leave the mirror-symmetric curve where its odd m = 0 eigenvalue vanishes.
+
+Conditions at the ring (derived in docs/stability.md, "Shapes without mirror
+symmetry"): the membrane slides through the ring, so the ring's force is normal to the
+membrane; the vesicle is free, so the ring's total force has no axial component (it
+vanishes on every equilibrium: the stresses of a closed membrane with a uniform
+pressure integrate to zero).  Together: the tangent at the ring is axial (Theta = pi/2
+on both sides) unless the force vanishes (the sphere with the ring at a latitude,
+exact for r0 <= 1).  The ring exerts no torque, so the curvature is continuous there:
+P_Theta = r0 kappa is shared.  Each half, mirrored into the upper half-space, is then a
+meridian from the ring (r0, z = 0, Theta = pi/2, P0, Q0) to its own pole, as in the
+symmetric system, with its own P_R(0) = Q0, pole curvature and arclength; the multiplier
+is shared and the constraint is on the sum of the halves.
+
+Unknowns: [P0, lam, Q_mean, c_p up, ell_p up, c_p down, ell_p down, r0] + the nodes of
+each half, with the amplitude a = (Q0 up - Q0 down)/2 held: at a pitchfork r0 is not a
+good parameter (r0 - r0* ~ a^2), a is.  Residual: the matching of both halves and the
+constraint; the Hamiltonian at the ring, H(r0, pi/2, P0, lam) (free of P_R), is shared,
+so one matching condition of the lower half is implied by the others and is left out
+(it is reported: ``dropped_residual``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import root
+
+from .. import backends as bk
+from .. import continuation as co
+from .. import problem as pb
+from .. import shooting as sh
+from ..solver import solve
+
+HEAD = 8  # P0, lam, Q_mean, c_p up, ell_p up, c_p down, ell_p down, r0
+
+
+@dataclass
+class TwoHalves:
+    constraint: str
+    cs: float
+    layout: sh.Layout
+    amplitude: float
+
+    def __post_init__(self):
+        self.K = self.layout.n_interior
+        self.n = HEAD + 8 * self.K
+
+    def halves(self, y):
+        """(r0, x of the upper half, x of the lower half) for the shooting system."""
+        P0, lam, qm, cpu, lpu, cpl, lpl, r0 = y[:HEAD]
+        a = self.amplitude
+        nodes_u = list(y[HEAD:HEAD + 4 * self.K])
+        nodes_l = list(y[HEAD + 4 * self.K:])
+        xu = [P0, qm + a, lam, cpu, lpu] + nodes_u
+        xl = [P0, qm - a, lam, cpl, lpl] + nodes_l
+        return r0, xu, xl
+
+    def system(self, r0):
+        return sh.ShootingSystem(bk.FloatBackend(), self.constraint, self.cs, r0, self.layout)
+
+    def evaluate(self, y):
+        r0, xu, xl = self.halves(y)
+        s = self.system(r0)
+        eu, el = s.evaluate(xu), s.evaluate(xl)
+        return eu, el
+
+    def residual(self, y):
+        eu, el = self.evaluate(y)
+        ru, rl = eu.residual, el.residual
+        return np.array(list(ru[:-1]) + list(rl[:-2]) + [(ru[-1] + rl[-1]) / 2])
+
+    def start(self, x, r0):
+        """y of the symmetric solution x at r0 (amplitude 0)."""
+        x = [float(v) for v in x]
+        nodes = x[sh.N_HEAD:]
+        return np.array([x[pb.X_P0], x[pb.X_LAM], x[pb.X_Q0], x[pb.X_CP], x[pb.X_ELL],
+                         x[pb.X_CP], x[pb.X_ELL], float(r0)] + nodes + nodes)
+
+    def quantities(self, y):
+        eu, el = self.evaluate(y)
+        r0, xu, xl = self.halves(y)
+        tu, tl = eu.totals, el.totals
+        half = lambda i: (tu[i] + tl[i]) / 2  # noqa: E731  (each total is of a doubled half)
+        return {"r0": r0, "energy": half(pb.I_E), "area": half(pb.I_A),
+                "volume": half(pb.I_V), "area_up": tu[pb.I_A] / 2, "area_down": tl[pb.I_A] / 2,
+                "Q0_up": xu[pb.X_Q0], "Q0_down": xl[pb.X_Q0],
+                "dropped_residual": abs(el.residual[-2]),
+                "residual": float(np.max(np.abs(self.residual(y))))}
+
+
+def solve_two_halves(constraint, cs, layout, amplitude, y0, tol=1e-13):
+    th = TwoHalves(constraint, float(cs), layout, float(amplitude))
+    out = root(th.residual, y0, method="hybr", options={"xtol": tol})
+    return th, out
+
+
+def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
+                      progress=None) -> dict:
+    """The branch of two-half shapes leaving the symmetric curve at r0_star (a zero of the
+    odd m = 0 eigenvalue, e.g. from ``tools.stability_scan.sector_scan``), at the
+    amplitudes a = (Q0 up - Q0 down)/2 given (increasing from near 0); each solved from
+    the last, in double precision (MINPACK's hybrid method, forward-difference Jacobian).
+
+    Returns {"rows": [...], "r0_bifurcation": r0 extrapolated to a = 0 from the two
+    smallest amplitudes (r0 - r0* ~ a^2 at a pitchfork)}; each row has r0, the energy,
+    area and volume of the whole shape, the half areas, Q0 of each half, the residual and
+    the left-out matching condition, and (``compare``) the symmetric shape's energy at
+    the same r0 (``solve``, 15 digits)."""
+    say = progress or (lambda text: None)
+    cont = co.follow_to(constraint, float(cs), float(r0_star))
+    if not cont.success:
+        raise ArithmeticError(cont.message)
+    layout = cont.point.layout
+    th = TwoHalves(constraint, float(cs), layout, 0.0)
+    y = th.start(cont.point.x, r0_star)
+    rows = []
+    for a in amplitudes:
+        th, out = solve_two_halves(constraint, cs, layout, a, y)
+        q = {k: float(v) for k, v in th.quantities(out.x).items()}
+        q.update(amplitude=float(a), converged=bool(out.success) and q["residual"] < 1e-9)
+        if q["converged"] and compare:
+            sym = solve(constraint, repr(float(cs)), repr(q["r0"]), 15, check_digits=False,
+                        throw=False)
+            q["energy_symmetric"] = float(sym.energy) if sym.success else None
+        rows.append(q)
+        say(f"a = {a:.4g}: r0 = {q['r0']:.10g}, energy {q['energy']:.10g}")
+        if not q["converged"]:
+            break
+        y = out.x
+    good = [r for r in rows if r["converged"]]
+    fit = None
+    if len(good) >= 2:
+        (a1, r1), (a2, r2) = ((r["amplitude"], r["r0"]) for r in good[:2])
+        fit = r1 - (r2 - r1) * a1**2 / (a2**2 - a1**2)
+    return {"constraint": constraint, "cs": float(cs), "r0_start": float(r0_star),
+            "r0_bifurcation": fit, "rows": rows}
