@@ -413,6 +413,7 @@ def test_asymmetric_branch_leaves_where_the_odd_eigenvalue_vanishes():
     amps = [1e-3, 2e-3, 4e-3, 8e-3, 1.6e-2, 3.2e-2, 6.4e-2]
     br = asymmetric_branch("volume", 1, "0.53766", amps)  # near the zero (docs/stability.md)
     r_star = br["r0_bifurcation"]
+    assert br["singular_value_ratio"] < 1e-5 and br["message"] == "traced"
 
     def odd(r0):
         sec, _ = _lowest("volume", 1, repr(r0), 0, "odd", 20, "sphere", 96)
@@ -432,3 +433,30 @@ def test_asymmetric_branch_leaves_where_the_odd_eigenvalue_vanishes():
     assert np.all(gap > 0)
     slope = np.polyfit(np.log(a), np.log(gap), 1)[0]
     assert slope == pytest.approx(4, abs=0.1)
+
+
+def test_odd_eigenvalue_vanishes_where_the_force_does():
+    """Fixed area, c_s = 2: the ring's force vanishes on the branch near r0 = 0.4432 (a
+    free shape that passes through the ring), and there the odd m = 0 eigenvalue
+    vanishes too -- its zero mode tilts the tangent at the ring (the free shape slides
+    through it), so the two-half system with the tangent axial has no bifurcation there
+    (its antisymmetric Jacobian is regular), unlike at a pitchfork."""
+    from scipy.optimize import brentq
+
+    from numerics.tools.stability_scan import _lowest
+
+    def force(r0):
+        return float(rv.solve("area", 2, repr(r0), 15, check_digits=False).force)
+    r_f = brentq(force, 0.44, 0.45, xtol=1e-14)
+
+    def odd(r0):
+        sec, _ = _lowest("area", 2, repr(r0), 0, "odd", 20, "sphere", 96)
+        return sec.eigenvalues[0], sec.errors[0]
+    lam, err = odd(r_f)
+    assert abs(lam) < 3 * err
+    below, above = odd(r_f - 1e-5)[0], odd(r_f + 1e-5)[0]
+    assert below * above < 0 and min(abs(below), abs(above)) > 3 * err
+    from numerics.branches.asymmetric import asymmetric_branch
+
+    br = asymmetric_branch("area", 2, r_f, [1e-3])
+    assert br["singular_value_ratio"] > 1e-3 and br["rows"] == []

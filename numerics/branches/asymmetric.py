@@ -35,6 +35,10 @@ from .. import shooting as sh
 from ..solver import solve
 
 HEAD = 8  # P0, lam, Q_mean, c_p up, ell_p up, c_p down, ell_p down, r0
+# the smallest singular value of the antisymmetric Jacobian relative to the largest above
+# which there is no pitchfork (measured: ~5e-8 at the pitchforks, 0.03-0.06 at the
+# zero-force crossings)
+NOT_SINGULAR = 1e-4
 
 
 @dataclass
@@ -91,6 +95,47 @@ class TwoHalves:
                 "residual": float(np.max(np.abs(self.residual(y))))}
 
 
+def _full_residual(th, r0, z):
+    """The residual at fixed r0 with both Q0 free: z = [P0, lam, Q0 up, c_p up, ell_p up,
+    Q0 down, c_p down, ell_p down] + nodes up + nodes down (the mirror-symmetric shapes
+    and the two-half ones alike)."""
+    P0, lam, qu, cpu, lpu, ql, cpl, lpl = z[:8]
+    y = np.concatenate([[P0, lam, (qu + ql) / 2, cpu, lpu, cpl, lpl, r0], z[8:]])
+    th.amplitude = (qu - ql) / 2
+    return th.residual(y)
+
+
+def _null_direction(th, y_sym):
+    """The direction in which the two-half shapes leave the symmetric one, and whether
+    they do: the fixed-r0 Jacobian (forward differences) on the antisymmetric
+    displacements (the halves' Q0, c_p, ell_p and nodes changed oppositely), its right
+    singular vector of the smallest singular value as a change of y per unit amplitude
+    (Q0 difference / 2 = 1), and that singular value relative to the largest: ~1e-8 at a
+    pitchfork, O(0.01) elsewhere (where the symmetric shape's odd zero mode tilts the
+    tangent at the ring, a zero-force crossing, there is none)."""
+    r0 = y_sym[7]
+    z0 = np.concatenate([y_sym[[0, 1, 2, 3, 4]], [y_sym[2]], y_sym[[5, 6]], y_sym[HEAD:]])
+    f0 = _full_residual(th, r0, z0)
+    K = th.K
+    up = [2, 3, 4] + list(range(8, 8 + 4 * K))
+    down = [5, 6, 7] + list(range(8 + 4 * K, 8 + 8 * K))
+    J = np.empty((len(f0), len(up)))
+    for j, (iu, il) in enumerate(zip(up, down)):
+        h = 1e-7 * max(1.0, abs(z0[iu]))
+        zp = z0.copy()
+        zp[iu] += h
+        zp[il] -= h
+        J[:, j] = (_full_residual(th, r0, zp) - f0) / h
+    _u, sv, vt = np.linalg.svd(J)
+    v = vt[-1] / vt[-1][0]  # per unit Q0 difference / 2 (component 0 is Q0)
+    dy = np.zeros(len(y_sym))
+    dy[3], dy[4] = v[1], v[2]  # c_p, ell_p up
+    dy[5], dy[6] = -v[1], -v[2]  # down
+    dy[HEAD:HEAD + 4 * K] = v[3:]
+    dy[HEAD + 4 * K:] = -v[3:]
+    return dy, float(sv[-1] / sv[0])
+
+
 def solve_two_halves(constraint, cs, layout, amplitude, y0, tol=1e-13):
     th = TwoHalves(constraint, float(cs), layout, float(amplitude))
     out = root(th.residual, y0, method="hybr", options={"xtol": tol})
@@ -115,10 +160,25 @@ def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
         raise ArithmeticError(cont.message)
     layout = cont.point.layout
     th = TwoHalves(constraint, float(cs), layout, 0.0)
-    y = th.start(cont.point.x, r0_star)
-    rows = []
+    y_sym = th.start(cont.point.x, r0_star)
+    direction, smallest = _null_direction(th, y_sym)
+    if smallest > NOT_SINGULAR:
+        return {"constraint": constraint, "cs": float(cs), "r0_start": float(r0_star),
+                "singular_value_ratio": smallest, "r0_bifurcation": None, "rows": [],
+                "message": "the two-half system is regular here: no pitchfork onto shapes "
+                "with the tangent axial at the ring (a zero-force crossing?)"}
+    rows, solved = [], []  # solved: (a, y)
     for a in amplitudes:
-        th, out = solve_two_halves(constraint, cs, layout, a, y)
+        # the first step along the null direction from the symmetric shape (the predictor
+        # of a pitchfork), the next ones by secant extrapolation of the last two
+        if not solved:
+            guess = y_sym + a * direction
+        elif len(solved) == 1:
+            guess = solved[0][1] + (a - solved[0][0]) * direction
+        else:
+            (a1, y1), (a2, y2) = solved[-2:]
+            guess = y2 + (a - a2) / (a2 - a1) * (y2 - y1)
+        th, out = solve_two_halves(constraint, cs, layout, a, guess)
         q = {k: float(v) for k, v in th.quantities(out.x).items()}
         q.update(amplitude=float(a), converged=bool(out.success) and q["residual"] < 1e-9)
         if q["converged"] and compare:
@@ -129,11 +189,13 @@ def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
         say(f"a = {a:.4g}: r0 = {q['r0']:.10g}, energy {q['energy']:.10g}")
         if not q["converged"]:
             break
-        y = out.x
+        solved.append((a, out.x))
     good = [r for r in rows if r["converged"]]
     fit = None
     if len(good) >= 2:
         (a1, r1), (a2, r2) = ((r["amplitude"], r["r0"]) for r in good[:2])
         fit = r1 - (r2 - r1) * a1**2 / (a2**2 - a1**2)
     return {"constraint": constraint, "cs": float(cs), "r0_start": float(r0_star),
-            "r0_bifurcation": fit, "rows": rows}
+            "singular_value_ratio": smallest, "r0_bifurcation": fit, "rows": rows,
+            "message": "traced" if len(good) == len(amplitudes) else
+            f"stopped after {len(good)} of {len(amplitudes)} amplitudes (not converged)"}

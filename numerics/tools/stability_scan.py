@@ -6,7 +6,8 @@ halves exchange membrane and volume through the ring) where the mirror symmetry
 breaks: a pitchfork, from which shapes whose halves differ branch off.  ``sector_scan``
 solves the shapes at the r0 given (first passage on the branch, as ``solve``), computes
 the sector's lowest eigenvalue, and refines every sign change by Brent's method in r0;
-the crossing's digits are those its eigenvalue's error allows (error / |d lambda/d r0|).
+the crossing's digits are those its eigenvalue's error allows (error / |d lambda/d r0|);
+an odd m = 0 crossing is a ``pitchfork`` or a ``zero_force`` one (below).
 """
 
 from __future__ import annotations
@@ -18,6 +19,15 @@ from scipy.optimize import brentq
 from .. import problem as pb
 from .. import stability as st
 from ..solver import solve
+
+# The two kinds of zero of the odd m = 0 eigenvalue (docs/stability.md): where the ring
+# exerts a force, a pitchfork onto shapes whose halves differ with the tangent axial at
+# the ring (``branches.asymmetric``; the zero mode does not tilt the tangent); where the
+# force vanishes, the shape is a free one through the ring and the zero mode tilts the
+# tangent -- the free shape slides through the ring (at r0 = 1: the sphere, the ring at
+# a latitude).
+PITCHFORK = "pitchfork"
+ZERO_FORCE = "zero_force"
 
 
 def _lowest(constraint, cs, r0, m, parity, dps, branch, max_degree):
@@ -69,14 +79,17 @@ def sector_scan(constraint: str, cs, r0_values, *, m: int = 0, parity: str = "od
                 entry.update(refined=False, why=str(exc))
                 crossings.append(entry)
                 continue
-            sec, _ = _lowest(constraint, cs, repr(root), m, parity, dps, branch, max_degree)
+            sec, shape = _lowest(constraint, cs, repr(root), m, parity, dps, branch,
+                                 max_degree)
             slope = (lb - la) / (b["r0"] - a["r0"])
             err_r0 = float(sec.errors[0]) / abs(slope)
             digits = round(min(15.0, -math.log10(max(err_r0, 1e-16) / root)), 1)
             # r0 to its digits and one guard digit
             entry.update(refined=True, r0=float(f"{root:.{math.ceil(digits) + 1}g}"),
                          eigenvalue=float(sec.eigenvalues[0]), error=float(sec.errors[0]),
-                         digits=digits)
+                         digits=digits, force=float(shape.force))
+            if (m, parity) == (0, "odd"):
+                entry["kind"] = ZERO_FORCE if abs(float(shape.force)) < 1e-3 else PITCHFORK
             say(f"crossing at r0 = {root:.10g}")
         crossings.append(entry)
     return {"constraint": constraint, "cs": str(cs), "m": m, "parity": parity,
