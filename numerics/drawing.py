@@ -117,6 +117,73 @@ def draw_fold_curves(data: dict, path) -> None:
     plt.close(fig)
 
 
+def _point_styles(n, marks):
+    """Per traced point: "stable", "unstable" or None (unresolved or not sampled), from
+    the marks of ``branches.spectra`` (each point takes the nearest mark's verdict, so
+    a change of index is drawn half-way between two marks)."""
+    if not marks:
+        return [None] * n
+    idx = np.array([m["i"] for m in marks])
+    out = []
+    for i in range(n):
+        m = marks[int(np.argmin(np.abs(idx - i)))]
+        out.append(None if m["index"] is None else "stable" if m["index"] == 0 else "unstable")
+    return out
+
+
+def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> None:
+    """The branch diagram of ``ringvesicle branches`` (``traced_json(points=True)``):
+    ``quantity`` (h_B or f0) against r0 for every traced run, the folds marked; with
+    ``data["stability"]`` (``branches --stability``) stable pieces solid, unstable dashed,
+    unresolved dotted.  Into the file ``path``."""
+    plt = pyplot()
+    label = {"energy": "bending energy $h_B$", "force": "ring force $f_0$"}[quantity]
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
+    marks = {}
+    for run in (data.get("stability") or {}).get("runs", []):
+        marks[run["label"]] = run["marks"]
+    from .branches.points import run_label  # the run names of the trace
+
+    styles = {"stable": "-", "unstable": "--", None: ":"}
+    drawn = set()
+    for k, b in enumerate(data["branches"]):
+        pts = b.get("points") or []
+        if not pts:
+            continue
+        name = run_label(b["start"], b["direction"])
+        r = np.array([p["r0"] for p in pts])
+        y = np.array([p[quantity] for p in pts])
+        st = _point_styles(len(pts), marks.get(name)) if marks else ["stable"] * len(pts)
+        j = 0
+        while j < len(pts) - 1:  # runs of one style, each drawn to the next point
+            e = j
+            while e + 1 < len(pts) - 1 and st[e + 1] == st[j]:
+                e += 1
+            what = st[j] if marks else None
+            drawn.add(what)
+            ax.plot(r[j:e + 2], y[j:e + 2], styles[what] if marks else "-", color=f"C{k}",
+                    lw=1.4)
+            j = e + 1
+        ax.plot([], [], color=f"C{k}", lw=3, label=f"run {name}")
+    if marks:  # the line styles, in black (the colours are the runs)
+        for what, text in (("stable", "stable"), ("unstable", "unstable (a negative "
+                                                             "eigenvalue)"),
+                           (None, "not resolved")):
+            if what in drawn:
+                ax.plot([], [], styles[what], color="k", lw=1.4, label=text)
+    folds = [f for f in data.get("folds", []) if quantity in f]
+    if folds:
+        ax.plot([float(f["r0"]) for f in folds], [float(f[quantity]) for f in folds], "ks",
+                ms=5, label="folds")
+    ax.set_xlabel("ring radius $r_0$")
+    ax.set_ylabel(label)
+    cs = float(exact_real("cs", data["cs"]))
+    ax.set_title(f"fixed {data['constraint']}, $c_s = {cs:g}$", fontsize=10)
+    ax.legend(fontsize=8, loc="best")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 def draw_phase_map(data: dict, path) -> None:
     """``branches.phase.phase_map`` as two panels over (c_s, r0): the piece of the lowest
     bending energy among the smooth shapes found, and how many were found; the fold

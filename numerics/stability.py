@@ -229,11 +229,12 @@ DEGREES = (12, 16, 24, 32, 48, 64, 96, 128, 192, 256)
 
 def _sector(disc, m, parity, degrees, count):
     """(eigenvalues, errors, degree) of one sector.  Every degree of the ladder is
-    solved; the error at degree d_k is the larger of its changes from d_(k-1) and to
-    d_(k+1) (two under-resolved degrees can agree by accident, three rarely do; at the
-    top degree twice the change from below) plus the roundoff floor, 64 ulps of the
-    pencil's largest eigenvalue (it grows like degree^8: high degrees lose digits);
-    the degree with the smallest error is kept."""
+    solved; the error at degree d_k is the largest of its change from d_(k-1) and its
+    changes to every higher degree beyond their roundoff floors (two or three
+    under-resolved degrees can agree while a mode localised at a thin neck only appears
+    at a higher one; at the top degree twice the change from below), plus its own
+    roundoff floor, 64 ulps of the pencil's largest eigenvalue (it grows like degree^8:
+    high degrees lose digits); the degree with the smallest error is kept."""
     lams, floors = [], []
     for d in degrees:
         spectrum = disc.eigenvalues(m, parity, d)
@@ -241,15 +242,33 @@ def _sector(disc, m, parity, degrees, count):
         floors.append(64 * np.finfo(float).eps * abs(spectrum[-1]))
     k = min(len(v) for v in lams)
     lams = [v[:k] for v in lams]
-    changes = [np.abs(b - a) for a, b in zip(lams, lams[1:])]
     best = None
     for j in range(1, len(lams)):
-        err = np.maximum(changes[j - 1], changes[j] if j < len(changes) else
-                         2 * changes[j - 1]) + floors[j]
+        below = np.abs(lams[j] - lams[j - 1])
+        if j == len(lams) - 1:
+            err = 2 * below
+        else:
+            above = np.max([np.maximum(np.abs(lams[i] - lams[j]) - floors[i], 0)
+                            for i in range(j + 1, len(lams))], axis=0)
+            err = np.maximum(below, above)
+        err = err + floors[j]
         size = float(np.max(err / np.maximum(1.0, np.abs(lams[j]))))
         if best is None or size < best[0]:
             best = (size, lams[j], err, degrees[j])
     return best[1], best[2], best[3]
+
+
+def thinnest_neck(disc) -> float | None:
+    """The smallest interior local minimum of r on the quadrature nodes (a neck), or
+    None."""
+    r = disc.r
+    inner = [r[i] for i in range(1, len(r) - 1) if r[i] < r[i - 1] and r[i] <= r[i + 1]]
+    return min(inner) if inner else None
+
+
+# A neck narrower than this may hold a mode one Legendre series of the default degrees
+# does not resolve (fixed area c_s = 3, r0 = 1.17: radius 0.07 needs degree >= 128)
+THIN_NECK = 0.1
 
 
 def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
@@ -271,6 +290,10 @@ def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
     degrees = [d for d in DEGREES if d < max_degree] + [max_degree]
     disc = Discretisation(base, 2 * max_degree + 16)
     sectors, total, undecided, notes, used = [], 0, 0, [], 0
+    neck = thinnest_neck(disc)
+    if neck is not None and neck < THIN_NECK:
+        notes.append(f"a neck of radius {neck:.3g} on the meridian: a mode localised there "
+                     f"may need more than max_degree = {max_degree} (raise it and compare)")
     for m in range(m_max + 1):
         for parity in PARITIES:
             lam, err, d = _sector(disc, m, parity, degrees, count)

@@ -51,7 +51,8 @@ def _negative(s) -> list:
 def branch_spectra(data: dict, *, m_max: int = 1, every: int = 4, max_degree: int = 64,
                    progress=None) -> dict:
     """The index at every ``every``-th point of each traced run of ``data`` (and its last),
-    and the pieces of constant index: JSON-ready."""
+    and the pieces of constant index: JSON-ready.  A mark's ``i`` is the point's place in
+    its run's ``points``."""
     say = progress or (lambda text: None)
     constraint, cs = data["constraint"], data["cs"]
     runs = []
@@ -64,10 +65,11 @@ def branch_spectra(data: dict, *, m_max: int = 1, every: int = 4, max_degree: in
             p = pts[i]
             shape = point_shape(constraint, cs, p)
             if shape is None:
-                marks.append({"r0": p["r0"], "index": None, "why": "re-solve failed"})
+                marks.append({"i": i, "r0": p["r0"], "index": None, "why": "re-solve failed"})
                 continue
             s = st.stability(shape, m_max, max_degree=max_degree, count=1)
-            marks.append({"r0": p["r0"], "index": s.index if s.stable is not None else None,
+            marks.append({"i": i, "r0": p["r0"],
+                          "index": s.index if s.stable is not None else None,
                           "negative": _negative(s),
                           "why": "; ".join(s.notes) if s.stable is None else ""})
             say(f"{label}: r0 = {p['r0']:.6g}, index {s.index}")

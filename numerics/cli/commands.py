@@ -249,12 +249,17 @@ def _cmd_branches(ns) -> int:
         # the families continue the closing necks; they need the traced points
         data["limit_families"] = branches.limit_families(
             data, dps=None if ns.no_refine else ns.dps)
+        if ns.plot:
+            drawing.pyplot()  # before the work: an ImportError names the extra
         if ns.stability:
             from ..branches.spectra import branch_spectra
 
             data["stability"] = branch_spectra(
                 data, every=ns.every, progress=(lambda m: say(m)) if say else None)
-        if not ns.points:  # the points were needed by the stability marks
+        if ns.plot:
+            drawing.draw_branch_diagram(data, ns.plot)
+            sys.stderr.write(f"wrote {ns.plot}\n")
+        if not ns.points:  # the points were needed by the stability marks and the plot
             for b in data["branches"]:
                 b.pop("points", None)
         if r0s:
@@ -263,6 +268,9 @@ def _cmd_branches(ns) -> int:
                 progress=(lambda m: say(m)) if say else None)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("branches"))
+        return 2
+    except ImportError as exc:
+        sys.stderr.write(f"ringvesicle branches: error: argument --plot: {exc}\n")
         return 2
     except OSError as exc:
         sys.stderr.write(f"ringvesicle branches: error: argument --cache: {exc}\n")

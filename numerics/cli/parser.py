@@ -205,6 +205,10 @@ def _add_branches(sub) -> None:
                     "~0.5 s a point)")
     sr.add_argument("--every", type=count, default=4,
                     help="with --stability: every how many traced points (default 4)")
+    sr.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
+                    help="also draw the branch diagram (h_B against r0, folds marked; with "
+                    "--stability stable pieces solid, unstable dashed) into FILE (needs "
+                    "matplotlib)")
     _progress_arguments(sr)
 
 
