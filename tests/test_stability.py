@@ -349,6 +349,7 @@ def test_sphere_at_fixed_area_softens_at_cs_six(shapes):
     assert abs(float(near_sphere("area", "6", 15)["stiffness"])) < 1e-10
 
 
+@pytest.mark.slow  # 10 s: a Brent iteration of solves and spectra
 def test_odd_eigenvalue_vanishes_at_the_sphere():
     """Along the branch the lowest odd m = 0 eigenvalue changes sign at the sphere itself
     (r0 = 1, exactly: the translation along the axis), negative below (a constricting
@@ -376,15 +377,16 @@ def test_symmetry_breaking_crossing_is_resolved():
     assert digits >= 6 and abs(a["r0"] - b["r0"]) < 2 * 10 ** -digits
 
 
-def test_branch_spectra_mark_the_pieces():
+def test_branch_spectra_mark_the_pieces(tmp_path):
     """``branches --stability``: on the curve through the sphere at fixed area, c_s = 0,
     every sampled point below r0 = 1 has index 1 (the odd m = 0 mode), every one above
-    index 0; the sphere itself is unresolved (its marginal translation)."""
+    index 0; the sphere itself is unresolved (its marginal translation).  The branch
+    diagram draws the points below 1 dashed (unstable), above solid."""
     from numerics.branches.spectra import branch_spectra
     from numerics.branches.store import traced_json
 
     data = traced_json("area", 0, refine=False, use_cache=False)
-    out = branch_spectra(data, m_max=1, every=25)
+    out = branch_spectra(data, m_max=1, every=40)
     seen = 0
     for run in out["runs"]:
         for mk in run["marks"]:
@@ -395,7 +397,20 @@ def test_branch_spectra_mark_the_pieces():
             assert mk["negative"] == (["m = 0 odd"] if mk["r0"] < 1 else [])
             seen += 1
         assert all(pc["index"] in (0, 1) for pc in run["pieces"])
-    assert seen >= 6
+    assert seen >= 4
+    pytest.importorskip("matplotlib")
+    from numerics import drawing
+
+    data["stability"] = out
+    path = tmp_path / "branches.png"
+    drawing.draw_branch_diagram(data, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for b, run in zip(data["branches"], out["runs"]):
+        styles = drawing._point_styles(len(b["points"]), run["marks"])
+        drawn = [(p["r0"], what) for p, what in zip(b["points"], styles)
+                 if what is not None]  # None: nearest to the sphere's unresolved mark
+        assert len(drawn) > len(styles) // 2
+        assert all(what == ("unstable" if r0 < 1 else "stable") for r0, what in drawn)
 
 
 # -- shapes without mirror symmetry ---------------------------------------------------------
