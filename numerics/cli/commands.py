@@ -92,7 +92,48 @@ def write_profile_csv(shape, path, samples: int) -> None:
     cache.atomic_write(path, buf.getvalue())
 
 
+def _scale(ns, command):
+    """(Scale or None, exit status or None): the physical scale of --kappa/--radius."""
+    from ..support import units
+
+    if ns.kappa is None and ns.radius is None:
+        if ns.temperature is not None:
+            sys.stderr.write(f"ringvesicle {command}: error: argument --temperature: needs "
+                             "--kappa and --radius\n")
+            return None, EXIT_BAD_INPUT
+        return None, None
+    for name, value in (("--kappa", ns.kappa), ("--radius", ns.radius)):
+        if value is None:
+            sys.stderr.write(f"ringvesicle {command}: error: argument {name}: needed with "
+                             f"{'--radius' if name == '--kappa' else '--kappa'}\n")
+            return None, EXIT_BAD_INPUT
+    try:
+        t = units.parse_temperature(ns.temperature) if ns.temperature is not None else \
+            units.ROOM_TEMPERATURE
+    except units.UnitError as exc:
+        sys.stderr.write(f"ringvesicle {command}: error: argument --temperature: {exc}\n")
+        return None, EXIT_BAD_INPUT
+    for name, parse, value in (("--kappa", lambda v: units.parse_energy(v, t), ns.kappa),
+                               ("--radius", units.parse_length, ns.radius)):
+        try:
+            parse(value)
+        except units.UnitError as exc:
+            sys.stderr.write(f"ringvesicle {command}: error: argument {name}: {exc}\n")
+            return None, EXIT_BAD_INPUT
+    return units.Scale(units.parse_energy(ns.kappa, t), units.parse_length(ns.radius), t), None
+
+
+def render_physical(phys: dict) -> str:
+    from ..support.units import UNITS
+
+    return "physical units: " + ", ".join(
+        f"{UNITS[k][0]} {v:.6g} {UNITS[k][1]}" for k, v in phys.items())
+
+
 def _cmd_solve(ns) -> int:
+    scale, bad = _scale(ns, "solve")
+    if bad is not None:
+        return bad
     if ns.samples < 2 or ns.samples > 100000:
         sys.stderr.write("ringvesicle solve: error: argument --samples: expected an integer "
                          f"in [2, 100000], got {ns.samples}\n")
@@ -111,7 +152,13 @@ def _cmd_solve(ns) -> int:
         sys.stderr.write(exc.cli_line("solve"))
         return EXIT_BAD_INPUT
     data = shape.to_dict()
+    if scale is not None and shape.profile is not None:
+        # 4 significant digits (the material constants have no more); the temperature as given
+        data["physical"] = {k: v if k == "temperature_K" else float(f"{v:.4g}")
+                            for k, v in scale.convert(shape).items()}
     print(json.dumps(data, indent=1) if ns.json else render_shape_text(data))
+    if not ns.json and "physical" in data:
+        print(render_physical(data["physical"]))
     if shape.profile is not None:  # converged (also when short of digits: it says so)
         if ns.profile:
             write_profile_csv(shape, ns.profile, ns.samples)

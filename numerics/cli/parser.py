@@ -35,6 +35,22 @@ QUANTITIES_HELP = "what is printed (lengths in units of R_S, energies in k_B):\n
     "\n  notes                 what a reader must know (e.g. past self-contact)")
 
 
+def _unit_arguments(parser) -> None:
+    """--kappa, --radius, --temperature: the physical values beside the reduced ones."""
+    g = parser.add_argument_group(
+        "physical units (optional; the reduced output is unchanged)",
+        "with --kappa and --radius the result also gives the ring's force in pN, the "
+        "tension in mN/m, the pressure in Pa, the bending energy in k_B T and the ring "
+        "radius in um (numerics/support/units.py)")
+    g.add_argument("--kappa", metavar="ENERGY",
+                   help="bending rigidity, e.g. 20kT (k_B T at --temperature), 8e-20J, 80pNnm")
+    g.add_argument("--radius", metavar="LENGTH",
+                   help="R_S, the radius of the sphere of the vesicle's area (fixed area) or "
+                   "volume (fixed volume), e.g. 10um, 500nm")
+    g.add_argument("--temperature", metavar="T", default=None,
+                   help="temperature for kT, e.g. 310K or 37C (default 298.15K)")
+
+
 def _progress_arguments(parser) -> None:
     g = parser.add_mutually_exclusive_group()
     g.add_argument("--progress", action="store_true",
@@ -93,6 +109,7 @@ def _add_solve(sub) -> None:
                     "k, energy_density at --samples points (double precision)")
     sp.add_argument("--samples", type=integer, default=400,
                     help="points of --plot and --profile along the meridian (default 400)")
+    _unit_arguments(sp)
     _progress_arguments(sp)
 
 
