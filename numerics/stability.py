@@ -11,10 +11,11 @@ sectors; on the half meridian they differ only at the ring:
   slides through it); even modes also psi'(0) = 0 (no kink at the ring);
 * the pole (regularity of psi(ell) cos(m phi)): m = 0 psi'(ell_p) = 0; m = 1
   psi(ell_p) = 0; m >= 2 psi = psi' = 0;
-* the global constraint (fixed area or volume) at first order: int dA psi = 0 or
-  int dV psi = 0 for the even m = 0 modes (odd ones keep it by symmetry: the halves
-  exchange membrane and volume through the ring); at second order it is in L's
-  multiplier term, so Q is the Hessian of L on the constraint's tangent space.
+* the global constraint (fixed area or volume) at first order: int k psi dA = 0 or
+  int psi dA = 0 for the even m = 0 modes (odd ones keep it by antisymmetry; no
+  constraint on each half: the halves exchange membrane and volume through the ring);
+  at second order it is in L's multiplier term, so Q is the Hessian of L on the
+  constraint's tangent space.
 
 Discretisation: psi a Legendre series of degree ``degree`` in ell (the endpoints
 cluster the resolution at the ring and the pole, where the disc's rim and the neck's

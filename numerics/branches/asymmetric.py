@@ -16,9 +16,12 @@ is shared and the constraint is on the sum of the halves.
 Unknowns: [P0, lam, Q_mean, c_p up, ell_p up, c_p down, ell_p down, r0] + the nodes of
 each half, with the amplitude a = (Q0 up - Q0 down)/2 held: at a pitchfork r0 is not a
 good parameter (r0 - r0* ~ a^2), a is.  Residual: the matching of both halves and the
-constraint; the Hamiltonian at the ring, H(r0, pi/2, P0, lam) (free of P_R), is shared,
-so one matching condition of the lower half is implied by the others and is left out
-(it is reported: ``dropped_residual``).
+constraint.  One matching condition of the lower half is implied by the others and is
+left out (it is reported: ``dropped_residual``): H is conserved along each half, at the
+ring H(r0, pi/2, P0, lam) does not contain P_R and is shared, and it vanishes (the
+upper half's matching implies it); at the lower half's last node H is linear in P_R
+with coefficient cos(Theta), nonzero near the pole (Theta ~ pi), so the P_R match
+there follows from the other three.
 """
 
 from __future__ import annotations
