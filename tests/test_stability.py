@@ -453,8 +453,8 @@ def test_asymmetric_branch_leaves_where_the_odd_eigenvalue_vanishes():
 def test_odd_eigenvalue_vanishes_where_the_force_does():
     """Fixed area, c_s = 2: the ring's force vanishes on the branch near r0 = 0.4432 (a
     free shape that passes through the ring), and there the odd m = 0 eigenvalue
-    vanishes too -- its zero mode tilts the tangent at the ring (the free shape slides
-    through it), so the two-half system with the tangent axial has no bifurcation there
+    vanishes too, with the odd m = 1 one (the tilts) -- its zero mode tilts the tangent
+    at the ring (the free shape slides through it), so the two-half system with the tangent axial has no bifurcation there
     (its antisymmetric Jacobian is regular), unlike at a pitchfork."""
     from scipy.optimize import brentq
 
@@ -475,3 +475,7 @@ def test_odd_eigenvalue_vanishes_where_the_force_does():
 
     br = asymmetric_branch("area", 2, r_f, [1e-3])
     assert br["singular_value_ratio"] > 1e-3 and br["rows"] == []
+    # the tilts (odd m = 1) are zero modes with the translation where the force vanishes
+    shape = rv.solve("area", 2, repr(r_f), dps=20, check_digits=False)
+    tilt = st.stability(shape, 1, count=1).sector(1, "odd")
+    assert abs(tilt.eigenvalues[0]) < 3 * tilt.errors[0] and tilt.errors[0] < 1e-5
