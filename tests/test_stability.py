@@ -454,8 +454,9 @@ def test_odd_eigenvalue_vanishes_where_the_force_does():
     """Fixed area, c_s = 2: the ring's force vanishes on the branch near r0 = 0.4432 (a
     free shape that passes through the ring), and there the odd m = 0 eigenvalue
     vanishes too, with the odd m = 1 one (the tilts) -- its zero mode tilts the tangent
-    at the ring (the free shape slides through it), so the two-half system with the tangent axial has no bifurcation there
-    (its antisymmetric Jacobian is regular), unlike at a pitchfork."""
+    at the ring (the free shape slides through it), so the two-half system with the
+    tangent axial has no bifurcation there (its antisymmetric Jacobian is regular),
+    unlike at a pitchfork."""
     from scipy.optimize import brentq
 
     from numerics.tools.stability_scan import _lowest
