@@ -12,7 +12,9 @@ piece.
 
 from __future__ import annotations
 
+from .. import backends as bk
 from .. import newton as nt
+from .. import shooting as sh
 from .. import solver as sv
 from .. import stability as st
 from ..profile import Profile
@@ -36,7 +38,15 @@ def point_shape(constraint, cs, point: dict, dps: int = SOLVE_DPS):
     wp = dps + sv.guard_digits(constraint, point["r0"])
     ctx, system = sv.mp_system(constraint, cs, repr(point["r0"]), point["x"],
                                point["nodes"], wp)
-    out = nt.newton(system, point["x"], dps, None, max_iter=30)
+    # the double-precision Jacobian for the chord steps (a working-precision one by
+    # differences would cost a residual per unknown)
+    fsys = sh.ShootingSystem(bk.FloatBackend(), constraint, float(system.params.cs),
+                             point["r0"], sh.Layout(tuple(point["nodes"]), point["s0"]))
+    try:
+        J0 = fsys.jacobian(point["x"], fsys.evaluate(point["x"]))
+    except (ArithmeticError, ValueError):
+        J0 = None
+    out = nt.newton(system, point["x"], dps, J0, max_iter=30)
     if not out.converged:
         return None
     q = sv.shape_quantities(ctx, system, out.x, out.evaluation)
