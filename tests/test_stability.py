@@ -480,3 +480,19 @@ def test_odd_eigenvalue_vanishes_where_the_force_does():
     shape = rv.solve("area", 2, repr(r_f), dps=20, check_digits=False)
     tilt = st.stability(shape, 1, count=1).sector(1, "odd")
     assert abs(tilt.eigenvalues[0]) < 3 * tilt.errors[0] and tilt.errors[0] < 1e-5
+
+
+def test_eigenvalues_converge_exponentially_with_the_degree(shapes):
+    """The rate the method promises: on an analytic shape (fixed area, c_s = 0, r0 = 0.5)
+    the Legendre-Galerkin eigenvalues converge exponentially -- the error against degree
+    40 falls by a factor > e^0.8 per degree over 6..16 (fitted; measured ~e^1.1, five
+    decades in ten degrees), where an algebraic rate would flatten."""
+    s = shapes["neck"]
+    disc = st.Discretisation(st.BaseShape(s.profile, s.mu, s.p, s.constraint), 160)
+    degrees = np.arange(6, 17, 2)
+    for m, parity in ((0, "odd"), (0, "even"), (1, "odd"), (2, "even")):
+        ref = disc.eigenvalues(m, parity, 40)[0]
+        err = [abs(disc.eigenvalues(m, parity, int(d))[0] - ref) for d in degrees]
+        slope = np.polyfit(degrees, np.log(err), 1)[0]
+        assert slope < -0.8, (m, parity, slope)
+        assert err[-1] < 1e-6 * abs(ref)

@@ -219,7 +219,7 @@ def _add_branches(sub) -> None:
                     help="also the index of the shapes (negative eigenvalues of the second "
                     "variation, m = 0, 1; docs/stability.md) at every --every-th traced point, "
                     "and the pieces of constant index (each point re-solved at 20 digits: "
-                    "~0.5 s a point)")
+                    "~0.8 s a point)")
     sr.add_argument("--every", type=count, default=4,
                     help="with --stability: every how many traced points (default 4)")
     sr.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
