@@ -145,20 +145,57 @@ def _legendre_values(x, degree, scale):
 
 class Discretisation:
     """Quadrature nodes on [0, ell_p] and the base shape there, shared by every sector
-    and degree (the profile is evaluated once)."""
+    and degree (the profile is evaluated once).
 
-    def __init__(self, base: BaseShape, n_quad: int):
+    ``breaks``: interior arclengths that split the meridian into elements, each with its
+    own Legendre series of the degree asked and its own Gauss nodes, joined with psi and
+    psi' continuous (the form needs psi in H^2): a neck much thinner than the vesicle
+    gets an element of its own.  Without breaks, one series over [0, ell_p]."""
+
+    def __init__(self, base: BaseShape, n_quad: int, breaks=()):
         self.base = base
         ctx = base.ctx
         x, wq = leg.leggauss(n_quad)
-        self.x, self.wq = x, wq
-        half = base.ell_p / 2
-        # nodes at the working precision (x from doubles is exact as a double)
-        self.ells = [half * (1 + ctx.mpf(float(v))) for v in x]
         self.ell_p = float(base.ell_p)
-        self.scale = 2 / self.ell_p
-        self.weights = wq * self.ell_p / 2
+        ends = [ctx.zero] + [ctx.mpf(v) for v in breaks] + [base.ell_p]
+        self.elements = []  # (x nodes, d x / d ell, slice of the global nodes)
+        ells, weights = [], []
+        for lo, hi in zip(ends, ends[1:]):
+            half = (hi - lo) / 2
+            # nodes at the working precision (x from doubles is exact as a double)
+            ells += [lo + half * (1 + ctx.mpf(float(v))) for v in x]
+            weights.append(wq * float(half))
+            k = len(self.elements)
+            self.elements.append((x, 1 / float(half), slice(k * n_quad, (k + 1) * n_quad)))
+        self.ells = ells
+        self.breaks = tuple(float(v) for v in breaks)
+        # one element: the attributes as they always were
+        self.x, self.wq = x, wq
+        self.scale = self.elements[0][1]
+        self.weights = np.concatenate(weights)
         self.r, self.Theta, self.t1, self.t2 = base.at(self.ells)
+
+    def values(self, degree):
+        """[V0, V1, V2]: psi, psi', psi'' of every basis function (P_0..P_degree on each
+        element, element after element) at every node; block diagonal."""
+        if len(self.elements) == 1:
+            return _legendre_values(self.x, degree, self.scale)
+        n, nb = len(self.weights), degree + 1
+        out = [np.zeros((n, nb * len(self.elements))) for _ in range(3)]
+        for k, (x, scale, sl) in enumerate(self.elements):
+            for V, Ve in zip(out, _legendre_values(x, degree, scale)):
+                V[sl, k * nb:(k + 1) * nb] = Ve
+        return out
+
+    def _end_row(self, degree, element, x, order):
+        """The row of psi^(order) at x = -1 or 1 of ``element`` in the global basis."""
+        eye = np.eye(degree + 1)
+        nb = degree + 1
+        scale = self.elements[element][1]
+        row = np.zeros(nb * len(self.elements))
+        row[element * nb:(element + 1) * nb] = leg.legval(
+            x, leg.legder(eye, order) if order else eye) * scale**order
+        return row
 
     def _args(self, m):
         b = self.base
@@ -177,7 +214,7 @@ class Discretisation:
         meridian (the factor of the phi average and of the two halves is common to
         both).  Q = r (delta k)^2 / 2 + R: delta k is formed on the constrained basis
         (where the pole's 1/r^2 terms cancel) before it is squared."""
-        V = [Vi @ Z for Vi in _legendre_values(self.x, degree, self.scale)]
+        V = [Vi @ Z for Vi in self.values(degree)]
         w = self.weights
         dk = sum(self._column(d)[:, None] * Vi
                  for d, Vi in zip(sg.curvature_change_coefficients(*self._args(m)), V))
@@ -192,24 +229,28 @@ class Discretisation:
         return 2 * K, M
 
     def constraints(self, m, parity, degree):
-        """Rows B with B a = 0: the ring, the pole's regularity and (even m = 0) the
-        first-order area or volume constraint."""
-        eye = np.eye(degree + 1)
-        val = lambda x, k: leg.legval(x, leg.legder(eye, k) if k else eye) * self.scale**k  # noqa: E731
-        rows = [val(-1.0, 0)]  # psi(0) = 0
+        """Rows B with B a = 0: the ring, the pole's regularity, the joins of the
+        elements and (even m = 0) the first-order area or volume constraint."""
+        last = len(self.elements) - 1
+        ring = lambda k: self._end_row(degree, 0, -1.0, k)  # noqa: E731
+        pole = lambda k: self._end_row(degree, last, 1.0, k)  # noqa: E731
+        rows = [ring(0)]  # psi(0) = 0
         if parity == "even":
-            rows.append(val(-1.0, 1))  # psi'(0) = 0
+            rows.append(ring(1))  # psi'(0) = 0
         if m == 0:
-            rows.append(val(1.0, 1))
+            rows.append(pole(1))
         elif m == 1:
-            rows.append(val(1.0, 0))
+            rows.append(pole(0))
         else:
-            rows += [val(1.0, 0), val(1.0, 1)]
+            rows += [pole(0), pole(1)]
+        for e in range(last):  # psi and psi' continuous where two elements meet
+            for k in (0, 1):
+                rows.append(self._end_row(degree, e, 1.0, k) -
+                            self._end_row(degree, e + 1, -1.0, k))
         if m == 0 and parity == "even":
             dA, dV = sg.constraint_coefficients(*self._args(0))
             g = self._column(dA if self.base.constraint == "area" else dV)
-            V0 = leg.legval(self.x, eye).T
-            rows.append(V0.T @ (self.weights * g))
+            rows.append(self.values(degree)[0].T @ (self.weights * g))
         return np.array(rows)
 
     def eigenvalues(self, m, parity, degree):
@@ -259,17 +300,23 @@ def _sector(disc, m, parity, degrees, count):
     return best[1], best[2], best[3]
 
 
-def thinnest_neck(disc) -> float | None:
-    """The smallest interior local minimum of r on the quadrature nodes (a neck), or
-    None."""
+def thinnest_neck(disc):
+    """(radius, arclength) of the smallest interior local minimum of r on the quadrature
+    nodes (a neck), or None."""
     r = disc.r
-    inner = [r[i] for i in range(1, len(r) - 1) if r[i] < r[i - 1] and r[i] <= r[i + 1]]
-    return min(inner) if inner else None
+    inner = [i for i in range(1, len(r) - 1) if r[i] < r[i - 1] and r[i] <= r[i + 1]]
+    if not inner:
+        return None
+    i = min(inner, key=lambda k: r[k])
+    return float(r[i]), disc.ells[i]
 
 
-# A neck narrower than this may hold a mode one Legendre series of the default degrees
-# does not resolve (fixed area c_s = 3, r0 = 1.17: radius 0.07 needs degree >= 128)
+# A neck narrower than this gets an element of its own, ell_neck +- NECK_WIDTHS radii: one
+# Legendre series over the meridian misses a mode localised there (fixed area c_s = 3,
+# r0 = 1.17, radius 0.07: the negative eigenvalues appear at degree 128 with one series,
+# at 32 with the split)
 THIN_NECK = 0.1
+NECK_WIDTHS = 3
 
 
 def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
@@ -289,12 +336,19 @@ def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
         raise pb.InputError("shape", "a converged Shape from solve", shape)
     base = BaseShape(shape.profile, shape.mu, shape.p, shape.constraint)
     degrees = [d for d in DEGREES if d < max_degree] + [max_degree]
-    disc = Discretisation(base, 2 * max_degree + 16)
+    n_quad = 2 * max_degree + 16
+    disc = Discretisation(base, n_quad)
     sectors, total, undecided, notes, used = [], 0, 0, [], 0
     neck = thinnest_neck(disc)
-    if neck is not None and neck < THIN_NECK:
-        notes.append(f"a neck of radius {neck:.3g} on the meridian: a mode localised there "
-                     f"may need more than max_degree = {max_degree} (raise it and compare)")
+    if neck is not None and neck[0] < THIN_NECK:
+        rho, at = neck
+        ell_p = float(base.ell_p)
+        lo, hi = max(float(at) - NECK_WIDTHS * rho, 0.02 * ell_p), min(
+            float(at) + NECK_WIDTHS * rho, 0.98 * ell_p)
+        disc = Discretisation(base, n_quad, breaks=(lo, hi))
+        notes.append(f"a neck of radius {rho:.3g} at ell = {float(at):.4g}: the meridian "
+                     f"is split there ([{lo:.4g}, {hi:.4g}] an element of its own); necks "
+                     "much thinner lose digits to roundoff (the errors say how many)")
     for m in range(m_max + 1):
         for parity in PARITIES:
             lam, err, d = _sector(disc, m, parity, degrees, count)

@@ -496,3 +496,32 @@ def test_eigenvalues_converge_exponentially_with_the_degree(shapes):
         slope = np.polyfit(degrees, np.log(err), 1)[0]
         assert slope < -0.8, (m, parity, slope)
         assert err[-1] < 1e-6 * abs(ref)
+
+
+@pytest.mark.slow  # 15 s: a continuation run and spectra at degree 192
+def test_a_thin_neck_gets_an_element_of_its_own():
+    """Fixed area, c_s = 3, on the sphere's curve just before its maximum of r0 (neck
+    radius ~0.07): with the meridian split at the neck, degrees <= 64 give the lowest
+    even and odd m = 0 eigenvalues that one Legendre series reaches only at degree 192
+    (-23.3 and -263.6), within the errors claimed; one series capped at 64 does not."""
+    from numerics.branches import trace
+    from numerics.branches.spectra import point_shape
+
+    run = trace.trace_run("area", 3.0, -1)
+    r = [p.r0 for p in run.points]
+    i = max(range(1, len(r) - 1), key=lambda k: r[k] if r[k] > 1.1 else 0)  # the fold
+    p = run.points[i - 1]
+    shape = point_shape("area", 3, {"r0": p.r0, "x": p.x, "nodes": list(p.layout.nodes),
+                                    "s0": p.layout.s0})
+    split = st.stability(shape, 0, max_degree=64, count=1)
+    assert any("split" in n for n in split.notes)
+    base = st.BaseShape(shape.profile, shape.mu, shape.p, "area")
+    one = st.Discretisation(base, 2 * 192 + 16)
+    for parity in ("even", "odd"):
+        lam, err, _d = st._sector(one, 0, parity, [96, 128, 192], 1)
+        sec = split.sector(0, parity)
+        assert lam[0] < 0 and sec.eigenvalues[0] < 0
+        assert abs(sec.eigenvalues[0] - lam[0]) < sec.errors[0] + err[0]
+    capped = st.Discretisation(base, 2 * 64 + 16)
+    lam, err, _d = st._sector(capped, 0, "even", [12, 16, 24, 32, 48, 64], 1)
+    assert not lam[0] < -err[0]  # one series at <= 64 does not see the negative mode
