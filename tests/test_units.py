@@ -81,3 +81,26 @@ def test_solve_command_line_units(capsys):
         assert main(args + extra) == 2
         err = capsys.readouterr().err
         assert word in err and len(err.strip().splitlines()) == 1
+
+
+def test_sweep_command_line_units(capsys, tmp_path):
+    """sweep --kappa --radius: every converged row gets the physical values (also for an
+    r0 given as an expression), the CSV a column each; the cache keeps reduced rows."""
+    from numerics.cli import main
+
+    args = ["sweep", "--constraint", "volume", "--cs", "0", "--r0", "1,1.2", "--dps", "15",
+            "--no-check", "--quiet", "--cache", str(tmp_path / "c"), "--kappa", "10kT",
+            "--radius", "2um"]
+    assert main(args) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    for row in rows:
+        want = u.Scale.parse("10kT", "2um").convert(
+            {k: float(row[k]) for k in ("r0", "force", "mu", "p", "energy")})
+        for k, v in row["physical"].items():
+            assert v == pytest.approx(want[k], rel=1e-3)
+    assert rows[0]["physical"]["energy_kT"] == pytest.approx(8 * math.pi * 10, rel=1e-3)
+    assert main(args + ["--out", str(tmp_path / "s.csv")]) == 0
+    head = (tmp_path / "s.csv").read_text().splitlines()[0].split(",")
+    assert "physical_pressure_Pa" in head and "force" in head
+    for cached in (tmp_path / "c").rglob("*.json"):
+        assert "physical" not in cached.read_text()

@@ -222,6 +222,10 @@ def _cmd_asymptotic(ns) -> int:
 def _cmd_sweep(ns) -> int:
     from ..tools import sweep as sw  # lazy: see the module docstring
 
+    scale, bad = _scale(ns, "sweep")
+    if bad is not None:
+        return bad
+
     out = pathlib.Path(ns.out) if ns.out else None
     fmt = "json" if (out is None or out.suffix.lower() == ".json") else "csv"
     if out is not None and out.suffix.lower() not in (".csv", ".json"):
@@ -257,6 +261,15 @@ def _cmd_sweep(ns) -> int:
                         scheduler=ns.scheduler)
     except (InputError, ParallelError) as exc:
         return _bad_input("sweep", exc)
+    if scale is not None:  # beside the reduced values, never in the cache
+        from asymptotics.inputs import exact_real
+
+        for row in rows:
+            if row["converged"]:
+                values = {k: float(row[k]) for k in ("force", "mu", "p", "energy")}
+                values["r0"] = float(exact_real("r0", row["r0"]))
+                row["physical"] = {k: v if k == "temperature_K" else float(f"{v:.4g}")
+                                   for k, v in scale.convert(values).items()}
     text = sw.render(rows, fmt)
     if out is None:
         sys.stdout.write(text)

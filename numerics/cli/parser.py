@@ -178,6 +178,7 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--scheduler", metavar="ADDRESS",
                     help="solve the points on an existing Dask cluster (tcp://host:8786); "
                     "--cache must be visible to every worker")
+    _unit_arguments(sw)
 
 
 def _add_branches(sub) -> None:

@@ -212,13 +212,24 @@ def csv_row(row: dict) -> dict:
 
 
 def render(rows, fmt: str) -> str:
+    """JSON ({"rows": [...]}) or CSV (CSV_COLUMNS; with physical values -- rows with a
+    "physical" mapping, ``ringvesicle sweep --kappa --radius`` -- also a column
+    ``physical_<key>`` each)."""
     if fmt == "json":
         return json.dumps({"rows": rows}, indent=1) + "\n"
+    phys = []
+    for r in rows:
+        for k in r.get("physical") or {}:
+            if k not in phys:
+                phys.append(k)
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(CSV_COLUMNS), lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=list(CSV_COLUMNS) + [f"physical_{k}" for k in phys],
+                       lineterminator="\n")
     w.writeheader()
     for r in rows:
-        w.writerow(csv_row(r))
+        out = csv_row(r)
+        out.update({f"physical_{k}": (r.get("physical") or {}).get(k, "") for k in phys})
+        w.writerow(out)
     return buf.getvalue()
 
 
