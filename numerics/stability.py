@@ -338,7 +338,10 @@ def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
     degrees = [d for d in DEGREES if d < max_degree] + [max_degree]
     n_quad = 2 * max_degree + 16
     disc = Discretisation(base, n_quad)
-    sectors, total, undecided, notes, used = [], 0, 0, [], 0
+    sectors, total, undecided, used = [], 0, 0, 0
+    # what the shape's reader must know stays with its spectrum (e.g. past self-contact
+    # the profile self-intersects: a spectrum of an unphysical shape)
+    notes = [f"the shape: {n}" for n in getattr(shape, "notes", ()) or ()]
     neck = thinnest_neck(disc)
     if neck is not None and neck[0] < THIN_NECK:
         rho, at = neck
