@@ -6,7 +6,7 @@ import argparse  # noqa: F401  (OneLineParser is an argparse parser)
 import pathlib
 import sys
 
-from numerics.support.arguments import OneLineParser, output_dir
+from numerics.support.arguments import OneLineParser, output_dir, output_file
 
 
 def _dir(text: str) -> pathlib.Path:
@@ -47,3 +47,18 @@ def main_writing(description: str, filename: str, render, argv=None) -> int:
     out = parse_out(description, argv)
     write(out / filename, render())
     return 0
+
+
+def module_parser(description: str, default_out) -> OneLineParser:
+    """The parser of a script that generates a module: ``--out`` (default: the
+    package's own file)."""
+    ap = OneLineParser(description=description)
+    ap.add_argument("--out", type=output_file(".py"), default=str(default_out),
+                    help="the module to write (default: the package's own)")
+    return ap
+
+
+def write_module(path, text: str, what: str = "") -> None:
+    """Write a generated module and say so (``what``: appended to the line)."""
+    pathlib.Path(path).write_text(text)
+    print(f"wrote {path}{what}")

@@ -17,7 +17,7 @@ import sympy as sp
 
 from asymptotics import codegen
 from asymptotics import shape_equations as se
-from numerics.support.arguments import OneLineParser, output_file
+from derivations._out import module_parser, write_module
 
 DEFAULT_OUT = pathlib.Path(__file__).resolve().parents[1] / "numerics" / "_generated_shape.py"
 DEFAULT_POLE_ORDER = 12
@@ -84,14 +84,10 @@ def render(pole_order: int = DEFAULT_POLE_ORDER) -> str:
 
 
 def main(argv=None) -> int:
-    ap = OneLineParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=output_file(".py"), default=str(DEFAULT_OUT),
-                    help="the module to write (default: the package's own)")
+    ap = module_parser(__doc__.splitlines()[0], DEFAULT_OUT)
     ap.add_argument("--pole-order", type=int, default=DEFAULT_POLE_ORDER)
     ns = ap.parse_args(argv)
-    text = render(ns.pole_order)
-    pathlib.Path(ns.out).write_text(text)
-    print(f"wrote {ns.out} (pole series to order {ns.pole_order})")
+    write_module(ns.out, render(ns.pole_order), f" (pole series to order {ns.pole_order})")
     return 0
 
 

@@ -18,7 +18,7 @@ import sympy as sp
 
 from asymptotics import codegen
 from asymptotics import second_variation as sv
-from numerics.support.arguments import OneLineParser, output_file
+from derivations._out import module_parser, write_module
 
 DEFAULT_OUT = (pathlib.Path(__file__).resolve().parents[1] / "numerics" /
                "_generated_stability.py")
@@ -75,12 +75,8 @@ def render() -> str:
 
 
 def main(argv=None) -> int:
-    ap = OneLineParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--out", type=output_file(".py"), default=str(DEFAULT_OUT),
-                    help="the module to write (default: the package's own)")
-    ns = ap.parse_args(argv)
-    pathlib.Path(ns.out).write_text(render())
-    print(f"wrote {ns.out}")
+    ns = module_parser(__doc__.splitlines()[0], DEFAULT_OUT).parse_args(argv)
+    write_module(ns.out, render())
     return 0
 
 
