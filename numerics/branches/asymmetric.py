@@ -150,7 +150,10 @@ def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
     """The branch of two-half shapes leaving the symmetric curve at r0_star (a zero of the
     odd m = 0 eigenvalue, e.g. from ``tools.stability_scan.sector_scan``), at the
     amplitudes a = (Q0 up - Q0 down)/2 given (increasing from near 0); each solved from
-    the last, in double precision (MINPACK's hybrid method, forward-difference Jacobian).
+    the last, in double precision (MINPACK's hybrid method, forward-difference Jacobian):
+    c_s, r0_star and the amplitudes enter as their double views, deliberately -- nothing
+    here claims more than double precision (the crossing's digits come from the
+    working-precision shapes of ``stability_scan``; this branch is its cross-check).
 
     Returns {"rows": [...], "r0_bifurcation": r0 extrapolated to a = 0 from the two
     smallest amplitudes (r0 - r0* ~ a^2 at a pitchfork)}; each row has r0, the energy,
@@ -166,7 +169,7 @@ def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
     y_sym = th.start(cont.point.x, r0_star)
     direction, smallest = _null_direction(th, y_sym)
     if smallest > NOT_SINGULAR:
-        return {"constraint": constraint, "cs": float(cs), "r0_start": float(r0_star),
+        return {"constraint": constraint, "cs": str(cs), "r0_start": float(r0_star),
                 "singular_value_ratio": smallest, "r0_bifurcation": None, "rows": [],
                 "message": "the two-half system is regular here: no pitchfork onto shapes "
                 "with the tangent axial at the ring (a zero-force crossing?)"}
@@ -198,7 +201,7 @@ def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
     if len(good) >= 2:
         (a1, r1), (a2, r2) = ((r["amplitude"], r["r0"]) for r in good[:2])
         fit = r1 - (r2 - r1) * a1**2 / (a2**2 - a1**2)
-    return {"constraint": constraint, "cs": float(cs), "r0_start": float(r0_star),
+    return {"constraint": constraint, "cs": str(cs), "r0_start": float(r0_star),
             "singular_value_ratio": smallest, "r0_bifurcation": fit, "rows": rows,
             "message": "traced" if len(good) == len(amplitudes) else
             f"stopped after {len(good)} of {len(amplitudes)} amplitudes (not converged)"}
