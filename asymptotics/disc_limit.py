@@ -311,3 +311,252 @@ def next_order() -> dict[str, sp.Expr]:
         "force_over_4pi": sp.expand(sp.simplify(force)),
         "energy": sp.expand(sp.simplify(energy)),
     }
+
+
+# ---------------------------------------------------------------------------
+# Second order: the O(1) terms of f0/(4 pi) and ddotTheta_0, mu to O(1), r0(rho_D)
+# to O(rho_D^3) and h_B to O(rho_D) (docs/asymptotics_next_order.md).
+
+s_var = sp.Symbol("s", positive=True)  # sin(Theta/2): 1/sqrt2 at the ring, 1 on the disc
+_S0 = 1 / sp.sqrt(2)
+
+
+@functools.cache
+def rim_equation() -> sp.Expr:
+    """The shape equation on the rim, exact, with Theta as the variable.
+
+    With D = rho dTheta/dell (D = 1 at the ring: rho_D = 1/dotTheta_0), w = D^2,
+    kappa = (D + rho A)/rho, A = sin(Theta)/r - c_s, mu = M/rho^2, p = 0 and
+    dr/dTheta = rho cos(Theta)/D, the kappa form (``kappa_form``) becomes
+    ``cos(Theta) w' + sin(Theta) w = rhs`` with the rhs returned here in (Theta, D,
+    r, M, rho, c_s): derived from ``kappa_form`` and checked against the form below.
+    """
+    Th, r = TH, sp.Symbol("r", positive=True)
+    D, M, Dp = sp.symbols("D M Dp")
+    cs, kap = se.cs, sp.Symbol("kappa", real=True)
+    A = sp.sin(Th) / r - cs
+    dA = sp.cos(Th) / r - sp.sin(Th) * (rho * sp.cos(Th) / D) / r**2
+    lhs = sp.cos(Th) * ((Dp + rho * dA) / rho) * D / rho  # cos(Theta) dkappa/dell
+    rhs_k = kappa_form().subs({se.p: 0, se.mu: M / rho**2}).subs(kap, (D + rho * A) / rho)
+    Dp_sol = sp.solve(sp.expand((lhs - rhs_k.subs(se.r, r)) * rho**2), Dp)[0]
+    rhs = sp.simplify(sp.cos(Th) * 2 * D * Dp_sol + sp.sin(Th) * D**2)
+    claimed = (2 * sp.sin(Th) * M + rho**2 * sp.sin(Th) * A**2
+               - 2 * rho * sp.cos(Th)**2 * D / r + 2 * rho**2 * sp.sin(Th) * sp.cos(Th)**2 / r**2)
+    assert sp.simplify(rhs - claimed) == 0
+    return claimed, (D, r, M)
+
+
+def _in_s(expr):
+    """Theta = 2 asin(s): cos(Theta) = 1 - 2 s^2, sin(Theta) = 2 s sqrt(1 - s^2)."""
+    U = sp.sqrt(1 - s_var**2)
+    return sp.expand(expr.subs({sp.sin(TH): 2 * s_var * U, sp.cos(TH): 1 - 2 * s_var**2}))
+
+
+@functools.cache
+def second_order() -> dict:
+    """The rim expanded to second order in rho (SymPy part; the integrals it leaves are
+    evaluated by ``second_order_constants``).
+
+    w = w0 + rho w1 + rho^2 w2, M = M0 + rho M1 + rho^2 M2, r = r0 + rho R1 + ...,
+    r0 = sqrt2 + q1 rho + q2 rho^2 + q3 rho^3.  Order n of ``rim_equation`` is
+    (w_n/cos Theta)' = rhs_n/cos^2 Theta; w_n = 0 at the ring (D = 1 exactly) and on
+    the disc (D -> 0), so w_n = -cos(Theta) int_s^1 f_n ds with f_n = rhs_n/cos^2
+    dTheta/ds, and at the ring f_n may have no double pole: that fixes M_n (and no
+    simple pole is left: asserted).  Then ddotTheta_0 = w'(pi/2)/(2 rho^2) with
+    w_n'(pi/2) = int_{1/sqrt2}^1 f_n ds.  The half area a = l_p^2/2 + E = 1, with
+    l_p = r0 + delta, delta = int (1 + cos Theta) d ell, E = -int ell (1 + cos Theta)
+    d ell (exact), fixes q1..q3; w2 enters delta at rho^3 only through
+    int w2/(2 D0) dTheta = -int f2 R1/2 ds (the order of integration exchanged).
+    """
+    s, U = s_var, sp.sqrt(1 - s_var**2)
+    rhs, (D, r, M) = rim_equation()
+    cos_t, dtheta = 1 - 2 * s**2, 2 / U  # dTheta = (2/U) ds
+    M1, M2 = sp.symbols("M1 M2")
+    D1s, D2s, r1s = sp.symbols("D1 D2 r1")
+    series = sp.series(rhs.subs({D: sp.sqrt(2) * U + rho * D1s + rho**2 * D2s,
+                                 r: sp.sqrt(2) + rho * r1s,
+                                 M: sp.Rational(1, 2) + rho * M1 + rho**2 * M2}), rho, 0, 3)
+    series = series.removeO()
+    w0 = 1 + cos_t  # order 0: w0 = 2 M0 + C cos Theta, w0(pi/2) = 1, w0(pi) = 0
+    D0 = sp.sqrt(2) * U
+    lhs0 = cos_t * sp.diff(w0, s) * U / 2 + 2 * s * U * w0  # cos w0' + sin w0
+    assert sp.simplify(_in_s(series.coeff(rho, 0)) - lhs0) == 0
+
+    def order(src, Mn):
+        """(w_n, M_n, f_n) from the order-n source (a function of s)."""
+        f = sp.expand(sp.simplify(_in_s(src) / cos_t**2 * dtheta))
+        d = sp.Symbol("d")
+        laurent = sp.series(f.subs(s, _S0 + d), d, 0, 0).removeO()
+        (Mv,) = sp.solve(laurent.coeff(d, -2), Mn)
+        assert sp.simplify(laurent.coeff(d, -1).subs(Mn, Mv)) == 0  # no log at the ring
+        return sp.expand(f.subs(Mn, Mv)), sp.simplify(Mv)
+
+    f1, M1v = order(series.coeff(rho, 1), M1)
+    # w1 = -cos(Theta) int_s^1 f1: elementary (rational f1)
+    F1 = sp.integrate(sp.apart(sp.cancel(f1), s), s)
+    w1 = sp.factor(sp.simplify(-cos_t * (F1.subs(s, 1) - F1)))
+    assert sp.simplify(w1.subs(s, _S0)) == 0
+    D1 = sp.simplify(w1 / (2 * D0))
+    # R1 = int cos(Theta)/D0 dTheta from the ring (real form checked by differentiation)
+    R1 = sp.sqrt(2) * (2 * s - sp.atanh(s)) - 2 + sp.sqrt(2) * sp.atanh(_S0)
+    assert sp.simplify(sp.diff(R1, s) - cos_t / D0 * dtheta) == 0
+    assert sp.simplify(R1.subs(s, _S0)) == 0
+    # ell at leading and next order: L0 = int dTheta/D0, L1 = -int D1/D0^2 dTheta
+    L0 = sp.sqrt(2) * (sp.atanh(s) - sp.atanh(_S0))
+    assert sp.simplify(sp.diff(L0, s) - dtheta / D0) == 0
+    g1 = sp.apart(sp.cancel(sp.simplify(-D1 / D0**2 * dtheta)), s)
+    G1 = sp.integrate(g1, s).subs(sp.log(s - 1), sp.log(1 - s))
+    L1 = sp.simplify(G1 - G1.subs(s, _S0))
+    assert sp.simplify(sp.diff(L1, s) - g1) == 0
+    q1, q2, q3 = sp.symbols("q1 q2 q3")
+    src2 = series.coeff(rho, 2).subs({D1s: D1, r1s: q1 + R1})
+    f2, M2v = order(src2, M2)
+    return {"w1": w1, "D1": D1, "M1": M1v, "M2": M2v, "f1": f1, "f2": f2, "R1": R1,
+            "L0": L0, "L1": L1, "D0": D0, "w1_prime_ring": sp.simplify(
+                (sp.diff(w1, s) * U / 2).subs(s, _S0)), "q": (q1, q2, q3)}
+
+
+# Digits the derivation evaluates its left-over quadratures to; predictions that use
+# them are good to DERIVED_DIGITS - 10 digits at most (asymptotics.predict says so).
+DERIVED_DIGITS = 120
+
+
+def _quadrature(expr, dps: int):
+    """int_{1/sqrt2}^1 expr(s) ds at ``dps`` digits (mpmath): Gauss-Legendre where expr is
+    analytic (its poles at the ring cancel: evaluated at twice the digits), tanh-sinh in
+    t = 1 - s on the half next to the disc, where atanh(s) = log((2 - t)/t)/2 is kept
+    exact (s = 1 - t would round to 1)."""
+    import mpmath
+
+    s, t = s_var, sp.Symbol("t", positive=True)
+    e_t = sp.expand(expr.subs(s, 1 - t)).subs(sp.atanh(1 - t), sp.log((2 - t) / t) / 2)
+    f_s, f_t = sp.lambdify(s, expr, "mpmath"), sp.lambdify(t, e_t, "mpmath")
+    with mpmath.workdps(2 * dps + 20):
+        half = (1 - mpmath.sqrt(2) / 2) / 2
+        val = (mpmath.quad(f_s, [mpmath.sqrt(2) / 2, 1 - half], method="gauss-legendre")
+               + mpmath.quad(f_t, [0, half]))
+    with mpmath.workdps(dps):
+        return +val
+
+
+def identify(value, basis: dict, dps: int):
+    """The exact form of ``value`` as an integer combination of ``basis`` (name: SymPy
+    number) found by PSLQ at ``dps`` digits and kept only if it holds to dps - 5 digits;
+    else None."""
+    import mpmath
+
+    with mpmath.workdps(dps):
+        nums = [mpmath.mpf(sp.N(b, dps + 10)) for b in basis.values()]
+        rel = mpmath.pslq([value] + nums, maxcoeff=10**4, maxsteps=10**5,
+                          tol=mpmath.mpf(10) ** (5 - dps))
+    if rel is None or rel[0] == 0:
+        return None
+    form = -sum(sp.Integer(c) * b for c, b in zip(rel[1:], basis.values())) / rel[0]
+    with mpmath.workdps(dps):
+        if abs(mpmath.mpf(sp.N(form, dps + 10)) - value) > mpmath.mpf(10) ** (5 - dps) * (
+                1 + abs(value)):
+            return None
+    return sp.nsimplify(form)
+
+
+@functools.cache
+def second_order_constants(dps: int = DERIVED_DIGITS) -> dict:
+    """The integrals ``second_order`` leaves, by quadrature at ``dps`` digits, split by the
+    power of c_s (the sources are quadratic in c_s):
+
+    I_k = int f2 ds (the c_s^k part; w2'(pi/2) = I_0 + I_1 c_s + I_2 c_s^2), the
+    area's third order int 3 D1^2/(2 D0) dTheta + (1/2) int f2 R1 ds (delta3) and
+    -int (L1 D0 - L0 D1) dTheta (E3).  I_k is identified with an exact form over
+    {1, sqrt2, pi, pi sqrt2} (PSLQ, held to dps - 5 digits) or the derivation stops.
+    """
+    import mpmath
+
+    o = second_order()
+    s, cs = s_var, se.cs
+    q1 = rim_profile()["r0_of_rho"].coeff(rho, 1)
+    f2 = sp.expand(o["f2"].subs(o["q"][0], q1))
+    U = sp.sqrt(1 - s**2)
+    out = {"I": [], "delta3": [], "q1": q1}
+    basis = {"1": sp.S(1), "sqrt2": sp.sqrt(2), "pi": sp.pi, "pi sqrt2": sp.pi * sp.sqrt(2)}
+    d3_el = _quadrature(sp.simplify(sp.Rational(3, 2) * o["D1"]**2 / o["D0"] * 2 / U), dps)
+    for k in range(3):
+        fk = f2.coeff(cs, k)
+        if fk == 0:
+            out["I"].append(sp.S(0))
+            out["delta3"].append(sp.S(0))
+            continue
+        val = _quadrature(fk, dps)
+        exact = identify(val, basis, min(dps, 60))
+        if exact is None:
+            raise ArithmeticError(f"I_{k} = {val} has no exact form over {list(basis)}")
+        out["I"].append(exact)
+        j = _quadrature(sp.expand(fk * o["R1"]), dps)
+        with mpmath.workdps(dps):  # (the global precision is not the derivation's)
+            out["delta3"].append(j / 2 + (d3_el if k == 0 else 0))
+    e3 = _quadrature(sp.expand(sp.simplify((o["L1"] * o["D0"] - o["L0"] * o["D1"]) * 2 / U)),
+                     dps)
+    with mpmath.workdps(dps):
+        out["E3"] = -e3
+    return out
+
+
+def _rational(x, dps):
+    """An mpf as the exact rational of its ``dps``-digit decimal (printable by codegen)."""
+    import mpmath
+
+    return sp.Rational(mpmath.nstr(x, dps, min_fixed=-10**9, max_fixed=10**9))
+
+
+@functools.cache
+def second_order_results(dps: int = DERIVED_DIGITS) -> dict:
+    """The disc limit one order further than ``next_order``, as SymPy expressions in rho_D
+    and c_s: mu, ddotTheta_0 and f0/(4 pi) through O(1), r0(rho_D) through O(rho_D^3), h_B
+    through O(rho_D) and the inverse rho_D(r0) through O((r0 - sqrt2)^3).
+
+    f0/(4 pi) = -r0 ddotTheta_0 (def:Fext) with r0(rho_D) from the area.  The half area
+    a = l_p^2/2 + E = 1 order by order: q1 = -delta1, q2 = -delta2 - E2/sqrt2,
+    q3 = -delta3 - E3/sqrt2 (q1 + delta1 = 0 removes the cross terms).  h_B's O(rho_D)
+    term from f0 = 8 pi dh_B/dr0 (the package's consistency law, exact): dh_B/drho =
+    (f0/(8 pi)) dr0/drho, whose 1/rho_D term must vanish (asserted: it ties q2 to the
+    force's 1/rho term, a check of the area at second order) and whose O(1) term is
+    h_B's O(rho_D) coefficient.  The quadratures (``second_order_constants``) enter
+    q3 and that coefficient as rationals of ``dps`` digits.
+    """
+    o, c = second_order(), second_order_constants(dps)
+    s, cs = s_var, se.cs
+    U = sp.sqrt(1 - s**2)
+    D0, D1 = o["D0"], o["D1"]
+    delta1 = sp.integrate(sp.simplify(D0 * 2 / U), (s, _S0, 1))
+    delta2 = -sp.integrate(sp.simplify(D1 * 2 / U), (s, _S0, 1))
+    E2 = -sp.integrate(sp.expand(sp.simplify(o["L0"] * D0 * 2 / U)), (s, _S0, 1))
+    q1 = sp.nsimplify(sp.simplify(-delta1))
+    assert sp.simplify(q1 - c["q1"]) == 0  # the first-order area of rim_profile
+    q2 = sp.nsimplify(sp.simplify(-delta2 - E2 / sp.sqrt(2)))
+    import mpmath
+
+    with mpmath.workdps(dps):  # q3 = -delta3 - E3/sqrt2, each power of c_s one rational
+        q3_k = [-d - (c["E3"] / mpmath.sqrt(2) if k == 0 else 0)
+                for k, d in enumerate(c["delta3"])]
+    q3 = sum(_rational(v, dps) * cs**k for k, v in enumerate(q3_k) if v != 0)
+    r0 = sp.sqrt(2) + q1 * rho + q2 * rho**2 + q3 * rho**3
+    w2_ring = sum(ik * cs**k for k, ik in enumerate(c["I"]))
+    w_ring = [-1, o["w1_prime_ring"], w2_ring]  # w_n'(pi/2)
+    ddot0 = sum(wn * rho**n for n, wn in enumerate(w_ring)) / (2 * rho**2)
+    force = sp.expand(sp.series(-r0 * ddot0, rho, 0, 1).removeO())
+    mu = 1 / (2 * rho**2) + o["M1"] / rho + o["M2"]
+    # h_B: dh/drho = (f0/(8 pi)) r0'(rho)
+    dh = sp.expand(sp.series(force / 2 * sp.diff(r0, rho), rho, 0, 1).removeO())
+    assert sp.simplify(dh.coeff(rho, -1)) == 0
+    e_lead = -dh.coeff(rho, -2)  # h_B = e_lead/rho + ...
+    energy_next = next_order()["energy"]
+    assert sp.simplify(energy_next.coeff(rho, -1) - e_lead) == 0
+    e0 = sp.expand(energy_next - energy_next.coeff(rho, -1) / rho)
+    energy = e_lead / rho + e0 + dh.coeff(rho, 0) * rho
+    # rho(r0) by series reversion of r0(rho): x = r0 - sqrt2
+    x = sp.Symbol("x")
+    a1, a2, a3 = q1, q2, q3
+    rho_of_x = x / a1 - a2 * x**2 / a1**3 + (2 * a2**2 - a1 * a3) * x**3 / a1**5
+    return {"mu": sp.expand(mu), "theta_ddot0": sp.expand(ddot0), "force_over_4pi": force,
+            "energy": sp.expand(energy), "r0_of_rho": sp.expand(r0),
+            "rho_of_r0_minus_sqrt2": (x, sp.expand(rho_of_x)),
+            "q": (q1, q2, q3), "I": c["I"], "M2": o["M2"]}

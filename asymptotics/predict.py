@@ -8,9 +8,11 @@
   (measured absolute errors O(r0^2) and O(ln r0): relative O(r0^3) and
   O(r0 ln r0)); force f0 = -4 pi (k_q - c_s), mu or p, energy, ell_p, area,
   volume, total_mean_curvature from the maximum-constriction limit (errors O(r0), up to logarithms).
-* ``disc`` (fixed area, r0 -> sqrt 2): rho_D from r0 at first order, then the
-  leading order theta_dot0 = 1/rho_D, theta_ddot0 = -1/(2 rho_D^2), mu,
-  force, energy; ell_p and z_pole at first order in rho_D.
+* ``disc`` (fixed area, r0 -> sqrt 2): rho_D from r0 through O((r0 - sqrt2)^3),
+  theta_dot0 = 1/rho_D, then theta_ddot0, mu and the force through O(1) (relative
+  errors O(rho_D^3)), the energy through O(rho_D) (``disc_limit.second_order_results``);
+  ell_p and z_pole at first order in rho_D.  Two constants of that order are
+  quadratures the derivation evaluates to 120 digits (``DISC_DERIVED_DIGITS``).
 
 Also ``neck_profile(constraint, cs, r0, t, dps)``: r, z, Theta and the mean
 curvature k at ell = r0 t, catenoid plus first order.
@@ -529,11 +531,13 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
                 "total_mean_curvature": mc["total_mean_curvature"],
             }
         d = dict(zip(gen.DISC_NAMES, gen.disc(r0m, fn)))
+        (rho,) = gen.disc_rho(r0m, csm, fn)
+        s = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, csm, fn)))
         return {
-            "theta_dot0": d["theta_dot0"], "theta_ddot0": d["theta_ddot0"],
-            "mu": d["mu"], "p": ctx.zero, "energy": d["energy"],
-            "force": four_pi * d["force_over_4pi"], "ell_p": d["ell_p"],
-            "area": ctx.one, "z_pole": d["z_far"], "rho_D": d["rho_D"],
+            "theta_dot0": 1 / rho, "theta_ddot0": s["theta_ddot0"],
+            "mu": s["mu"], "p": ctx.zero, "energy": s["energy"],
+            "force": four_pi * s["force_over_4pi"], "ell_p": d["ell_p"],
+            "area": ctx.one, "z_pole": d["z_far"], "rho_D": rho,
         }
     return _settled(evaluate, dps)
 
@@ -541,6 +545,7 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
 # Above this estimated relative size of the first neglected term an expansion is
 # reported as used outside its regime.
 OUTSIDE_REGIME = 0.1
+DISC_ERROR_COEFFICIENT = 5  # measured, see validity
 
 
 def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
@@ -549,7 +554,8 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
 
     neck: r0 |ln r0| (the force and r0 ddotTheta_0 converge like r0 ln r0, the other
     quantities like r0: fitted slopes of ``tests/test_asymptotics_vs_numerics.py``);
-    disc: rho_D = 1/dotTheta_0 (relative errors at leading order fall like rho_D).
+    disc: 5 rho_D^3, rho_D = 1/dotTheta_0 (the prediction is two orders past the
+    leading one: its relative errors fall like rho_D^3, the coefficient measured).
     ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
     ``rho_D``: the disc prediction's own, when the caller has it (else computed).
     """
@@ -566,7 +572,11 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
         if rho_D is None:
             rho_D = predict("disc", constraint, cs, r0, 15)["rho_D"]
         name, value = "rho_D", float(rho_D)
-        size, what = value, "rho_D"
+        # through O(1) (disc_limit.second_order_results) the relative errors fall like
+        # rho_D^3 (fitted slope 3.0); their coefficient, measured with rho_D from r0
+        # (disc_rho), is 2.3 .. 4.4 over r0 = 1.38 .. 1.2 (the r0 -> rho_D reversion
+        # dominates; at the numerics' own rho_D it is ~1): 5 rho_D^3 bounds it there
+        size, what = DISC_ERROR_COEFFICIENT * value**3, f"{DISC_ERROR_COEFFICIENT} rho_D^3"
     out = {"small_parameter": name, "value": value, "next_order": size,
            "next_order_is": what, "inside": size <= OUTSIDE_REGIME}
     if not out["inside"]:
@@ -608,19 +618,24 @@ def numpy_functions() -> NumpyFunctions:
 
 
 def disc_at_rho(rho_D, cs=0, dps: int = 30) -> dict:
-    """Disc limit at a given rho_D = 1/dotTheta_0: {quantity: (leading, through next order)}.
+    """Disc limit at a given rho_D = 1/dotTheta_0: {quantity: (leading, next, second)}.
 
     Leading order: mu = 1/(2 rho^2), ddotTheta_0 = -1/(2 rho^2), f0/(4 pi) =
     sqrt2/(2 rho^2), h_B = (2 - sqrt2)/(2 rho); the next order adds the
-    1/rho terms (and the O(1) term of h_B) of ``disc_limit.next_order``.  Right to
+    1/rho terms (and the O(1) term of h_B) of ``disc_limit.next_order``; the second the
+    O(1) terms (h_B's O(rho_D), r0 through O(rho_D^3)) of
+    ``disc_limit.second_order_results``.  ``r0``: the ring radius of that rho_D.  Right to
     ``dps`` digits (``_settled``).
     """
     def evaluate(w):
         fn = MPFunctions(w)
         rho, csm = _exact(rho_D, fn), _exact(cs, fn)
         nxt = dict(zip(gen.DISC_NEXT_NAMES, gen.disc_next(rho, csm, fn)))
+        sec = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, csm, fn)))
         two = fn.sqrt(2)
         lead = {"mu": 1 / (2 * rho**2), "theta_ddot0": -1 / (2 * rho**2),
-                "force_over_4pi": two / (2 * rho**2), "energy": (2 - two) / (2 * rho)}
-        return {k: (lead[k], nxt[k]) for k in lead}
+                "force_over_4pi": two / (2 * rho**2), "energy": (2 - two) / (2 * rho),
+                "r0": two}
+        nxt["r0"] = two + (2 - 2 * two) * rho
+        return {k: (lead[k], nxt[k], sec[k]) for k in lead}
     return {k: tuple(v) for k, v in _settled(evaluate, dps).items()}

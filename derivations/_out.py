@@ -62,3 +62,20 @@ def write_module(path, text: str, what: str = "") -> None:
     """Write a generated module and say so (``what``: appended to the line)."""
     pathlib.Path(path).write_text(text)
     print(f"wrote {path}{what}")
+
+
+def write_json_md_figure(out: pathlib.Path, name: str, data, render_md, figure) -> int:
+    """Write NAME.json, NAME.md (``render_md(data)``) and, when matplotlib is installed
+    (the [plot] extra), NAME.png (``figure(data, path)``); the whole tail of a ``main``."""
+    import json
+
+    write(out / f"{name}.json", json.dumps(data, indent=1))
+    write(out / f"{name}.md", render_md(data))
+    try:
+        import matplotlib  # noqa: F401  (is the [plot] extra installed?)
+    except ImportError:
+        print(f"matplotlib is not installed: no {name}.png")
+        return 0
+    figure(data, out / f"{name}.png")
+    print(f"wrote {out / (name + '.png')}")
+    return 0

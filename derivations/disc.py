@@ -2,7 +2,9 @@
 
 Leading order in rho_D = 1/dotTheta_0, the rim profile (r0(rho_D), l_p and
 the pole height at first order) and the next order of mu, ddotTheta_0, f0
-and h_B (``asymptotics.disc_limit``).
+and h_B, and the second order: mu, ddotTheta_0, f0 through O(1), h_B through
+O(rho_D), r0 through O(rho_D^3) (``asymptotics.disc_limit.second_order_results``;
+its quadratures printed to 20 digits).
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import sympy as sp
 from asymptotics import disc_limit as dl
 from derivations._out import main_writing
 
+LATEX_DIGITS = 20  # of the second order's quadratures
 NAMES = {
     "dotTheta_sq_of_Theta": r"\dot\Theta^2",
     "mu": r"\mu",
@@ -36,6 +39,21 @@ def render() -> str:
     body += [rf"  {NAMES[k]} &= {sp.latex(nxt[k])} + O(1) \quad\text{{(next order)}}"
              for k in ("mu", "theta_ddot0", "force_over_4pi")]
     body.append(rf"  h_B &= {sp.latex(nxt['energy'])} + O(\rho_D) \quad\text{{(next order)}}")
+    sec = dl.second_order_results(LATEX_DIGITS + 10)
+
+    def tex(e):
+        return sp.latex(sp.N(e, LATEX_DIGITS) if e.atoms(sp.Rational) and any(
+            abs(q.q) > 10**6 for q in e.atoms(sp.Rational)) else e)
+
+    def terms(e):
+        return " + ".join(f"({tex(sp.expand(e).coeff(dl.rho, k))}) \\rho_D^{{{k}}}"
+                          for k in sorted({m.as_coeff_exponent(dl.rho)[1]
+                                           for m in sp.Add.make_args(sp.expand(e))})
+                          if sp.expand(e).coeff(dl.rho, k) != 0)
+    body += [rf"  {NAMES[k]} &= {terms(sec[k])} + O(\rho_D) \quad\text{{(second order)}}"
+             for k in ("mu", "theta_ddot0", "force_over_4pi")]
+    body.append(rf"  h_B &= {terms(sec['energy'])} + O(\rho_D^2) \quad\text{{(second order)}}")
+    body.append(rf"  r_0 &= {terms(sec['r0_of_rho'])} + O(\rho_D^4)")
     lines.append(" \\\\\n".join(body))
     lines.append(r"\end{align}")
     return "\n".join(lines) + "\n"

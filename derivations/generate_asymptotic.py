@@ -29,6 +29,7 @@ NECK_NAMES = ("R0", "Z0", "Theta0", "K1", "R1", "Z1", "Theta1", "dTheta1", "ddTh
 MC_NAMES = ("radius", "k_q", "mu", "p", "force_over_4pi", "area", "volume",
             "total_mean_curvature", "energy", "ell_p")
 DISC_NEXT_NAMES = ("mu", "theta_ddot0", "force_over_4pi", "energy")
+DISC_SECOND_NAMES = ("mu", "theta_ddot0", "force_over_4pi", "energy", "r0")
 PAIR_NAMES = ("area", "volume", "total_mean_curvature", "energy", "ell_p")
 SPHERE_NAMES = ("sigma", "theta_dot0_slope", "theta_ddot0_slope", "stiffness", "lambda1",
                 "energy_eps2", "A", "c0", "G", "z_pole_slope")
@@ -67,6 +68,12 @@ def render() -> str:
     pair = [_plain(lim.sphere_integrals()[n], {lim.Rq: "R", ct.cs: "c_s"}) for n in PAIR_NAMES]
     nxt = dl.next_order()
     disc_next = [_plain(nxt[n], {dl.rho: "rho_D", ct.cs: "c_s"}) for n in DISC_NEXT_NAMES]
+    sec = dl.second_order_results()
+    sec_map = {dl.rho: "rho_D", ct.cs: "c_s"}
+    disc_second = [_plain(sec[n if n != "r0" else "r0_of_rho"], sec_map)
+                   for n in DISC_SECOND_NAMES]
+    x, rho_of_x = sec["rho_of_r0_minus_sqrt2"]
+    disc_rho = [_plain(rho_of_x.subs(x, sp.Symbol("r0") - sp.sqrt(2)), {ct.cs: "c_s"})]
     sphere = {c: [_plain(sp.sympify(ns.results(c)[n]), {ct.cs: "c_s", ns.p0: "p0", ns.p1: "p1"})
                   for n in SPHERE_NAMES] for c in ("area", "volume")}
     del t, C, cs
@@ -81,6 +88,8 @@ def render() -> str:
         f"MC_NAMES = {MC_NAMES!r}",
         f"DISC_NAMES = {DISC_NAMES!r}",
         f"DISC_NEXT_NAMES = {DISC_NEXT_NAMES!r}",
+        f"DISC_SECOND_NAMES = {DISC_SECOND_NAMES!r}",
+        f"DISC_DERIVED_DIGITS = {dl.DERIVED_DIGITS}",
         f"PAIR_NAMES = {PAIR_NAMES!r}",
         f"SPHERE_NAMES = {SPHERE_NAMES!r}",
         "",
@@ -112,6 +121,15 @@ def render() -> str:
             "disc_next", "rho_D, c_s", disc_next,
             "Disc limit through the next order in rho_D = 1/dotTheta_0 (errors O(rho_D^0)\n"
             "    for mu, ddotTheta_0, f0/(4 pi); O(rho_D) for h_B; order as in DISC_NEXT_NAMES)."),
+        codegen.namespace_function(
+            "disc_second", "rho_D, c_s", disc_second,
+            "Disc limit one order further (asymptotics.disc_limit.second_order_results):\n"
+            "    mu, ddotTheta_0, f0/(4 pi) through O(1), h_B through O(rho_D), r0 through\n"
+            "    O(rho_D^3) (order as in DISC_SECOND_NAMES; quadratures of the derivation as\n"
+            "    rationals of DISC_DERIVED_DIGITS digits)."),
+        codegen.namespace_function(
+            "disc_rho", "r0, c_s", disc_rho,
+            "rho_D from r0 through O((r0 - sqrt2)^3): the series reversion of r0(rho_D)."),
         codegen.namespace_function(
             "near_sphere_area", "c_s, p0, p1", sphere["area"],
             "Near-sphere regime r0 = 1 + eps, fixed area: sigma = nu (nu + 1) and the\n"

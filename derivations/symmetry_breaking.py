@@ -12,9 +12,7 @@ symmetry-breaking bifurcation.  About 2 minutes on 2 cores.
 
 from __future__ import annotations
 
-import json
-
-from derivations._out import parse_out, write
+from derivations._out import parse_out, write_json_md_figure
 from numerics.tools.stability_scan import sector_scan
 
 CASES = (("area", "0"), ("area", "1"), ("area", "2"), ("volume", "0"), ("volume", "1"),
@@ -114,16 +112,7 @@ def figure(scans, path) -> None:
 def main(argv=None) -> int:
     out = parse_out(__doc__.splitlines()[0], argv)
     scans = compute(progress=lambda text: print(text, flush=True))
-    write(out / "symmetry_breaking.json", json.dumps(scans, indent=1))
-    write(out / "symmetry_breaking.md", render_md(scans))
-    try:
-        import matplotlib  # noqa: F401  (is the [plot] extra installed?)
-    except ImportError:
-        print("matplotlib is not installed: no symmetry_breaking.png")
-        return 0
-    figure(scans, out / "symmetry_breaking.png")
-    print(f"wrote {out / 'symmetry_breaking.png'}")
-    return 0
+    return write_json_md_figure(out, "symmetry_breaking", scans, render_md, figure)
 
 
 if __name__ == "__main__":

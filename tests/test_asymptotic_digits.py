@@ -105,10 +105,12 @@ def _naive_predict(regime, constraint, cs, r0, dps):
                     "area": mc["area"], "volume": mc["volume"],
                     "total_mean_curvature": mc["total_mean_curvature"]}
         d = dict(zip(gen.DISC_NAMES, gen.disc(r0m, fn)))
-        return {"theta_dot0": d["theta_dot0"], "theta_ddot0": d["theta_ddot0"],
-                "mu": d["mu"], "p": 0, "energy": d["energy"],
-                "force": 4 * ctx.pi * d["force_over_4pi"], "ell_p": d["ell_p"], "area": 1,
-                "z_pole": d["z_far"], "rho_D": d["rho_D"]}
+        (rho,) = gen.disc_rho(r0m, csm, fn)
+        s = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, csm, fn)))
+        return {"theta_dot0": 1 / rho, "theta_ddot0": s["theta_ddot0"],
+                "mu": s["mu"], "p": 0, "energy": s["energy"],
+                "force": 4 * ctx.pi * s["force_over_4pi"], "ell_p": d["ell_p"], "area": 1,
+                "z_pole": d["z_far"], "rho_D": rho}
     return _settled_reference(f, dps)
 
 

@@ -7,8 +7,6 @@ at c_s in {0, 1}: at c_s = 2.5 the branch from the sphere turns at r0 ~ 0.50
 and never reaches a small neck (see the closing notes of issue 3).
 """
 
-import math
-
 import mpmath
 import numpy as np
 import pytest
@@ -100,22 +98,27 @@ def disc_data():
 
 
 def test_disc_limit_quantities_converge(disc_data):
-    """Leading order in rho_D = 1/dotTheta_0: relative errors O(rho_D); l_p, z_pole first order."""
+    """predict('disc') at r0: rho_D from r0 through O((r0 - sqrt2)^3), then mu, f0, h_B
+    through the second order (disc_limit.second_order_results): relative errors
+    O(rho_D^3); l_p, z_pole first order; r0(rho_D) through O(rho_D^3): error O(rho_D^4);
+    the validity estimate (5 rho_D^3) bounds the errors."""
     rhos, rel = [], {k: [] for k in ("mu", "force", "energy", "ell_p", "z_pole", "r0")}
     for r0, s in disc_data.items():
-        rho = 1 / float(s.theta_dot0)  # rho_D of the numerical solution
+        rho = 1 / s.theta_dot0  # rho_D of the numerical solution
         pred = P.predict("disc", "area", 0, r0, dps=15)
-        rhos.append(rho)
+        rhos.append(float(rho))
         for k in ("mu", "force", "energy"):
             rel[k].append(float(s.__getattribute__(k) / pred[k] - 1))
+            bound = P.validity("disc", "area", 0, r0, pred["rho_D"])["next_order"]
+            assert abs(rel[k][-1]) < bound, (k, r0, rel[k][-1], bound)
         # l_p and z_pole carry their O(rho) term: the error is O(rho^2) absolute
         rel["ell_p"].append(float(s.ell_p - pred["ell_p"]))
-        rel["z_pole"].append(float(s.z_pole - pred["z_pole"]) / rho)
-        # r0(rho_D) at first order: sqrt2 - 2 (sqrt2 - 1) rho, error O(rho^2)
-        rel["r0"].append(float(r0) - (math.sqrt(2) - 2 * (math.sqrt(2) - 1) * rho))
-    for k in ("mu", "force", "energy", "z_pole"):
-        assert 0.8 < slope(rhos, rel[k]) < 1.3, (k, slope(rhos, rel[k]))
-    assert slope(rhos, rel["r0"]) > 1.7
+        rel["z_pole"].append(float(s.z_pole - pred["z_pole"]) / float(rho))
+        rel["r0"].append(float(s.r0 - P.disc_at_rho(rho, 0, 20)["r0"][2]))
+    for k in ("mu", "force", "energy"):
+        assert 2.7 < slope(rhos, rel[k]) < 3.3, (k, slope(rhos, rel[k]))
+    assert 0.8 < slope(rhos, rel["z_pole"]) < 1.3
+    assert 3.7 < slope(rhos, rel["r0"]) < 4.3, slope(rhos, rel["r0"])
     assert slope(rhos, rel["ell_p"]) > 1.7
 
 
@@ -128,7 +131,9 @@ def test_disc_limit_next_order_raises_the_order(disc_data):
         pred = P.disc_at_rho(rho, 0, dps=15)
         num = {"mu": s.mu, "theta_ddot0": s.theta_ddot0, "energy": s.energy,
                "force_over_4pi": s.force / (4 * mpmath.pi)}
-        for k, (lead, nxt) in pred.items():
+        for k, (lead, nxt, _second) in pred.items():
+            if k == "r0":
+                continue
             e_lead.setdefault(k, []).append(float(num[k] / lead - 1))
             e_next.setdefault(k, []).append(float(num[k] / nxt - 1))
     for k in ("theta_ddot0", "energy", "force_over_4pi"):
@@ -140,23 +145,105 @@ def test_disc_limit_next_order_raises_the_order(disc_data):
 
 
 def test_disc_constant_terms_by_richardson():
-    """The O(1) term of h_B derived by SymPy (asymptotics.disc_limit.next_order) is what
-    the numerics extrapolate to (Richardson in rho_D over 2e-2 .. 2.5e-3, 20 digits).
-    The O(1) term of f0/(4 pi) is not derived: the numerics give -0.2322330470..., which
-    is 5 sqrt2/4 - 2 to the digits the extrapolation has (identified, not derived)."""
+    """The O(1) terms of h_B (asymptotics.disc_limit.next_order) and of f0/(4 pi)
+    (second_order_results) derived by SymPy are what the numerics extrapolate to
+    (Richardson in rho_D over 2e-2 .. 2.5e-3, 20 digits).  The force's constant was
+    once identified from these numbers as 5 sqrt2/4 - 2; the derivation now gives it
+    (and the test below that it is that number exactly at c_s = 0)."""
     from numerics.tools.limit_checks import disc_constants
 
     c = disc_constants()
-    lead = P.disc_at_rho(c["rho_D"][0], 0, dps=30)["energy"]
-    derived = lead[1] - lead[0]  # the O(1) term of the next-order h_B
+    pred = P.disc_at_rho(c["rho_D"][0], 0, dps=30)
+    derived = pred["energy"][1] - pred["energy"][0]  # the O(1) term of the next-order h_B
     e = c["energy"]
     assert e["error"] < 1e-6
     assert abs(e["constant"] - derived) < 10 * e["error"] + 1e-12
     # and without the derived 1/rho_D terms the remainder would not converge at all
     assert abs(e["remainders"][0] - derived) > 1e3 * e["error"]
     f = c["force_over_4pi"]
+    constant = pred["force_over_4pi"][2] - pred["force_over_4pi"][1]  # the O(1) term
     assert f["error"] < 1e-5
-    assert abs(f["constant"] - (5 * mpmath.sqrt(2) / 4 - 2)) < 10 * f["error"] + 1e-12
+    assert abs(f["constant"] - constant) < 10 * f["error"] + 1e-12
+
+
+def test_disc_derived_force_constant_is_the_identified_one():
+    """SymPy: the O(1) term of f0/(4 pi) is 5 sqrt2/4 - 2 - (pi/2 - 1) c_s (derived, its
+    rim integrals identified by PSLQ and held to 55 digits), and mu's is M2 =
+    -c_s^2/2 + c_s/sqrt2 - 1/4; the generated function says the same at 50 digits."""
+    import sympy as sp
+
+    from asymptotics import _generated_asymptotic as gen
+    from asymptotics import disc_limit as dl
+
+    o = dl.second_order()
+    cs = dl.se.cs
+    assert sp.simplify(o["M2"] - (-cs**2 / 2 + cs / sp.sqrt(2) - sp.Rational(1, 4))) == 0
+    fn = P.MPFunctions(60)
+    for cs in (0, 1, "-2.5"):
+        csm = fn.num(cs)
+        rho = fn.num("1e-3")  # the force is a polynomial in 1/rho: any rho tests it
+        f = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, csm, fn)))["force_over_4pi"]
+        lead = fn.sqrt(2) / (2 * rho**2) + (fn.sqrt(2) - 1) / rho
+        expect = 5 * fn.sqrt(2) / 4 - 2 - (fn.pi / 2 - 1) * csm
+        assert abs(f - lead - expect) < fn.num("1e-45"), cs
+
+
+@pytest.mark.parametrize("cs", [0, 1, -1])
+def test_disc_second_order_against_numerics(cs):
+    """At the numerics' own rho_D = 1/dotTheta_0 (r0 for rho_D = 1e-2, 3e-3, 1.2e-3 at
+    c_s = 0; 2e-2, 1e-2, 5e-3 otherwise):
+    through the second order the relative errors of f0, ddotTheta_0, mu and h_B fall like
+    rho_D^3 (fitted 2.7 .. 3.3) and r0(rho_D)'s like rho_D^4; at rho_D = 1.2e-3 the force
+    agrees to 1e-8 relative (the issue asked for 1e-6; measured 1.6e-9 at c_s = 0)."""
+    from numerics import solve
+    from numerics.tools.limit_checks import r0_of_rho_D
+
+    rhos, errs = [], {}
+    # at c_s = 1, rho_D = 3e-3 the solver does not return (found here; docs/
+    # asymptotics_next_order.md): c_s != 0 is checked over 2e-2 .. 5e-3
+    targets = (1e-2, 3e-3, 1.2e-3) if cs == 0 else (2e-2, 1e-2, 5e-3)
+    for target in targets:
+        s = solve("area", cs, r0_of_rho_D(target), dps=20, check_digits=False)
+        assert s.success
+        rho = 1 / s.theta_dot0
+        rhos.append(float(rho))
+        pred = P.disc_at_rho(rho, cs, dps=25)
+        num = {"force_over_4pi": s.force / (4 * mpmath.pi), "theta_ddot0": s.theta_ddot0,
+               "mu": s.mu, "energy": s.energy}
+        for k, v in num.items():
+            errs.setdefault(k, []).append(float(v / pred[k][2] - 1))
+        errs.setdefault("r0", []).append(float(s.r0 - pred["r0"][2]))
+    for k, e in errs.items():
+        want = (3.7, 4.3) if k == "r0" else (2.7, 3.3)
+        assert want[0] < slope(rhos, e) < want[1], (k, slope(rhos, e), e)
+    if cs == 0:
+        assert abs(errs["force_over_4pi"][-1]) < 1e-8
+
+
+def test_disc_second_order_obeys_the_force_energy_law():
+    """f0 = 8 pi dh_B/dr0 along the generated second order: dh_B/drho_D against
+    (f0/(8 pi)) dr0/drho_D, by mpmath differentiation at 40 digits.  Both sides are ~
+    1/rho^2; h_B's O(rho_D) term was made to match the O(1) part, so what is left is
+    O(rho_D) (products reaching past the orders kept): relative to the sides, rho_D^3,
+    fitted over rho_D = 1e-2 .. 1e-4 (the 1/rho_D part vanishing was asserted in the
+    derivation: it ties the area's q2 to the force's 1/rho term)."""
+    from asymptotics import _generated_asymptotic as gen
+
+    fn = P.MPFunctions(40)
+    ctx = fn.ctx
+
+    def part(rho, name, cs):
+        return dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, cs, fn)))[name]
+
+    for cs in (fn.num(0), fn.num("0.7")):
+        rhos, mism = [], []
+        for rho in (fn.num("1e-2"), fn.num("1e-3"), fn.num("1e-4")):
+            dh = ctx.diff(lambda x, cs=cs: part(x, "energy", cs), rho)
+            dr0 = ctx.diff(lambda x, cs=cs: part(x, "r0", cs), rho)
+            side = part(rho, "force_over_4pi", cs) / 2 * dr0
+            rhos.append(float(rho))
+            mism.append(float((dh - side) / side))
+        assert 2.8 < slope(rhos, mism) < 3.2, (slope(rhos, mism), mism)
 
 
 @pytest.mark.slow

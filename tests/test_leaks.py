@@ -70,12 +70,18 @@ def _predict(regime, constraint, cs, r0, dps=DPS):
                                          "ell_p", "z_pole")),
 ])
 def test_asymptotic_predictions_see_every_digit(regime, constraint, cs, r0, keys):
-    names = ["r0"] + ([] if regime == "disc" else ["cs"])  # the disc limit is c_s-free
-    for name in names:
+    for name in ("r0", "cs"):
         ks = [k for k in keys if not (name == "r0" and regime == "neck" and k in (
-            "energy", "force", "mu", "p", "ell_p"))]  # the neck's leading order: r0-free
+            "energy", "force", "mu", "p", "ell_p"))  # the neck's leading order: r0-free
+              # z_pole: first order, c_s-free; theta_dot0 = 1/rho_D, rho_D(r0): c_s enters
+              # at (r0 - sqrt2)^3 only, below this test's resolution
+              and not (name == "cs" and regime == "disc" and k in (
+                  "z_pole", "theta_dot0", "rho_D"))]
+        # c_s enters the disc limit at its second order: seen at r0 = 1.3 (relative
+        # sensitivities ~1e-2), not at 1.41 (~1e-5 for mu)
+        at = "1.3" if (name, regime) == ("cs", "disc") else r0
         check_moves(lambda cs, r0: _predict(regime, constraint, cs, r0),
-                    {"cs": cs, "r0": r0}, name, ks, DPS)
+                    {"cs": cs, "r0": at}, name, ks, DPS)
 
 
 def test_near_sphere_coefficients_see_every_digit():
