@@ -14,7 +14,7 @@ import math
 from derivations._out import parse_out, write_json_md_figure
 
 CASES = ("0", "1")
-RHO_TARGETS = (4e-2, 2e-2, 1e-2, 5e-3)  # at c_s = 1, 3e-3 the solver stalls
+RHO_TARGETS = (4e-2, 2e-2, 1e-2, 5e-3)
 ORDERS = ("leading", "next", "second")
 KEYS = ("force_over_4pi", "energy", "mu")
 LABELS = {"force_over_4pi": r"$f_0$", "energy": r"$h_B$", "mu": r"$\mu$"}

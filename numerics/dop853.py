@@ -106,6 +106,9 @@ def integrate(y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
     K = np.empty((N_STAGES + 1, n))
     f = np.empty(n)
     _fun(y, mu, p, cs, variational, nz, dyn, f)
+    for i in range(n):
+        if not (math.isfinite(y[i]) and math.isfinite(f[i])):
+            return y, 1, 0  # (a NaN start made the step size NaN: the loop never ended)
     tmp = np.empty(n)
     # initial step (scipy's select_initial_step, error estimator order 7)
     scale = atol + np.abs(y) * rtol
@@ -135,7 +138,7 @@ def integrate(y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
             h_abs = min_step
         rejected = False
         while True:
-            if h_abs < min_step:
+            if not h_abs >= min_step:  # a NaN step size ends here too
                 return y, 3, steps
             h = h_abs * direction
             t_new = t + h

@@ -199,8 +199,8 @@ def test_disc_second_order_against_numerics(cs):
     from numerics.tools.limit_checks import r0_of_rho_D
 
     rhos, errs = [], {}
-    # at c_s = 1, rho_D = 3e-3 the solver does not return (found here; docs/
-    # asymptotics_next_order.md): c_s != 0 is checked over 2e-2 .. 5e-3
+    # c_s != 0 over 2e-2 .. 5e-3 (cheaper; at c_s = 1, rho_D = 3e-3 the solver once hung:
+    # a NaN step size in DOP853, tests/test_reliability.py)
     targets = (1e-2, 3e-3, 1.2e-3) if cs == 0 else (2e-2, 1e-2, 5e-3)
     for target in targets:
         s = solve("area", cs, r0_of_rho_D(target), dps=20, check_digits=False)

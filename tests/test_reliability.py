@@ -299,3 +299,21 @@ def test_ctrl_c_inside_the_compiled_integrator_is_a_keyboard_interrupt():
     with pytest.raises(SystemError):
         with dop853._CtrlC():
             raise SystemError("something else")
+
+
+def test_a_nan_start_ends_the_compiled_integrator():
+    """A state whose derivative is NaN used to give a NaN initial step, and the step loop
+    (h < min_step is False for NaN) never ended: `solve --cs 1 --r0 1.41172828099886`
+    (rho_D = 3e-3) hung inside the double-precision continuation.  Now the integrator
+    returns FAILED at once; with a finite start the same call integrates normally."""
+    import numpy as np
+
+    from numerics import dop853
+
+    y0 = np.zeros(9)
+    y0[0], y0[1] = 1.0, math.pi / 2  # r = 1, Theta = pi/2 at the ring
+    y, status, steps = dop853.run(y0, 0.0, 0.5, (0.0, 0.0, 0.0), 1e-10, 1e-12, 10_000)
+    assert status == dop853.OK and steps > 0 and np.all(np.isfinite(y))
+    y0[2] = math.nan
+    y, status, steps = dop853.run(y0, 0.0, 0.5, (0.0, 0.0, 0.0), 1e-10, 1e-12, 10_000)
+    assert status == dop853.FAILED and steps == 0
