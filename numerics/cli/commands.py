@@ -199,6 +199,10 @@ def _cmd_asymptotic(ns) -> int:
                            if hasattr(shape, k)}
         data["difference"] = {k: format_number(getattr(shape, k) - v, 6) for k, v in pred.items()
                               if hasattr(shape, k)}
+        # beside validity's estimate of the first term left out (a relative size)
+        data["relative_difference"] = {
+            k: f"{float((getattr(shape, k) - v) / getattr(shape, k)):.3g}"
+            for k, v in pred.items() if hasattr(shape, k) and getattr(shape, k) != 0}
         data["seconds"] = f"{shape.seconds:.3f}"
         if not shape.success:
             data["message"] = shape.message
@@ -208,11 +212,13 @@ def _cmd_asymptotic(ns) -> int:
     else:
         width = max(len(k) for k in pred)
         print(f"{'quantity':<{width}}  {'asymptotic':<{ns.dps + 8}}" +
-              ("  numeric / difference" if ns.compare else ""))
+              ("  numeric / (difference, relative)" if ns.compare else ""))
         for k in pred:
             line = f"{k:<{width}}  {data[k]:<{ns.dps + 8}}"
             if ns.compare and k in data["numeric"]:
-                line += f"  {data['numeric'][k]}  ({data['difference'][k]})"
+                rel = data["relative_difference"].get(k)
+                line += (f"  {data['numeric'][k]}  ({data['difference'][k]}"
+                         + (f", {rel})" if rel is not None else ")"))
             print(line)
         print(f"next order: {valid['next_order_is']} = {valid['next_order']:.3g} "
               f"({'inside' if valid['inside'] else 'outside'} the {ns.regime} regime)")
