@@ -250,11 +250,13 @@ def test_disc_second_order_obeys_the_force_energy_law():
 def test_disc_next_order_slope_over_two_decades():
     """rho_D = 1e-2, 1e-3, 1e-4 (the last: 1600 nodes, ~5 min): through the next order the
     relative errors of ddotTheta_0, f0 and h_B fall like rho_D^2 (h_B with its derived O(1)
-    term: like rho_D^2 too), fitted over two decades."""
+    term: like rho_D^2 too), fitted over two decades; through the second order like
+    rho_D^3 (the issue's "slope of the remaining error over 1e-2 .. 1e-4"), r0(rho_D)'s
+    like rho_D^4."""
     from numerics import solve
     from numerics.tools.limit_checks import r0_of_rho_D
 
-    rhos, errs = [], {}
+    rhos, errs, second = [], {}, {}
     for rho in (1e-2, 1e-3, 1e-4):
         s = solve("area", 0, r0_of_rho_D(rho), dps=20)
         assert s.success and s.correct_digits >= 17
@@ -265,6 +267,11 @@ def test_disc_next_order_slope_over_two_decades():
                "force_over_4pi": s.force / (4 * mpmath.pi)}
         for k, v in num.items():
             errs.setdefault(k, []).append(float(v / pred[k][1] - 1))
+            second.setdefault(k, []).append(float(v / pred[k][2] - 1))
+        second.setdefault("r0", []).append(float(s.r0 - pred["r0"][2]))
+    for k, e in second.items():
+        want = (3.7, 4.3) if k == "r0" else (2.8, 3.2)
+        assert want[0] < slope(rhos, e) < want[1], (k, slope(rhos, e), e)
     for k in ("theta_ddot0", "force_over_4pi"):
         assert 1.8 < slope(rhos, errs[k]) < 2.2, (k, slope(rhos, errs[k]))
     # h_B ~ 1/rho: with its O(1) term the remainder is O(rho), relative O(rho^2)
