@@ -372,8 +372,8 @@ def second_order() -> dict:
     rhs, (D, r, M) = rim_equation()
     cos_t, dtheta = 1 - 2 * s**2, 2 / U  # dTheta = (2/U) ds
     M1, M2 = sp.symbols("M1 M2")
-    D1s, D2s, r1s = sp.symbols("D1 D2 r1")
-    series = sp.series(rhs.subs({D: sp.sqrt(2) * U + rho * D1s + rho**2 * D2s,
+    D1s, r1s = sp.symbols("D1 r1")  # (D2 and r2 enter at rho^3 only)
+    series = sp.series(rhs.subs({D: sp.sqrt(2) * U + rho * D1s,
                                  r: sp.sqrt(2) + rho * r1s,
                                  M: sp.Rational(1, 2) + rho * M1 + rho**2 * M2}), rho, 0, 3)
     series = series.removeO()
@@ -408,12 +408,12 @@ def second_order() -> dict:
     G1 = sp.integrate(g1, s).subs(sp.log(s - 1), sp.log(1 - s))
     L1 = sp.simplify(G1 - G1.subs(s, _S0))
     assert sp.simplify(sp.diff(L1, s) - g1) == 0
-    q1, q2, q3 = sp.symbols("q1 q2 q3")
+    q1 = sp.Symbol("q1")  # r0 = sqrt2 + q1 rho + ...: the rho^2 source holds q1 only
     src2 = series.coeff(rho, 2).subs({D1s: D1, r1s: q1 + R1})
     f2, M2v = order(src2, M2)
     return {"w1": w1, "D1": D1, "M1": M1v, "M2": M2v, "f1": f1, "f2": f2, "R1": R1,
             "L0": L0, "L1": L1, "D0": D0, "w1_prime_ring": sp.simplify(
-                (sp.diff(w1, s) * U / 2).subs(s, _S0)), "q": (q1, q2, q3)}
+                (sp.diff(w1, s) * U / 2).subs(s, _S0)), "q1": q1}
 
 
 # Digits the derivation evaluates its left-over quadratures to; predictions that use
@@ -474,7 +474,7 @@ def second_order_constants(dps: int = DERIVED_DIGITS) -> dict:
     o = second_order()
     s, cs = s_var, se.cs
     q1 = rim_profile()["r0_of_rho"].coeff(rho, 1)
-    f2 = sp.expand(o["f2"].subs(o["q"][0], q1))
+    f2 = sp.expand(o["f2"].subs(o["q1"], q1))
     U = sp.sqrt(1 - s**2)
     out = {"I": [], "delta3": [], "q1": q1}
     basis = {"1": sp.S(1), "sqrt2": sp.sqrt(2), "pi": sp.pi, "pi sqrt2": sp.pi * sp.sqrt(2)}
