@@ -219,7 +219,8 @@ class _CtrlC:
         return self
 
     def __exit__(self, kind, exc, tb):
-        if kind is SystemError and isinstance(exc.__cause__, KeyboardInterrupt):
+        if kind is SystemError and (isinstance(exc.__cause__, KeyboardInterrupt)
+                                    or isinstance(exc.__context__, KeyboardInterrupt)):
             raise KeyboardInterrupt from None
         return False
 
