@@ -197,16 +197,33 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                              "max_constriction (command line: --branch max_constriction)")
         return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
                        t_start, throw, branch)
-    xf, layout = cont.point.x, cont.point.layout
+    if cont.folds and branch == "sphere":
+        notes.append(f"the branch from the sphere turns {cont.folds} time(s) before r0; "
+                     "this is its first passage through r0")
+    return solve_from_start(constraint, cs, r0, dps, cont.point.x, cont.point.layout,
+                            wp=wp, t_start=t_start, throw=throw, check_digits=check_digits,
+                            max_iter=max_iter, progress=say, branch=branch, notes=notes,
+                            first_passage=True, folds_before=cont.folds)
+
+
+def solve_from_start(constraint, cs, r0, dps, xf, layout, *, wp, t_start, throw=True,
+                     check_digits=True, max_iter=40, progress=None, branch="sphere",
+                     notes=(), first_passage=False, folds_before=0) -> Shape:
+    """The working-precision part of ``solve``: Newton at ``wp`` digits from the
+    double-precision start ``xf`` on ``layout`` (a converged double-precision solution
+    at r0), the residual checks and the digit check.  ``solve`` calls it after its
+    continuation; the branches by name (``branches.named``) after a trace.  Inputs
+    checked by the caller (``problem.check_inputs``); every digit of the result is the
+    working-precision Newton's."""
+    csf, r0f = pb.exact_real("cs", cs), pb.exact_real("r0", r0)  # as ``check_inputs``
+    notes = list(notes)
+    say = progress or (lambda text: None)
     # Double-precision Jacobian at the double-precision solution: Newton's start.
     fsys = sh.ShootingSystem(bk.FloatBackend(), constraint, csf, r0f, layout)
     try:
         J0 = fsys.jacobian(xf, fsys.evaluate(xf))
     except (ArithmeticError, ValueError):
         J0 = None
-    if cont.folds and branch == "sphere":
-        notes.append(f"the branch from the sphere turns {cont.folds} time(s) before r0; "
-                     "this is its first passage through r0")
 
     ctx, system = mp_system(constraint, cs, r0, xf, layout.nodes, wp)
     systems = {wp: system}
@@ -253,7 +270,7 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
         **{k: rnd(q[k]) for k in QUANTITY_KEYS},
         residuals={k: float(v) for k, (v, _tol) in residuals.items()},
         correct_digits=correct, status=status, message=message, success=success,
-        first_passage=True, folds_before=cont.folds, n_nodes=len(layout.nodes),
+        first_passage=first_passage, folds_before=folds_before, n_nodes=len(layout.nodes),
         unknowns=tuple(out.x), profile=profile, notes=tuple(notes))
     if not success and throw:
         raise ShootingError(res)
