@@ -19,6 +19,8 @@ MESSAGES = {
     "integration_failed": "an integration failed (the shape left the finite range).",
     "continuation_failed": "the double-precision continuation from the sphere did not "
                            "reach r0.",
+    "not_on_branch": "the named branch has no traced piece at this r0 (the message lists "
+                     "the pieces that have one).",
     "residual_check_failed": "Newton stopped, but the residual checks fail at the "
                              "claimed precision.",
     "digits_short": "converged, but fewer correct digits than requested (see correct_digits).",

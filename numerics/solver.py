@@ -140,12 +140,15 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     progress : callable(str), optional
         Told what the solve is doing, one short line at a time (the continuation's r0,
         the Newton rungs, the digit check); the command line prints them on stderr.
-    branch : {"sphere", "max_constriction"}
+    branch : str
         "sphere" (default): the first passage through r0 of the curve through the
         sphere r0 = 1.  "max_constriction": the curve that reaches r0 -> 0, found by
         continuing the sphere's curve at c_s = min(c_s, 2) (no folds there) in c_s at
         fixed r0 (use for r0 < 1 when the sphere's curve folds before r0 -> 0: fixed
-        area c_s > 2.7, fixed volume c_s > 2.25).
+        area c_s > 2.7, fixed volume c_s > 2.25).  Any other name is a piece of a
+        traced curve -- ``sphere:K``, ``sphere:+K``, ``neck:K``, ``isola:J:K`` -- solved
+        from the trace (``numerics.branches.named``; docs/branch_names.md); a name
+        with no piece at r0 is an ``InputError`` listing the names that have one.
 
     Returns
     -------
@@ -176,8 +179,13 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     wp = dps + g
     notes = []
 
-    if branch not in BRANCHES:
-        raise pb.InputError("branch", "'sphere' or 'max_constriction'", branch)
+    if branch not in BRANCHES:  # a named piece of a traced curve (docs/branch_names.md)
+        from .branches import named  # lazy: the branch studies load only when asked
+
+        named.parse(branch)  # a name of no curve is an InputError before any work
+        return named.solve_named(constraint, cs, r0, dps, branch, throw=throw,
+                                 check_digits=check_digits, guard=guard, max_iter=max_iter,
+                                 progress=progress)
     if branch == "max_constriction" and r0f >= 1:
         raise pb.InputError("r0", "r0 < 1 on the maximum-constriction curve", r0)
     say = progress or (lambda text: None)
@@ -326,6 +334,13 @@ def _shape(constraint, cs, r0, dps, wp, t_start, branch, **fields) -> Shape:
     return Shape(constraint=constraint, cs=pb.exact_real("cs", cs),
                  r0=pb.exact_real("r0", r0), dps=dps, working_dps=wp,
                  seconds=time.perf_counter() - t_start, branch=branch, **fields)
+
+
+def failed_shape(constraint, cs, r0, dps, status, message, branch="sphere") -> Shape:
+    """A failed ``Shape`` (NaN quantities, ``success`` False) with this status and
+    message: for a caller that stops before a solve (a sweep point off a named piece)."""
+    return _failed(constraint, cs, r0, dps, dps, status, message, time.perf_counter(),
+                   False, branch)
 
 
 def _failed(constraint, cs, r0, dps, wp, status, message, t_start, throw, branch="sphere"):

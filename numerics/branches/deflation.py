@@ -36,8 +36,8 @@ from .. import backends as bk
 from .. import continuation as co
 from .. import newton as nt
 from .. import shooting as sh
-from .points import ISOLA_RUN, json_value, point_quantities, solve_between
-from .trace import came_back, fold_estimates, pieces, trace_run
+from .points import ISOLA_RUN, Kind, json_value, point_quantities, solve_between
+from .trace import came_back, fold_estimates, pieces, trace_run, until_closed
 
 POWER = 2.0  # p of the deflation operator (Farrell et al. use 2 for Newton's method)
 SHIFT = 1.0  # sigma: m -> 1 far from the known solutions
@@ -251,10 +251,16 @@ def _trace_through(constraint, cs, root: Root) -> tuple:
     """(points, description) of the curve through a found root: continued both ways in
     r0 (``trace_run`` from the root; a run round a closed curve stops where it comes
     back), joined into one curve."""
-    runs = [trace_run(constraint, cs, d, start=(root.r0, root.x, root.layout),
-                      label="found", options=ISOLA_RUN, closed=came_back)
-            for d in (-1, +1)]
-    pts = runs[0].points[::-1] + runs[1].points[1:]
+    def run(d):
+        return trace_run(constraint, cs, d, start=(root.r0, root.x, root.layout),
+                         label="found", options=ISOLA_RUN, closed=came_back)
+    runs = [run(-1)]
+    loop, closed = until_closed(runs[0].points)
+    if closed and runs[0].end["kind"] == Kind.CLOSED_CURVE:
+        pts = loop[::-1]  # the whole closed curve, once (the other way would go round again)
+    else:
+        runs.append(run(+1))
+        pts = runs[0].points[::-1] + runs[1].points[1:]
     rs = [p.r0 for p in pts]
     # located on the parabola through the extremal point (the point itself would put the
     # four-bead curve's fold at 0.32222, where two shapes exist at 0.32235)
@@ -280,12 +286,13 @@ def _joins(bs, pts, every=4, tol=1e-5):
     return None
 
 
-def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
+def search(constraint, cs, bs, r0s, progress=None, trace_found=True, keep=None) -> dict:
     """The deflation search at each r0 of ``r0s``, the traced roots of ``bs`` (a
     ``BranchSet`` at this c_s) deflated: JSON-ready, with a one-line summary.  With
     ``trace_found`` each new root that lies on no curve found so far is continued both
     ways in r0 (``curves``: r0 range, folds, ends, energies), and every new root names
-    its curve."""
+    its curve; ``keep`` (a list), if given, receives the points (``BranchPoint``) of
+    each of those curves, in the order of ``curves``."""
     rows, new_total = [], 0
     found = _Curves(constraint, cs)
     carried: list = []  # new roots of the previous r0: starts here (deflated continuation)
@@ -316,6 +323,8 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True) -> dict:
                      "new": listed})
         if progress:
             progress(f"deflation at r0 = {r0:.4g}: {len(known)} traced, {len(new)} new")
+    if keep is not None:
+        keep.extend(found.curves)
     physical = sum(1 for row in rows for n in row["new"] if n["physical"])
     joined = sum(1 for c in found.info if c.get("joins_traced_at") is not None)
     unsolved = sum(len(r["traced_unsolved"]) for r in rows)

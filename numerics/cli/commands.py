@@ -310,6 +310,9 @@ def _cmd_branches(ns) -> int:
                                     options=branches.TraceOptions(neck_threshold=neck),
                                     points=True, cache_dir=ns.cache,
                                     use_cache=not ns.no_cache, progress=progress)
+        from ..branches import named
+
+        data["names"] = [p.to_json() for p in named.pieces_of_trace(data)]
         if say:
             say("limit-shape families (closed necks)")
         # the families continue the closing necks; they need the traced points
@@ -332,6 +335,11 @@ def _cmd_branches(ns) -> int:
             data["search"] = branches.deflation_search(
                 ns.constraint, ns.cs, r0s, cache_dir=ns.cache,
                 progress=(lambda m: say(m)) if say else None)
+            if r0s == branches.search_grid(ns.constraint, named.SEARCH_POINTS):
+                # the standard search: its curves are the isolas by name
+                own = [c for c in data["search"]["curves"] if c.get("joins_traced_at") is None]
+                for j, c in enumerate(own):
+                    c["name"] = f"isola:{j}"
     except InputError as exc:
         sys.stderr.write(exc.cli_line("branches"))
         return 2
@@ -366,6 +374,12 @@ def _print_branches(data, dps, no_refine) -> None:
                     f"  [not refined: {d['why']}]" if d.get("why") else
                     "  [double-precision estimate]")
             print("  " + ", ".join(cells) + note)
+    if data.get("names"):
+        print("pieces by name (solve --branch NAME; r0 monotone on each; double precision):")
+        for p in data["names"]:
+            lo, hi = p["r0_range"]
+            e0, e1 = p["energy_range"]
+            print(f"  {p['name']:<10} r0 {lo:.6g} .. {hi:.6g}, h_B {e0:.6g} .. {e1:.6g}")
     _print_families(data, dps, no_refine)
     if "stability" in data:
         _print_stability(data["stability"])
@@ -420,7 +434,8 @@ def _print_search(d) -> None:
         lo, hi = c["r0_range"]
         folds = ", ".join(f"{f['r0']:.6g}" for f in c["folds"]) or "none"
         ends = " and ".join(f"{e['kind']} at r0 = {e['r0']:.6g}" for e in c["ends"])
-        print(f"  curve {k}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
+        name = f" ({c['name']})" if "name" in c else ""
+        print(f"  curve {k}{name}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
               f"{ends}; h_B {c['energy_range'][0]:.6g} .. {c['energy_range'][1]:.6g}"
               + (f"; {c['self_touching_points']} self-touching points"
                  if c["self_touching_points"] else "")

@@ -98,10 +98,14 @@ def _add_solve(sub) -> None:
                     help="print one JSON object (numbers as strings with every digit)")
     sp.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision re-solve that counts correct digits")
-    sp.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
+    sp.add_argument("--branch", default="sphere", metavar="NAME",
                     help="sphere (default): first passage of the curve through the sphere; "
                     "max_constriction: the curve that reaches r0 -> 0 (for r0 < 1, when the "
-                    "sphere's curve folds first: fixed area c_s > 2.7, volume c_s > 2.25)")
+                    "sphere's curve folds first: fixed area c_s > 2.7, volume c_s > 2.25); "
+                    "a piece of a traced curve by name: sphere:K (K-th piece from the "
+                    "sphere towards smaller r0), sphere:+K, neck:K, isola:J:K "
+                    "(`ringvesicle branches` lists them; docs/branch_names.md; the trace "
+                    "is cached in ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
     sp.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
                     help="also draw the shape into FILE (.png, .pdf or .svg; needs matplotlib)")
     sp.add_argument("--profile", metavar="FILE", type=output_file(".csv"),
@@ -168,8 +172,9 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--cache", type=output_dir, help="cache directory for finished points")
     sw.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision digit check of each point")
-    sw.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
-                    help="which curve each point is on, as for `ringvesicle solve --branch`")
+    sw.add_argument("--branch", default="sphere", metavar="NAME",
+                    help="which curve each point is on, as for `ringvesicle solve --branch` "
+                    "(a point a named piece does not reach is a failed row, not_on_branch)")
     sw.add_argument("--quiet", action="store_true",
                     help="no progress line per point on stderr")
     sw.add_argument("--workers", type=workers, default=1, metavar="N",
@@ -299,8 +304,9 @@ def _add_stability(sub) -> None:
     )
     _shape_arguments(st)
     st.add_argument("--r0", required=True, type=real, help="reduced ring radius r0 = R_0/R_S")
-    st.add_argument("--branch", choices=("sphere", "max_constriction"), default="sphere",
-                    help="which shape at r0, as for solve")
+    st.add_argument("--branch", default="sphere", metavar="NAME",
+                    help="which shape at r0, as for `ringvesicle solve --branch` (a name of "
+                    "docs/branch_names.md)")
     st.add_argument("--dps", type=integer, default=20,
                     help="digits of the shape (default 20; the spectrum is computed in double "
                     "precision from it)")

@@ -24,7 +24,7 @@ import mpmath
 
 from .. import problem as pb
 from ..result import QUANTITY_KEYS, RESIDUAL_NAMES
-from ..solver import solve
+from ..solver import failed_shape, solve
 from ..support import cache
 from ..support import parallel as par
 
@@ -107,7 +107,13 @@ def r0_list(constraint, cs, values, dps) -> list[str]:
 def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
     """One sweep point: the solve's row, cached at ``path`` when it converged (a unit of
     a parallel sweep, or called in this process)."""
-    s = solve(constraint, cs, r0, dps, throw=False, check_digits=check_digits, branch=branch)
+    try:
+        s = solve(constraint, cs, r0, dps, throw=False, check_digits=check_digits,
+                  branch=branch)
+    except pb.InputError as exc:  # a named piece that does not reach this r0
+        if exc.argument != "branch":
+            raise
+        s = failed_shape(constraint, cs, r0, dps, "not_on_branch", str(exc), branch)
     row = s.to_dict()
     row["r0"] = r0
     if s.success:  # a failure is not cached: a later run (or a fixed solver) retries it
@@ -139,8 +145,12 @@ def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
                                 "the ends of the sweep (or a list of r0)", None)
         check_sweep_inputs(constraint, cs, r_from, r_to, points, dps)  # r0 > 0: log works
         r0s = grid(r_from, r_to, points, dps, log=log)
-    if branch not in ("sphere", "max_constriction"):
-        raise pb.InputError("branch", "'sphere' or 'max_constriction'", branch)
+    if branch not in ("sphere", "max_constriction"):  # a named piece: it must exist here
+        from ..branches import named  # lazy: the branch studies load only when asked
+
+        named.parse(branch)
+        named.check_exists(named.catalogue(constraint, cs, isolas=branch.startswith(
+            "isola"), cache_dir=cache_dir), branch)
     where = cache.root(cache_dir)
     try:
         cache.prepare(where)
