@@ -470,8 +470,10 @@ def main(argv=None) -> int:
                 done[step] = stamp
     index = write_index(ns.out, ns.quick, done, time.perf_counter() - t_start)
     failed_steps = [f for f in failed if f in is_step]
-    sys.stderr.write(f"index: {index}; {sum(s in done for s in is_step)} steps done, "
-                     f"{len(failed_steps)} failed"
+    n_units = f"; {len(work)} units run (the progress lines' count: the steps and the " \
+        "traces and table columns they need)" if len(work) != len(todo) else ""
+    sys.stderr.write(f"index: {index}; {sum(s in done for s in is_step)} of {len(is_step)} "
+                     f"steps done{n_units}, {len(failed_steps)} failed"
                      f"{': ' + ', '.join(failed_steps) if failed_steps else ''}\n")
     return 1 if failed else 0
 

@@ -70,12 +70,24 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS,
             return None
         # the branch left the range where shapes exist (fixed volume: past r0 = 3 the
         # profile self-intersects badly) without passing r0
-        turned = ", ".join(f"{v:.6g}" for v in tr.fold_values)
-        return (f"the branch from the sphere turns at r0 = {turned or 'none'} and leaves "
-                f"the range 0 < r0 < {r_max:g} without reaching r0 = {r0_target:g}")
+        turned = turns(tr.fold_values)
+        return (f"the branch from the sphere {'turns near r0 = ' + turned if turned else 'has no turn'}"
+                f" and leaves the range 0 < r0 < {r_max:g} without reaching r0 = "
+                f"{r0_target:g}")
 
     return _follow(tr, r0_target, steps.max_steps, progress, out_of_range,
                    "continuation could not leave the sphere")
+
+
+def turns(values) -> str:
+    """The turns of a continuation as a message quotes them: the value at the step where
+    the orientation flipped is within a step of the fold (measured: 2e-3 and 4e-3 off the
+    refined folds at fixed area c_s = 3 and fixed volume c_s = 2.4), so two digits, and
+    where the refined folds are."""
+    if not values:
+        return ""
+    return (", ".join(f"{v:.2g}" for v in values) + " (the steps where the curve turned; "
+            "`ringvesicle branches` refines the folds)")
 
 
 # Below this c_s the curve through the sphere reaches r0 -> 0 without folds (the paper's
@@ -220,5 +232,5 @@ def _follow(tr: Tracker, target, max_steps, progress, out_of_range, no_start):
         return outcome(False, "continuation diverged")
     msg = no_start if tr.tangent is None and len(path) == 1 else end.message
     if tr.fold_values:
-        msg += ", after turning at " + ", ".join(f"{v:.6g}" for v in tr.fold_values)
+        msg += ", after turning near " + turns(tr.fold_values)
     return outcome(False, msg)

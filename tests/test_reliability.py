@@ -82,7 +82,7 @@ def test_forced_failures_are_reported_with_a_reason(kwargs, status):
     assert not s.success and s.status in status, (s.status, s.message)
     assert s.message and len(s.message) > 10
     if s.status == "continuation_failed":
-        assert "turns at r0 = 0.5" in s.message
+        assert "turns near r0 = 0.5" in s.message
     if s.status in ("digits_short", "residual_check_failed"):
         assert s.correct_digits < 15 - 3 or any("failed checks" in n for n in s.notes)
 

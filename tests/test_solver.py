@@ -168,7 +168,7 @@ def test_folded_branch_and_the_curve_to_max_constriction():
     assert not path.success and path.folds == 2
     r_max = max(p[0] for p in path.path)
     assert 1.16 < r_max < 1.18  # sampled, not refined: the fold lies just above
-    assert "after turning at 0.55" in path.message
+    assert "after turning near 0.55, 1.2 (the steps where" in path.message
     s = solve("area", 3, "0.4", dps=20, check_digits=False, throw=False)
     assert not s.success and s.status == "continuation_failed"
     assert "--branch max_constriction" in s.message  # the form a CLI user types

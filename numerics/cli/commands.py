@@ -364,16 +364,25 @@ def _print_branches(data, dps, no_refine) -> None:
     families and the search, each value with its digits or why it was not refined."""
     print(f"constraint {data['constraint']}, cs = {data['cs']}, dps {data['dps']}, "
           f"{data['seconds']} s{' (cached)' if data['cached'] else ''}")
+    ends = [e for e in data["events"] if "run" in e]  # where a run stopped, not a result
+    events = [e for e in data["events"] if "run" not in e]
     for title, rows, keys in (("folds", data["folds"], ("kind", "r0", "energy", "force")),
                               ("crossings", data["crossings"], ("r0", "energy")),
-                              ("events", data["events"], ("kind", "r0"))):
+                              ("events", events, ("kind", "r0"))):
         print(f"{title}:" + ("" if rows else " none"))
         for d in rows:
-            cells = [f"{k} = {d[k]}" for k in keys if k in d]
+            # an unrefined value is a double-precision estimate: 6 digits, not 17
+            cells = [f"{k} = {d[k]:.6g}" if isinstance(d[k], float) and not d.get("refined")
+                     else f"{k} = {d[k]}" for k in keys if k in d]
             note = (f"  [{d['digits']} digits]" if d.get("refined") else
                     f"  [not refined: {d['why']}]" if d.get("why") else
                     "  [double-precision estimate]")
             print("  " + ", ".join(cells) + note)
+    print("where the runs stopped (the r0 of the last traced point, not a refined value):")
+    for e in ends:
+        r0 = e["r0"] if isinstance(e["r0"], str) else (
+            f"{e['r0']:.{int(e['digits']) + 1}g}" if "digits" in e else f"{e['r0']:.4g}")
+        print(f"  run {e['run']}: {e['kind']} at r0 ~ {r0} ({e['message']})")
     if data.get("names"):
         print("pieces by name (solve --branch NAME; r0 monotone on each; double precision):")
         for p in data["names"]:
