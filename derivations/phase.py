@@ -5,7 +5,7 @@ the number of smooth equilibria found and the piece of the lowest bending energy
 the fold curves and their turning points.  Writes ``phase_area.png/.pdf/.json`` and
 ``phase_volume.png/.pdf/.json``.  Ranges: fixed area c_s in [2, 3.2], fixed volume
 [2, 3] (below 2 the curves have no fold in these ranges of r0); grid step ``--cs-step``
-(default 0.1; the README's maps use 0.05).
+(default 0.1; the maps in docs/guide.md use 0.05).
 """
 
 from __future__ import annotations

@@ -109,7 +109,7 @@ def test_the_four_bead_curve_joins_at_the_fold_curves_branch_point(tmp_path):
     """Fixed volume, c_s = 2^(4/3), r0 = 0.325: deflation finds two shapes on none of the
     traced curves (one curve, from r0 -> 0 to a fold and back).  Its fold, continued in
     c_s (``fold_curves``), turns at a branch point c_s = 2.5567751 -- the branch point the
-    fold curves from the *traced* folds reach (README, "Fold curves"): there the new
+    fold curves from the *traced* folds reach (docs/guide.md, "Fold curves"): there the new
     curve joins the curve from r0 -> 0.  Two methods, one number."""
     from numerics.branches import fold_curves as fc
 
