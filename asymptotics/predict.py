@@ -552,7 +552,7 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
     """How far (cs, r0) is inside the regime: the small parameter and the estimated
     relative size of the first neglected term.
 
-    neck: r0 |ln r0| (the force and r0 ddotTheta_0 converge like r0 ln r0, the other
+    neck: ``r0 |ln r0|`` (the force and r0 ddotTheta_0 converge like r0 ln r0, the other
     quantities like r0: fitted slopes of ``tests/test_asymptotics_vs_numerics.py``);
     disc: 5 rho_D^3, rho_D = 1/dotTheta_0 (the prediction is two orders past the
     leading one: its relative errors fall like rho_D^3, the coefficient measured).

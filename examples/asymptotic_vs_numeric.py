@@ -1,6 +1,7 @@
-"""The small-neck expansion against the numerics: errors and their fitted slope.
+"""The small-neck expansion against the numerics: errors and fitted slopes
+=======================================================================
 
-    python examples/asymptotic_vs_numeric.py [--out DIR]
+Run as ``python examples/asymptotic_vs_numeric.py [--out DIR]``.
 
 For r0 = 1e-2, 1e-3, 1e-4 (fixed volume, c_s = 1): the first-order catenoid
 perturbation's dotTheta_0 = -1/r0 + c_s is off by O(r0^2) (a relative error
@@ -21,7 +22,7 @@ from asymptotics.predict import predict, validity  # noqa: E402
 from numerics import solve  # noqa: E402
 from numerics.tools.limit_checks import fitted_slope  # noqa: E402
 
-ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap = argparse.ArgumentParser(description=(__doc__ or "").partition("\n")[0])
 ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("example-output"))
 out = ap.parse_args().out
 out.mkdir(parents=True, exist_ok=True)

@@ -1,7 +1,7 @@
-"""A branch diagram: the curve of shapes through the sphere at c_s = 2.8 (fixed area),
-its folds and energy crossings, h_B against r0.
+"""A branch diagram: h_B against r0 at c_s = 2.8, fixed area, folds and crossings
+==============================================================================
 
-    python examples/branch_diagram.py [--out DIR]
+Run as ``python examples/branch_diagram.py [--out DIR]``.
 
 Traces the curve in both directions (double-precision continuation), refines
 its folds at 15 digits and draws DIR/branches.png.  A trace is cached: a rerun
@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from numerics import branches  # noqa: E402
 
-ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap = argparse.ArgumentParser(description=(__doc__ or "").partition("\n")[0])
 ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("example-output"))
 out = ap.parse_args().out
 out.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,7 @@
-"""One shape: solve it, print it, draw it and write its profile.
+"""One shape: solve it, print it, draw it, write its profile
+=========================================================
 
-    python examples/one_shape.py [--out DIR]
+Run as ``python examples/one_shape.py [--out DIR]``.
 
 Writes DIR/shape.png (the shape coloured by its bending energy density, the ring
 in red) and DIR/shape.csv (ell, r, z, Theta, kappa, k, energy_density along the
@@ -12,7 +13,7 @@ import pathlib
 
 from numerics import solve
 
-ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap = argparse.ArgumentParser(description=(__doc__ or "").partition("\n")[0])
 ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("example-output"))
 out = ap.parse_args().out
 out.mkdir(parents=True, exist_ok=True)

@@ -1,6 +1,7 @@
-"""A sweep along the branch from the sphere, with h_B and f0 against r0.
+"""A sweep along the branch from the sphere: h_B and f0 against r0
+===============================================================
 
-    python examples/sweep_plot.py [--out DIR]
+Run as ``python examples/sweep_plot.py [--out DIR]``.
 
 Solves at 12 ring radii from 0.3 to 1.35 (fixed area, c_s = 0, 15 digits, each
 checked), caches the points (rerun: nothing recomputed) and draws the bending
@@ -17,7 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 from numerics.tools.sweep import sweep  # noqa: E402
 
-ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+ap = argparse.ArgumentParser(description=(__doc__ or "").partition("\n")[0])
 ap.add_argument("--out", type=pathlib.Path, default=pathlib.Path("example-output"))
 out = ap.parse_args().out
 out.mkdir(parents=True, exist_ok=True)

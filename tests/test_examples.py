@@ -1,5 +1,5 @@
-"""The examples linked from the README and the guide run as a new user runs them, and write what they
-say (issue 14.11)."""
+"""The examples linked from the README and the guide run as a new user runs them, and
+write what they say (issue 14.11)."""
 
 from __future__ import annotations
 
