@@ -71,7 +71,8 @@ def follow_to(constraint, cs, r0_target, *, fractions=BASE_FRACTIONS,
         # the branch left the range where shapes exist (fixed volume: past r0 = 3 the
         # profile self-intersects badly) without passing r0
         turned = turns(tr.fold_values)
-        return (f"the branch from the sphere {'turns near r0 = ' + turned if turned else 'has no turn'}"
+        turned = "turns near r0 = " + turned if turned else "has no turn"
+        return (f"the branch from the sphere {turned}"
                 f" and leaves the range 0 < r0 < {r_max:g} without reaching r0 = "
                 f"{r0_target:g}")
 
