@@ -181,7 +181,9 @@ def quantity_curves(tr: dict) -> dict:
     its closing necks (``numerics.branches.limit_shapes``; flagged ``limit``), and the paper's
     markers."""
     curves = []
-    for pts in branches.curves_of(tr):
+    for k, pts in enumerate(branches.curves_of(tr)):
+        if k == 0:
+            pts = _near_sphere_densified(tr, pts)
         curves.append({"r0": _finite([p["r0"] for p in pts]),
                        **{q: _finite([p.get(q, math.nan) if p.get(q) is not None else math.nan
                                       for p in pts]) for q in QUANTITIES},
@@ -211,6 +213,44 @@ def quantity_curves(tr: dict) -> dict:
             "curves": curves,
             "markers": markers, "limit_events": limit_events, "self_contacts": contacts,
             "neck_closes": sorted(e["r0"] for e in tr["events"] if e["kind"] == Kind.NECK_CLOSES)}
+
+
+# Extra shapes solved on each side of the sphere: the tracer's first steps from r0 = 1
+# are 0.05 long, and h_B, which has a minimum there at c_s < 2 (f0 = 8 pi dh_B/dr0 = 0 at
+# the sphere), looked kinked at r0 = 1 in figs 14 and 15.
+NEAR_SPHERE_EXTRA = 8
+
+
+def _near_sphere_densified(tr, pts) -> list:
+    """The sphere's curve with NEAR_SPHERE_EXTRA more shapes between the sphere and each
+    of its neighbours on the curve (double-precision Newton from the two traced points,
+    ``branches.solve_between``; every quantity computed, none interpolated)."""
+    i = next((j for j, p in enumerate(pts) if p["r0"] == 1.0), None)
+    if i is None:
+        return pts
+    cs = float(pb.exact_real("cs", tr["cs"]))
+
+    def system_of(r, layout):
+        return sh.ShootingSystem(bk.FloatBackend(), tr["constraint"], cs, r, layout)
+
+    def between(a, b):
+        new = []
+        for r in np.linspace(a["r0"], b["r0"], NEAR_SPHERE_EXTRA + 2)[1:-1]:
+            try:
+                x, lay = branches.solve_between(system_of, sorted((a, b), key=lambda p:
+                                                                  p["r0"]), float(r))
+                q = branches.point_quantities(tr["constraint"], cs, float(r), x, lay)
+            except (ArithmeticError, ValueError):
+                continue  # the curve keeps its traced points only here
+            new.append({"r0": float(r), **q})
+        return new
+    out = list(pts[:i])
+    if i > 0:
+        out += between(pts[i - 1], pts[i])
+    out.append(pts[i])
+    if i + 1 < len(pts):
+        out += between(pts[i], pts[i + 1])
+    return out + list(pts[i + 1:])
 
 
 def limit_shape_at(constraint, cs, trace, r0) -> dict | None:

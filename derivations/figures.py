@@ -305,6 +305,10 @@ def _not_computed(ax, p):
     ax.set_aspect("equal")
 
 
+def _constraint_tex(constraint) -> str:
+    return "fixed area, $a = 1$" if constraint == "area" else "fixed volume, $v = 1$"
+
+
 def _panel_title(p):
     if p.get("marker"):
         sub = p["marker"].replace("r_", "")
@@ -321,6 +325,7 @@ def draw_shapes(data, plt):
     fig, axes = plt.subplots(1, n, figsize=(2.2 * n + 1.2, 3.0), squeeze=False,
                              layout="compressed")
     norm, cmap = _energy_norm(panels), "viridis"
+    whole = []  # (axes, extent) of the panels showing a whole shape
     for ax, p in zip(axes[0], panels):
         ax.set_title(_panel_title(p) + (f"\n$c_s = {cs_tex(p['cs'])}$"
                                         if p["cs"] != panels[0]["cs"] else ""), fontsize=8)
@@ -348,18 +353,25 @@ def draw_shapes(data, plt):
             ax.set_ylim(-lim, lim)
         else:
             drawing.ring(ax, r0, ms=3)
-            ext = max(float(np.nanmax(r)), float(np.nanmax(np.abs(z)))) * 1.08
-            ax.set_xlim(-ext, ext)
-            ax.set_ylim(-ext, ext)
+            whole.append((ax, max(float(np.nanmax(r)), float(np.nanmax(np.abs(z)))) * 1.08))
         ax.set_aspect("equal")
         ax.tick_params(labelsize=6)
         ax.set_xlabel("$r$", fontsize=7)
+    # one scale for every whole shape, so that the panels compare (the paper's figures
+    # differ in size from panel to panel; a magnified neck keeps its own)
+    ext = max((e for _ax, e in whole), default=1.0)
+    for ax, _e in whole:
+        ax.set_xlim(-ext, ext)
+        ax.set_ylim(-ext, ext)
+    for ax, _e in whole[1:]:
+        ax.sharex(whole[0][0])
+        ax.sharey(whole[0][0])
     axes[0][0].set_ylabel("$z$", fontsize=7)
     sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
     fig.colorbar(sm, ax=axes[0].tolist(), shrink=0.9, pad=0.02,
                  label="energy density $(k-c_s)^2/2$")
-    fig.suptitle(f"fixed {'area a = 1' if data['constraint'] == 'area' else 'volume v = 1'}, "
-                 f"$c_s = {cs_tex(panels[0]['cs'])}$", fontsize=9)
+    fig.suptitle(f"{_constraint_tex(data['constraint'])}, $c_s = {cs_tex(panels[0]['cs'])}$",
+                 fontsize=9)
     return fig
 
 
@@ -419,20 +431,22 @@ def draw_curves(data, spec, plt):
                 if keep.any():
                     lo.append(np.percentile(y[keep], 1))
                     hi.append(np.percentile(y[keep], 99))
-            for m in s["markers"]:
+            for m in s["markers"]:  # above the self-contact crosses (fig. 24: r02 hid there)
                 c = s["curves"][m["curve"]]
                 ax.plot(c["r0"][m["index"]], _curve_values(c, q)[m["index"]],
-                        MARKERS[m["symbol"]], color="k", ms=5, mfc=color)
+                        MARKERS[m["symbol"]], color="k", ms=5, mfc=color, zorder=4)
                 used.add(m["symbol"])
             for sc in s.get("self_contacts", []):  # where the poles (or the centre) touch
                 c = s["curves"][0]
                 x = _arr(c["r0"])
                 i = int(np.nanargmin(np.abs(x - sc["r0"])))
-                ax.plot(sc["r0"], _curve_values(c, q)[i], "x", color="k", ms=7, mew=1.5)
+                ax.plot(sc["r0"], _curve_values(c, q)[i], "x", color="k", ms=6, mew=1.2,
+                        zorder=3)
                 used.add("x")
         if lo:
             pad = 0.08 * (max(hi) - min(lo) or 1.0)
             ax.set_ylim(min(lo) - pad, max(hi) + pad)
+            _note_clipped(ax, data["series"], q)
         ax.set_xlabel("$r_0$")
         ax.set_ylabel(ylabel)
         ax.set_xlim(0, SQ2 if area else None)
@@ -457,10 +471,52 @@ def draw_curves(data, spec, plt):
         extra.append(Line2D([], [], ls=":", color="0.55",
                             label="past self-contact (self-intersecting)"))
     handles, _labels = axes[0][0].get_legend_handles_labels()
-    # beside the panels: inside, the legend of eight c_s hid the curves
-    fig.legend(handles=handles + extra, fontsize=7, loc="outside right upper")
-    fig.suptitle(f"fixed {'area a = 1' if area else 'volume v = 1'}", fontsize=9)
+    # below the panels (inside, the legend of eight c_s hid the curves; beside them it
+    # pushed the centred title off the panels' centre)
+    fig.legend(handles=handles + extra, fontsize=7, loc="outside lower center",
+               ncols=min(5, len(handles + extra)), frameon=False)
+    fig.suptitle(_constraint_tex(data["constraint"]), fontsize=9)
     return fig
+
+
+def _note_clipped(ax, series, q):
+    """Say where curves leave the frame (the y-limits cut the divergences at r0 -> 0 and
+    at the disc limit, which would flatten everything else): at the top and the bottom,
+    the r0 where they leave and how far they go."""
+    y0, y1 = ax.get_ylim()
+    for side, beyond, edge, va, arrow in (("top", lambda y: y > y1, y1, "top", "\u2191"),
+                                          ("bottom", lambda y: y < y0, y0, "bottom",
+                                           "\u2193")):
+        out = []
+        for s in series:
+            for c in s["curves"]:
+                x, y = _arr(c["r0"]), _curve_values(c, q)
+                sel = np.isfinite(y) & beyond(np.where(np.isfinite(y), y, 0.0))
+                if sel.any():
+                    k = int(np.nanargmax(np.abs(np.where(sel, y, 0.0))))
+                    out.append((float(x[k]), float(y[k])))
+        if not out:
+            continue
+        for group in _groups(sorted(out)):
+            xs, ys = [g[0] for g in group], [g[1] for g in group]
+            far = max(ys, key=abs)
+            xm = float(np.median(xs))
+            lo_x, hi_x = ax.get_xlim()
+            where = (xm - lo_x) / (hi_x - lo_x)  # keep the note inside the frame
+            ha = "right" if where > 0.85 else "left" if where < 0.15 else "center"
+            ax.annotate(f"{arrow} to {far:.3g}", (xm, edge), ha=ha, va=va, fontsize=6,
+                        color="0.3", bbox=dict(fc="white", ec="none", alpha=0.8, pad=0.6),
+                        xytext=(-3 if ha == "right" else 3 if ha == "left"
+                                             else 0, -2 if side == "top" else 2),
+                        textcoords="offset points")
+
+
+def _groups(points, gap=0.25):
+    """Points (x, y) sorted by x split where x jumps by more than ``gap``."""
+    out = [[points[0]]]
+    for p in points[1:]:
+        (out[-1].append(p) if p[0] - out[-1][-1][0] <= gap else out.append([p]))
+    return out
 
 
 def draw_neck_k(data, plt):
@@ -580,9 +636,9 @@ KINDS = {
 
 def draw(name: str, data: dict, spec: dict):
     plt = _plt()
-    fig = KINDS[data["kind"]].draw(data, spec, plt)
-    fig.text(0.005, 0.005, f"Fig. {int(name[3:])} (computed by ringvesicle)", fontsize=6)
-    return fig, plt
+    # no footer inside the image: the figure's number and caption belong in the document
+    # (paper/index.md, docs/figures.md)
+    return KINDS[data["kind"]].draw(data, spec, plt), plt
 
 
 def make(name: str, out: pathlib.Path, quick=False, ctx=None, cache_dir=None,

@@ -177,3 +177,55 @@ def test_colour_bar_is_as_tall_as_its_axes(tmp_path, name):
     h_main = main.get_window_extent().height
     assert abs(bar.get_window_extent().height - h_main) < 0.02 * h_main
     plt.close(fig)
+
+
+def test_the_sphere_curve_is_sampled_finely_at_the_sphere(shared_trace):
+    """Issue 28.4: the trace steps 0.05 from r0 = 1, and figs 14 and 15 showed a false
+    kink there.  The figure's curve has NEAR_SPHERE_EXTRA solved shapes on each side, and
+    they are shapes, not interpolations: f0 = 8 pi dh_B/dr0 holds between neighbours."""
+    tr = shared_trace("area", 3).to_json(points=True)
+    c = fd.quantity_curves(tr)["curves"][0]
+    r, h, f = (np.array(c[k], dtype=float) for k in ("r0", "energy", "force"))
+    i = int(np.flatnonzero(r == 1.0)[0])  # the sphere; the curve passes r0 ~ 1 again later
+    near = slice(i - fd.NEAR_SPHERE_EXTRA - 1, i + fd.NEAR_SPHERE_EXTRA + 2)
+    rn, hn, fn = r[near], h[near], f[near]
+    assert len(rn) == 2 * fd.NEAR_SPHERE_EXTRA + 3 and rn[0] < 0.96 and rn[-1] > 1.04
+    assert np.all(np.diff(rn) > 0) and np.max(np.diff(rn)) < 0.01
+    slope = np.diff(hn) / np.diff(rn)
+    mid = (fn[1:] + fn[:-1]) / 2 / (8 * math.pi)
+    assert np.max(np.abs(slope - mid)) < 1e-3 * max(1.0, np.max(np.abs(mid)))
+
+
+def test_curves_figure_has_no_footer_and_says_where_curves_leave_the_frame():
+    """Issue 28.4: no text inside the image but the title and the notes on the axes; the
+    legend below the panels; a curve cut by the y-limits is said to go on."""
+    r = np.linspace(0.01, 1.38, 300)
+    flat = {"r0": list(r), "energy": list(1 + 0.1 * r), "neck_radius": [math.inf] * 300}
+    steep = {"r0": list(r), "energy": list(1 + 0.1 * r + np.where(r > 1.37, 50.0, 0.0)),
+             "neck_radius": [math.inf] * 300}
+    data = {"figure": "fig14", "kind": "curves", "constraint": "area", "series": [
+        {"cs": c, "curves": [curve], "markers": [], "self_contacts": []}
+        for c, curve in ((0.0, flat), (1.0, steep))]}
+    fig, plt = figures.draw("fig14", data, {"kind": "curves", "constraint": "area",
+                                           "panels": [("energy", "$h_B$")]})
+    assert [t.get_text() for t in fig.texts] == ["fixed area, $a = 1$"]  # no footer
+    notes = [t.get_text() for t in fig.axes[0].texts]
+    assert any(n.startswith("\u2191 to 51.1") for n in notes), notes
+    fig.canvas.draw()  # the legend below the panels: it hides no curve
+    assert fig.legends[0].get_window_extent().y1 <= fig.axes[0].get_window_extent().y0
+    plt.close(fig)
+
+
+def test_shape_panels_share_one_scale():
+    """Issue 28.4 (figs 6, 22): panels of whole shapes on one scale, so that their sizes
+    compare; a magnified neck keeps its own."""
+    t = np.linspace(0, math.pi / 2, 50)
+    panels = [{"label": f"({k})", "cs": 0.0, "r0": R, "computed": True,
+               "r": list(R * np.cos(t)), "z": list(R * np.sin(t)),
+               "energy_density": [0.5] * 50} for k, R in (("a", 0.5), ("b", 2.0))]
+    fig, plt = figures.draw("fig06", {"kind": "shapes", "constraint": "area",
+                                      "panels": panels}, {})
+    a, b = fig.axes[0], fig.axes[1]
+    assert a.get_xlim() == b.get_xlim() == pytest.approx((-2.16, 2.16))
+    assert a.get_ylim() == b.get_ylim()
+    plt.close(fig)
