@@ -70,7 +70,9 @@ def draw_shape(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
         raise ValueError(f"shape: expected a converged shape, got status {shape.status!r}")
     plt = pyplot()
     if ax is None:
-        _fig, ax = plt.subplots(figsize=(4.2, 4.0))
+        # a layout engine: a plain savefig keeps the axis labels inside the image (without
+        # one the z label fell off the left edge)
+        _fig, ax = plt.subplots(figsize=(4.6, 4.0), layout="compressed")
     s = shape.profile.sample(n)
     norm = energy_norm(s.energy_density)
     meridian_quadrants(ax, s.r, s.z, s.energy_density, norm, cmap)
@@ -82,7 +84,7 @@ def draw_shape(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
     ax.set_aspect("equal")
     ax.set_xlabel("$r$")
     ax.set_ylabel("$z$")
-    which = "area $a = 1$" if shape.constraint == "area" else "volume $v = 1$"
+    which = "area, $a = 1$" if shape.constraint == "area" else "volume, $v = 1$"
     ax.set_title(f"fixed {which}, $c_s = {shape.cs}$, $r_0 = {shape.r0}$", fontsize=9)
     if colorbar:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
@@ -129,6 +131,75 @@ def _point_styles(n, marks):
         m = marks[int(np.argmin(np.abs(idx - i)))]
         out.append(None if m["index"] is None else "stable" if m["index"] == 0 else "unstable")
     return out
+
+
+def draw_sweep(rows: list, path) -> list:
+    """The force-extension curve of a sweep (``tools.sweep.sweep`` rows, or
+    ``ringvesicle sweep``'s): the ring force f0 and the bending energy h_B against r0,
+    into the file ``path``.  Marked: past self-contact (z_pole < 0: the poles have
+    crossed; grey), the self-contact itself (z_pole = 0, interpolated between the two rows
+    around it), and the rows that did not converge (crosses on the axis, with their
+    status: where a neck closes or a fold is passed the smooth branch ends there).  The
+    title gives the fewest correct digits of the converged rows.  Returns the r0 of the
+    self-contacts marked."""
+    plt = pyplot()
+    good = [r for r in rows if r.get("converged")]
+    bad = [r for r in rows if not r.get("converged")]
+
+    def f(r, k):
+        try:
+            return float(r[k])
+        except (KeyError, TypeError, ValueError):
+            return float("nan")
+
+    def r0_of(r):
+        v = r["r0"]
+        try:
+            return float(v)
+        except ValueError:  # an expression ("sqrt(2) - 1e-3"): its double, for the plot
+            from asymptotics.inputs import exact_real
+            return float(exact_real("r0", v))
+
+    good.sort(key=r0_of)
+    x = np.array([r0_of(r) for r in good])
+    past = np.array([f(r, "z_pole") < 0 for r in good], dtype=bool)
+    fig, axes = plt.subplots(2, 1, figsize=(6.4, 6.0), sharex=True, layout="constrained")
+    for ax, key, label in zip(axes, ("force", "energy"),
+                              ("ring force $f_0$ (< 0: the ring constricts)",
+                               "bending energy $h_B$")):
+        y = np.array([f(r, key) for r in good])
+        if len(x):
+            ax.plot(x[~past], y[~past], "o-", color="C0", ms=3, lw=1.2, label="shapes")
+            if past.any():
+                ax.plot(x[past], y[past], "x:", color="0.55", ms=4,
+                        label="past self-contact (not physical)")
+        contact = [x[i] - f(good[i], "z_pole") * (x[i + 1] - x[i]) /
+                   (f(good[i + 1], "z_pole") - f(good[i], "z_pole"))
+                   for i in range(len(good) - 1) if past[i] != past[i + 1]]
+        for k, c in enumerate(contact):
+            ax.axvline(c, color="k", ls="--", lw=0.8,
+                       label=f"self-contact, $r_0 \\approx {c:.4g}$" if k == 0 else None)
+        for k, r in enumerate(bad):
+            ax.plot(r0_of(r), 0, "x", color="C3", ms=7, mew=1.5, clip_on=False,
+                    transform=ax.get_xaxis_transform(),
+                    label=f"not converged ({r.get('status', '?')})" if k == 0 else None)
+        if key == "force":
+            ax.axhline(0, color="0.7", lw=0.6)
+        ax.set_ylabel(label)
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=7, loc="best")
+    axes[-1].set_xlabel("ring radius $r_0$")
+    digits = min((f(r, "correct_digits") for r in good), default=float("nan"))
+    which = {"area": "fixed area, $a = 1$", "volume": "fixed volume, $v = 1$"}.get(
+        (rows[0] if rows else {}).get("constraint"), "")
+    cs = (rows[0] if rows else {}).get("cs", "")
+    checked = (f"{len(good)} of {len(rows)} converged, >= {digits:g} digits checked"
+               if np.isfinite(digits) else f"{len(good)} of {len(rows)} converged, digits "
+               "not checked")
+    fig.suptitle(f"{which}, $c_s = {cs}$: {checked}", fontsize=9)
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+    return contact
 
 
 def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> None:

@@ -38,6 +38,8 @@ def test_solve_json_contract(capsys):
     ["solve", "--constraint", "area", "--cs", "0", "--r0", "1", "--dps", "3"],
     ["solve", "--constraint", "area", "--cs", "0", "--r0", "x"],
     ["solve", "--constraint", "area", "--cs", "0"],
+    ["solve", "--constraint", "area", "--cs", "0", "--r0", "0.5", "--branch", "sphere:x"],
+    ["sweep", "--constraint", "area", "--cs", "0", "--r0", "0.5", "--plot", "out.txt"],
     ["nosuchcommand"],
 ])
 def test_bad_input_one_line_exit_2(argv):
@@ -151,3 +153,15 @@ def test_ctrl_c_ends_with_one_line_and_status_130(tmp_path):
     out, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
     assert err.count("\n") == 1 and "interrupted" in err and "Traceback" not in err
+
+
+def test_sweep_plot_writes_the_figure(tmp_path):
+    pytest.importorskip("matplotlib")
+    out = tmp_path / "f.png"
+    p = subprocess.run([sys.executable, "-m", "numerics.cli", "sweep", "--constraint", "area",
+                        "--cs", "0", "--r0", "0.5,0.7", "--dps", "15", "--no-check",
+                        "--quiet", "--cache", str(tmp_path / "c"), "--plot", str(out)],
+                       capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert out.stat().st_size > 10_000 and f"wrote {out}" in p.stderr
+    assert len(json.loads(p.stdout)["rows"]) == 2

@@ -229,3 +229,32 @@ def test_shape_panels_share_one_scale():
     assert a.get_xlim() == b.get_xlim() == pytest.approx((-2.16, 2.16))
     assert a.get_ylim() == b.get_ylim()
     plt.close(fig)
+
+
+def test_sweep_plot_marks_self_contact_and_failures(tmp_path):
+    """Issue 28.4: the force-extension plot of a sweep marks where the poles touch
+    (z_pole = 0 between two rows, interpolated) and the rows that did not converge."""
+    from numerics import drawing
+
+    rows = [{"constraint": "volume", "cs": "0", "r0": f"{r:.3f}", "converged": True,
+             "force": 60 - 10 * r, "energy": 2 + r, "z_pole": 1.66 - r,
+             "correct_digits": "15.0"} for r in (1.5, 1.6, 1.65, 1.7, 1.75)]
+    rows.append({"constraint": "volume", "cs": "0", "r0": "1.8", "converged": False,
+                 "status": "continuation_failed"})
+    contacts = drawing.draw_sweep(rows, tmp_path / "sweep.png")
+    assert contacts == [pytest.approx(1.66)]
+    _png_ok(tmp_path / "sweep.png")
+
+
+def test_shape_plot_keeps_its_labels_inside_a_plain_savefig(tmp_path):
+    """Issue 28.4: ``Shape.plot()`` then ``savefig`` without bbox_inches: the z label fell
+    off the left edge."""
+    from numerics import solve
+
+    ax = solve("area", 0, "0.5", 15, check_digits=False).plot()
+    fig = ax.figure
+    fig.savefig(tmp_path / "s.png")
+    box = fig.bbox
+    for text in (ax.xaxis.label, ax.yaxis.label, ax.title):
+        e = text.get_window_extent()
+        assert box.x0 <= e.x0 and e.x1 <= box.x1 and box.y0 <= e.y0 and e.y1 <= box.y1

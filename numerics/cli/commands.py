@@ -261,12 +261,20 @@ def _cmd_sweep(ns) -> int:
                          "are required\n")
         return 2
     try:
+        if ns.plot:
+            drawing.pyplot()  # before the work: an ImportError names the extra
         rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps, r0=ns.r0,
                         log=ns.log, check_digits=not ns.no_check, cache_dir=ns.cache,
                         progress=progress, branch=ns.branch, workers=ns.workers,
                         scheduler=ns.scheduler)
     except (InputError, ParallelError) as exc:
         return _bad_input("sweep", exc)
+    except ImportError as exc:
+        sys.stderr.write(f"ringvesicle sweep: error: argument --plot: {exc}\n")
+        return EXIT_BAD_INPUT
+    if ns.plot:
+        drawing.draw_sweep(rows, ns.plot)
+        sys.stderr.write(f"wrote {ns.plot}\n")
     if scale is not None:  # beside the reduced values, never in the cache
         from asymptotics.inputs import exact_real
 

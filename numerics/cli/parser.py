@@ -175,6 +175,10 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--branch", default="sphere", metavar="NAME",
                     help="which curve each point is on, as for `ringvesicle solve --branch` "
                     "(a point a named piece does not reach is a failed row, not_on_branch)")
+    sw.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
+                    help="also draw the force-extension curve (f0 and h_B against r0, "
+                    "self-contact and the points that did not converge marked) into FILE "
+                    "(needs matplotlib)")
     sw.add_argument("--quiet", action="store_true",
                     help="no progress line per point on stderr")
     sw.add_argument("--workers", type=workers, default=1, metavar="N",
