@@ -9,6 +9,8 @@ figure scripts (``derivations.figures``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from asymptotics.inputs import exact_real
@@ -202,13 +204,16 @@ def draw_sweep(rows: list, path) -> list:
     return contact
 
 
-def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> None:
+def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> list:
     """The branch diagram of ``ringvesicle branches`` (``traced_json(points=True)``):
     ``quantity`` (h_B or f0) against r0 for every traced run, the folds marked; with
     ``data["stability"]`` (``branches --stability``) stable pieces solid, unstable dashed,
-    unresolved dotted.  Into the file ``path``."""
+    unresolved dotted; the limit-shape families, the energy crossings and where a neck
+    closes marked, each named piece labelled with its name (``branches.named``).  Into
+    the file ``path``; returns the piece names drawn."""
     plt = pyplot()
     label = {"energy": "bending energy $h_B$", "force": "ring force $f_0$"}[quantity]
+    named = []
     fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
     marks = {}
     for run in (data.get("stability") or {}).get("runs", []):
@@ -242,10 +247,53 @@ def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> None:
                            (None, "not resolved")):
             if what in drawn:
                 ax.plot([], [], styles[what], color="k", lw=1.4, label=text)
+    for k, fam in enumerate(data.get("limit_families") or []):
+        c = fam.get("curve")
+        if c:  # limit shapes: a ring-held centre and two spheres on closed necks
+            ax.plot(c["r0"], c[quantity], "-.", color="0.35", lw=1.2,
+                    label="limit shapes (closed necks)" if k == 0 else None)
     folds = [f for f in data.get("folds", []) if quantity in f]
     if folds:
         ax.plot([float(f["r0"]) for f in folds], [float(f[quantity]) for f in folds], "ks",
                 ms=5, label="folds")
+    crossings = [c for c in data.get("crossings", []) if quantity in c]
+    if crossings:
+        ax.plot([float(c["r0"]) for c in crossings], [float(c[quantity]) for c in crossings],
+                "k*", ms=8, label="energy crossings")
+    ends = {"neck_closes": ("D", "a neck closes"), "self_contact": ("X", "self-contact"),
+            "branch_end": ("X", "self-contact")}
+    shown = set()
+    for e in data.get("events", []):  # where a run stopped on an event: its last point
+        b = next((b for b in data["branches"] if run_label(b["start"], b["direction"]) ==
+                  e.get("run")), None)
+        if b is None or not b.get("points") or e["kind"] not in ends:
+            continue
+        m, text = ends[e["kind"]]
+        last = b["points"][-1]
+        ax.plot(last["r0"], last[quantity], m, color="k", mfc="w", ms=6,
+                label=text if text not in shown else None)
+        shown.add(text)
+    if all(b.get("points") for b in data["branches"] if b.get("n_points", 1) > 1):
+        from .branches.named import pieces_of_trace  # the names solve --branch takes
+
+        for piece in pieces_of_trace(data):
+            if len(piece.points) >= 3:
+                at = piece.points[len(piece.points) // 2]
+                ax.annotate(piece.name, (at.r0, at.q[quantity]), fontsize=7, color="0.2",
+                            xytext=(3, 3), textcoords="offset points")
+                named.append(piece.name)
+    # the frame: the disc limit's divergence (fixed area) would flatten the rest
+    every = [(p["r0"], float(p[quantity])) for b in data["branches"]
+             for p in (b.get("points") or [])]  # a non-finite value is JSON text: float()
+    ys = [y for r, y in every if r <= 1.3 and math.isfinite(y)]
+    top = max((y for _r, y in every if math.isfinite(y)), default=None)
+    if ys and top is not None and top > 1.6 * max(ys) > 0:
+        lo_y = min(ys)
+        hi_y = max(ys) + 0.15 * (max(ys) - lo_y)
+        ax.set_ylim(lo_y - 0.05 * (hi_y - lo_y), hi_y)
+        ax.annotate(f"\u2191 to {top:.3g} (towards the disc limit)", (1.0, 1.0),
+                    xycoords="axes fraction", ha="right", va="top", fontsize=7,
+                    color="0.3", xytext=(-4, -4), textcoords="offset points")
     ax.set_xlabel("ring radius $r_0$")
     ax.set_ylabel(label)
     cs = float(exact_real("cs", data["cs"]))
@@ -253,6 +301,7 @@ def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> None:
     ax.legend(fontsize=8, loc="best")
     fig.savefig(path, dpi=150)
     plt.close(fig)
+    return named
 
 
 def draw_phase_map(data: dict, path) -> None:
@@ -280,6 +329,10 @@ def draw_phase_map(data: dict, path) -> None:
     bar = fig.colorbar(m, ax=axes[0], ticks=range(len(names)), fraction=0.05)
     bar.ax.set_yticklabels(["no smooth shape" if n == "none" else n for n in names],
                            fontsize=7)
+    # the categories defined in the figure (the names of docs/branch_names.md, per column)
+    bar.set_label("piece of least $h_B$: sphere:k, the k-th piece of the sphere's curve\n"
+                  "from the sphere (folds between); neck:k, of the curve from $r_0 \\to 0$;"
+                  "\nisola:k, of a curve through a fold of the fold curves", fontsize=6)
     kmax = int(np.nanmax(count)) if count.size else 1
     m2 = axes[1].pcolormesh(cols_cs, r0, count, cmap=plt.get_cmap("viridis", kmax + 1),
                             vmin=-0.5, vmax=kmax + 0.5, shading="nearest")

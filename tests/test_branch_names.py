@@ -154,3 +154,15 @@ def test_isola_by_name():
     assert abs(float(s.energy) - 0.121516411194) < 1e-11
     upper = solve("area", "2.6", "0.5", 20, branch="isola:0:1", check_digits=False)
     assert float(upper.energy) > float(s.energy) + 0.02  # 0.1520 (measured)
+
+
+def test_branch_diagram_names_its_pieces(area3, shared_trace, tmp_path):
+    """The branch diagram labels each piece with the name solve --branch takes, and its
+    frame leaves out the disc limit's divergence (saying so)."""
+    pytest.importorskip("matplotlib")
+    from numerics import drawing
+
+    data = shared_trace("area", 3).to_json(points=True)
+    drawn = drawing.draw_branch_diagram(data, tmp_path / "b.png")
+    assert drawn == [p.name for p in area3]
+    assert (tmp_path / "b.png").stat().st_size > 20_000

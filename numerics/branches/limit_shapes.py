@@ -385,7 +385,11 @@ def family_json(fam: Family, events: list) -> dict:
     rs = [p.r0 for p in fam.points]
     return {"start": fam.start, "sphere_root": fam.root, "n_points": len(fam.points),
             "r0_range": [min(rs), max(rs)], "end": fam.end, "precision": "double",
-            "events": events}
+            "events": events,
+            # the curve itself, for a branch diagram (double precision, as traced)
+            "curve": {"r0": [float(r) for r in rs],
+                      "energy": [float(p.q["energy"]) for p in fam.points],
+                      "force": [float(p.q["force"]) for p in fam.points]}}
 
 
 # -- events on a family at the working precision ----------------------------------------
