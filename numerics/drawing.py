@@ -329,10 +329,7 @@ def draw_phase_map(data: dict, path) -> None:
     bar = fig.colorbar(m, ax=axes[0], ticks=range(len(names)), fraction=0.05)
     bar.ax.set_yticklabels(["no smooth shape" if n == "none" else n for n in names],
                            fontsize=7)
-    # the categories defined in the figure (the names of docs/branch_names.md, per column)
-    bar.set_label("piece of least $h_B$: sphere:k, the k-th piece of the sphere's curve\n"
-                  "from the sphere (folds between); neck:k, of the curve from $r_0 \\to 0$;"
-                  "\nisola:k, of a curve through a fold of the fold curves", fontsize=6)
+
     kmax = int(np.nanmax(count)) if count.size else 1
     m2 = axes[1].pcolormesh(cols_cs, r0, count, cmap=plt.get_cmap("viridis", kmax + 1),
                             vmin=-0.5, vmax=kmax + 0.5, shading="nearest")
@@ -350,7 +347,11 @@ def draw_phase_map(data: dict, path) -> None:
         ax.set_ylim(r0[0], r0[-1])
         ax.set_xlabel("spontaneous curvature $c_s$")
     axes[0].set_ylabel("equatorial radius $r_0$")
-    axes[0].set_title("lowest $h_B$ among the smooth shapes found", fontsize=9)
+    # the categories defined in the figure (per column; docs/branch_names.md)
+    axes[0].set_title("lowest $h_B$ among the smooth shapes found\n"
+                      "sphere:k: the k-th piece of the sphere's curve from the sphere; "
+                      "neck:k: of the curve\nfrom $r_0 \\to 0$; isola:k: of a curve "
+                      "through a fold of the fold curves", fontsize=7)
     axes[1].set_title("fold curves, cusps (v), branch points (o), folds at the paper's "
                       "table c_s (squares)", fontsize=8)
     fig.suptitle(f"Phase map, fixed {data['constraint']} (new; limit shapes with closed necks "

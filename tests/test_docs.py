@@ -63,3 +63,4 @@ def test_tour_notebook_runs(tmp_path):
     assert "30.0 digits checked" in text  # the shape's repr
     assert "'sphere:1'" in text and "20.0" in text  # a named piece, solved and checked
     assert "r0 |ln r0|" in text  # validity's estimate of the neck's next term
+    assert "'force_pN'" in text  # physical units
