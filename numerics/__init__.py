@@ -4,12 +4,37 @@
 shape equations and pole series come from the generated module
 ``numerics._generated_shape``).  The layers below and above it:
 ``docs/design.md``.
+
+The names below load their modules on first use (PEP 562): ``import numerics`` itself
+costs nothing, so that the command line can catch a Ctrl-C during its imports
+(``numerics.cli.main``) instead of printing a traceback.
 """
 
-from .problem import InputError
-from .result import MESSAGES, Shape, ShootingError
-from .solver import guard_digits, solve
+from __future__ import annotations
+
+import importlib
+
 from .support.version import __version__
 
 __all__ = ["solve", "Shape", "ShootingError", "InputError", "MESSAGES", "guard_digits",
            "__version__"]
+
+_FROM = {"solve": "solver", "guard_digits": "solver", "Shape": "result",
+         "ShootingError": "result", "MESSAGES": "result", "InputError": "problem"}
+
+
+def __getattr__(name):
+    if name in _FROM:
+        value = getattr(importlib.import_module(f".{_FROM[name]}", __name__), name)
+        globals()[name] = value  # once: later lookups do not come here
+        return value
+    try:  # a submodule not imported yet: numerics.solver, numerics.branches, ...
+        return importlib.import_module(f".{name}", __name__)
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{__name__}.{name}":
+            raise
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_FROM))

@@ -165,3 +165,24 @@ def test_sweep_plot_writes_the_figure(tmp_path):
     assert p.returncode == 0, p.stderr
     assert out.stat().st_size > 10_000 and f"wrote {out}" in p.stderr
     assert len(json.loads(p.stdout)["rows"]) == 2
+
+
+@pytest.mark.parametrize("delay", [0.15, 0.3, 0.45, 0.6, 0.75])
+def test_ctrl_c_during_the_imports_is_one_line_too(delay):
+    """Ctrl-C in the first second, while the library imports numpy, scipy, mpmath and the
+    compiled integrator: before, a traceback, an ImportError ("initialization failed"
+    from scipy's _highspy) or -- once -- nothing (an import with a bare except swallowed
+    it and the solve ran to its end).  Only the interpreter's own start-up (the first
+    ~50 ms) is out of the package's reach."""
+    import signal
+    import time
+
+    p = subprocess.Popen([sys.executable, "-m", "numerics.cli", "solve", "--constraint",
+                          "area", "--cs", "0", "--r0", "0.9", "--dps", "100"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=sigint_as_in_a_terminal)
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    out, err = p.communicate(timeout=120)
+    assert p.returncode == 130, (p.returncode, err[-500:])
+    assert err.count("\n") == 1 and "interrupted" in err and out == ""
