@@ -57,6 +57,11 @@ PHASE_MAPS = [  # (step, title): the full set only (new, not in the paper)
     ("phase_volume", "Fixed volume: smooth equilibria and the lowest bending energy over "
      "(c_s, r0)"),
 ]
+STUDIES = [  # (step, module, files, title): the full set only (new, not in the paper)
+    ("disc_orders", "derivations.disc_orders",
+     ["disc_orders.md", "disc_orders.json", "disc_orders.png"],
+     "The disc limit's three orders against the numerics (relative errors, fitted slopes)"),
+]
 QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
                   "table4": "TableIV"}
@@ -74,6 +79,8 @@ def steps(quick: bool) -> list:
     if not quick:
         for name, _title in PHASE_MAPS:
             out.append((name, _phase(name.split("_")[1])))
+        for name, module, files, _title in STUDIES:
+            out.append((name, _formula(module, files, [])))
     return out
 
 
@@ -285,6 +292,13 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
                       f"- turning points: {tps or 'none'}",
                       f"- grid check: {g['agree']} of {g['columns']} columns have exactly "
                       "the folds of the fold curves", ""]
+    studies = [(n, f, t) for n, _m, f, t in STUDIES if n in done]
+    if studies:
+        lines += ["## New: the expansions against the numerics (not in the paper)", ""]
+        for name, files, title in studies:
+            png = next((f for f in files if f.endswith(".png")), None)
+            lines += [f"### {title}", ""] + ([f"![{name}]({png})", ""] if png else []) + [
+                ", ".join(f"[{f}]({f})" for f in files), ""]
     for name, why in figures.LEFT_OUT.items():
         num = int(name[3:])
         caption = markdown_caption(CAPTIONS[f"fig:{num}"])
@@ -338,7 +352,8 @@ def table_columns(quick: bool) -> list:
 # machine), so the longest start first; the traces come before all, as they unlock
 # the table columns and figures that read them.
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
-           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 40, "phase_volume": 30}
+           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 40, "phase_volume": 30,
+           "disc_orders": 40}
 TRACE_PRIORITY = 100
 
 

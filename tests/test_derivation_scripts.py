@@ -141,3 +141,17 @@ def test_errata_table_classifies_the_printed_forms(monkeypatch):
     assert kinds.count("differs") == 1
     text = errata.render()
     assert "typo" in text and "erratum" in text and "differs" in text
+
+
+def test_full_reproduction_includes_the_disc_orders(tmp_path):
+    """The full set runs derivations.disc_orders as a step of its own (the quick set does
+    not), and the index shows its figure and files in a section marked new."""
+    from derivations import reproduce
+
+    assert "disc_orders" in dict(reproduce.steps(False))
+    assert "disc_orders" not in dict(reproduce.steps(True))
+    files = ["disc_orders.md", "disc_orders.json", "disc_orders.png"]
+    index = reproduce.write_index(tmp_path, False, {"disc_orders": {"files": files}}, 1.0)
+    text = index.read_text()
+    assert "## New: the expansions against the numerics" in text
+    assert "![disc_orders](disc_orders.png)" in text and "[disc_orders.md]" in text
