@@ -171,9 +171,10 @@ def test_sweep_plot_writes_the_figure(tmp_path):
 def test_ctrl_c_during_the_imports_is_one_line_too(delay):
     """Ctrl-C in the first second, while the library imports numpy, scipy, mpmath and the
     compiled integrator: before, a traceback, an ImportError ("initialization failed"
-    from scipy's _highspy) or -- once -- nothing (an import with a bare except swallowed
-    it and the solve ran to its end).  Only the interpreter's own start-up (the first
-    ~50 ms) is out of the package's reach."""
+    from scipy's _highspy), nothing (an import with a bare except swallowed it), or the
+    one line and then death by SIGINT (exit -2: CPython's unhandled-interrupt flag, set
+    inside pybind11 code).  The signal is now held until the imports are done.  Only the
+    interpreter's own start-up (the first ~50 ms) is out of the package's reach."""
     import signal
     import time
 

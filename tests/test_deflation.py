@@ -5,6 +5,7 @@ found again at fixed r0 by a method that knows nothing of fold curves."""
 
 import json
 
+import mpmath
 import numpy as np
 import pytest
 
@@ -130,3 +131,24 @@ def test_the_four_bead_curve_joins_at_the_fold_curves_branch_point(tmp_path):
     turns = fc.turning_points([up])
     assert turns and turns[0]["kind"] == "branch point"
     assert abs(turns[0]["cs"] - 2.5567751) < 1e-6
+
+
+@pytest.mark.slow  # ~3 min
+def test_the_four_bead_fold_refined_at_two_precisions(tmp_path):
+    """Issue 29.3: the fold of the four-bead curve (fixed volume, c_s = 2.4; found by
+    deflation at r0 = 0.275) refined at the working precision, as the traced curves' folds
+    are: dps 20 and 30 agree to 20 digits, and the fold lies above r0 = 0.32235, where two
+    shapes still exist (0.7.0 quoted the sampled extreme 0.32222; the parabola through the
+    path points said 0.32242 with 3.9 digits)."""
+    bs = branches.trace_branches("volume", 2.4, refine=False,
+                                 runs_cache=branches.shared_runs("volume", 2.4, tmp_path))
+    folds = {}
+    for dps in (20, 30):
+        out = df.search("volume", 2.4, bs, [0.275], refine_dps=dps)
+        (curve,) = out["curves"]
+        (fold,) = curve["folds"]
+        assert fold["refined"] and fold["kind"] == "maximum of r0"
+        folds[dps] = fold
+    a, b = (mpmath.mpf(folds[d]["r0"]) for d in (20, 30))
+    assert abs(a - b) < mpmath.mpf(10) ** -19 * b
+    assert 0.32235 < float(b) < 0.32242

@@ -36,6 +36,7 @@ from .. import backends as bk
 from .. import continuation as co
 from .. import newton as nt
 from .. import shooting as sh
+from . import refine as rf
 from .points import ISOLA_RUN, Kind, json_value, point_quantities, solve_between
 from .trace import came_back, fold_estimates, pieces, trace_run, until_closed
 
@@ -264,8 +265,8 @@ def _trace_through(constraint, cs, root: Root) -> tuple:
     rs = [p.r0 for p in pts]
     # located on the parabola through the extremal point (the point itself would put the
     # four-bead curve's fold at 0.32222, where two shapes exist at 0.32235)
-    folds = [{"r0": f["r0"], "energy": f["energy"], "digits": f["digits"], "kind": f["kind"]}
-             for f in fold_estimates(pts)]
+    folds = [{"r0": f["r0"], "energy": f["energy"], "digits": f["digits"], "kind": f["kind"],
+              "index": f["index"]} for f in fold_estimates(pts)]
     energies = [float(p.q["energy"]) for p in pts]
     info = {"r0_range": [min(rs), max(rs)], "folds": folds,
             "ends": [{"kind": r.end["kind"], "r0": r.end["r0"], "message": r.end["message"]}
@@ -286,13 +287,29 @@ def _joins(bs, pts, every=4, tol=1e-5):
     return None
 
 
-def search(constraint, cs, bs, r0s, progress=None, trace_found=True, keep=None) -> dict:
+def refine_folds(constraint, cs, pts, info, dps) -> None:
+    """The folds of a found curve (``_trace_through``'s ``info``) refined at ``dps``
+    digits plus guard digits, in place (``refine.refine_fold``, as for the traced
+    curves); a fold that does not refine keeps its estimate and says why."""
+    for f in info["folds"]:
+        try:
+            got = rf.refine_fold(constraint, cs, dps, pts, f["index"])
+        except (rf.RefineError, ArithmeticError, ValueError) as exc:
+            f.update(refined=False, why=str(exc))
+            continue
+        f.update({k: json_value(v, dps) for k, v in got.items()})
+    info["precision"] = f"double; folds at {dps} digits"
+
+
+def search(constraint, cs, bs, r0s, progress=None, trace_found=True, keep=None,
+           refine_dps=None) -> dict:
     """The deflation search at each r0 of ``r0s``, the traced roots of ``bs`` (a
     ``BranchSet`` at this c_s) deflated: JSON-ready, with a one-line summary.  With
     ``trace_found`` each new root that lies on no curve found so far is continued both
     ways in r0 (``curves``: r0 range, folds, ends, energies), and every new root names
     its curve; ``keep`` (a list), if given, receives the points (``BranchPoint``) of
-    each of those curves, in the order of ``curves``."""
+    each of those curves, in the order of ``curves``.  With ``refine_dps`` the curves'
+    folds are refined at that many digits (``refine_folds``)."""
     rows, new_total = [], 0
     found = _Curves(constraint, cs)
     carried: list = []  # new roots of the previous r0: starts here (deflated continuation)
@@ -314,6 +331,11 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True, keep=None) 
                 else:
                     pts, info = _trace_through(constraint, cs, r)
                     info["joins_traced_at"] = _joins(bs, pts)
+                    if refine_dps is not None:
+                        if progress:
+                            progress(f"refining the folds of curve {len(found.curves)} at "
+                                     f"{refine_dps} digits")
+                        refine_folds(constraint, cs, pts, info, refine_dps)
                     found.curves.append(pts)
                     found.info.append(dict(info, found_at=r0))
                     d["curve"] = len(found.curves) - 1
@@ -323,6 +345,9 @@ def search(constraint, cs, bs, r0s, progress=None, trace_found=True, keep=None) 
                      "new": listed})
         if progress:
             progress(f"deflation at r0 = {r0:.4g}: {len(known)} traced, {len(new)} new")
+    for info in found.info:  # the folds' place in the curve's points: not for the reader
+        for f in info["folds"]:
+            f.pop("index", None)
     if keep is not None:
         keep.extend(found.curves)
     physical = sum(1 for row in rows for n in row["new"] if n["physical"])

@@ -39,15 +39,18 @@ def limit_families(data: dict, dps=None) -> list:
     return out
 
 
-def deflation_search(constraint, cs, r0s, *, cache_dir=None, progress=None) -> dict:
+def deflation_search(constraint, cs, r0s, *, cache_dir=None, progress=None,
+                     refine_dps=None) -> dict:
     """Shapes at (c_s, r0) on none of the traced curves, for each r0 of ``r0s``: the
     deflation search (``deflation.search``) with every traced shape deflated (the trace's
-    runs from the run cache under ``cache_dir``).  JSON-ready."""
+    runs from the run cache under ``cache_dir``); with ``refine_dps`` the found curves'
+    folds refined at that many digits.  JSON-ready."""
     constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
     t0 = time.perf_counter()
     bs = trace_branches(constraint, csf, refine=False,
                         runs_cache=shared_runs(constraint, csf, cache_dir))
-    out = df.search(constraint, csf, bs, [float(r) for r in r0s], progress=progress)
+    out = df.search(constraint, csf, bs, [float(r) for r in r0s], progress=progress,
+                    refine_dps=refine_dps)
     out["seconds"] = round(time.perf_counter() - t0, 2)
     return out
 

@@ -25,29 +25,26 @@ def build_parser():
 
 def _imports_interruptible():
     """The command table, after the library's imports (numpy, scipy, mpmath, the
-    compiled integrator: about a second) with Ctrl-C noted: an extension module
-    interrupted while it initialises raises ImportError, not KeyboardInterrupt (scipy's
-    _highspy: "initialization failed"), and an import with a bare ``except`` swallows
-    it (measured: Ctrl-C at 0.3 s went unnoticed and the solve ran to its end), so a
-    flag says whether SIGINT came."""
+    compiled integrator: about a second) with Ctrl-C held until they are done.  Raised
+    inside them, KeyboardInterrupt went wrong three ways: an extension module interrupted
+    while it initialises raises ImportError (scipy's _highspy: "initialization failed");
+    an import with a bare ``except`` swallowed it (the solve then ran to its end); and
+    interrupted inside code run by PyRun_String (pybind11), it left CPython's
+    "unhandled KeyboardInterrupt" flag set, so that the process, having printed its one
+    line, killed itself with SIGINT (exit -2 instead of 130; 4 times in 30).  So the
+    handler only notes the signal, and the KeyboardInterrupt is raised here, after the
+    imports."""
     hit = []
-
-    def on_sigint(signum, frame):
-        hit.append(signum)
-        raise KeyboardInterrupt
     previous = signal.getsignal(signal.SIGINT)
-    if previous is signal.default_int_handler:  # not when SIGINT is ignored (nohup, &)
-        signal.signal(signal.SIGINT, on_sigint)
+    held = previous is signal.default_int_handler  # not when SIGINT is ignored (nohup, &)
+    if held:
+        signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
     try:
         from .commands import COMMANDS
-    except ImportError:
-        if hit:
-            raise KeyboardInterrupt from None
-        raise
     finally:
-        if previous is signal.default_int_handler:
+        if held:
             signal.signal(signal.SIGINT, previous)
-    if hit:  # an import swallowed the KeyboardInterrupt (a bare except): still Ctrl-C
+    if hit:
         raise KeyboardInterrupt
     return COMMANDS
 

@@ -342,7 +342,8 @@ def _cmd_branches(ns) -> int:
         if r0s:
             data["search"] = branches.deflation_search(
                 ns.constraint, ns.cs, r0s, cache_dir=ns.cache,
-                progress=(lambda m: say(m)) if say else None)
+                progress=(lambda m: say(m)) if say else None,
+                refine_dps=None if ns.no_refine else ns.dps)
             if r0s == branches.search_grid(ns.constraint, named.SEARCH_POINTS):
                 # the standard search: its curves are the isolas by name
                 own = [c for c in data["search"]["curves"] if c.get("joins_traced_at") is None]
@@ -449,7 +450,8 @@ def _print_search(d) -> None:
                   + (f"  (curve {n['curve']})" if "curve" in n else ""))
     for k, c in enumerate(d.get("curves", [])):
         lo, hi = c["r0_range"]
-        folds = ", ".join(f"{f['r0']:.6g}" for f in c["folds"]) or "none"
+        folds = ", ".join(f"{f['r0']} [{f['digits']} digits]" if f.get("refined") else
+                          f"{f['r0']:.6g}" for f in c["folds"]) or "none"
         ends = " and ".join(f"{e['kind']} at r0 = {e['r0']:.6g}" for e in c["ends"])
         name = f" ({c['name']})" if "name" in c else ""
         print(f"  curve {k}{name}: r0 {lo:.6g} .. {hi:.6g}, folds at r0 = {folds}, ends: "
