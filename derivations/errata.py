@@ -48,18 +48,53 @@ PRINTED = [
      lambda: 2 * min(v for v in sp.solve(ns.base_sphere("area")[0][se.r], se.ell) if v > 0)),
     (r"2\ell_p", "maximum stretching, fixed area (Fig. 13 text)", "2*sqrt(2)",
      lambda: sp.limit(2 * dl.rim_profile()["ell_p"].subs(dl.r0_sym, sp.sqrt(2)), dl.rho, 0)),
+    # maximum constriction (limits.max_constriction: two spheres, the scaling relation)
+    (r"f^a_{0mc}/(4\pi)", "maximum constriction, fixed area, Eq. (Eq:f0maxconst)",
+     lambda: lim.paper_forms()["area"]["force_over_4pi"],
+     lambda: lim.max_constriction("area")["force_over_4pi"]),
+    (r"\mu^a_{mc}", "maximum constriction, fixed area (after Eq. (Eq:escrelafix))",
+     lambda: lim.paper_forms()["area"]["mu"], lambda: lim.max_constriction("area")["mu"]),
+    (r"\mathrm{p}^v_{mc}", "maximum constriction, fixed volume (Sec. on Fig. 25)",
+     "2**(1/3)*c_s*(c_s - 2**(4/3))", lambda: lim.max_constriction("volume")["p"]),
+    (r"h^v_{B mc}", "maximum constriction, fixed volume (Sec. on Figs. 27, 28)",
+     "(2**(4/3) - c_s)**2/2**(5/3)", lambda: lim.max_constriction("volume")["energy"]),
+    (r"f^v_{0mc}/(4\pi)", "maximum constriction, fixed volume (Sec. on Figs. 27, 28)",
+     "-(2**(4/3) - c_s)", lambda: lim.max_constriction("volume")["force_over_4pi"]),
+    # the disc limit's leading order (disc_limit.leading_order; its force and energy are
+    # errata, below)
+    *[(name, "disc limit, fixed area (Sec. Equatorial stretching)",
+       lambda key=key: dl.paper_forms()[key], lambda key=key: dl.leading_order()[key])
+      for key, name in (("mu", r"\mu"), ("dotTheta_sq_of_Theta", r"\dot\Theta^2"),
+                        ("theta_ddot", r"\ddot\Theta"))],
+    # the small neck at first order, at c_s = 0 (the c_s terms are the erratum below);
+    # the printed forms typed in catenoid.paper_forms
+    *[(name, f"small neck, first order at $c_s = 0$, {label}",
+       lambda key=key: ct.paper_forms()[key],
+       lambda key=key: ct.first_order()[key].subs(cs, 0))
+      for key, name, label in (("K1", r"\tilde k_{(1)}", "Eq. (Cat:k1sol)"),
+                               ("R1", r"\tilde r_{(1)}", "Sec. Small neck"),
+                               ("Z1", r"\tilde z_{(1)}", "Sec. Small neck"),
+                               ("Theta1", r"\Theta_{(1)}", "Sec. Small neck"))],
 ]
+
+
+def same_form(a, b) -> bool:
+    """Whether two closed forms are equal (SymPy's simplify; ``catenoid.is_zero`` for the
+    atanh forms of the neck)."""
+    return sp.simplify(a - b) == 0 or ct.is_zero(a - b)
 
 
 def verified_rows():
     """[(quantity, where, printed, ours, kind)]: kind "verified" iff ours equals the
     printed form (SymPy), else "differs" (to be looked at: an erratum or a typo)."""
-    names = {"c_s": cs, "mu": se.mu, "p": se.p, "R": lim.Rq}
+    names = {"c_s": cs, "mu": se.mu, "p": se.p, "R": lim.Rq, "rho_D": dl.rho,
+             "Theta": dl.TH}
     out = []
     for quantity, where, printed, ours in PRINTED:
-        printed_expr = sp.sympify(printed, locals=names)
+        # a printed form typed here as text, or in the derivation module (a callable)
+        printed_expr = printed() if callable(printed) else sp.sympify(printed, locals=names)
         derived = ours()
-        same = sp.simplify(derived - printed_expr) == 0
+        same = same_form(derived, printed_expr)
         out.append((quantity, where, printed_expr, derived, "verified" if same else "differs"))
     return out
 

@@ -10,6 +10,7 @@ import subprocess
 import sys
 
 import pytest
+import sympy as sp
 
 
 @pytest.mark.parametrize("name,files,extra", [
@@ -133,7 +134,13 @@ def test_errata_table_classifies_the_printed_forms(monkeypatch):
     from derivations import errata
 
     rows = errata.verified_rows()
-    assert len(rows) >= 6 and all(r[4] == "verified" for r in rows), rows
+    # issue 27.5: the maximum-constriction forms of both constraints, the disc's mu,
+    # dotTheta^2 and ddotTheta, the neck's k1, r1, z1, Theta1 at c_s = 0, besides the six
+    assert len(rows) == 18 and all(r[4] == "verified" for r in rows), rows
+    # every row can fail: its printed form changed by a factor or a term is not ours
+    for quantity, where, printed, derived, _kind in rows:
+        for wrong in (printed * sp.Rational(8, 7), printed + 1):
+            assert not errata.same_form(derived, wrong), (quantity, where)
     wrong = [(q, w, "(1 - c_s/3)**2" if "hBsphere" in w else p, f)
              for q, w, p, f in errata.PRINTED]
     monkeypatch.setattr(errata, "PRINTED", wrong)
