@@ -71,3 +71,25 @@ sphinx_gallery_conf = {
     "remove_config_comments": True,
     "within_subsection_order": "FileNameSortKey",
 }
+
+
+# The README's links to repository files that are pages of the site under other names:
+# CHANGELOG.md is the page "changelog", examples/ the gallery.  MyST leaves them as
+# local anchors ("#CHANGELOG.md"); point them at the pages.
+SITE_PAGES = {"CHANGELOG.md": "changelog", "examples/": "auto_examples/index"}
+
+
+def _site_links(app, doctree, docname):
+    from docutils import nodes
+
+    for node in doctree.findall(nodes.reference):
+        target = node.get("refuri") or node.get("refid") or ""
+        target = target.lstrip("#")
+        for name, page in SITE_PAGES.items():
+            if target == name or target.endswith("/" + name):
+                node.attributes.pop("refid", None)
+                node["refuri"] = app.builder.get_relative_uri(docname, page)
+
+
+def setup(app):
+    app.connect("doctree-resolved", _site_links)

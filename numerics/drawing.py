@@ -87,7 +87,9 @@ def draw_shape(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
     ax.set_xlabel("$r$")
     ax.set_ylabel("$z$")
     which = "area, $a = 1$" if shape.constraint == "area" else "volume, $v = 1$"
-    ax.set_title(f"fixed {which}, $c_s = {shape.cs}$, $r_0 = {shape.r0}$", fontsize=9)
+    cs_text, r0_text = (getattr(v, "text", v) for v in (shape.cs, shape.r0))  # as given
+    branch = "" if shape.branch == "sphere" else f", branch {shape.branch}"
+    ax.set_title(f"fixed {which}, $c_s = {cs_text}$, $r_0 = {r0_text}${branch}", fontsize=9)
     if colorbar:
         sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
         ax.figure.colorbar(sm, ax=ax, shrink=0.8, label="energy density $(k - c_s)^2/2$")
@@ -182,7 +184,7 @@ def draw_sweep(rows: list, path) -> list:
             ax.axvline(c, color="k", ls="--", lw=0.8,
                        label=f"self-contact, $r_0 \\approx {c:.4g}$" if k == 0 else None)
         for k, r in enumerate(bad):
-            ax.plot(r0_of(r), 0, "x", color="C3", ms=7, mew=1.5, clip_on=False,
+            ax.plot(r0_of(r), 0.03, "x", color="C3", ms=7, mew=1.5, clip_on=False,
                     transform=ax.get_xaxis_transform(),
                     label=f"not converged ({r.get('status', '?')})" if k == 0 else None)
         if key == "force":
@@ -195,10 +197,12 @@ def draw_sweep(rows: list, path) -> list:
     which = {"area": "fixed area, $a = 1$", "volume": "fixed volume, $v = 1$"}.get(
         (rows[0] if rows else {}).get("constraint"), "")
     cs = (rows[0] if rows else {}).get("cs", "")
+    branches = sorted({r.get("branch", "sphere") for r in rows})
+    on = "" if branches == ["sphere"] else f", branch {', '.join(branches)}"
     checked = (f"{len(good)} of {len(rows)} converged, >= {digits:g} digits checked"
                if np.isfinite(digits) else f"{len(good)} of {len(rows)} converged, digits "
                "not checked")
-    fig.suptitle(f"{which}, $c_s = {cs}$: {checked}", fontsize=9)
+    fig.suptitle(f"{which}, $c_s = {cs}${on}: {checked}", fontsize=9)
     fig.savefig(path, dpi=150)
     plt.close(fig)
     return contact

@@ -255,7 +255,8 @@ def choose(pieces, name, r0) -> Piece:
     else:
         spans = ", ".join(f"{p.name} over {p.r0_range[0]:.6g}..{p.r0_range[1]:.6g}"
                           for p in mine)
-        what = f"a piece that reaches r0 = {r0:g} (traced: {spans})"
+        what = (f"a piece that reaches r0 = {r0:g} (traced: {spans}; a piece ends at its "
+                "last traced point, short of the fold that `ringvesicle branches` refines)")
     raise pb.InputError("branch", f"{what[:-1]}; the pieces at this r0: {listed})"
                         if what.endswith(")") else what, name)
 
@@ -307,10 +308,12 @@ def solve_named(constraint, cs, r0, dps=30, branch="sphere:0", *, throw=True,
     lo, hi = piece.r0_range
     notes = [f"on the piece {piece.name} (traced over r0 {lo:.6g} .. {hi:.6g}; started "
              "from its two traced points that bracket r0)"]
+    # folds between the sphere and this piece along the curve (sphere:K, sphere:+K: K)
+    folds = int(piece.name.split(":")[1].lstrip("+")) if piece.curve == "sphere" else 0
     return sv.solve_from_start(constraint, cs, r0, dps, x, layout, wp=wp, t_start=t_start,
                                throw=throw, check_digits=check_digits, max_iter=max_iter,
                                progress=progress, branch=piece.name, notes=notes,
-                               first_passage=False, folds_before=0)
+                               first_passage=False, folds_before=folds)
 
 
 __all__ = ["SEARCH_POINTS", "Piece", "parse", "catalogue", "choose", "names_at",

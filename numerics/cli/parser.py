@@ -32,7 +32,12 @@ QUANTITIES_HELP = "what is printed (lengths in units of R_S, energies in k_B):\n
     f"  {k:<21} {v}" for k, v in QUANTITY_MEANING.items()) + (
     "\n  correct_digits        digits that agree with an independent solve at 10 more digits"
     "\n  residuals             the checks passed: matching, constraint, H = 0, the two forces"
-    "\n  notes                 what a reader must know (e.g. past self-contact)")
+    "\n  notes                 what a reader must know (e.g. past self-contact)"
+    "\n  status, message       converged, or why not (digits_short, continuation_failed, ...)"
+    "\n  branch                the curve or named piece solved on (--branch)"
+    "\n  folds_before          folds between the sphere and r0 along the curve (sphere, sphere:K)"
+    "\n  first_passage         true for --branch sphere: the first passage through r0"
+    "\n  working_dps, seconds  the digits the solve worked at (dps + guard) and its run time")
 
 
 def _unit_arguments(parser) -> None:
@@ -82,9 +87,10 @@ def _add_solve(sub) -> None:
     """``ringvesicle solve``."""
     sp = sub.add_parser(
         "solve",
-        help="solve one shape on the branch connected to the sphere r0 = 1",
-        description="Solve for the mirror-symmetric shape with ring radius r0 on the primary "
-        "branch (continued from the sphere r0 = 1; the first passage if the branch folds). "
+        help="solve one shape: on the curve through the sphere, or on a branch by name",
+        description="Solve for the mirror-symmetric shape with ring radius r0: by default on "
+        "the curve through the sphere r0 = 1 (its first passage if it folds), or on the "
+        "curve or piece --branch names. "
         "Exit status 0 solved, 1 not converged, 2 bad input, 130 interrupted.",
         epilog=QUANTITIES_HELP, formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -148,11 +154,11 @@ def _add_sweep(sub) -> None:
     """``ringvesicle sweep``."""
     sw = sub.add_parser(
         "sweep",
-        help="solve at evenly spaced r0, or at listed r0, along the primary branch "
+        help="solve at evenly spaced r0, or at listed r0, on one branch "
         "(resumable)",
         description="Solve at --points evenly spaced r0 from --from to --to (--log: evenly "
-        "in ln r0), or at each r0 of --r0, on the branch "
-        "connected to the sphere, writing every point (CSV or JSON) with a progress line per "
+        "in ln r0), or at each r0 of --r0, on the curve through the sphere or the "
+        "branch --branch names, writing every point (CSV or JSON) with a progress line per "
         "point on stderr.  Finished points are cached on disk (atomic writes; --cache, default "
         "./.ringvesicle-cache or $RINGVESICLE_CACHE), so an interrupted sweep resumes where "
         "it stopped.  Exit status 0 all converged, 1 some did not, 2 bad input.",
