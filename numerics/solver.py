@@ -201,10 +201,8 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                      f"c_s = {csf if csf <= co.CS_SIMPLE else co.CS_SIMPLE})")
     if not cont.success:
         if branch == "sphere" and cont.folds and r0f < 1:
-            cont.message += ("; the curve that reaches r0 -> 0 is the branch "
-                             "max_constriction (command line: --branch max_constriction), "
-                             "and every piece of the curves has a name (--branch sphere:K, "
-                             "neck:K; `ringvesicle branches` lists them)")
+            cont.message += ("; the curve that reaches r0 -> 0: --branch "
+                             "max_constriction; the pieces by name: `ringvesicle branches`")
         return _failed(constraint, cs, r0, dps, wp, "continuation_failed", cont.message,
                        t_start, throw, branch)
     if cont.folds and branch == "sphere":
