@@ -14,7 +14,10 @@ import sympy as sp
 
 
 @pytest.mark.parametrize("name,files,extra", [
-    ("disc", ["disc.tex"], []), ("errata", ["errata.tex"], []),
+    # disc.tex: 59 s (the second order's quadratures at 120 digits); the derived
+    # constants are checked in the default set (test_asymptotics_vs_numerics)
+    pytest.param("disc", ["disc.tex"], [], marks=pytest.mark.slow),
+    ("errata", ["errata.tex"], []),
     ("catenoid", ["catenoid.tex"], []), ("limits", ["limits.tex"], ["--no-numerics"]),
     pytest.param("limits", ["limits.tex", "limit_checks.tex"], [], marks=pytest.mark.slow),
     ("sphere", ["sphere.tex"], ["--no-numerics"]),
