@@ -19,7 +19,7 @@ from .support.version import __version__
 __all__ = ["solve", "Shape", "ShootingError", "InputError", "MESSAGES", "guard_digits",
            "__version__"]
 
-_FROM = {"solve": "solver", "guard_digits": "solver", "Shape": "result",
+_FROM = {"solve": "entry", "guard_digits": "solver", "Shape": "result",
          "ShootingError": "result", "MESSAGES": "result", "InputError": "problem"}
 
 

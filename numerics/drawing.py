@@ -213,7 +213,7 @@ def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> list:
     ``quantity`` (h_B or f0) against r0 for every traced run, the folds marked; with
     ``data["stability"]`` (``branches --stability``) stable pieces solid, unstable dashed,
     unresolved dotted; the limit-shape families, the energy crossings and where a neck
-    closes marked, each named piece labelled with its name (``branches.named``).  Into
+    closes marked, each piece of ``data["names"]`` labelled with its name.  Into
     the file ``path``; returns the piece names drawn."""
     plt = pyplot()
     label = {"energy": "bending energy $h_B$", "force": "ring force $f_0$"}[quantity]
@@ -277,15 +277,12 @@ def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> list:
         ax.plot(last["r0"], last[quantity], m, color="k", mfc="w", ms=6,
                 label=text if text not in shown else None)
         shown.add(text)
-    if all(b.get("points") for b in data["branches"] if b.get("n_points", 1) > 1):
-        from .branches.named import pieces_of_trace  # the names solve --branch takes
-
-        for piece in pieces_of_trace(data):
-            if len(piece.points) >= 3:
-                at = piece.points[len(piece.points) // 2]
-                ax.annotate(piece.name, (at.r0, at.q[quantity]), fontsize=7, color="0.2",
-                            xytext=(3, 3), textcoords="offset points")
-                named.append(piece.name)
+    for piece in data.get("names", []):  # the names solve --branch takes (branches.named)
+        at = piece.get("label_at")
+        if at and piece["n_points"] >= 3:
+            ax.annotate(piece["name"], (at["r0"], at[quantity]), fontsize=7, color="0.2",
+                        xytext=(3, 3), textcoords="offset points")
+            named.append(piece["name"])
     # the frame: the disc limit's divergence (fixed area) would flatten the rest
     every = [(p["r0"], float(p[quantity])) for b in data["branches"]
              for p in (b.get("points") or [])]  # a non-finite value is JSON text: float()

@@ -169,23 +169,15 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
     1.0 1.0
     """
     constraint, csf, r0f, dps = pb.check_inputs(constraint, cs, r0, dps)
-    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
-        raise pb.InputError("max_iter", "a positive integer", max_iter)
-    if guard is not None and (isinstance(guard, bool) or not isinstance(guard, int) or
-                              not 0 <= guard <= 500):
-        raise pb.InputError("guard", "an integer in [0, 500]", guard)
+    check_options(max_iter, guard)
     t_start = time.perf_counter()
     g = guard_digits(constraint, r0f) if guard is None else guard
     wp = dps + g
     notes = []
 
-    if branch not in BRANCHES:  # a named piece of a traced curve (docs/branch_names.md)
-        from .branches import named  # lazy: the branch studies load only when asked
-
-        named.parse(branch)  # a name of no curve is an InputError before any work
-        return named.solve_named(constraint, cs, r0, dps, branch, throw=throw,
-                                 check_digits=check_digits, guard=guard, max_iter=max_iter,
-                                 progress=progress)
+    if branch not in BRANCHES:  # the named pieces: numerics.solve (numerics.entry)
+        raise pb.InputError("branch", "'sphere' or 'max_constriction' here (a piece by "
+                            "name: numerics.solve)", branch)
     if branch == "max_constriction" and r0f >= 1:
         raise pb.InputError("r0", "r0 < 1 on the maximum-constriction curve", r0)
     say = progress or (lambda text: None)
@@ -212,6 +204,15 @@ def solve(constraint: str = "area", cs=0, r0=0.5, dps: int = 30, *, throw: bool 
                             wp=wp, t_start=t_start, throw=throw, check_digits=check_digits,
                             max_iter=max_iter, progress=say, branch=branch, notes=notes,
                             first_passage=True, folds_before=cont.folds)
+
+
+def check_options(max_iter, guard) -> None:
+    """InputError unless max_iter is a positive integer and guard None or in [0, 500]."""
+    if isinstance(max_iter, bool) or not isinstance(max_iter, int) or max_iter < 1:
+        raise pb.InputError("max_iter", "a positive integer", max_iter)
+    if guard is not None and (isinstance(guard, bool) or not isinstance(guard, int) or
+                              not 0 <= guard <= 500):
+        raise pb.InputError("guard", "an integer in [0, 500]", guard)
 
 
 def solve_from_start(constraint, cs, r0, dps, xf, layout, *, wp, t_start, throw=True,

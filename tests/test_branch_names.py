@@ -163,6 +163,7 @@ def test_branch_diagram_names_its_pieces(area3, shared_trace, tmp_path):
     from numerics import drawing
 
     data = shared_trace("area", 3).to_json(points=True)
+    data["names"] = [p.to_json() for p in named.pieces_of_trace(data)]  # as `branches` does
     drawn = drawing.draw_branch_diagram(data, tmp_path / "b.png")
     assert drawn == [p.name for p in area3]
     assert (tmp_path / "b.png").stat().st_size > 20_000

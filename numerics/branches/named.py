@@ -73,9 +73,12 @@ class Piece:
     def to_json(self) -> dict:
         lo, hi = self.r0_range
         es = [p.q["energy"] for p in self.points]
+        mid = self.points[len(self.points) // 2]  # where a branch diagram puts the name
         return {"name": self.name, "curve": self.curve, "r0_range": [float(lo), float(hi)],
                 "energy_range": [float(min(es)), float(max(es))],
-                "n_points": len(self.points), "precision": "double"}
+                "n_points": len(self.points), "precision": "double",
+                "label_at": {"r0": float(mid.r0), "energy": float(mid.q["energy"]),
+                             "force": float(mid.q["force"])}}
 
 
 def parse(name) -> tuple:
@@ -284,9 +287,11 @@ def solve_named(constraint, cs, r0, dps=30, branch="sphere:0", *, throw=True,
                 check_digits=True, guard=None, max_iter=40, progress=None,
                 cache_dir=None):
     """The shape at r0 on the piece ``branch`` (a name of ``docs/branch_names.md``), to
-    ``dps`` digits with the solver's checks: ``solve(..., branch=NAME)`` comes here for
-    every name but ``sphere`` and ``max_constriction``."""
+    ``dps`` digits with the solver's checks: ``numerics.solve(..., branch=NAME)``
+    (``numerics.entry``) comes here for every name but ``sphere`` and
+    ``max_constriction``."""
     constraint, csf, r0f, dps = pb.check_inputs(constraint, cs, r0, dps)
+    sv.check_options(max_iter, guard)
     t_start = time.perf_counter()
     curve, _j, _piece = parse(branch)
     g = sv.guard_digits(constraint, r0f) if guard is None else guard

@@ -18,7 +18,7 @@ from scipy.optimize import brentq
 
 from .. import problem as pb
 from .. import stability as st
-from ..solver import solve
+from ..entry import solve
 
 # The two kinds of zero of the odd m = 0 eigenvalue (docs/stability.md): where the ring
 # exerts a force, a pitchfork onto shapes whose halves differ with the tangent axial at

@@ -23,8 +23,9 @@ import os
 import mpmath
 
 from .. import problem as pb
+from ..entry import solve
 from ..result import QUANTITY_KEYS, RESIDUAL_NAMES
-from ..solver import failed_shape, solve
+from ..solver import failed_shape
 from ..support import cache
 from ..support import parallel as par
 
