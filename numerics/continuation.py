@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 from . import problem as pb
 from . import shooting as sh
 from .tracker import (  # noqa: F401  (the tracker's names, re-exported: the public face)
@@ -169,6 +171,46 @@ class Walk:
         e0, e1 = self.tracker.y[-1], y_new[-1]
         return (e0 - eta_t) * (e1 - eta_t) <= 0
 
+    def _turns_past(self, y_new, eta_t) -> str:
+        """Why the step to y_new cannot be trusted with the target: "" if it can.
+
+        A step that turns (passes a fold: the eta-slope at its end runs against the one
+        at its start) went further between its ends than either, so a target beyond the
+        start may have been crossed twice, unseen by the ends (fixed area c_s = 3: the
+        step from r0 = 0.5586 to 0.5526 went round the fold at 0.55033 and stepped over
+        r0 = 0.551).  The slope at the end is known from the secant when the step ran
+        back, else computed (one linearisation) when the target is within one such step
+        of its end or crossed.  The excursion is estimated by the parabolas through the
+        start's value and slope and the end's value or slope (the larger); the target
+        counts as reached within twice that, and a passage inside a turning step is not
+        solved either (Newton from the linear interpolant may land past the fold).
+        Shorter steps resolve both."""
+        tr = self.tracker
+        if tr.tangent is None or tr.w is None:
+            return ""
+        e0, e1, t0 = tr.y[-1], y_new[-1], tr.tangent[-1]
+        if t0 == 0 or (eta_t - e0) * t0 <= 0:  # the target is not ahead of the start
+            return ""
+        crosses = self._crosses(y_new, eta_t)
+        length = float(np.linalg.norm(tr.w * (y_new - tr.y)))
+        excursions = []
+        if (e1 - e0) * t0 < 0:  # ran back
+            excursions.append(t0 * t0 / (4 * abs(e1 - e0 - t0 * length) / length ** 2))
+        elif crosses or abs(eta_t - e1) < abs(e1 - e0):
+            t = tr.tangent_at(y_new)
+            if t is None or t[-1] * t0 >= 0:
+                return ""
+            excursions.append(t0 * t0 * length / (2 * abs(t[-1] - t0)))
+            if e1 != e0:
+                excursions.append(t0 * t0 / (4 * abs(e1 - e0 - t0 * length) / length ** 2))
+        else:
+            return ""
+        if crosses:
+            return "a turning step crosses the target"
+        if abs(eta_t - e0) <= 2 * max(excursions):
+            return "a turning step may pass the target twice"
+        return ""
+
     def _solve_at(self, y_new, eta_t):
         """The solution at eta_t between the current point and y_new, or None."""
         tr = self.tracker
@@ -184,6 +226,13 @@ class Walk:
             self.steps += 1
             try:
                 y_new = tr.propose()
+                if y_new is not None and eta_t is not None and \
+                        self._turns_past(y_new, eta_t):
+                    if not tr.shrink():
+                        self.ending = Ending("stalled", tr.message + " (the target lies "
+                                             "at a fold, closer than the step resolves)")
+                        return
+                    continue
                 if y_new is not None and eta_t is not None and self._crosses(y_new, eta_t):
                     x = self._solve_at(y_new, eta_t)
                     if x is not None:

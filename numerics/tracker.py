@@ -281,18 +281,24 @@ class Tracker:
         """The tangent at the current point: the null vector of [F_x, F_eta] (bordered with
         the current tangent, which also orients it), in the arclength weights; the
         current tangent if the linearisation fails."""
+        t = self.tangent_at(self.y)
+        return self.tangent if t is None else t
+
+    def tangent_at(self, y):
+        """The unit tangent (arclength weights) at a point y of the curve, oriented along
+        the current tangent (bordered with it); None if the linearisation fails."""
         try:
-            system = self.system(self.y[-1])
-            Jx, Jeta = self.linearisation(system, self.y)
+            system = self.system(y[-1])
+            Jx, Jeta = self.linearisation(system, y)
             w = self.w
-            rhs = np.zeros(len(self.y))
+            rhs = np.zeros(len(y))
             rhs[-1] = 1.0
             t = linear.Factor(linear.bordered(Jx, Jeta, w * w * self.tangent)).solve(rhs)
             t = np.asarray(t, dtype=float) / np.linalg.norm(w * t)
         except (ArithmeticError, ValueError, OverflowError, np.linalg.LinAlgError):
-            return self.tangent
+            return None
         if not np.all(np.isfinite(t)):
-            return self.tangent
+            return None
         return t if float(np.dot(w * t, w * self.tangent)) >= 0 else -t
 
     def _use_exact_tangent(self):

@@ -176,6 +176,26 @@ def test_folded_branch_and_the_curve_to_max_constriction():
     assert s.success and s.residuals["force_agreement"] < 1e-18
 
 
+def test_first_passage_just_above_a_fold_is_not_stepped_over():
+    """c_s = 3, a = 1: the sphere's curve turns at r0 = 0.550329 (refined by `branches`).
+    A target a little above it was stepped over: one step went from 0.5586 round the
+    fold to 0.5526 (both ends above r0 = 0.551), the walk missed the target and ran on
+    to the closing neck.  Now a turning step near the target is shortened: each target
+    is reached before the fold (no fold counted), the head unknown approaches its fold
+    value monotonically (a solution past the fold would lie on the other side), and a
+    target 3e-5 below the fold has no first passage."""
+    from numerics import continuation as co
+
+    heads = []
+    for r0 in (0.552, 0.551, 0.5504, 0.55034):
+        out = co.follow_to("area", 3.0, r0)
+        assert out.success and out.folds == 0, (r0, out.message)
+        heads.append(out.point.x[0])
+    assert all(b > a for a, b in zip(heads, heads[1:])), heads
+    out = co.follow_to("area", 3.0, 0.5503)
+    assert not out.success and out.folds == 2
+
+
 @pytest.mark.parametrize("constraint", ["area", "volume"])
 def test_zero_quantities_of_the_sphere_print_as_zero(constraint):
     """At r0 = 1 the shape is the sphere: theta_ddot0 and the force are 0.  The solve's
