@@ -15,6 +15,8 @@ DISC_SECOND_NAMES = ('mu', 'theta_ddot0', 'force_over_4pi', 'energy', 'r0')
 DISC_DERIVED_DIGITS = 120
 PAIR_NAMES = ('area', 'volume', 'total_mean_curvature', 'energy', 'ell_p')
 SPHERE_NAMES = ('sigma', 'theta_dot0_slope', 'theta_ddot0_slope', 'stiffness', 'lambda1', 'energy_eps2', 'A', 'c0', 'G', 'z_pole_slope')
+SPHERE_TRIAL_NAMES = ('dr', 'energy', 'constraint')
+SPHERE_SECOND_NAMES = ('lambda2', 'theta_dot0_eps2', 'theta_ddot0_eps2', 'energy_eps3')
 
 def neck(t, C, c_s, fn):
     """Catenoid (R0, Z0, Theta0) and first-order terms (per unit r0) at t = ell/r0;
@@ -239,4 +241,196 @@ def near_sphere_volume(c_s, p0, p1, fn):
         t_9,
         -t_13*t_8,
         -t_6*(8*c_s + p1*t_1 - t_2 - t_3 - t_4),
+    )
+
+def near_sphere_trial_area(s, T, dT, l_1, R_0, R_1, R_2, R_3, c_s, fn):
+    """The first-order trial's densities on s = l/l_p, fixed area
+    (asymptotics.near_sphere.trial_lagrangian): the eps^0..3 coefficients of
+    dr/ds, of the energy density and of the constraint density, in that order."""
+    t_0 = fn.pi*s
+    t_1 = (fn.q(1, 2))*t_0
+    t_2 = fn.sin(t_1)
+    t_3 = fn.pi*t_2
+    t_4 = l_1*t_2
+    t_5 = fn.cos(t_1)
+    t_6 = fn.pi*t_5
+    t_7 = T*t_6
+    t_8 = l_1*t_5
+    t_9 = T*t_3
+    t_10 = (fn.q(1, 4))*T
+    t_11 = ((T)*(T))
+    t_12 = 1/((R_0))
+    t_13 = (fn.q(1, 8))*fn.pi
+    t_14 = t_12*t_13
+    t_15 = R_1*t_13
+    t_16 = (fn.q(1, 2))*dT
+    t_17 = R_0*l_1
+    t_18 = (fn.q(1, 4))*t_17
+    t_19 = (fn.q(1, 4))*c_s
+    t_20 = fn.pi*t_19
+    t_21 = ((c_s)*(c_s))
+    t_22 = (fn.q(1, 2))*c_s
+    t_23 = fn.sin(t_0)
+    t_24 = T*t_23
+    t_25 = l_1*t_12
+    t_26 = ((t_5)*(t_5))
+    t_27 = (fn.q(1, 4))*t_26
+    t_28 = 1/((R_0)*(R_0))
+    t_29 = t_26*t_28
+    t_30 = R_2*t_13
+    t_31 = R_1*t_16
+    t_32 = R_1*l_1
+    t_33 = (fn.q(1, 4))*t_32
+    t_34 = 1/((fn.pi))
+    t_35 = dT*t_34
+    t_36 = ((dT)*(dT))
+    t_37 = (fn.q(1, 2))*t_34
+    t_38 = R_0*t_37
+    t_39 = ((l_1)*(l_1))
+    t_40 = (fn.q(1, 8))*t_11*t_6
+    t_41 = t_10*t_23
+    t_42 = t_15*t_28
+    t_43 = t_13*t_26
+    t_44 = 1/((R_0)*(R_0)*(R_0))
+    t_45 = ((R_1)*(R_1))*t_44
+    t_46 = fn.pi*t_12
+    t_47 = t_11*t_27
+    t_48 = R_3*t_13
+    t_49 = R_2*t_16
+    t_50 = R_2*l_1
+    t_51 = (fn.q(1, 4))*t_50
+    t_52 = 1/((fn.pi)*(fn.pi))
+    t_53 = R_0*t_52
+    t_54 = R_1*t_37
+    t_55 = (fn.q(1, 4))*t_11
+    t_56 = ((T)*(T)*(T))
+    t_57 = (fn.q(1, 24))*t_3*t_56
+    t_58 = fn.pi*R_1
+    t_59 = (fn.q(1, 2))*fn.pi
+    return (
+        -fn.q(1, 2)*t_3,
+        -t_4 - fn.q(1, 2)*t_7,
+        t_10*(-4*t_8 + t_9),
+        (fn.q(1, 12))*t_11*(6*t_4 + t_7),
+        t_14*((R_0*c_s - R_0 - t_5)*(R_0*c_s - R_0 - t_5)),
+        -R_0*c_s*t_16 + R_0*t_16 - R_1*t_20 - t_14*t_24 + t_15*t_21 - t_15*t_29 + t_15 + t_16*t_5 + t_18*t_21 - t_18 + t_19*t_9 - t_22*t_8 + t_25*t_27 - fn.q(1, 4)*t_9,
+        -R_2*t_20 - T*t_16*t_2 + T*t_22*t_4 - c_s*t_31 + c_s*t_40 + t_11*t_14 - t_17*t_35 + t_21*t_30 + t_21*t_33 + t_24*t_42 - t_25*t_41 - t_29*t_30 - t_29*t_33 + t_30 + t_31 - t_33 + t_36*t_38 + t_38*t_39 - t_40 + t_43*t_45 - t_46*t_47,
+        R_2*t_27*t_44*t_58 - R_3*t_20 - c_s*t_49 - c_s*t_57 + 2*dT*t_39*t_53 - dT*t_5*t_55 - ((l_1)*(l_1)*(l_1))*t_53 + l_1*t_27*t_45 + t_11*t_19*t_8 - fn.q(1, 2)*t_11*t_25*t_26 - t_11*t_42 - t_13*t_24*t_45 - t_17*t_36*t_52 + t_21*t_48 + t_21*t_51 + (fn.q(1, 12))*t_23*t_46*t_56 + t_24*t_28*t_30 + t_25*t_55 + t_28*t_32*t_41 + t_28*t_47*t_58 - t_29*t_48 - t_29*t_51 - t_32*t_35 + t_36*t_54 + t_39*t_54 + t_48 + t_49 - t_51 + t_57 - ((R_1)*(R_1)*(R_1))*t_43/((R_0)*(R_0)*(R_0)*(R_0)),
+        R_0*t_59,
+        R_1*t_59 + t_17,
+        R_2*t_59 + t_32,
+        R_3*t_59 + t_50,
+    )
+
+def near_sphere_trial_volume(s, T, dT, l_1, R_0, R_1, R_2, R_3, c_s, fn):
+    """As near_sphere_trial_area, fixed volume."""
+    t_0 = fn.pi*s
+    t_1 = (fn.q(1, 2))*t_0
+    t_2 = fn.sin(t_1)
+    t_3 = fn.pi*t_2
+    t_4 = l_1*t_2
+    t_5 = fn.cos(t_1)
+    t_6 = fn.pi*t_5
+    t_7 = T*t_6
+    t_8 = l_1*t_5
+    t_9 = T*t_3
+    t_10 = (fn.q(1, 4))*T
+    t_11 = ((T)*(T))
+    t_12 = 1/((R_0))
+    t_13 = (fn.q(1, 8))*fn.pi
+    t_14 = t_12*t_13
+    t_15 = R_1*t_13
+    t_16 = (fn.q(1, 2))*dT
+    t_17 = (fn.q(1, 4))*l_1
+    t_18 = R_0*t_17
+    t_19 = (fn.q(1, 4))*c_s
+    t_20 = fn.pi*t_19
+    t_21 = ((c_s)*(c_s))
+    t_22 = (fn.q(1, 2))*c_s
+    t_23 = fn.sin(t_0)
+    t_24 = T*t_23
+    t_25 = ((t_5)*(t_5))
+    t_26 = t_12*t_17
+    t_27 = ((R_0)*(R_0))
+    t_28 = 1/((t_27))
+    t_29 = t_25*t_28
+    t_30 = R_2*t_13
+    t_31 = R_1*t_16
+    t_32 = R_1*t_17
+    t_33 = 1/((fn.pi))
+    t_34 = R_0*t_33
+    t_35 = dT*l_1
+    t_36 = ((dT)*(dT))
+    t_37 = (fn.q(1, 2))*t_34
+    t_38 = ((l_1)*(l_1))
+    t_39 = T*t_4
+    t_40 = t_11*t_6
+    t_41 = (fn.q(1, 8))*t_40
+    t_42 = t_12*t_23
+    t_43 = l_1*t_10
+    t_44 = t_15*t_28
+    t_45 = t_13*t_25
+    t_46 = ((R_1)*(R_1))
+    t_47 = 1/((R_0)*(R_0)*(R_0))
+    t_48 = t_46*t_47
+    t_49 = t_12*t_25
+    t_50 = (fn.q(1, 4))*t_11
+    t_51 = fn.pi*t_50
+    t_52 = R_3*t_13
+    t_53 = R_2*t_16
+    t_54 = R_2*t_17
+    t_55 = R_1*t_33
+    t_56 = R_0/((fn.pi)*(fn.pi))
+    t_57 = (fn.q(1, 2))*t_55
+    t_58 = ((T)*(T)*(T))
+    t_59 = t_3*t_58
+    t_60 = (fn.q(1, 24))*t_59
+    t_61 = t_11*t_8
+    t_62 = R_1*t_6
+    t_63 = R_0*t_8
+    t_64 = R_0*t_9
+    t_65 = (fn.q(3, 4))*R_0
+    t_66 = (fn.q(3, 2))*R_2
+    return (
+        -fn.q(1, 2)*t_3,
+        -t_4 - fn.q(1, 2)*t_7,
+        t_10*(-4*t_8 + t_9),
+        (fn.q(1, 12))*t_11*(6*t_4 + t_7),
+        t_14*((R_0*c_s - R_0 - t_5)*(R_0*c_s - R_0 - t_5)),
+        -R_0*c_s*t_16 + R_0*t_16 - R_1*t_20 - t_14*t_24 + t_15*t_21 - t_15*t_29 + t_15 + t_16*t_5 + t_18*t_21 - t_18 + t_19*t_9 - t_22*t_8 + t_25*t_26 - fn.q(1, 4)*t_9,
+        -R_2*t_20 - T*t_16*t_2 - c_s*t_31 + c_s*t_41 + t_11*t_14 + t_21*t_30 + t_21*t_32 + t_22*t_39 + t_24*t_44 - t_29*t_30 - t_29*t_32 + t_30 + t_31 - t_32 - t_34*t_35 + t_36*t_37 + t_37*t_38 - t_41 - t_42*t_43 + t_45*t_48 - t_49*t_51,
+        (fn.q(1, 4))*fn.pi*R_1*R_2*t_25*t_47 + R_1*t_23*t_28*t_43 + R_1*t_29*t_51 - R_3*t_20 - c_s*t_53 - c_s*t_60 + 2*dT*t_38*t_56 - dT*t_5*t_50 - ((l_1)*(l_1)*(l_1))*t_56 - fn.q(1, 2)*l_1*t_11*t_49 - l_1*t_36*t_56 + t_11*t_26 - t_11*t_44 - t_13*t_24*t_48 + t_17*t_25*t_48 + t_19*t_61 + t_21*t_52 + t_21*t_54 + t_24*t_28*t_30 - t_29*t_52 - t_29*t_54 - t_35*t_55 + t_36*t_57 + t_38*t_57 + (fn.q(1, 12))*fn.pi*t_42*t_58 + t_52 + t_53 - t_54 + t_60 - ((R_1)*(R_1)*(R_1))*t_45/((R_0)*(R_0)*(R_0)*(R_0)),
+        (fn.q(3, 4))*t_27*t_6,
+        t_65*(2*t_62 + 2*t_63 - t_64),
+        3*R_0*R_1*l_1*t_5 + (fn.q(3, 2))*fn.pi*R_0*R_2*t_5 - fn.q(3, 2)*R_1*t_64 - fn.q(3, 2)*t_27*t_39 - fn.q(3, 8)*t_27*t_40 + (fn.q(3, 4))*fn.pi*t_46*t_5,
+        -3*R_0*R_1*t_39 + (fn.q(3, 2))*R_0*R_3*t_6 - R_1*t_40*t_65 + 3*R_2*t_63 + (fn.q(1, 8))*t_27*t_59 - fn.q(3, 4)*t_27*t_61 + (fn.q(3, 2))*t_46*t_8 - fn.q(3, 4)*t_46*t_9 + t_62*t_66 - t_64*t_66,
+    )
+
+def near_sphere_second_area(c_s, K, dK, K_2, fn):
+    """Second order near the sphere from K, dK/dc_s and K2 (f0 = K eps + K2 eps^2),
+    fixed area (asymptotics.near_sphere.second_order_results; order as in
+    SPHERE_SECOND_NAMES; lambda2: of mu)."""
+    t_0 = 1/((fn.pi))
+    t_1 = c_s*dK
+    t_2 = ((fn.pi)*(fn.pi))
+    t_3 = fn.pi*K
+    return (
+        (fn.q(1, 16))*t_0*(2*K + 2*K_2 - t_1),
+        -fn.q(1, 128)*(((K)*(K)) - 16*fn.pi*K_2 + 64*((c_s)*(c_s))*t_2 + 16*c_s*t_3 + 8*fn.pi*t_1 - 128*t_2 - 32*t_3)/t_2,
+        (fn.q(1, 4))*t_0*(K - K_2),
+        (fn.q(1, 24))*K_2*t_0,
+    )
+
+def near_sphere_second_volume(c_s, K, dK, K_2, fn):
+    """As near_sphere_second_area, fixed volume (lambda2: of p)."""
+    t_0 = 1/((fn.pi))
+    t_1 = ((fn.pi)*(fn.pi))
+    t_2 = fn.pi*K
+    t_3 = 128*t_1
+    t_4 = ((c_s)*(c_s))
+    return (
+        -fn.q(1, 8)*t_0*(2*K + 2*K_2 - c_s*dK),
+        -fn.q(1, 128)*(((K)*(K)) + 32*fn.pi*K*c_s - 16*fn.pi*K_2 + 16*((c_s)*(c_s)*(c_s)*(c_s))*t_1 - ((c_s)*(c_s)*(c_s))*t_3 + 8*fn.pi*c_s*dK - c_s*t_3 + 320*t_1*t_4 - 8*t_2*t_4 - 48*t_2 - t_3)/t_1,
+        (fn.q(1, 4))*t_0*(K - K_2),
+        (fn.q(1, 24))*K_2*t_0,
     )

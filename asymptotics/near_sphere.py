@@ -204,3 +204,101 @@ def results(constraint: str) -> dict:
             "theta_ddot0_slope": sp.factor(-K / (4 * sp.pi)), "stiffness": K,
             "lambda1": sol["lambda1"], "energy_eps2": sp.factor(K / (16 * sp.pi)),
             "A": sol["A"], "c0": sol["c0"], "G": sol["G"]}
+
+
+# --- one order further: K2 by the stationarity of the Lagrangian (the 2n+1 rule) --------
+#
+# The half meridian as the tangent angle on s = l/l_p in [0, 1] (ring at s = 0, pole at
+# s = 1): Theta(0) = pi/2 (mirror symmetry), Theta(1) = pi (the pole), r(s) = -int_s^1
+# l_p cos(Theta) ds (so r(1) = 0), and
+#
+#   L = (l_p/4) int_0^1 r kappa^2 ds + lambda (C - 1) + f (r0 - r(0)),
+#   kappa = Theta_s/l_p + sin(Theta)/r - c_s,
+#
+# h_B from the Lagrangian density of ``shape_equations.hamiltonian`` (r kappa^2/2 per
+# 2 pi k_B, both halves, over 8 pi), C = a = l_p int r ds or v = (3/2) l_p int r^2
+# sin(Theta) ds, lambda = mu/2 (fixed area) or -p/6 (fixed volume) -- the same
+# density's mu r and -(p/2) r^2 sin(Theta) terms -- and f = dh_B/dr0 = f0/(8 pi) (the
+# envelope theorem).  L is stationary in (Theta, l_p, lambda, f) at the equilibrium, so
+# a trial that is right to O(eps) errs by O(eps^2) and L by O(eps^4): with the
+# first-order solution, Theta = pi/2 + pi s/2 + eps T(s), T = s l1 + Theta1(pi s/2),
+# l_p = pi/2 + eps l1, lambda = lambda0 + eps lambda1, f = eps K/(8 pi),
+#
+#   L(eps) = h_B(eps) + O(eps^4) = h0 + K eps^2/(16 pi) + K2 eps^3/(24 pi) + O(eps^4),
+#
+# K2 the second-order stiffness (f0 = K eps + K2 eps^2 + O(eps^3)).  The O(eps) and
+# O(eps^2) coefficients must come out 0 and K/(16 pi): checks, not inputs.
+s_sym = sp.Symbol("s", real=True)
+T_sym, dT_sym, l1_sym = sp.symbols("T dT l_1", real=True)
+R_syms = sp.symbols("R_0:4", real=True)  # r = R0 + eps R1 + eps^2 R2 + eps^3 R3
+
+
+def _eps_coefficients(expr, order=3):
+    ser = sp.expand(sp.series(expr, eps, 0, order + 1).removeO())
+    return [sp.simplify(ser.coeff(eps, k)) for k in range(order + 1)]
+
+
+@functools.cache
+def trial_lagrangian(constraint: str) -> dict:
+    """The eps-coefficients (0..3) of the trial's densities on s: ``dr`` (dr/ds = l_p
+    cos(Theta), so R_k = -int_s^1 dr_k), ``energy`` ((l_p/4) r kappa^2), ``constraint``
+    (l_p r or (3/2) l_p r^2 sin(Theta)), in s, T, dT = T', l1, R0..R3 and c_s."""
+    lp = sp.pi / 2 + eps * l1_sym
+    th = sp.pi / 2 + sp.pi * s_sym / 2 + eps * T_sym
+    r_series = sum(eps**k * R_syms[k] for k in range(4))
+    kappa = (sp.pi / 2 + eps * dT_sym) / lp + sp.sin(th) / r_series - cs
+    energy = lp / 4 * r_series * kappa**2
+    if constraint == "area":
+        cons = lp * r_series
+    else:
+        cons = sp.Rational(3, 2) * lp * r_series**2 * sp.sin(th)
+    return {"dr": _eps_coefficients(lp * sp.cos(th)),
+            "energy": _eps_coefficients(energy),
+            "constraint": _eps_coefficients(cons)}
+
+
+def multiplier_of_lagrangian(constraint: str, lam) -> sp.Expr:
+    """lambda of the Lagrangian from the package's multiplier (mu or p)."""
+    return lam / 2 if constraint == "area" else -lam / 6
+
+
+@functools.cache
+def second_order_results(constraint: str) -> dict:
+    """The second-order coefficients from K, K' = dK/dc_s and K2 (symbols), by two exact
+    relations of the package's equations:
+
+    * scaling: a shape of area a (volume v) at ring r0 and c_s is the unit one at
+      r0/sqrt(a) and c_s sqrt(a) (r0/v^(1/3), c_s v^(1/3)), scaled; with dh_B/dC0 =
+      -lambda and dh_B/dr0 = f0/(8 pi): lambda = (r0/2) f0/(8 pi) - (c_s/2) dh_B/dc_s
+      (area; 1/3 for volume), h_B = (1 - c_s/2)^2 + K eps^2/(16 pi) + ...;
+    * H = 0 at the ring (Theta = pi/2 drops P_R): r0 kappa0^2/2 + (r0 c_s - 1) kappa0 -
+      mu r0 + p r0^2/2 = 0, kappa0 = theta_dot0 + 1/r0 - c_s, solved order by order;
+    * theta_ddot0 = -f0/(4 pi r0) (def:Fext).
+
+    Returns the multiplier's eps and eps^2 coefficients (``lambda1``, ``lambda2``: of
+    mu or p), theta_dot0's (``theta_dot0_slope``, ``theta_dot0_eps2``),
+    theta_ddot0's eps^2 coefficient, h_B's eps^3 coefficient and f0's eps^2 one (= K2).
+    """
+    K, dK, K2 = sp.symbols("K dK K_2")
+    r0 = 1 + eps
+    f0 = K * eps + K2 * eps**2
+    dh_dcs = sp.diff((1 - cs / 2) ** 2, cs) + dK * eps**2 / (16 * sp.pi)
+    k = sp.Rational(1, 2) if constraint == "area" else sp.Rational(1, 3)
+    lam_l = k * r0 * f0 / (8 * sp.pi) - k * cs * dh_dcs
+    lam = 2 * lam_l if constraint == "area" else -6 * lam_l
+    mu_ = lam if constraint == "area" else 0
+    p_ = 0 if constraint == "area" else lam
+    a1, a2 = sp.symbols("a_1 a_2")
+    td = 1 + a1 * eps + a2 * eps**2
+    kap = td + 1 / r0 - cs
+    H0 = r0 * kap**2 / 2 + (r0 * cs - 1) * kap - mu_ * r0 + p_ * r0**2 / 2
+    h = _eps_coefficients(H0, 2)
+    assert sp.simplify(h[0]) == 0  # the sphere
+    s1 = sp.solve(h[1], a1)[0]
+    s2 = sp.solve(h[2].subs(a1, s1), a2)[0]
+    tdd = _eps_coefficients(-f0 / (4 * sp.pi * r0), 2)
+    lam_c = _eps_coefficients(lam, 2)
+    return {"lambda1": sp.factor(lam_c[1]), "lambda2": sp.factor(lam_c[2]),
+            "theta_dot0_slope": sp.factor(s1), "theta_dot0_eps2": sp.factor(s2),
+            "theta_ddot0_eps2": sp.factor(tdd[2]), "energy_eps3": K2 / (24 * sp.pi),
+            "force_eps2": K2, "symbols": (K, dK, K2)}

@@ -32,6 +32,7 @@ import math
 
 from . import _generated_asymptotic as gen
 from .inputs import InputError, check_inputs, exact_real
+from .spectral import Chebyshev, legendre_series
 
 REGIMES = ("neck", "disc", "sphere")
 # the near-sphere regime is offered for |r0 - 1| below this (its errors are O(eps^2))
@@ -314,7 +315,7 @@ def _legendre_integral(s, ctx):
     return total
 
 
-def _coefficients(constraint, c, fn, ells=(), quadrature=True) -> dict:
+def _coefficients(constraint, c, fn, ells=(), quadrature=True, second=False) -> dict:
     """Every coefficient by its closed form at c_s = c (real or complex, at fn's
     precision); with ``quadrature`` also ell_p_slope and the profile at ``ells`` (its
     integrals of P_nu by mpmath's quadrature)."""
@@ -339,12 +340,82 @@ def _coefficients(constraint, c, fn, ells=(), quadrature=True) -> dict:
         v[f"r1@{i}"] = cn * u + sn * U + v["G"] * sn
         v[f"z1@{i}"] = sn * u - cn * U + v["G"] * (1 - cn)
         v[f"Theta1@{i}"] = -(du + U + v["G"])
+    if second:
+        v.update(_second_order(constraint, c, fn, v))
     return v
 
 
-def _regular_keys(n_ells):
+# --- one order further: K2 from the first-order trial (asymptotics.near_sphere) --------
+SECOND_KEYS = ("stiffness2", *gen.SPHERE_SECOND_NAMES, "trial_eps1", "trial_eps2")
+# Chebyshev nodes on [0, 1] per digit: the first-order fields hold P_nu(sin(pi s/2)),
+# singular at s = -1 and 3 only, so the Bernstein ellipse's rho = 3 + sqrt 8 (0.77 digits a
+# node; measured ~0.8 at 50 digits: 60 nodes gave 48 digits, 48 gave 38).
+SPECTRAL_NODES_PER_DIGIT, SPECTRAL_EXTRA_NODES = 1.0, 12
+
+
+def _multiplier_of_lagrangian(constraint, lam):
+    return lam / 2 if constraint == "area" else -lam / 6  # near_sphere.multiplier_of_lagrangian
+
+
+def _second_order(constraint, c, fn, v) -> dict:
+    """K2 (f0 = K eps + K2 eps^2 + O(eps^3)) as 24 pi times the eps^3 coefficient of the
+    Lagrangian at the first-order trial (``near_sphere.trial_lagrangian``: stationarity
+    makes it right to O(eps^4)), by Chebyshev quadrature on s = l/l_p; then the second
+    order of the multiplier, theta_dot0, theta_ddot0 and h_B (``second_order_results``).
+    ``trial_eps1`` and ``trial_eps2``: the trial's eps and eps^2 coefficients minus 0 and
+    K/(16 pi), relative to K/(16 pi) -- checks, zero to the working precision."""
+    ctx = fn.ctx
+    cheb = Chebyshev(ctx, int(SPECTRAL_NODES_PER_DIGIT * ctx.dps) + SPECTRAL_EXTRA_NODES)
+    sig, A, c0, G, l1 = (v[k] for k in ("sigma", "A", "c0", "G", "ell_p_slope"))
+    K = v["stiffness"]
+    half_pi = ctx.pi / 2
+    ls = [half_pi * s for s in cheb.s]
+    xs = [ctx.sin(e) for e in ls]
+    leg = [legendre_series(ctx, sig, x) for x in xs]
+    u = [A * P + c0 for P, _ in leg]
+    U = [half_pi * w for w in cheb.antiderivative(u, 0)]  # int_0^l u dl
+    T = [s * l1 - (A * ctx.cos(e) * dP + Uj + G)  # s l1 + Theta1, Theta1 = -(u' + U + G)
+         for s, e, (_, dP), Uj in zip(cheb.s, ls, leg, U)]
+    # Theta1' = -(u'' + u), u'' = A (x P' - sigma P) by Legendre's equation
+    dT = [l1 - half_pi * (A * ((1 - sig) * P + x * dP) + c0) for x, (P, dP) in zip(xs, leg)]
+    trial = gen.near_sphere_trial_area if constraint == "area" else gen.near_sphere_trial_volume
+    zero = ctx.zero
+    R0 = [ctx.cos(e) for e in ls]
+    dr = [trial(s, t, d, l1, r, zero, zero, zero, c, fn)[:4]
+          for s, t, d, r in zip(cheb.s, T, dT, R0)]
+    R = [cheb.antiderivative([row[k] for row in dr], 1) for k in (1, 2, 3)]  # r(1) = 0
+    dens = [trial(s, t, d, l1, r, a, b, e, c, fn)
+            for s, t, d, r, a, b, e in zip(cheb.s, T, dT, R0, *R)]
+    E = [cheb.integral([row[4 + k] for row in dens]) for k in range(4)]
+    C = [cheb.integral([row[8 + k] for row in dens]) for k in range(4)]
+    ring = [-cheb.integral([row[k] for row in dr]) for k in range(3)]  # r_k(0)
+    mu0, p0 = (c * (2 - c) / 2, 0) if constraint == "area" else (0, -c * (2 - c))
+    lam0 = _multiplier_of_lagrangian(constraint, mu0 if constraint == "area" else p0)
+    lam1 = _multiplier_of_lagrangian(constraint, v["lambda1"])
+    f1 = K / (8 * ctx.pi)
+    L1 = E[1] + lam0 * C[1] + lam1 * (C[0] - 1)
+    L2 = E[2] + lam0 * C[2] + lam1 * C[1] + f1 * (1 - ring[1])
+    L3 = E[3] + lam0 * C[3] + lam1 * C[2] - f1 * ring[2]
+    K2 = 24 * ctx.pi * L3
+    # dK/dc_s: a central difference at twice the digits (step 10^-w: error 10^-2w)
+    fine = MPFunctions(2 * ctx.dps)
+    h = fine.ctx.mpf(10) ** -ctx.dps
+    cf = _into(fine.ctx, c)
+    Kp, Km = (_coefficients(constraint, cf + t, fine, quadrature=False)["stiffness"]
+              for t in (h, -h))
+    dK = _into(ctx, (Kp - Km) / (2 * h))
+    second = gen.near_sphere_second_area if constraint == "area" else \
+        gen.near_sphere_second_volume
+    out = dict(zip(gen.SPHERE_SECOND_NAMES, second(c, K, dK, K2, fn)))
+    scale = K / (16 * ctx.pi)
+    out.update(stiffness2=K2, trial_eps1=L1 / scale, trial_eps2=L2 / scale - 1)
+    return out
+
+
+def _regular_keys(n_ells, second=False):
     return (*(k for k in gen.SPHERE_NAMES if k not in _IRREGULAR and k != "sigma"),
-            "ell_p_slope", *(f"{q}@{i}" for i in range(n_ells) for q in ("r1", "z1", "Theta1")))
+            "ell_p_slope", *(SECOND_KEYS if second else ()),
+            *(f"{q}@{i}" for i in range(n_ells) for q in ("r1", "z1", "Theta1")))
 
 
 def _circle_points(digits) -> int:
@@ -358,11 +429,11 @@ def _input_key(x):
         else ("repr", repr(x))
 
 
-def _circle(constraint, p, digits, ells, ells_key):
+def _circle(constraint, p, digits, ells, ells_key, second=False):
     """The regular coefficients on the circle of radius REMOVABLE_RADIUS about the
     removable point p (the lower half by conjugation), for ``_interpolate``."""
     wm = MODEL_STEP * math.ceil(digits / MODEL_STEP)
-    key = (constraint, p, ells_key)
+    key = (constraint, p, ells_key, second)
     have = _MODELS.get(key)
     if have is not None and have[0] >= wm:
         return have[1]
@@ -371,9 +442,10 @@ def _circle(constraint, p, digits, ells, ells_key):
     n = _circle_points(wm)
     rho = ctx.mpf(REMOVABLE_RADIUS)
     omega = [ctx.expjpi(ctx.mpf(2 * k) / n) for k in range(n)]
-    keys = _regular_keys(len(ells))
+    keys = _regular_keys(len(ells), second)
     ls = [_exact(e, fn) for e in ells]
-    half = [_coefficients(constraint, p + rho * omega[k], fn, ls) for k in range(n // 2 + 1)]
+    half = [_coefficients(constraint, p + rho * omega[k], fn, ls, second=second)
+            for k in range(n // 2 + 1)]
     values = {q: [half[k][q] if k <= n // 2 else ctx.conj(half[n - k][q]) for k in range(n)]
               for q in keys}
     circle = (ctx, rho, omega, values)
@@ -412,7 +484,7 @@ def _pole_coefficients(constraint, cs, d, dps) -> dict:
     return {k: v[k] for k in _IRREGULAR}
 
 
-def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
+def near_sphere(constraint: str, cs, dps: int = 30, ells=(), second=False) -> dict:
     """The near-sphere regime's coefficients at c_s (``asymptotics.near_sphere``): sigma,
     nu, the slopes of theta_dot0, theta_ddot0 and the multiplier, the stiffness K
     (f0 = K eps), the eps^2 coefficient of h_B, A, c0, G, and P_nu(0), P_nu'(0), each
@@ -421,7 +493,10 @@ def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
     are interpolated from a circle around it (Cauchy's formula; see REMOVABLE_RADIUS).
     A, c0, G have poles there (the profile's combinations of them do not): nan at the
     point.  With ``ells``, also the first-order profile there (``r1``, ``z1``,
-    ``Theta1``: lists; see ``sphere_profile``)."""
+    ``Theta1``: lists; see ``sphere_profile``).  With ``second``, also the second order
+    (``SECOND_KEYS``: K2 = ``stiffness2``, ``lambda2`` of mu or p, ``theta_dot0_eps2``,
+    ``theta_ddot0_eps2``, ``energy_eps3`` and the trial's checks; see ``_second_order``:
+    0.4-0.8 s at 30 digits, ~15 s near a removable point, whose circle it needs)."""
     w = dps + NEAR_SPHERE_GUARD
     fn = MPFunctions(w)
     ctx = fn.ctx
@@ -430,12 +505,12 @@ def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
     p = min(REMOVABLE[constraint], key=lambda q: abs(c - q))
     d = c - p
     if abs(d) >= REMOVABLE_RADIUS / 2:
-        v = _coefficients(constraint, c, fn, ls)
+        v = _coefficients(constraint, c, fn, ls, second=second)
     else:
         s, nu, P0, dP0 = _legendre_values(constraint, c, ctx)
         v = dict(sigma=s, nu=nu, P_nu_0=P0, dP_nu_0=dP0)
         v.update(_interpolate(_circle(constraint, p, w, ls,
-                                      tuple(_input_key(e) for e in ells)), d))
+                                      tuple(_input_key(e) for e in ells), second), d))
         v.update(_pole_coefficients(constraint, cs, d, w))
     ctx_out = MPFunctions(dps).ctx
 
@@ -445,7 +520,8 @@ def near_sphere(constraint: str, cs, dps: int = 30, ells=()) -> dict:
         if real or ctx.im(x) == 0:
             return ctx_out.mpf(ctx.re(x))
         return ctx_out.mpc(x)
-    out = {k: rounded(v[k]) for k in (*gen.SPHERE_NAMES, "ell_p_slope")}
+    out = {k: rounded(v[k]) for k in (*gen.SPHERE_NAMES, "ell_p_slope",
+                                      *(SECOND_KEYS if second else ()))}
     for q in ("r1", "z1", "Theta1"):
         out[q] = [rounded(v[f"{q}@{i}"]) for i in range(len(ells))]
     out.update(nu=rounded(v["nu"], real=False), P_nu_0=rounded(v["P_nu_0"]),
@@ -472,7 +548,7 @@ def sphere_profile(constraint: str, cs, r0, ells, dps: int = 30) -> dict:
     return _settled(evaluate, dps)
 
 
-def _near_sphere_memo(constraint, cs, dps, ells=()):
+def _near_sphere_memo(constraint, cs, dps, ells=(), second=False):
     """near_sphere at the precision ``_settled`` asks for: its first pair shares one
     evaluation at dps + SETTLE_GUARD (the assemblies differ, the coefficients need not)."""
     memo = {}
@@ -480,18 +556,23 @@ def _near_sphere_memo(constraint, cs, dps, ells=()):
     def coefficients(w):
         wc = dps + SETTLE_GUARD if w <= dps + SETTLE_GUARD + SETTLE_STEP else w
         if wc not in memo:
-            memo[wc] = near_sphere(constraint, cs, wc, ells)
+            memo[wc] = near_sphere(constraint, cs, wc, ells, second)
         return memo[wc]
     return coefficients
 
 
-def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
+def predict(regime: str, constraint: str, cs, r0, dps: int = 30, order: int = 1) -> dict:
     """Asymptotic values of the solve keys at (cs, r0); see the module docstring.  Each is
     right to ``dps`` digits as an evaluation of its formula (``_settled``); what is zero
-    in exact arithmetic (the force at r0 = 1, p at fixed area) is exactly zero."""
+    in exact arithmetic (the force at r0 = 1, p at fixed area) is exactly zero.
+    ``order`` (sphere only): 2 adds the eps^2 terms of theta_dot0, theta_ddot0, mu or p
+    and f0 and the eps^3 term of h_B (``near_sphere(..., second=True)``; z_pole and
+    ell_p stay first order)."""
     constraint, dps = _check(regime, constraint, cs, r0, dps)
+    if order not in (1, 2) or (order == 2 and regime != "sphere"):
+        raise InputError("order", "1, or 2 in the sphere regime", order)
     if regime == "sphere":
-        coefficients = _near_sphere_memo(constraint, cs, dps)
+        coefficients = _near_sphere_memo(constraint, cs, dps, second=order == 2)
 
         def evaluate(w):
             fn = MPFunctions(w)
@@ -502,12 +583,18 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30) -> dict:
             csm, e = _exact(cs, fn), _exact(r0, fn) - 1
             lam0 = csm * (2 - csm) / 2 if constraint == "area" else -csm * (2 - csm)
             lam = lam0 + c["lambda1"] * e
-            return {"theta_dot0": 1 + c["theta_dot0_slope"] * e,
-                    "theta_ddot0": c["theta_ddot0_slope"] * e,
+            q = dict.fromkeys(("lambda2", "theta_dot0_eps2", "theta_ddot0_eps2",
+                               "energy_eps3", "stiffness2"), ctx.zero)
+            if order == 2:
+                q = {k: _into(ctx, coefficients(w)[k]) for k in q}
+            lam += q["lambda2"] * e**2
+            return {"theta_dot0": 1 + c["theta_dot0_slope"] * e + q["theta_dot0_eps2"] * e**2,
+                    "theta_ddot0": c["theta_ddot0_slope"] * e + q["theta_ddot0_eps2"] * e**2,
                     "mu": lam if constraint == "area" else ctx.zero,
                     "p": lam if constraint == "volume" else ctx.zero,
-                    "energy": (1 - csm / 2) ** 2 + c["energy_eps2"] * e**2,
-                    "force": c["stiffness"] * e,
+                    "energy": (1 - csm / 2) ** 2 + c["energy_eps2"] * e**2
+                    + q["energy_eps3"] * e**3,
+                    "force": c["stiffness"] * e + q["stiffness2"] * e**2,
                     ("area" if constraint == "area" else "volume"): ctx.one,
                     "z_pole": 1 + c["z_pole_slope"] * e,
                     "ell_p": fn.pi / 2 + c["ell_p_slope"] * e,

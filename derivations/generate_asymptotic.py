@@ -33,6 +33,8 @@ DISC_SECOND_NAMES = ("mu", "theta_ddot0", "force_over_4pi", "energy", "r0")
 PAIR_NAMES = ("area", "volume", "total_mean_curvature", "energy", "ell_p")
 SPHERE_NAMES = ("sigma", "theta_dot0_slope", "theta_ddot0_slope", "stiffness", "lambda1",
                 "energy_eps2", "A", "c0", "G", "z_pole_slope")
+SPHERE_TRIAL_NAMES = ("dr", "energy", "constraint")  # each with its eps^0..eps^3 coefficients
+SPHERE_SECOND_NAMES = ("lambda2", "theta_dot0_eps2", "theta_ddot0_eps2", "energy_eps3")
 DISC_NAMES = ("rho_D", "theta_dot0", "theta_ddot0", "mu", "force_over_4pi", "energy", "ell_p",
               "z_far")
 
@@ -76,6 +78,16 @@ def render() -> str:
     disc_rho = [_plain(rho_of_x.subs(x, sp.Symbol("r0") - sp.sqrt(2)), {ct.cs: "c_s"})]
     sphere = {c: [_plain(sp.sympify(ns.results(c)[n]), {ct.cs: "c_s", ns.p0: "p0", ns.p1: "p1"})
                   for n in SPHERE_NAMES] for c in ("area", "volume")}
+    trial_map = {ns.s_sym: "s", ns.T_sym: "T", ns.dT_sym: "dT", ns.l1_sym: "l_1",
+                 ct.cs: "c_s", **{r: r.name for r in ns.R_syms}}
+    trial = {c: [_plain(e, trial_map) for n in SPHERE_TRIAL_NAMES
+                 for e in ns.trial_lagrangian(c)[n]] for c in ("area", "volume")}
+    second = {}
+    for c in ("area", "volume"):
+        sec = ns.second_order_results(c)
+        K, dK, K2 = sec["symbols"]
+        second[c] = [_plain(sec[n], {K: "K", dK: "dK", K2: "K_2", ct.cs: "c_s"})
+                     for n in SPHERE_SECOND_NAMES]
     del t, C, cs
     out = [
         f'"""First-order neck, maximum-constriction and disc limits: generated, do not edit.\n\n'
@@ -92,6 +104,8 @@ def render() -> str:
         f"DISC_DERIVED_DIGITS = {dl.DERIVED_DIGITS}",
         f"PAIR_NAMES = {PAIR_NAMES!r}",
         f"SPHERE_NAMES = {SPHERE_NAMES!r}",
+        f"SPHERE_TRIAL_NAMES = {SPHERE_TRIAL_NAMES!r}",
+        f"SPHERE_SECOND_NAMES = {SPHERE_SECOND_NAMES!r}",
         "",
         codegen.namespace_function(
             "neck", "t, C, c_s", neck,
@@ -137,6 +151,22 @@ def render() -> str:
         codegen.namespace_function(
             "near_sphere_volume", "c_s, p0, p1", sphere["volume"],
             "Near-sphere regime r0 = 1 + eps, fixed volume (as near_sphere_area)."),
+        codegen.namespace_function(
+            "near_sphere_trial_area", "s, T, dT, l_1, R_0, R_1, R_2, R_3, c_s", trial["area"],
+            "The first-order trial's densities on s = l/l_p, fixed area\n"
+            "    (asymptotics.near_sphere.trial_lagrangian): the eps^0..3 coefficients of\n"
+            "    dr/ds, of the energy density and of the constraint density, in that order."),
+        codegen.namespace_function(
+            "near_sphere_trial_volume", "s, T, dT, l_1, R_0, R_1, R_2, R_3, c_s",
+            trial["volume"], "As near_sphere_trial_area, fixed volume."),
+        codegen.namespace_function(
+            "near_sphere_second_area", "c_s, K, dK, K_2", second["area"],
+            "Second order near the sphere from K, dK/dc_s and K2 (f0 = K eps + K2 eps^2),\n"
+            "    fixed area (asymptotics.near_sphere.second_order_results; order as in\n"
+            "    SPHERE_SECOND_NAMES; lambda2: of mu)."),
+        codegen.namespace_function(
+            "near_sphere_second_volume", "c_s, K, dK, K_2", second["volume"],
+            "As near_sphere_second_area, fixed volume (lambda2: of p)."),
     ]
     return "\n".join(out)
 
