@@ -238,23 +238,48 @@ def _eps_coefficients(expr, order=3):
     return [sp.simplify(ser.coeff(eps, k)) for k in range(order + 1)]
 
 
+def _truncate(expr, order=3):
+    """A polynomial in eps cut after eps^order (expanded)."""
+    poly = sp.Poly(sp.expand(expr), eps)
+    return sum(c * eps**m for (m,), c in poly.terms() if m <= order)
+
+
+def _series_of(f, base, dx, order=3):
+    """f(base + dx) to eps^order, dx = O(eps) a polynomial in eps: Taylor's formula."""
+    out, term = 0, 1
+    for k in range(order + 1):
+        out += sp.diff(f(sp.Symbol("y")), sp.Symbol("y"), k).subs(sp.Symbol("y"), base) \
+            * term / sp.factorial(k)
+        term = _truncate(term * dx, order)
+    return _truncate(out, order)
+
+
 @functools.cache
 def trial_lagrangian(constraint: str) -> dict:
     """The eps-coefficients (0..3) of the trial's densities on s: ``dr`` (dr/ds = l_p
     cos(Theta), so R_k = -int_s^1 dr_k), ``energy`` ((l_p/4) r kappa^2), ``constraint``
     (l_p r or (3/2) l_p r^2 sin(Theta)), in s, T, dT = T', l1, R0..R3 and c_s."""
+    # truncated power series in eps, term by term (Taylor's formula for sin, cos and the
+    # reciprocals: what sp.series does, in a tenth of the time)
     lp = sp.pi / 2 + eps * l1_sym
-    th = sp.pi / 2 + sp.pi * s_sym / 2 + eps * T_sym
+    th0 = sp.pi / 2 + sp.pi * s_sym / 2
+    sin_th = _series_of(sp.sin, th0, eps * T_sym)
+    cos_th = _series_of(sp.cos, th0, eps * T_sym)
     r_series = sum(eps**k * R_syms[k] for k in range(4))
-    kappa = (sp.pi / 2 + eps * dT_sym) / lp + sp.sin(th) / r_series - cs
-    energy = lp / 4 * r_series * kappa**2
+    inv_r = _series_of(lambda y: 1 / y, R_syms[0], r_series - R_syms[0])
+    inv_lp = _series_of(lambda y: 1 / y, sp.pi / 2, eps * l1_sym)
+    kappa = _truncate((sp.pi / 2 + eps * dT_sym) * inv_lp + sin_th * inv_r - cs)
+    energy = _truncate(lp / 4 * _truncate(r_series * _truncate(kappa**2)))
     if constraint == "area":
         cons = lp * r_series
     else:
-        cons = sp.Rational(3, 2) * lp * r_series**2 * sp.sin(th)
-    return {"dr": _eps_coefficients(lp * sp.cos(th)),
-            "energy": _eps_coefficients(energy),
-            "constraint": _eps_coefficients(cons)}
+        cons = sp.Rational(3, 2) * lp * _truncate(_truncate(r_series**2) * sin_th)
+
+    def coefficients(expr):
+        poly = sp.Poly(_truncate(expr), eps)
+        return [sp.simplify(poly.coeff_monomial(eps**k)) for k in range(4)]
+    return {"dr": coefficients(lp * cos_th), "energy": coefficients(energy),
+            "constraint": coefficients(cons)}
 
 
 def multiplier_of_lagrangian(constraint: str, lam) -> sp.Expr:

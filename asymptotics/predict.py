@@ -598,7 +598,8 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30, order: int = 1)
                     ("area" if constraint == "area" else "volume"): ctx.one,
                     "z_pole": 1 + c["z_pole_slope"] * e,
                     "ell_p": fn.pi / 2 + c["ell_p_slope"] * e,
-                    "stiffness": c["stiffness"]}
+                    "stiffness": c["stiffness"],
+                    **({"stiffness2": q["stiffness2"]} if order == 2 else {})}
         return _settled(evaluate, dps)
 
     def evaluate(w):
@@ -635,7 +636,7 @@ OUTSIDE_REGIME = 0.1
 DISC_ERROR_COEFFICIENT = 5  # measured, see validity
 
 
-def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
+def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -> dict:
     """How far (cs, r0) is inside the regime: the small parameter and the estimated
     relative size of the first neglected term.
 
@@ -645,6 +646,7 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
     leading one: its relative errors fall like rho_D^3, the coefficient measured).
     ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
     ``rho_D``: the disc prediction's own, when the caller has it (else computed).
+    ``order``: of the sphere's prediction (``predict``).
     """
     constraint, _dps = _check(regime, constraint, cs, r0, 15)
     r0f = float(r0)
@@ -653,8 +655,9 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None) -> dict:
         size = r0f * max(1.0, abs(math.log(r0f)))
         what = "r0 |ln r0|"
     elif regime == "sphere":  # first order: relative errors O(eps) (fitted slopes 2 absolute)
-        name, value = "eps", r0f - 1
-        size, what = abs(value), "|eps| = |r0 - 1|"
+        name, value = "eps", r0f - 1  # second order: O(eps^2) (slopes 3; h_B 4)
+        size, what = (abs(value), "|eps| = |r0 - 1|") if order == 1 else \
+            (value * value, "eps^2 = (r0 - 1)^2")
     else:
         if rho_D is None:
             rho_D = predict("disc", constraint, cs, r0, 15)["rho_D"]

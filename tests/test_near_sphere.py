@@ -114,7 +114,84 @@ def test_energy_changes_at_second_order_and_stretching_differs_from_squeezing():
         h2 = ((up.energy - h0) + (dn.energy - h0)) / (2 * e**2)
         assert abs(h2 - K / (16 * mpmath.pi)) < 1e-6 * abs(K)  # odd terms cancel
         sums.append((up.force + dn.force) / (2 * e**2))
-    assert abs(sums[0] - sums[1]) < 1e-3 * abs(sums[1]) and abs(sums[1]) > 10
+    # (f0(eps) + f0(-eps))/(2 eps^2) = K2 + O(eps^2): one Richardson step against the
+    # derived K2 (asymptotics.near_sphere.trial_lagrangian; the guide printed 2157.08
+    # here until the derivation found 788.37, which is what this has always measured)
+    K2 = near_sphere(c, cs, 30, second=True)["stiffness2"]
+    richardson = (4 * sums[1] - sums[0]) / 3
+    assert abs(richardson - K2) < 1e-6 * abs(K2), (richardson, K2)
+    assert abs(sums[1] - K2) > 1e-6 * abs(K2)  # the extrapolation was needed
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "1"), ("area", "3"),
+                                            ("volume", "-1.5")])
+def test_second_order_trial_checks_itself(constraint, cs):
+    """The trial Lagrangian's eps and eps^2 coefficients are 0 and K/(16 pi) (stationarity;
+    K from the closed form): checks of the first-order fields, the multipliers and the
+    quadrature, to the working precision; K2 the same at 30 and 45 digits."""
+    v = near_sphere(constraint, cs, 30, second=True)
+    assert abs(v["trial_eps1"]) < 1e-28 and abs(v["trial_eps2"]) < 1e-28, v
+    w = near_sphere(constraint, cs, 45, second=True)
+    assert abs(w["stiffness2"] - v["stiffness2"]) < 1e-28 * abs(v["stiffness2"])
+
+
+def test_second_order_derivation_reproduces_the_first_order():
+    """The scaling relation (lambda from dh_B/dc_s and f0) and H = 0 at the ring, applied
+    at first order, give the closed form's lambda1 and theta_dot0 slope: two
+    derivations of the same coefficients agree (SymPy)."""
+    sp = pytest.importorskip("sympy")
+    from asymptotics import near_sphere as ns
+
+    for c in ("area", "volume"):
+        r = ns.second_order_results(c)
+        K = r["symbols"][0]
+        first = ns.results(c)
+        for k in ("lambda1", "theta_dot0_slope"):
+            assert sp.simplify(r[k].subs(K, first["stiffness"]) - first[k]) == 0, (c, k)
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "1")])
+def test_second_order_errors_fall_like_eps_cubed(constraint, cs):
+    """predict(order=2) against the numerics at eps = +-1e-2, 1e-3, 1e-4: theta_dot0,
+    theta_ddot0, mu or p and f0 within O(eps^3) (fitted slopes ~3), h_B within O(eps^4);
+    the first order's errors are O(eps^2) (the order gained is real)."""
+    lam = "mu" if constraint == "area" else "p"
+    for sign in (1, -1):
+        eps = [1e-2, 1e-3, 1e-4]
+        errs = {k: [] for k in ("theta_dot0", "theta_ddot0", lam, "force", "energy")}
+        first = []
+        for e in eps:
+            r0 = repr(1 + sign * e)
+            s = solve(constraint, cs, r0, 25, check_digits=False)
+            a = predict("sphere", constraint, cs, r0, 22, order=2)
+            for k in errs:
+                errs[k].append(float(abs(getattr(s, k) - a[k])))
+            first.append(float(abs(s.force - predict("sphere", constraint, cs, r0, 22)["force"])))
+        for k, v in errs.items():
+            slope = fitted_slope(eps, v)
+            want = 4 if k == "energy" else 3
+            assert want - 0.15 < slope < want + 0.15, (sign, k, slope, v)
+        assert 1.9 < fitted_slope(eps, first) < 2.1
+        assert errs["force"][-1] < 1e-2 * first[-1]
+
+
+def test_order_is_checked():
+    from asymptotics.inputs import InputError
+
+    with pytest.raises(InputError, match="order"):
+        predict("neck", "area", 0, "0.01", 15, order=2)
+    with pytest.raises(InputError, match="order"):
+        predict("sphere", "area", 0, "1.01", 15, order=3)
+
+
+@pytest.mark.slow
+def test_second_order_at_a_removable_point():
+    """c_s = 0 (fixed area; P_nu's closed-form coefficients are 0/0 there): the circle
+    interpolation of the second order, against direct evaluations either side."""
+    at = near_sphere("area", "0", 30, second=True)["stiffness2"]
+    near = [near_sphere("area", x, 30, second=True)["stiffness2"] for x in ("0.03", "-0.03")]
+    assert abs(at - (near[0] + near[1]) / 2) < 1e-2 * abs(at)
+    assert abs(near_sphere("area", "0", 30, second=True)["trial_eps2"]) < 1e-25
 
 
 @pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "0")])

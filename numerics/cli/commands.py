@@ -176,8 +176,9 @@ def _cmd_solve(ns) -> int:
 def _cmd_asymptotic(ns) -> int:
 
     try:
-        pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps)
-        valid = validity(ns.regime, ns.constraint, ns.cs, ns.r0, pred.get("rho_D"))
+        pred = predict(ns.regime, ns.constraint, ns.cs, ns.r0, ns.dps, order=ns.order)
+        valid = validity(ns.regime, ns.constraint, ns.cs, ns.r0, pred.get("rho_D"),
+                         order=ns.order)
         if ns.compare:  # the numerics' own range (r0 >= MIN_R0): before anything is computed
             check_inputs(ns.constraint, ns.cs, ns.r0, ns.dps)
     except InputError as exc:
