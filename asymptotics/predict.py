@@ -32,7 +32,7 @@ import math
 
 from . import _generated_asymptotic as gen
 from .inputs import InputError, check_inputs, exact_real
-from .spectral import Chebyshev, legendre_series
+from .spectral import Chebyshev, NumpyChebyshev, legendre_series, legendre_series_numpy
 
 REGIMES = ("neck", "disc", "sphere")
 # the near-sphere regime is offered for |r0 - 1| below this (its errors are O(eps^2))
@@ -363,7 +363,7 @@ def _second_order(constraint, c, fn, v) -> dict:
     makes it right to O(eps^4)), by Chebyshev quadrature on s = l/l_p; then the second
     order of the multiplier, theta_dot0, theta_ddot0 and h_B (``second_order_results``).
     ``trial_eps1`` and ``trial_eps2``: the trial's eps and eps^2 coefficients minus 0 and
-    K/(16 pi), relative to K/(16 pi) -- checks, zero to the working precision."""
+    K/(16 pi), relative to (|K| + 1)/(16 pi) -- checks, zero to the working precision."""
     ctx = fn.ctx
     cheb = Chebyshev(ctx, int(SPECTRAL_NODES_PER_DIGIT * ctx.dps) + SPECTRAL_EXTRA_NODES)
     sig, A, c0, G, l1 = (v[k] for k in ("sigma", "A", "c0", "G", "ell_p_slope"))
@@ -389,14 +389,6 @@ def _second_order(constraint, c, fn, v) -> dict:
     E = [cheb.integral([row[4 + k] for row in dens]) for k in range(4)]
     C = [cheb.integral([row[8 + k] for row in dens]) for k in range(4)]
     ring = [-cheb.integral([row[k] for row in dr]) for k in range(3)]  # r_k(0)
-    mu0, p0 = (c * (2 - c) / 2, 0) if constraint == "area" else (0, -c * (2 - c))
-    lam0 = _multiplier_of_lagrangian(constraint, mu0 if constraint == "area" else p0)
-    lam1 = _multiplier_of_lagrangian(constraint, v["lambda1"])
-    f1 = K / (8 * ctx.pi)
-    L1 = E[1] + lam0 * C[1] + lam1 * (C[0] - 1)
-    L2 = E[2] + lam0 * C[2] + lam1 * C[1] + f1 * (1 - ring[1])
-    L3 = E[3] + lam0 * C[3] + lam1 * C[2] - f1 * ring[2]
-    K2 = 24 * ctx.pi * L3
     # dK/dc_s: a central difference at twice the digits (step 10^-w: error 10^-2w)
     fine = MPFunctions(2 * ctx.dps)
     h = fine.ctx.mpf(10) ** -ctx.dps
@@ -404,12 +396,85 @@ def _second_order(constraint, c, fn, v) -> dict:
     Kp, Km = (_coefficients(constraint, cf + t, fine, quadrature=False)["stiffness"]
               for t in (h, -h))
     dK = _into(ctx, (Kp - Km) / (2 * h))
+    return _second_from_integrals(constraint, c, fn, K, dK, v["lambda1"], E, C, ring)
+
+
+def _second_from_integrals(constraint, c, fn, K, dK, lambda1, E, C, ring) -> dict:
+    """The trial Lagrangian's eps-coefficients from the integrals of its densities
+    (E: energy, C: constraint, ring: r_k(0)), K2, and the second order; see
+    ``_second_order``.  Any numeric namespace."""
+    mu0, p0 = (c * (2 - c) / 2, 0) if constraint == "area" else (0, -c * (2 - c))
+    lam0 = _multiplier_of_lagrangian(constraint, mu0 if constraint == "area" else p0)
+    lam1 = _multiplier_of_lagrangian(constraint, lambda1)
+    f1 = K / (8 * fn.pi)
+    L1 = E[1] + lam0 * C[1] + lam1 * (C[0] - 1)
+    L2 = E[2] + lam0 * C[2] + lam1 * C[1] + f1 * (1 - ring[1])
+    L3 = E[3] + lam0 * C[3] + lam1 * C[2] - f1 * ring[2]
+    K2 = 24 * fn.pi * L3
     second = gen.near_sphere_second_area if constraint == "area" else \
         gen.near_sphere_second_volume
     out = dict(zip(gen.SPHERE_SECOND_NAMES, second(c, K, dK, K2, fn)))
-    scale = K / (16 * ctx.pi)
-    out.update(stiffness2=K2, trial_eps1=L1 / scale, trial_eps2=L2 / scale - 1)
+    scale = (abs(K) + 1) / (16 * fn.pi)  # K = 0 at fixed area c_s = 6, 20, 42
+    out.update(stiffness2=K2, trial_eps1=L1 / scale,
+               trial_eps2=(L2 - K / (16 * fn.pi)) / scale)
     return out
+
+
+DOUBLE_NODES = 40  # the double path's Chebyshev nodes (enough for 1e-16: see above)
+
+
+def near_sphere_second_double(constraint: str, cs) -> dict:
+    """The near-sphere second order in double precision (numpy, scipy's Gamma): what
+    ``near_sphere(..., second=True)`` gives, ~100 times faster (2-4 ms) and good to
+    ~1e-10 relative (K2 ~1e-13) away from the removable points (c_s = 0, 2, 4 at fixed
+    volume; there the closed form's 0/0 loses the digits the distance to them has: nan
+    within 1e-3).
+    Compared with the mpmath path in ``tests/test_near_sphere.py``."""
+    import numpy as np
+    from scipy import special
+
+    constraint, csx, _r0, _dps = check_inputs(constraint, cs, 1, 15)
+    c = float(csx)  # the double path: c_s as the nearest double, by design
+    fn = numpy_functions()
+    p = min(REMOVABLE[constraint], key=lambda q: abs(c - q))
+    if abs(c - p) < 1e-3:
+        return dict.fromkeys(("stiffness", *SECOND_KEYS), float("nan"))
+
+    def first(cc):
+        s = cc if constraint == "area" else cc * (4 - cc) / 2
+        nu = (-1 + np.sqrt(complex(1 + 4 * s))) / 2
+        rp = np.sqrt(np.pi)
+        P0 = (rp * special.rgamma((1 - nu) / 2) * special.rgamma(1 + nu / 2)).real
+        dP0 = (rp * s / 2 * special.rgamma(1 - nu / 2) * special.rgamma((3 + nu) / 2)).real
+        f = gen.near_sphere_area if constraint == "area" else gen.near_sphere_volume
+        return dict(zip(gen.SPHERE_NAMES, f(cc, P0, dP0, fn)))
+    v = first(c)
+    def central(h):
+        return (first(c + h)["stiffness"] - first(c - h)["stiffness"]) / (2 * h)
+    h = 1e-3  # one Richardson step: error ~h^4 + 1e-16/h (K's poles, fixed area c_s =
+    # 17.28, 39.38: worse next to them, 2e-8 at c_s = 17)
+    dK = (4 * central(h / 2) - central(h)) / 3
+    cheb = NumpyChebyshev(DOUBLE_NODES)
+    sig, A, c0, G, K = (v[k] for k in ("sigma", "A", "c0", "G", "stiffness"))
+    ls = np.pi / 2 * cheb.s
+    x = np.sin(ls)
+    P, dP = legendre_series_numpy(sig, x)
+    l1 = A * np.pi / 2 * cheb.integral(P) + c0 * np.pi / 2 + G  # the pole's shift
+    u = A * P + c0
+    U = np.pi / 2 * cheb.antiderivative(u, 0)
+    T = cheb.s * l1 - (A * np.cos(ls) * dP + U + G)
+    dT = l1 - np.pi / 2 * (A * ((1 - sig) * P + x * dP) + c0)
+    trial = gen.near_sphere_trial_area if constraint == "area" else gen.near_sphere_trial_volume
+    R0, zero = np.cos(ls), np.zeros_like(ls)
+    dr = trial(cheb.s, T, dT, l1, R0, zero, zero, zero, c, fn)[:4]
+    R = [cheb.antiderivative(dr[k], 1) for k in (1, 2, 3)]
+    dens = trial(cheb.s, T, dT, l1, R0, *R, c, fn)
+    E = [cheb.integral(dens[4 + k]) for k in range(4)]
+    C = [cheb.integral(np.broadcast_to(dens[8 + k], ls.shape)) for k in range(4)]
+    ring = [-cheb.integral(np.broadcast_to(dr[k], ls.shape)) for k in range(3)]
+    out = _second_from_integrals(constraint, c, fn, K, dK, v["lambda1"], E, C, ring)
+    out.update(stiffness=K)
+    return {k: float(val) for k, val in out.items()}
 
 
 def _regular_keys(n_ells, second=False):

@@ -71,3 +71,54 @@ def legendre_series(ctx, sigma, x):
         value += c * tk1
         if k * (k + 1) > abs(sigma) + 2 and abs(c) * (k + 1) * tk1 < tiny * (1 + abs(value)):
             return value, slope
+
+
+class NumpyChebyshev:
+    """``Chebyshev`` in double precision on numpy arrays (the same points and rules)."""
+
+    def __init__(self, n: int):
+        import numpy as np  # only the double path needs numpy
+
+        self.np, self.n = np, n
+        theta = np.pi * (np.arange(n) + 0.5) / n
+        self.s = (1 + np.cos(theta)) / 2
+        self._cos = np.cos(np.outer(np.arange(n + 1), theta))  # cos(k theta_j)
+
+    def coefficients(self, f):
+        a = 2 * (self._cos[: self.n] @ f) / self.n
+        a[0] /= 2
+        return a
+
+    def integral(self, f):
+        a = self.coefficients(f)
+        k = self.np.arange(0, self.n, 2)
+        return float(self.np.sum(a[k] / (1 - k * k)))
+
+    def antiderivative(self, f, anchor: int):
+        np, n = self.np, self.n
+        a = np.concatenate([self.coefficients(f), [0.0, 0.0]])
+        k = np.arange(1, n + 1)
+        prev = a[k - 1].copy()
+        prev[0] = 2 * a[0]
+        b = (prev - a[k + 1]) / (4 * k)
+        at_end = np.sum(b) if anchor == 1 else np.sum(b * (-1.0) ** k)
+        return b @ self._cos[1:] - at_end
+
+
+def legendre_series_numpy(sigma: float, x):
+    """``legendre_series`` on a numpy array x in [0, 1], in double precision."""
+    import numpy as np
+
+    t = (1 - np.asarray(x, dtype=float)) / 2
+    c, k = 1.0, 0
+    tk1 = np.ones_like(t)
+    value, slope = np.ones_like(t), np.zeros_like(t)
+    while True:
+        c = c * (k * (k + 1) - sigma) / (k + 1) ** 2
+        k += 1
+        slope -= k * c * tk1 / 2
+        tk1 = tk1 * t
+        value += c * tk1
+        if k * (k + 1) > abs(sigma) + 2 and \
+                np.max(np.abs(c) * (k + 1) * tk1) < 1e-18 * (1 + np.max(np.abs(value))):
+            return value, slope

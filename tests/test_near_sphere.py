@@ -4,6 +4,8 @@ extrapolation at 30 digits), and the errors fall like eps^2 (fitted slopes)."""
 
 from __future__ import annotations
 
+import math
+
 import mpmath
 import pytest
 
@@ -124,7 +126,7 @@ def test_energy_changes_at_second_order_and_stretching_differs_from_squeezing():
 
 
 @pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "1"), ("area", "3"),
-                                            ("volume", "-1.5")])
+                                            ("volume", "-1.5"), ("area", "6")])
 def test_second_order_trial_checks_itself(constraint, cs):
     """The trial Lagrangian's eps and eps^2 coefficients are 0 and K/(16 pi) (stationarity;
     K from the closed form): checks of the first-order fields, the multipliers and the
@@ -173,6 +175,34 @@ def test_second_order_errors_fall_like_eps_cubed(constraint, cs):
             assert want - 0.15 < slope < want + 0.15, (sign, k, slope, v)
         assert 1.9 < fitted_slope(eps, first) < 2.1
         assert errs["force"][-1] < 1e-2 * first[-1]
+
+
+def test_at_cs_6_the_response_starts_at_second_order():
+    """Fixed area, c_s = 6: K = 0 (the sphere's l = 2 mode softens; Solis-Cuevas and
+    Vazquez-Montejo 2026 report that the critical force vanishes there), so f0 = K2 eps^2
+    + O(eps^3) with the same sign on both sides and h_B - h0 = K2 eps^3/(24 pi) changes
+    sign: against the numerics at eps = +-1e-4."""
+    v = near_sphere("area", "6", 20, second=True)
+    assert v["stiffness"] == 0 and v["stiffness2"] > 0
+    for r0 in ("0.9999", "1.0001"):
+        s = solve("area", 6, r0, 20, check_digits=False)
+        e = mpmath.mpf(r0) - 1
+        assert abs(s.force - v["stiffness2"] * e**2) < 1e-3 * abs(s.force)
+        assert abs(s.energy - 4 - v["energy_eps3"] * e**3) < 1e-3 * abs(s.energy - 4)
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "-1.5"),
+                                            ("area", "6"), ("area", "0.01"), ("volume", "3")])
+def test_second_order_double_path_agrees_with_mpmath(constraint, cs):
+    """The numpy path (scipy's Gamma, double Chebyshev) against the mpmath one."""
+    from asymptotics.predict import near_sphere_second_double
+
+    d = near_sphere_second_double(constraint, cs)
+    m = near_sphere(constraint, cs, 20, second=True)
+    for k in ("stiffness2", "lambda2", "theta_dot0_eps2", "theta_ddot0_eps2", "energy_eps3"):
+        assert abs(d[k] - float(m[k])) < 1e-9 * max(1, abs(float(m[k]))), (k, d[k], m[k])
+    assert abs(d["trial_eps1"]) < 1e-12 and abs(d["trial_eps2"]) < 1e-12
+    assert math.isnan(near_sphere_second_double(constraint, "0")["stiffness2"])
 
 
 def test_order_is_checked():
