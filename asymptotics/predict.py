@@ -438,7 +438,8 @@ def near_sphere_second_double(constraint: str, cs) -> dict:
     fn = numpy_functions()
     p = min(REMOVABLE[constraint], key=lambda q: abs(c - q))
     if abs(c - p) < 1e-3:
-        return dict.fromkeys(("stiffness", *SECOND_KEYS), float("nan"))
+        return dict.fromkeys(("stiffness", "lambda1", "theta_dot0_slope", *SECOND_KEYS),
+                             float("nan"))
 
     def first(cc):
         s = cc if constraint == "area" else cc * (4 - cc) / 2
@@ -473,7 +474,7 @@ def near_sphere_second_double(constraint: str, cs) -> dict:
     C = [cheb.integral(np.broadcast_to(dens[8 + k], ls.shape)) for k in range(4)]
     ring = [-cheb.integral(np.broadcast_to(dr[k], ls.shape)) for k in range(3)]
     out = _second_from_integrals(constraint, c, fn, K, dK, v["lambda1"], E, C, ring)
-    out.update(stiffness=K)
+    out.update(stiffness=K, lambda1=v["lambda1"], theta_dot0_slope=v["theta_dot0_slope"])
     return {k: float(val) for k, val in out.items()}
 
 
@@ -701,6 +702,37 @@ OUTSIDE_REGIME = 0.1
 DISC_ERROR_COEFFICIENT = 5  # measured, see validity
 
 
+def _sphere_next_order(constraint, cs, eps, order):
+    """(estimated relative size of the first term the sphere's prediction leaves out, what
+    it is).  First order: the derived second-order terms over the first-order ones
+    (f0: |K2 eps/K|; theta_ddot0: |(K2 - K) eps/K|; the multiplier and theta_dot0 relative
+    to their values), the largest, from the double path (``near_sphere_second_double``).
+    Second order: the next terms are not derived; the square of those ratios (a
+    geometric estimate: measured 1.1e-3 and 7.7e-4 against estimates 1.5e-3 and 8.2e-4
+    for f0 and theta_ddot0 at eps = 1e-2, fixed area c_s = 0.5).  Within 1e-3 of a
+    removable point (no double value) the mean of the values at c_s +- 2e-3.  Where K = 0
+    (f0 starts at eps^2) the first order has no relative accuracy (inf), the second |eps|."""
+    c = float(exact_real("cs", cs))
+    d = near_sphere_second_double(constraint, c)
+    e = abs(eps)
+    if math.isnan(d["stiffness2"]):  # the coefficients are analytic: their mean either side
+        sides = [near_sphere_second_double(constraint, c + h) for h in (2e-3, -2e-3)]
+        d = {k: (sides[0][k] + sides[1][k]) / 2 for k in d}
+    K, K2 = d["stiffness"], d["stiffness2"]
+    lam0 = c * (2 - c) / 2 if constraint == "area" else -c * (2 - c)
+    lam = abs(lam0 + d["lambda1"] * eps)
+    td = abs(1 + d["theta_dot0_slope"] * eps)
+    if K == 0:
+        return (math.inf, "K = 0: f0 starts at K2 eps^2") if order == 1 else \
+            (e, "|eps| (K = 0: f0 = K2 eps^2 + O(eps^3))")
+    ratios = [abs(K2 / K) * e, abs((K2 - K) / K) * e,
+              abs(d["lambda2"]) * e * e / lam if lam > 0 else 0.0,
+              abs(d["theta_dot0_eps2"]) * e * e / td]
+    if order == 1:
+        return max(ratios), "the derived eps^2 terms over the first order's (the largest)"
+    return max(ratios) ** 2, "the square of the eps^2 terms' ratio to the first order's"
+
+
 def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -> dict:
     """How far (cs, r0) is inside the regime: the small parameter and the estimated
     relative size of the first neglected term.
@@ -711,6 +743,7 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -
     leading one: its relative errors fall like rho_D^3, the coefficient measured).
     ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
     ``rho_D``: the disc prediction's own, when the caller has it (else computed).
+    sphere: from the derived second order (``_sphere_next_order``).
     ``order``: of the sphere's prediction (``predict``).
     """
     constraint, _dps = _check(regime, constraint, cs, r0, 15)
@@ -719,10 +752,9 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -
         name, value = "r0", r0f
         size = r0f * max(1.0, abs(math.log(r0f)))
         what = "r0 |ln r0|"
-    elif regime == "sphere":  # first order: relative errors O(eps) (fitted slopes 2 absolute)
-        name, value = "eps", r0f - 1  # second order: O(eps^2) (slopes 3; h_B 4)
-        size, what = (abs(value), "|eps| = |r0 - 1|") if order == 1 else \
-            (value * value, "eps^2 = (r0 - 1)^2")
+    elif regime == "sphere":
+        name, value = "eps", r0f - 1
+        size, what = _sphere_next_order(constraint, cs, value, order)
     else:
         if rho_D is None:
             rho_D = predict("disc", constraint, cs, r0, 15)["rho_D"]
@@ -735,9 +767,10 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -
     out = {"small_parameter": name, "value": value, "next_order": size,
            "next_order_is": what, "inside": size <= OUTSIDE_REGIME}
     if not out["inside"]:
+        share = "of the same size as" if math.isinf(size) else f"at {100 * size:.0f}% of"
         out["warning"] = (f"{name} = {value:.3g} is outside the {regime} regime: the first "
-                          f"neglected term is estimated at {100 * size:.0f}% ({what}) of the "
-                          "leading one (--compare shows the difference from the numerics)")
+                          f"neglected term is estimated {share} the leading one ({what}; "
+                          "--compare shows the difference from the numerics)")
     return out
 
 

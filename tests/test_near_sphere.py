@@ -205,6 +205,25 @@ def test_second_order_double_path_agrees_with_mpmath(constraint, cs):
     assert math.isnan(near_sphere_second_double(constraint, "0")["stiffness2"])
 
 
+@pytest.mark.parametrize("constraint, cs", [("area", "0.5"), ("volume", "1"), ("area", "0")])
+def test_validity_estimates_the_error_from_the_derived_next_term(constraint, cs):
+    """validity('sphere') estimates the first term left out from the derived second order:
+    at eps = +-1e-2 the first order's largest relative error (theta_dot0, theta_ddot0, the
+    multiplier, f0) is within 10 % of the estimate, the second order's within a factor 3
+    (a geometric estimate); c_s = 0 is a removable point (the estimate from either side)."""
+    from asymptotics.predict import validity
+
+    lam = "mu" if constraint == "area" else "p"
+    for r0 in ("1.01", "0.99"):
+        s = solve(constraint, cs, r0, 20, check_digits=False)
+        for order, (lo, hi) in ((1, (0.9, 1.1)), (2, (1 / 3, 3))):
+            a = predict("sphere", constraint, cs, r0, 15, order=order)
+            err = max(float(abs((getattr(s, k) - a[k]) / getattr(s, k)))
+                      for k in ("theta_dot0", "theta_ddot0", lam, "force") if getattr(s, k))
+            est = validity("sphere", constraint, cs, r0, order=order)["next_order"]
+            assert lo < err / est < hi, (r0, order, err, est)
+
+
 def test_order_is_checked():
     from asymptotics.inputs import InputError
 
