@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import importlib
 
+from .support.signals import held_interrupts
 from .support.version import __version__
 
 __all__ = ["solve", "Shape", "ShootingError", "InputError", "MESSAGES", "guard_digits",
@@ -24,12 +25,16 @@ _FROM = {"solve": "entry", "guard_digits": "solver", "Shape": "result",
 
 
 def __getattr__(name):
+    # every lazy import of the package comes here (``from . import dop853`` too): with
+    # Ctrl-C held while numpy, scipy, numba, mpmath load (numerics.support.signals)
     if name in _FROM:
-        value = getattr(importlib.import_module(f".{_FROM[name]}", __name__), name)
+        with held_interrupts():
+            value = getattr(importlib.import_module(f".{_FROM[name]}", __name__), name)
         globals()[name] = value  # once: later lookups do not come here
         return value
     try:  # a submodule not imported yet: numerics.solver, numerics.branches, ...
-        return importlib.import_module(f".{name}", __name__)
+        with held_interrupts():
+            return importlib.import_module(f".{name}", __name__)
     except ModuleNotFoundError as exc:
         if exc.name != f"{__name__}.{name}":
             raise

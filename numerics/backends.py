@@ -31,6 +31,7 @@ import numpy as np
 from . import _generated_shape as gen
 from . import linear
 from . import problem as pb
+from .support.signals import held_interrupts
 
 
 class Backend:
@@ -234,7 +235,8 @@ class FloatBackend(Backend):
     def _run(self, f, t0, t1, Y0, dense):
         """Step scipy's solver from t0 to t1; (end state, OdeSolution or None)."""
         # scipy's integrators only for the scipy methods (import numerics stays light)
-        from scipy.integrate import DOP853, OdeSolution, Radau
+        with held_interrupts():  # numerics.support.signals
+            from scipy.integrate import DOP853, OdeSolution, Radau
 
         if t0 == t1:
             return Y0, None

@@ -20,9 +20,12 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-from numba import njit
-from scipy.integrate._ivp import dop853_coefficients as _dc
+from .support.signals import held_interrupts
+
+with held_interrupts():  # numba and scipy load their extension modules (support.signals)
+    import numpy as np
+    from numba import njit
+    from scipy.integrate._ivp import dop853_coefficients as _dc
 
 from . import _generated_shape as gen
 from . import problem as pb
@@ -210,25 +213,45 @@ def integrate(y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
     return y, 0, steps
 
 
+_LOADED = set()  # the kernels called once in this process (their machine code loaded)
+
+
 class _CtrlC:
     """Ctrl-C that lands in numba's dispatcher (while it unpickles a cached kernel's
     constants) comes out as ``SystemError`` caused by ``KeyboardInterrupt``: give it back
-    as the ``KeyboardInterrupt`` it is, so that every caller's Ctrl-C handling applies."""
+    as the ``KeyboardInterrupt`` it is, so that every caller's Ctrl-C handling applies.
+    And while a kernel is loaded (its first call in a process: compiled, or read from
+    numba's cache) Ctrl-C is held (``support.signals.held_interrupts``) and raised when
+    the call returns: landing in llvmlite's object-cache callback, the KeyboardInterrupt
+    was printed as "Exception ignored" and lost -- the solve ran on to its end (1 run
+    in 50, Ctrl-C at 0.9 s)."""
+
+    def __init__(self, kernel):
+        self.kernel = kernel
+        self.hold = held_interrupts() if kernel not in _LOADED else None
 
     def __enter__(self):
+        if self.hold is not None:
+            self.hold.__enter__()
         return self
 
     def __exit__(self, kind, exc, tb):
+        if kind is None:
+            _LOADED.add(self.kernel)
         if kind is SystemError and (isinstance(exc.__cause__, KeyboardInterrupt)
                                     or isinstance(exc.__context__, KeyboardInterrupt)):
+            if self.hold is not None:
+                self.hold.__exit__(None, None, None)  # restores; raises if one was held
             raise KeyboardInterrupt from None
+        if self.hold is not None:
+            self.hold.__exit__(kind, exc, tb)
         return False
 
 
 def run(y0, t0, t1, params, rtol, atol, max_steps, variational=False):
     """(y1 ndarray, status, steps); y0 of length 9, or 9 + 9 * N_VAR with S."""
     mu, p, cs = (float(v) for v in params)
-    with _CtrlC():
+    with _CtrlC("integrate"):
         return integrate(np.asarray(y0, dtype=np.float64), float(t0), float(t1), mu, p, cs,
                          float(rtol), float(atol), int(max_steps), bool(variational),
                          _A, _B, _C, _E3, _E5, _NZ, _DYN)
@@ -252,7 +275,7 @@ def integrate_many(Y0, t0, t1, mu, p, cs, rtol, atol, max_steps, variational,
 def run_many(Y0, t0, t1, params, rtol, atol, max_steps, variational=False):
     """Many segments in one compiled call (the interior segments of a layout)."""
     mu, p, cs = (float(v) for v in params)
-    with _CtrlC():
+    with _CtrlC("integrate_many"):
         return integrate_many(np.ascontiguousarray(Y0, dtype=np.float64),
                               np.asarray(t0, dtype=np.float64),
                               np.asarray(t1, dtype=np.float64), mu, p, cs, float(rtol),

@@ -15,6 +15,8 @@ import numpy as np
 
 from asymptotics.inputs import exact_real
 
+from .support.signals import held_interrupts
+
 PLOT_EXTRA = "pip install 'ringvesicle[plot]'"
 RING_COLOR = "crimson"
 CMAP = "viridis"
@@ -23,9 +25,10 @@ CMAP = "viridis"
 def pyplot():
     """matplotlib's pyplot on the non-interactive Agg backend unless one is already chosen
     (an ImportError naming the extra if matplotlib is not installed)."""
-    try:  # the optional extra [plot]: imported when a figure is drawn
-        import matplotlib
-        import matplotlib.pyplot as plt
+    try:  # the optional extra [plot]: imported when a figure is drawn, Ctrl-C held
+        with held_interrupts():  # (an interrupted extension module raises ImportError)
+            import matplotlib
+            import matplotlib.pyplot as plt
     except ImportError as exc:
         raise ImportError(f"drawing needs matplotlib ({PLOT_EXTRA})") from exc
     del matplotlib

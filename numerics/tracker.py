@@ -133,31 +133,47 @@ def sphere_start(constraint, cs, fractions):
     return x, layout
 
 
+def _states_at(system: sh.ShootingSystem, x, ells):
+    """The states at arclengths ``ells`` on the shape x: each integrated from the start of
+    the segment of the old layout that holds it (segment j covers [node j-1, node j], the
+    equator's from 0, the pole's from ell_p - s0 back to the last node).  All in one
+    compiled call where the backend has one (``batched``): at the disc extreme a
+    relayout of ~1600 nodes took ~0.1 s so instead of ~2 s with scipy's dense output of
+    every segment; else from each segment's dense output."""
+    old = system.layout.nodes
+    keys = system.segment_keys()
+    bounds = [0.0, *old]
+
+    def segment_of(ell):
+        for j, key in enumerate(keys[:-1]):
+            if bounds[j] <= ell <= bounds[j + 1]:
+                return key
+        return "pole"
+    held = [segment_of(ell) for ell in ells]
+    b = system.b
+    if not b.batched:
+        dense = {key: system.run_segment(key, x, dense=True)[1] for key in set(held)}
+        return [list(dense[key](ell)) for key, ell in zip(held, ells)]
+    starts = [system.segment_start(key, x) for key in held]
+    out = [list(y0) if float(t0) == ell else None for (y0, t0, _), ell in zip(starts, ells)]
+    todo = [i for i, v in enumerate(out) if v is None]
+    if todo:
+        ends, _ = b.integrate_interior([starts[i][0] for i in todo],
+                                       np.array([float(starts[i][1]) for i in todo]),
+                                       np.array([float(ells[i]) for i in todo]), system._par(x))
+        for i, row in zip(todo, ends):
+            out[i] = list(row)
+    return out
+
+
 def relayout(system: sh.ShootingSystem, x, fractions=None, nodes=None):
     """Move the nodes to fixed fractions of the current ell_p (after a large change), or
     to the given absolute ``nodes``; returns (x, layout) of the same shape."""
-    ends = {}
     b = system.b
-    segs = {}
-    for key in system.segment_keys():
-        y, dense = system.run_segment(key, x, dense=True)
-        ends[key], segs[key] = y, dense
     ell_p = float(x[pb.X_ELL])
     new_nodes = tuple(nodes) if nodes is not None else tuple(f * ell_p for f in fractions)
-    old = system.layout.nodes
-    keys = system.segment_keys()
-
-    def state_at(ell):
-        # segment j covers [old[j-1], old[j]] (eq starts at 0), pole covers [old[-1], ell_p]
-        bounds = [0.0, *old]
-        for j, key in enumerate(keys[:-1]):
-            if bounds[j] <= ell <= bounds[j + 1]:
-                return list(segs[key](ell))
-        return list(segs["pole"](ell))
-
     xn = list(x[:sh.N_HEAD])
-    for ell in new_nodes[:-1]:
-        st = state_at(ell)
+    for st in _states_at(system, x, new_nodes[:-1]):
         xn.extend(st[i] for i in pb.DYNAMIC)
     coefs = pb.pole_coefficients(x[pb.X_CP], system._par(x), b.q)
     s0 = pb.pole_offset(coefs, b.digits + 1, ell_p,

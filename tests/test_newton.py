@@ -112,3 +112,31 @@ def test_newton_below_the_range_of_doubles():
     assert b.norm(system.evaluate(out.x).residual) < ctx.mpf(10) ** -410
     rhs, scale = nt._double_rhs(b, [ctx.mpf("3e-350"), ctx.mpf("-1e-360")])
     assert abs(-rhs[0] * scale - ctx.mpf("3e-350")) < ctx.mpf("1e-364")  # 52 bits kept
+
+
+@pytest.mark.parametrize("constraint, cs", [("area", 0.5), ("volume", 1.0)])
+def test_relayout_moves_nodes_onto_the_sphere_exactly(constraint, cs):
+    """The sphere's node states are known in closed form: after moving the nodes to other
+    fractions of ell_p (the compiled batch, and scipy's dense output for a backend without
+    one) every new node state is the sphere's at its arclength, to 1e-11."""
+    import math
+
+    from numerics import problem as pb
+    from numerics import shooting as sh
+    from numerics import tracker as tk
+
+    x, layout = tk.sphere_start(constraint, cs, tk.BASE_FRACTIONS)
+    u = pb.sphere_unknowns(constraint, cs)
+    p = u["lam"] if constraint == "volume" else 0.0
+    fractions = (0.13, 0.37, 0.52, 0.81)
+    for batched in (True, False):
+        b = tk.bk.FloatBackend()
+        b.batched = batched
+        system = sh.ShootingSystem(b, constraint, cs, 1.0, layout)
+        xn, lay = tk.relayout(system, x, fractions)
+        assert len(lay.nodes) == len(fractions)
+        for j, ell in enumerate(lay.nodes[:-1]):
+            want = [math.cos(ell), ell + math.pi / 2, (2 - cs) * math.cos(ell),
+                    -0.5 * p * math.cos(ell) * math.sin(ell)]
+            got = xn[sh.N_HEAD + 4 * j: sh.N_HEAD + 4 * j + 4]
+            assert max(abs(a - w) for a, w in zip(got, want)) < 1e-11, (batched, j, got, want)

@@ -294,11 +294,39 @@ def test_ctrl_c_inside_the_compiled_integrator_is_a_keyboard_interrupt():
             raise SystemError("returned a result with an exception set") from exc
 
     with pytest.raises(KeyboardInterrupt):
-        with dop853._CtrlC():
+        with dop853._CtrlC("test kernel"):
             interrupted()
     with pytest.raises(SystemError):
-        with dop853._CtrlC():
+        with dop853._CtrlC("test kernel"):
             raise SystemError("something else")
+
+
+def test_ctrl_c_while_a_kernel_loads_is_held_not_lost():
+    """A kernel's first call (numba compiles or reads it from its cache, through a ctypes
+    callback that printed the KeyboardInterrupt as "Exception ignored" and dropped it)
+    runs with Ctrl-C held: the call finishes and the interrupt is raised after it; once
+    the kernel is loaded Ctrl-C interrupts at once."""
+    import os
+    import signal
+    import time
+
+    from numerics import dop853
+
+    finished = []
+    with pytest.raises(KeyboardInterrupt):
+        with dop853._CtrlC("a kernel not loaded yet"):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            finished.append(True)
+    assert finished == [True]
+    dop853._LOADED.add("a loaded kernel")
+    with pytest.raises(KeyboardInterrupt):
+        with dop853._CtrlC("a loaded kernel"):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            finished.append(False)  # not reached
+    assert finished == [True]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_a_nan_start_ends_the_compiled_integrator():

@@ -186,7 +186,11 @@ def asymmetric_branch(constraint, cs, r0_star, amplitudes, *, compare=True,
             guess = y2 + (a - a2) / (a2 - a1) * (y2 - y1)
         th, out = solve_two_halves(constraint, cs, layout, a, guess)
         q = {k: float(v) for k, v in th.quantities(out.x).items()}
-        q.update(amplitude=float(a), converged=bool(out.success) and q["residual"] < 1e-9)
+        # MINPACK's hybr may report "not making good progress" at the roundoff floor
+        # (a residual of 1e-15, the start 1e-10 different: the relayout's integrator):
+        # the residual decides there
+        ok = q["residual"] < 1e-9 and (bool(out.success) or q["residual"] < 1e-12)
+        q.update(amplitude=float(a), converged=ok)
         if q["converged"] and compare:
             sym = solve(constraint, repr(float(cs)), repr(q["r0"]), 15, check_digits=False,
                         throw=False)

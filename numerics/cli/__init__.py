@@ -10,7 +10,6 @@ the argument); 130 interrupted (Ctrl-C).
 from __future__ import annotations
 
 import os
-import signal
 import sys
 
 __all__ = ["main", "build_parser"]
@@ -34,18 +33,10 @@ def _imports_interruptible():
     line, killed itself with SIGINT (exit -2 instead of 130; 4 times in 30).  So the
     handler only notes the signal, and the KeyboardInterrupt is raised here, after the
     imports."""
-    hit = []
-    previous = signal.getsignal(signal.SIGINT)
-    held = previous is signal.default_int_handler  # not when SIGINT is ignored (nohup, &)
-    if held:
-        signal.signal(signal.SIGINT, lambda signum, frame: hit.append(signum))
-    try:
+    from ..support.signals import held_interrupts
+
+    with held_interrupts():  # not when SIGINT is ignored (nohup, &)
         from .commands import COMMANDS
-    finally:
-        if held:
-            signal.signal(signal.SIGINT, previous)
-    if hit:
-        raise KeyboardInterrupt
     return COMMANDS
 
 
@@ -73,5 +64,25 @@ def main(argv=None) -> int:
     return EXIT_BAD_INPUT
 
 
+def run() -> None:
+    """The process entry (``ringvesicle``, ``python -m numerics.cli``): exit with main's
+    status.  After Ctrl-C, once its one line is out, by ``os._exit``: a KeyboardInterrupt
+    raised inside extension code run through PyRun_String (pybind11; a lazy import in the
+    middle of a command) leaves CPython's unhandled-interrupt flag set although the
+    package caught it, and the interpreter then kills itself with SIGINT at exit (status
+    -2 instead of 130: 1 run in 30 with delays of 0.8-1 s, the other core busy).  The
+    commands' own clean-up (parallel workers, caches) has run by then: it is in their
+    ``finally`` blocks and context managers."""
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                stream.flush()
+            except (OSError, ValueError):  # closed, or a pipe gone
+                pass
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

@@ -1,7 +1,5 @@
 """``python -m numerics.cli``: the same as ``ringvesicle``."""
 
-import sys
+from . import run
 
-from . import main
-
-sys.exit(main())
+run()
