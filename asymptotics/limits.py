@@ -110,9 +110,39 @@ def free_quasisphere_radii(constraint: str) -> tuple[sp.Expr, ...]:
     return tuple(sp.simplify(s) for s in sols)
 
 
+A_sym, V_sym, M_sym, K2_sym = sp.symbols("a v m I_2", real=True)  # I_2: int kappa^2 dA/(4 pi)
+
+
+@functools.cache
+def scaling_relation() -> sp.Expr:
+    """f0 r0/(4 pi) of an equilibrium in its global quantities, derived by a dilation.
+
+    The Lagrangian of ``shape_equations.hamiltonian`` over the whole vesicle, reduced
+    (over 8 pi k_B): h_B + (mu/2) a - (p/6) v + f (r0 - R), where f = f0/(8 pi) is the
+    ring's multiplier and R the radius the membrane has at the ring; h_B = (1/(16 pi))
+    int (kappa - c_s)^2 dA with kappa the sum of the principal curvatures.  A dilation
+    by s maps an admissible shape to one (kappa -> kappa/s, dA -> s^2 dA, R -> s R), and
+    at an equilibrium L is stationary under it: d/ds at s = 1 gives, with int kappa dA =
+    8 pi m and A = 4 pi a,
+
+        f0 r0/(4 pi) = (c_s^2 + 2 mu) a - p v - 2 c_s m
+
+    (the paper's eq:phif0, verified in the errata table)."""
+    s, f, r0 = sp.symbols("s f r_0", positive=True)
+    cs, mu, p = se.cs, se.mu, se.p
+    # (1/(16 pi)) [int kappa^2 dA - 2 c_s int kappa dA + c_s^2 A], each scaled by s^k
+    h = (4 * sp.pi * K2_sym - 2 * cs * s * 8 * sp.pi * M_sym + cs**2 * s**2 * 4 * sp.pi * A_sym) \
+        / (16 * sp.pi)
+    lag = h + mu / 2 * s**2 * A_sym - p / 6 * s**3 * V_sym - f * s * r0
+    (f_eq,) = sp.solve(sp.diff(lag, s).subs(s, 1), f)
+    return sp.expand(8 * sp.pi * f_eq * r0 / (4 * sp.pi))
+
+
 def scaling_relation_lhs(a, v, m, mu, p, cs):
-    """(c_s^2 + 2 mu) a - p v - 2 c_s m = f0 r0 / (4 pi)  (Eq. eq:phif0)."""
-    return (cs**2 + 2 * mu) * a - p * v - 2 * cs * m
+    """f0 r0 / (4 pi) from the global quantities (``scaling_relation``, derived; Eq.
+    eq:phif0 of the paper)."""
+    return scaling_relation().subs({A_sym: a, V_sym: v, M_sym: m, se.mu: mu, se.p: p,
+                                    se.cs: cs})
 
 
 @functools.cache

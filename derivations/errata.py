@@ -38,6 +38,9 @@ def _sphere_relation_times_R2():
 # only), our derived form)
 PRINTED = [
     ("h_B", "sphere, Eq. (hBsphere)", "(1 - c_s/2)**2", _sphere_energy),
+    # the scaling relation: derived by a dilation of the equilibrium (limits.scaling_relation)
+    (r"f_0 r_0/(4\pi)", "any equilibrium, Eq. (eq:phif0)",
+     "(c_s**2 + 2*mu)*a - p*v - 2*c_s*m", lambda: lim.scaling_relation()),
     (r"r\mu - \frac{p}{2}r^2 + c_s(r c_s/2 - 1)", "sphere, Eq. (eq:spheresclrl), times R^2",
      "R*mu - p/2*R**2 + c_s*(R*c_s/2 - 1)", _sphere_relation_times_R2),
     ("h^a_{B,mc}", "maximum constriction, fixed area (Sec. on Fig. 14)", "(sqrt(2) - c_s/2)**2",
@@ -88,7 +91,7 @@ def verified_rows():
     """[(quantity, where, printed, ours, kind)]: kind "verified" iff ours equals the
     printed form (SymPy), else "differs" (to be looked at: an erratum or a typo)."""
     names = {"c_s": cs, "mu": se.mu, "p": se.p, "R": lim.Rq, "rho_D": dl.rho,
-             "Theta": dl.TH}
+             "Theta": dl.TH, "a": lim.A_sym, "v": lim.V_sym, "m": lim.M_sym}
     out = []
     for quantity, where, printed, ours in PRINTED:
         # a printed form typed here as text, or in the derivation module (a callable)

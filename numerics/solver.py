@@ -83,7 +83,8 @@ def shape_quantities(ctx, system, x, ev):
     theta_dot0 = (P0 - 1) / r0 + cs  # Eq. Eq:k0dk0Theta0dTheta0 with kappa_0 = P0/r0
     theta_ddot0 = Q0 / r0  # P_R(0) = r0 ddotTheta_0 (Appendix B)
     force = -4 * ctx.pi * r0 * theta_ddot0  # Eq. def:Fext
-    force_scaling = 4 * ctx.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m)  # Eq. eq:phif0
+    # Eq. eq:phif0, derived by a dilation (asymptotics.limits.scaling_relation; errata table)
+    force_scaling = 4 * ctx.pi / r0 * ((cs**2 + 2 * mu) * a - p * v - 2 * cs * m)
     b = system.b
     H0 = pb.equator_hamiltonian(ctx.mpf, r0, P0, Q0, (mu, p, cs), ctx.pi / 2, ctx.sin, ctx.cos,
                                 b.q)

@@ -138,8 +138,9 @@ def test_errata_table_classifies_the_printed_forms(monkeypatch):
 
     rows = errata.verified_rows()
     # issue 27.5: the maximum-constriction forms of both constraints, the disc's mu,
-    # dotTheta^2 and ddotTheta, the neck's k1, r1, z1, Theta1 at c_s = 0, besides the six
-    assert len(rows) == 18 and all(r[4] == "verified" for r in rows), rows
+    # dotTheta^2 and ddotTheta, the neck's k1, r1, z1, Theta1 at c_s = 0, the scaling
+    # relation eq:phif0 (derived by a dilation), besides the six
+    assert len(rows) == 19 and all(r[4] == "verified" for r in rows), rows
     # every row can fail: its printed form changed by a factor or a term is not ours
     for quantity, where, printed, derived, _kind in rows:
         for wrong in (printed * sp.Rational(8, 7), printed + 1):

@@ -208,3 +208,19 @@ def test_zero_quantities_of_the_sphere_print_as_zero(constraint):
     lam = d["mu"] if constraint == "area" else d["p"]
     assert lam == ("0.375000000000000000000000000000" if constraint == "area"
                    else "-0.750000000000000000000000000000")  # c_s (2 - c_s)/2, -c_s (2 - c_s)
+
+
+def test_force_scaling_is_the_derived_scaling_relation():
+    """The solver's second force expression is eq:phif0, which the package derives by a
+    dilation (asymptotics.limits.scaling_relation; verified against the printed form in
+    the errata table): the derived expression at a solved shape's global quantities gives
+    the solver's force_scaling, and the force."""
+    sp = pytest.importorskip("sympy")
+    from asymptotics import limits as lim
+
+    s = solve("volume", "1.5", "0.7", 20, check_digits=False)
+    lhs = lim.scaling_relation_lhs(*(sp.Float(str(q), 25) for q in (
+        s.area, s.volume, s.total_mean_curvature, s.mu, s.p)), sp.Rational(3, 2))
+    f0 = 4 * sp.pi * lhs / sp.Rational(7, 10)
+    assert abs(float(f0 - sp.Float(str(s.force_scaling), 25))) < 1e-17
+    assert abs(float(f0 - sp.Float(str(s.force), 25))) < 1e-15
