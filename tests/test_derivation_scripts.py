@@ -152,6 +152,10 @@ def test_errata_table_classifies_the_printed_forms(monkeypatch):
     assert kinds.count("differs") == 1
     text = errata.render()
     assert "typo" in text and "erratum" in text and "differs" in text
+    # the rows not in the paper: K(c_s = 6) = 0 at fixed area, as Solis-Cuevas and
+    # Vazquez-Montejo (2026) report
+    assert errata._stiffness_at_6() == 0
+    assert text.count("not in the paper") == len(errata.NEW) and "Solis-Cuevas" in text
 
 
 def test_full_reproduction_includes_the_disc_orders(tmp_path):
