@@ -193,16 +193,19 @@ class Walk:
             return ""
         crosses = self._crosses(y_new, eta_t)
         length = float(np.linalg.norm(tr.w * (y_new - tr.y)))
+        if not length > 0:
+            return ""
+        bend = abs(e1 - e0 - t0 * length)  # the parabola through the end: eta'' L^2 / 2
         excursions = []
-        if (e1 - e0) * t0 < 0:  # ran back
-            excursions.append(t0 * t0 / (4 * abs(e1 - e0 - t0 * length) / length ** 2))
+        if (e1 - e0) * t0 < 0:  # ran back (then bend >= |t0| L > 0)
+            excursions.append(t0 * t0 * length ** 2 / (4 * bend))
         elif crosses or abs(eta_t - e1) < abs(e1 - e0):
             t = tr.tangent_at(y_new)
             if t is None or t[-1] * t0 >= 0:
                 return ""
             excursions.append(t0 * t0 * length / (2 * abs(t[-1] - t0)))
-            if e1 != e0:
-                excursions.append(t0 * t0 / (4 * abs(e1 - e0 - t0 * length) / length ** 2))
+            if bend > 0:
+                excursions.append(t0 * t0 * length ** 2 / (4 * bend))
         else:
             return ""
         if crosses:
