@@ -312,6 +312,15 @@ def test_ctrl_c_while_a_kernel_loads_is_held_not_lost():
 
     from numerics import dop853
 
+    # Python's own handler, as in a terminal (under CI or nohup SIGINT may be ignored)
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        _held_then_raised(dop853, os, signal, time)
+    finally:
+        signal.signal(signal.SIGINT, before)
+
+
+def _held_then_raised(dop853, os, signal, time):
     finished = []
     with pytest.raises(KeyboardInterrupt):
         with dop853._CtrlC("a kernel not loaded yet"):
