@@ -179,8 +179,11 @@ class Walk:
         start may have been crossed twice, unseen by the ends (fixed area c_s = 3: the
         step from r0 = 0.5586 to 0.5526 went round the fold at 0.55033 and stepped over
         r0 = 0.551).  The slope at the end is known from the secant when the step ran
-        back, else computed (one linearisation) when the target is within one such step
-        of its end or crossed.  The excursion is estimated by the parabolas through the
+        back, else computed (one linearisation) when the target is within the step's
+        arclength of its end (eta moves by at most that: its weight is 1 in the unit
+        tangent) or crossed -- not within its secant's eta, which is short when the step
+        went round the fold and nearly back (fixed volume c_s = 2.5, r0 = 0.5001, the fold
+        at 0.50008).  The excursion is estimated by the parabolas through the
         start's value and slope and the end's value or slope (the larger); the target
         counts as reached within twice that, and a passage inside a turning step is not
         solved either (Newton from the linear interpolant may land past the fold).
@@ -199,7 +202,7 @@ class Walk:
         excursions = []
         if (e1 - e0) * t0 < 0:  # ran back (then bend >= |t0| L > 0)
             excursions.append(t0 * t0 * length ** 2 / (4 * bend))
-        elif crosses or abs(eta_t - e1) < abs(e1 - e0):
+        elif crosses or abs(eta_t - e1) < length:  # |d eta/ds| <= 1: within reach
             t = tr.tangent_at(y_new)
             if t is None or t[-1] * t0 >= 0:
                 return ""

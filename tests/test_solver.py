@@ -183,7 +183,7 @@ def test_first_passage_just_above_a_fold_is_not_stepped_over():
     to the closing neck.  Now a turning step near the target is shortened: each target
     is reached before the fold (no fold counted), the head unknown approaches its fold
     value monotonically (a solution past the fold would lie on the other side), and a
-    target 3e-5 below the fold has no first passage."""
+    target 3e-5 below the fold has no first passage.  Fixed volume alike."""
     from numerics import continuation as co
 
     heads = []
@@ -194,6 +194,14 @@ def test_first_passage_just_above_a_fold_is_not_stepped_over():
     assert all(b > a for a, b in zip(heads, heads[1:])), heads
     out = co.follow_to("area", 3.0, 0.5503)
     assert not out.success and out.folds == 2
+    # fixed volume, c_s = 2.5 (fold at 0.5000815): a step went round the fold and nearly
+    # back (0.500481 -> 0.500418), its secant short in eta: the end's slope decides
+    heads = []
+    for r0 in (0.5005, 0.5001, 0.50009):
+        out = co.follow_to("volume", 2.5, r0)
+        assert out.success and out.folds == 0, (r0, out.message)
+        heads.append(out.point.x[0])
+    assert all(b > a for a, b in zip(heads, heads[1:])), heads
 
 
 @pytest.mark.parametrize("constraint", ["area", "volume"])
