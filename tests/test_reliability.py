@@ -336,6 +336,26 @@ def _held_then_raised(dop853, os, signal, time):
             finished.append(False)  # not reached
     assert finished == [True]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    # a held Ctrl-C wins over an ordinary error leaving the block (a sweep unit catching
+    # Exception would lose it); a second one is raised at once
+    from numerics.support.signals import held_interrupts
+
+    with pytest.raises(KeyboardInterrupt):
+        with held_interrupts():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            raise ZeroDivisionError
+    reached = []
+    with pytest.raises(KeyboardInterrupt):
+        with held_interrupts():
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            reached.append(1)
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.05)
+            reached.append(2)  # not reached
+    assert reached == [1]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 
 
 def test_a_nan_start_ends_the_compiled_integrator():

@@ -22,22 +22,32 @@ class held_interrupts:  # noqa: N801  (used as a context manager, like contextli
 
     Holds only in the main thread and only when Python's own handler is installed (not
     when SIGINT is ignored, under ``nohup`` or ``&``, nor inside an outer hold, which
-    then raises it).  An exception leaving the block goes on unchanged."""
+    then raises it).  A held Ctrl-C wins over an ordinary exception leaving the block
+    (else a caller that catches ``Exception`` -- a sweep's unit -- would lose it); a
+    second Ctrl-C during the hold is raised at once (the way out of a long compile)."""
 
     def __init__(self):
         self.hit, self.previous = [], None
 
-    def __enter__(self):
-        if threading.current_thread() is threading.main_thread() and \
-                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-            self.previous = signal.signal(signal.SIGINT,
-                                          lambda signum, frame: self.hit.append(signum))
-        return self
+    def _note(self, signum, frame):
+        self.hit.append(signum)
+        if len(self.hit) >= 2:  # asked twice: no more holding
+            self._restore()
+            raise KeyboardInterrupt
 
-    def __exit__(self, kind, exc, tb):
+    def _restore(self):
         if self.previous is not None:
             signal.signal(signal.SIGINT, self.previous)
             self.previous = None
-        if self.hit and kind is None:
-            raise KeyboardInterrupt
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread() and \
+                signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            self.previous = signal.signal(signal.SIGINT, self._note)
+        return self
+
+    def __exit__(self, kind, exc, tb):
+        self._restore()
+        if len(self.hit) == 1 and (kind is None or issubclass(kind, Exception)):
+            raise KeyboardInterrupt from exc
         return False
