@@ -187,3 +187,27 @@ def test_ctrl_c_during_the_imports_is_one_line_too(delay):
     out, err = p.communicate(timeout=120)
     assert p.returncode == 130, (p.returncode, err[-500:])
     assert err.count("\n") == 1 and "interrupted" in err and out == ""
+
+
+def test_run_exits_130_by_os_exit_after_an_interrupt(monkeypatch):
+    """The process entry: status 130 from main, or a KeyboardInterrupt escaping it (a
+    second Ctrl-C while the first one's line is written), ends by os._exit(130) -- not by
+    the interpreter's exit, which may kill itself with SIGINT (status -2) when the
+    interrupt passed through extension code; other statuses by sys.exit."""
+    from numerics import cli
+
+    exits = []
+
+    def fake_exit(code):
+        exits.append(code)
+        raise SystemExit(code)
+    monkeypatch.setattr(cli.os, "_exit", fake_exit)
+    for behaviour in (lambda: 130, lambda: (_ for _ in ()).throw(KeyboardInterrupt)):
+        monkeypatch.setattr(cli, "main", behaviour)
+        with pytest.raises(SystemExit):
+            cli.run()
+    assert exits == [130, 130]
+    monkeypatch.setattr(cli, "main", lambda: 0)
+    with pytest.raises(SystemExit) as info:
+        cli.run()
+    assert info.value.code == 0 and exits == [130, 130]

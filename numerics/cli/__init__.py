@@ -73,7 +73,10 @@ def run() -> None:
     -2 instead of 130: 1 run in 30 with delays of 0.8-1 s, the other core busy).  The
     commands' own clean-up (parallel workers, caches) has run by then: it is in their
     ``finally`` blocks and context managers."""
-    code = main()
+    try:
+        code = main()
+    except KeyboardInterrupt:  # a second Ctrl-C while the first one's line was written
+        code = EXIT_INTERRUPTED
     if code == EXIT_INTERRUPTED:
         for stream in (sys.stdout, sys.stderr):
             try:
