@@ -301,7 +301,18 @@ def test_ctrl_c_inside_the_compiled_integrator_is_a_keyboard_interrupt():
             raise SystemError("something else")
 
 
-def test_ctrl_c_while_a_kernel_loads_is_held_not_lost():
+@pytest.fixture
+def python_sigint():
+    """Python's own SIGINT handler for the test, as in a terminal (under CI or nohup
+    SIGINT may be ignored, and then nothing is held, by design); the previous one after."""
+    import signal
+
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
+
+
+def test_ctrl_c_while_a_kernel_loads_is_held_not_lost(python_sigint):
     """A kernel's first call (numba compiles or reads it from its cache, through a ctypes
     callback that printed the KeyboardInterrupt as "Exception ignored" and dropped it)
     runs with Ctrl-C held: the call finishes and the interrupt is raised after it; once
@@ -312,15 +323,6 @@ def test_ctrl_c_while_a_kernel_loads_is_held_not_lost():
 
     from numerics import dop853
 
-    # Python's own handler, as in a terminal (under CI or nohup SIGINT may be ignored)
-    before = signal.signal(signal.SIGINT, signal.default_int_handler)
-    try:
-        _held_then_raised(dop853, os, signal, time)
-    finally:
-        signal.signal(signal.SIGINT, before)
-
-
-def _held_then_raised(dop853, os, signal, time):
     finished = []
     with pytest.raises(KeyboardInterrupt):
         with dop853._CtrlC("a kernel not loaded yet"):
