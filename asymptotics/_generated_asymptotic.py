@@ -389,6 +389,22 @@ def near_sphere_trial_volume(s, T, dT, l_1, R_0, R_1, R_2, R_3, c_s, fn):
         R_0*R_2*t_43*t_5 - R_0*t_31*t_56 + (fn.q(3, 2))*R_2*t_54 + R_3*t_36*t_57 + l_1*t_27*t_57 - l_1*t_41*t_53 - fn.q(3, 4)*t_10*t_27 + (fn.q(1, 8))*t_12*t_52 - t_14*t_41*t_55 - 3*t_40*t_47,
     )
 
+def near_sphere_trial_dr(s, T, l_1, fn):
+    """The eps^0..3 coefficients of dr/ds alone (both constraints): what the radii
+    R_k = -int_s^1 dr_k come from, before the densities that need them."""
+    t_0 = (fn.q(1, 2))*fn.pi
+    t_1 = s*t_0
+    t_2 = fn.sin(t_1)
+    t_3 = l_1*t_2
+    t_4 = fn.cos(t_1)
+    t_5 = fn.pi*T
+    return (
+        -t_0*t_2,
+        -T*t_0*t_4 - t_3,
+        (fn.q(1, 4))*T*(-4*l_1*t_4 + t_2*t_5),
+        (fn.q(1, 12))*((T)*(T))*(6*t_3 + t_4*t_5),
+    )
+
 def near_sphere_second_area(c_s, K, dK, K_2, fn):
     """Second order near the sphere from K, dK/dc_s and K2 (f0 = K eps + K2 eps^2),
     fixed area (asymptotics.near_sphere.second_order_results; order as in

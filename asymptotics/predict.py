@@ -379,10 +379,8 @@ def _second_order(constraint, c, fn, v) -> dict:
     # Theta1' = -(u'' + u), u'' = A (x P' - sigma P) by Legendre's equation
     dT = [l1 - half_pi * (A * ((1 - sig) * P + x * dP) + c0) for x, (P, dP) in zip(xs, leg)]
     trial = gen.near_sphere_trial_area if constraint == "area" else gen.near_sphere_trial_volume
-    zero = ctx.zero
     R0 = [ctx.cos(e) for e in ls]
-    dr = [trial(s, t, d, l1, r, zero, zero, zero, c, fn)[:4]
-          for s, t, d, r in zip(cheb.s, T, dT, R0)]
+    dr = [gen.near_sphere_trial_dr(s, t, l1, fn) for s, t in zip(cheb.s, T)]
     R = [cheb.antiderivative([row[k] for row in dr], 1) for k in (1, 2, 3)]  # r(1) = 0
     dens = [trial(s, t, d, l1, r, a, b, e, c, fn)
             for s, t, d, r, a, b, e in zip(cheb.s, T, dT, R0, *R)]
@@ -466,8 +464,8 @@ def near_sphere_second_double(constraint: str, cs) -> dict:
     T = cheb.s * l1 - (A * np.cos(ls) * dP + U + G)
     dT = l1 - np.pi / 2 * (A * ((1 - sig) * P + x * dP) + c0)
     trial = gen.near_sphere_trial_area if constraint == "area" else gen.near_sphere_trial_volume
-    R0, zero = np.cos(ls), np.zeros_like(ls)
-    dr = trial(cheb.s, T, dT, l1, R0, zero, zero, zero, c, fn)[:4]
+    R0 = np.cos(ls)
+    dr = gen.near_sphere_trial_dr(cheb.s, T, l1, fn)
     R = [cheb.antiderivative(dr[k], 1) for k in (1, 2, 3)]
     dens = trial(cheb.s, T, dT, l1, R0, *R, c, fn)
     E = [cheb.integral(dens[4 + k]) for k in range(4)]

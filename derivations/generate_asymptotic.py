@@ -160,6 +160,10 @@ def render() -> str:
             "near_sphere_trial_volume", "s, T, dT, l_1, R_0, R_1, R_2, R_3, c_s",
             trial["volume"], "As near_sphere_trial_area, fixed volume."),
         codegen.namespace_function(
+            "near_sphere_trial_dr", "s, T, l_1", trial["area"][:4],
+            "The eps^0..3 coefficients of dr/ds alone (both constraints): what the radii\n"
+            "    R_k = -int_s^1 dr_k come from, before the densities that need them."),
+        codegen.namespace_function(
             "near_sphere_second_area", "c_s, K, dK, K_2", second["area"],
             "Second order near the sphere from K, dK/dc_s and K2 (f0 = K eps + K2 eps^2),\n"
             "    fixed area (asymptotics.near_sphere.second_order_results; order as in\n"
