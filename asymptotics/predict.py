@@ -633,8 +633,10 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30, order: int = 1)
     and f0 and the eps^3 term of h_B (``near_sphere(..., second=True)``; z_pole and
     ell_p stay first order)."""
     constraint, dps = _check(regime, constraint, cs, r0, dps)
-    if order not in (1, 2) or (order == 2 and regime != "sphere"):
-        raise InputError("order", "1, or 2 in the sphere regime", order)
+    if order not in (1, 2) or (order == 2 and regime == "disc"):
+        raise InputError("order", "1, or 2 in the neck and sphere regimes", order)
+    if regime == "neck" and order == 2:
+        return _settled(lambda w: _neck_second(constraint, cs, r0, MPFunctions(w)), dps)
     if regime == "sphere":
         coefficients = _near_sphere_memo(constraint, cs, dps, second=order == 2)
 
@@ -694,6 +696,104 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30, order: int = 1)
     return _settled(evaluate, dps)
 
 
+# --- the neck one order further (asymptotics.neck_next) ------------------------------
+
+def _neck_log_constants(sigma, ctx):
+    """(a_w, b_w, m_w) of w = (P_nu - 1)/sigma at sigma = nu (nu + 1) (asymptotics.neck_next):
+    a_w = 1/(Gamma(2 + nu) Gamma(1 - nu)), b_w = [(sin(pi nu)/pi)(2 gamma + 2 psi(1 + nu))
+    - 2 sin^2(pi nu/2)]/sigma, m_w = (a_w - 1)/sigma.  b_w and m_w are 0/0 at sigma = 0
+    (gamma + psi(1 + nu) and a_w - 1 cancel log10(1/|sigma|) digits): near it they are
+    evaluated with those digits added, at sigma = 0 exactly their limits (1, 0, -1;
+    tests/test_neck_next.py checks the approach).  Real for real sigma (nu complex below
+    sigma = -1/4)."""
+    if sigma == 0:
+        return ctx.one, ctx.zero, -ctx.one
+    fine = MPFunctions(ctx.dps + 5 + max(0, int(-ctx.mag(sigma) * LOG10_2))).ctx
+    s = _into(fine, sigma)
+    nu = (fine.sqrt(1 + 4 * fine.mpc(s)) - 1) / 2
+    a = fine.rgamma(2 + nu) * fine.rgamma(1 - nu)
+    b = (fine.sinpi(nu) / fine.pi * (2 * fine.euler + 2 * fine.digamma(1 + nu))
+         - 2 * fine.sinpi(nu / 2) ** 2) / s
+    m = (a - 1) / s
+    return tuple(_into(ctx, fine.re(v)) for v in (a, b, m))
+
+
+def _neck_coefficients(constraint, c, fn) -> dict:
+    """neck_next.results as numbers at c_s = c (an mpf of fn's context).  The generated
+    forms divide by a_w, which vanishes at sigma = 2 with their numerators (no logarithm
+    there: the coefficients are regular): near it they are evaluated with the digits
+    log10(1/|sigma - 2|) the cancellation costs added, at sigma = 2 exactly as the mean
+    of c_s +- 10^-(w/2 + 4) (error ~10^-(w + 8))."""
+    ctx = fn.ctx
+    second = gen.neck_second_area if constraint == "area" else gen.neck_second_volume
+    sigma = second(c, 1, 0, -1, fn)[0]  # sigma does not depend on the constants
+    extra = 5 + (max(0, int(-ctx.mag(sigma - 2) * LOG10_2)) if sigma != 2 else 0)
+    f = MPFunctions(ctx.dps + extra)
+    cf = _into(f.ctx, c)
+    sf = second(cf, 1, 0, -1, f)[0]  # a_w, b_w, m_w at the sigma the forms use
+    if sigma == 2 or sf == 2:
+        d = f.ctx.mpf(10) ** -(ctx.dps // 2 + 4)
+        sides = [_neck_coefficients(constraint, cf + h, f) for h in (d, -d)]
+        return {k: _into(ctx, (sides[0][k] + sides[1][k]) / 2) for k in sides[0]}
+    out = dict(zip(gen.NECK_SECOND_NAMES, second(cf, *_neck_log_constants(sf, f.ctx), f)))
+    mc = _mc(constraint, cf, f)
+    out.update(F0=mc["force_over_4pi"], h0=mc["energy"], h1=mc["force_over_4pi"] / 2)
+    return {k: _into(ctx, v) if hasattr(v, "_mpf_") else ctx.mpf(v) for k, v in out.items()}
+
+
+def _neck_energy(k, r0):
+    return k["h0"] + k["h1"] * r0 + (k["h2L"] * k["log_r0"] + k["h2"]) * r0 * r0
+
+
+def _neck_second(constraint, cs, r0, fn) -> dict:
+    """The neck through O(r0 ln r0) and O(r0) relative (asymptotics.neck_next): f0 and
+    ddotTheta_0 = -f0/(4 pi r0); h_B through r0^2; mu or p from the scaling relation
+    (lambda = (r0/2) f0/(8 pi) - (c_s/2) dh_B/dc_s, 1/3 at fixed volume; dh_B/dc_s a
+    central difference at twice the digits, step 10^-w); dotTheta_0 from H = 0 at the ring
+    (its small root, without cancellation).  ell_p, a, v, m stay at leading order."""
+    ctx = fn.ctx
+    csm, r0m = _exact(cs, fn), _exact(r0, fn)
+    k = _neck_coefficients(constraint, csm, fn)
+    k["log_r0"] = L = ctx.log(r0m)
+    f_over_4pi = k["F0"] + (k["F1L"] * L + k["F1"]) * r0m
+    fine = MPFunctions(2 * ctx.dps)
+    h = fine.ctx.mpf(10) ** -ctx.dps
+    r0f, cf = _into(fine.ctx, r0m), _into(fine.ctx, csm)
+    ends = []
+    for step in (h, -h):
+        kk = _neck_coefficients(constraint, cf + step, fine)
+        kk["log_r0"] = fine.ctx.log(r0f)
+        ends.append(_neck_energy(kk, r0f))
+    dh_dcs = _into(ctx, (ends[0] - ends[1]) / (2 * h))
+    lam_l = r0m * f_over_4pi / 2 - csm * dh_dcs  # (r0 f0/(8 pi) - c_s dh_B/dc_s)
+    mu = lam_l if constraint == "area" else ctx.zero
+    p = -2 * lam_l if constraint == "volume" else ctx.zero
+    # H = 0 at the ring: (r0/2) kappa0^2 + (r0 c_s - 1) kappa0 - mu r0 + p r0^2/2 = 0
+    qa, qb, qc = r0m / 2, r0m * csm - 1, -mu * r0m + p * r0m**2 / 2
+    kappa0 = 2 * qc / (-qb + ctx.sqrt(qb * qb - 4 * qa * qc))
+    mc = _mc(constraint, csm, fn)
+    return {
+        "theta_dot0": kappa0 - 1 / r0m + csm,
+        "theta_ddot0": -f_over_4pi / r0m,
+        "mu": mu, "p": p, "energy": _neck_energy(k, r0m), "force": 4 * fn.pi * f_over_4pi,
+        "ell_p": mc["ell_p"], "area": ctx.mpf(mc["area"]), "volume": ctx.mpf(mc["volume"]),
+        "total_mean_curvature": mc["total_mean_curvature"],
+    }
+
+
+def neck_coefficients(constraint: str, cs, dps: int = 30) -> dict:
+    """The neck's expansion coefficients at c_s (asymptotics.neck_next): f0/(4 pi) = F0 +
+    F1L r0 ln r0 + F1 r0 + O(r0^2 ln^2 r0), h_B = h0 + h1 r0 + h2L r0^2 ln r0 + h2 r0^2,
+    the multiplier's r0 term ``lambda1`` (of mu or p), dotTheta_0's r0 term and sigma.
+    Right to ``dps`` digits (``_settled``)."""
+    constraint, _cs, _r0, dps = check_inputs(constraint, cs, 0.5, dps)
+
+    def evaluate(w):
+        fn = MPFunctions(w)
+        return _neck_coefficients(constraint, _exact(cs, fn), fn)
+    return _settled(evaluate, dps)
+
+
 # Above this estimated relative size of the first neglected term an expansion is
 # reported as used outside its regime.
 OUTSIDE_REGIME = 0.1
@@ -731,25 +831,40 @@ def _sphere_next_order(constraint, cs, eps, order):
     return max(ratios) ** 2, "the square of the eps^2 terms' ratio to the first order's"
 
 
+def _neck_next_order(constraint, cs, r0, order):
+    """(estimated relative size of the first term the neck's prediction leaves out, what it
+    is).  First order: the derived next terms over the leading ones, the larger of the
+    force's |F1L r0 ln r0 + F1 r0|/|F0| and the energy's |h1 r0|/h0 (``neck_coefficients``;
+    the multiplier, 0 at leading order for c_s = 0 at fixed area, is left out).  Second
+    order: the next terms (O(r0^2 ln^2 r0) relative, measured) are not derived; the square
+    of the force's ratio (a geometric estimate: measured 1.28e-4 against 8.97e-5 at
+    r0 = 1e-3, fixed area c_s = 0; tested within a factor 3)."""
+    k = neck_coefficients(constraint, cs, 15)
+    F0, F1L, F1, h0, h1 = (float(k[n]) for n in ("F0", "F1L", "F1", "h0", "h1"))
+    force = abs(F1L * r0 * math.log(r0) + F1 * r0) / abs(F0) if F0 != 0 else math.inf
+    energy = abs(h1 * r0) / abs(h0) if h0 != 0 else math.inf
+    if order == 1:
+        return max(force, energy), "the derived next terms over the leading ones (the larger)"
+    return force**2, "the square of the force's next-order ratio (r0^2 ln^2 r0 terms)"
+
+
 def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -> dict:
     """How far (cs, r0) is inside the regime: the small parameter and the estimated
     relative size of the first neglected term.
 
-    neck: ``r0 |ln r0|`` (the force and r0 ddotTheta_0 converge like r0 ln r0, the other
-    quantities like r0: fitted slopes of ``tests/test_asymptotics_vs_numerics.py``);
+    neck: from the derived next order (``_neck_next_order``);
     disc: 5 rho_D^3, rho_D = 1/dotTheta_0 (the prediction is two orders past the
     leading one: its relative errors fall like rho_D^3, the coefficient measured).
     ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
     ``rho_D``: the disc prediction's own, when the caller has it (else computed).
     sphere: from the derived second order (``_sphere_next_order``).
-    ``order``: of the sphere's prediction (``predict``).
+    ``order``: of the neck's or the sphere's prediction (``predict``).
     """
     constraint, _dps = _check(regime, constraint, cs, r0, 15)
     r0f = float(r0)
     if regime == "neck":
         name, value = "r0", r0f
-        size = r0f * max(1.0, abs(math.log(r0f)))
-        what = "r0 |ln r0|"
+        size, what = _neck_next_order(constraint, cs, r0f, order)
     elif regime == "sphere":
         name, value = "eps", r0f - 1
         size, what = _sphere_next_order(constraint, cs, value, order)

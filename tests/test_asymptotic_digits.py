@@ -268,3 +268,78 @@ def test_disc_and_neck_profile_helpers_are_settled():
         a = P.neck_profile("area", "1", "0.01", "30", dps)
         b = P.neck_profile("area", "1", "0.01", "30", dps + 40)
         assert all(_agrees(a[k], b[k], dps) for k in a)
+
+
+def _naive_neck_second(constraint, cs, r0, w):
+    """The neck's second order as written (asymptotics.neck_next): the closed forms of
+    a_w, b_w, m_w with no care for 0/0, the generated coefficients, dh_B/dc_s by
+    mpmath.diff (not predict's central difference), dotTheta_0 by mpmath.findroot of
+    H = 0 at the ring from -1/r0 + c_s.  At sigma = 0 or 2 exactly: the mean of the
+    neighbours at c_s +- 10^-(w/2 - 10)."""
+    fn = P.MPFunctions(w)
+    ctx = fn.ctx
+    second = gen.neck_second_area if constraint == "area" else gen.neck_second_volume
+    mcf = gen.max_constriction_area if constraint == "area" else gen.max_constriction_volume
+
+    def coefficients(c):
+        s = second(c, 1, 0, -1, fn)[0]
+        if s == 0 or s == 2:
+            d = ctx.mpf(10) ** -(w // 2 - 10)
+            up, dn = coefficients(c + d), coefficients(c - d)
+            return {k: (up[k] + dn[k]) / 2 for k in up}
+        nu = (ctx.sqrt(1 + 4 * ctx.mpc(s)) - 1) / 2
+        a = 1 / (ctx.gamma(2 + nu) * ctx.gamma(1 - nu))
+        b = (ctx.sin(ctx.pi * nu) / ctx.pi * (2 * ctx.euler + 2 * ctx.digamma(1 + nu))
+             + ctx.cos(ctx.pi * nu) - 1) / s
+        m = (a - 1) / s
+        k = dict(zip(gen.NECK_SECOND_NAMES, second(c, ctx.re(a), ctx.re(b), ctx.re(m), fn)))
+        mc = dict(zip(gen.MC_NAMES, mcf(c, fn)))
+        k.update(F0=mc["force_over_4pi"], h0=mc["energy"])
+        return k
+
+    csm, r0m = ctx.mpf(cs), ctx.mpf(r0)
+    L = ctx.log(r0m)
+
+    def energy(c):
+        k = coefficients(c)
+        return k["h0"] + k["F0"] / 2 * r0m + (k["h2L"] * L + k["h2"]) * r0m**2
+
+    k = coefficients(csm)
+    f4 = k["F0"] + (k["F1L"] * L + k["F1"]) * r0m
+    lam_l = r0m * f4 / 2 - csm * ctx.diff(energy, csm)
+    mu = lam_l if constraint == "area" else 0
+    p = -2 * lam_l if constraint == "volume" else 0
+    mc = dict(zip(gen.MC_NAMES, mcf(csm, fn)))
+
+    def hamiltonian(td):
+        kap = td + 1 / r0m - csm
+        return r0m * kap**2 / 2 + (r0m * csm - 1) * kap - mu * r0m + p * r0m**2 / 2
+    td = ctx.findroot(hamiltonian, -1 / r0m + csm, tol=ctx.mpf(10) ** -(w - 5))
+    return {"theta_dot0": td, "theta_ddot0": -f4 / r0m, "mu": mu, "p": p,
+            "energy": energy(csm), "force": 4 * ctx.pi * f4, "ell_p": mc["ell_p"],
+            "area": mc["area"], "volume": mc["volume"],
+            "total_mean_curvature": mc["total_mean_curvature"]}
+
+
+NECK_SECOND_CASES = [  # (constraint, cs, r0): sigma = 0, ~0, ~2 (0/0 of the forms), plain
+    ("area", "0", "1e-3"), ("area", "1e-25", "1e-3"), ("area", "-1", "0.01"),
+    ("area", "2.8284271247461900976", "1e-4"),  # sigma = c_s/sqrt2 ~ 2 - 3e-21
+    ("volume", "1", "1e-4"), ("volume", "0", "0.05"),
+    ("volume", "5.039684199579492", "1e-3"),  # sigma ~ 0 again, c_s ~ 4 2^(1/3)
+    ("volume", "2.5198420997897463295", "1e-3"),  # sigma ~ 2 (c_s ~ 2^(4/3))
+]
+
+
+@pytest.mark.parametrize("dps", [15, 30])
+@pytest.mark.parametrize("constraint, cs, r0", NECK_SECOND_CASES)
+def test_every_digit_of_the_neck_second_order(constraint, cs, r0, dps):
+    """predict('neck', order=2) agrees to dps digits with the naive formulas at 40+ more
+    digits (the reference settles itself): the 0/0 of b_w, m_w at sigma = 0 and of the
+    generated forms at sigma = 2 cost no digit."""
+    got = P.predict("neck", constraint, cs, r0, dps, order=2)
+    ref = _settled_reference(lambda w: _naive_neck_second(constraint, cs, r0, w + 30), dps)
+    assert set(got) == set(ref)
+    bad = {k: (str(got[k]), mpmath.nstr(ref[k], dps + 3)) for k in ref
+           if not _agrees(got[k], ref[k], dps, 2)}
+    assert not bad, bad
+    assert mpmath.mp.dps == 15

@@ -65,5 +65,5 @@ def test_tour_notebook_runs(tmp_path):
     text = "\n".join(text)
     assert "30.0 digits checked" in text  # the shape's repr
     assert "'sphere:1'" in text and "20.0" in text  # a named piece, solved and checked
-    assert "r0 |ln r0|" in text  # validity's estimate of the neck's next term
+    assert "r0^2 ln^2 r0" in text  # validity's estimate of what the neck's second order leaves out
     assert "'force_pN'" in text  # physical units
