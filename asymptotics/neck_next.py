@@ -91,25 +91,36 @@ def inner_second_order() -> dict:
     ser = sp.series(S, t, 0, 3).removeO()
     assert sp.simplify(ser - mu0) == 0, ser  # S = mu0 + O(t^3): K2 regular, K2(0) = -mu0
     integrand = sp.expand(sp.simplify((S * R0 - mu0) / t**2))
-    J = 0
+    # J = int_0^t (S R0 - mu0)/t'^2 dt' in u = asinh(t) (catenoid.integrate_from_equator's
+    # variable), kept in u: its behaviour for large t is all that is needed, and the
+    # conversion back to t (radsimp) can take minutes for some hash seeds
+    u = ct.u
+    J_u = 0
     alpha_in = 0
     J_fin = 0
-    u = ct.u
     for mono in (C**2, C * cs, mu0):
         part = sp.simplify(integrand.coeff(mono) if mono != C * cs
                            else integrand.coeff(C).coeff(cs))
-        Jp = ct.integrate_from_equator(part)
-        Ju = sp.simplify(Jp.subs(t, sp.sinh(u)).subs(sp.asinh(sp.sinh(u)), u)
-                         .subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u)))
-        Je = sp.expand(Ju.rewrite(sp.exp))
+        e = (part * sp.cosh(u)).subs(t, sp.sinh(u))
+        e = e.subs(sp.asinh(sp.sinh(u)), u).subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u))
+        e = sp.expand(sp.simplify(e).rewrite(sp.exp))
+        prim = sp.integrate(e, (u, 0, u))
+        assert sp.simplify(sp.diff(prim, u) - e) == 0 and prim.subs(u, 0) == 0
+        Je = sp.expand(prim.rewrite(sp.exp))
         log_coef = sp.limit(Je / u, u, sp.oo)  # ln t = u - ln 2 + O(e^(-2u))
         fin = sp.limit(Je - log_coef * (u - sp.log(2)), u, sp.oo)
-        J += mono * Jp
+        J_u += mono * prim
         alpha_in += mono * log_coef
         J_fin += mono * sp.nsimplify(fin)
+    J = J_u.subs(u, sp.asinh(t))
     cK = sp.Symbol("c_K")
     K2_sol = (t / R0) * (cK - mu0 / t + J)
-    assert sp.simplify(sp.diff(K2_sol, t) * t - K2_sol / R0**2 - S) == 0
+    # t K2' - K2/R0^2 = S with J' = (S R0 - mu0)/t^2 (checked in u above)
+    Jd = sp.Symbol("Jd")
+    K2_d = sp.diff((t / R0) * (cK - mu0 / t), t) + (t / R0) * Jd + sp.diff(t / R0, t) * \
+        sp.Symbol("Jv")
+    lhs = t * K2_d - (t / R0) * (cK - mu0 / t + sp.Symbol("Jv")) / R0**2
+    assert sp.simplify(lhs.subs(Jd, (S * R0 - mu0) / t**2) - S) == 0
     k2_0 = sp.limit(K2_sol, t, 0)
     dk2_0 = sp.limit(sp.diff(K2_sol, t), t, 0)
     assert sp.simplify(k2_0 + mu0) == 0 and sp.simplify(dk2_0 - cK) == 0
@@ -230,9 +241,10 @@ def results(constraint: str) -> dict:
     lam_l1 = k * h1 - k * cs * sp.diff(h1, cs)  # r0 f0/(8 pi) = h1 r0 + ...
     lam1_scaling = 2 * lam_l1 if constraint == "area" else -6 * lam_l1
     assert sp.simplify(lam1 - lam1_scaling) == 0, (lam1, lam1_scaling)
-    return {"F0": sp.simplify(F0), "F1L": alpha * -1, "F1": sp.expand(F1),
-            "h0": mc["energy"], "h1": sp.simplify(h1), "h2L": -alpha / 4,
-            "h2": sp.expand(alpha / 8 + F1 / 4),
+    return {"F0": sp.simplify(F0), "F1L": F1L, "F1": sp.expand(F1),
+            # h_B = h0 + int_0^r0 f0/(8 pi): h2L = F1L/4, h2 = F1/4 - F1L/8
+            "h0": mc["energy"], "h1": sp.simplify(h1), "h2L": F1L / 4,
+            "h2": sp.expand(F1 / 4 - F1L / 8),
             "theta_dot0_r0": sp.simplify(-m0), "lambda0": lam0, "lambda1": lam1,
             "sigma": sp.simplify(outer["sigma"].subs(cprime)), "radius": R}
 

@@ -61,6 +61,11 @@ STUDIES = [  # (step, module, files, title): the full set only (new, not in the 
     ("disc_orders", "derivations.disc_orders",
      ["disc_orders.md", "disc_orders.json", "disc_orders.png"],
      "The disc limit's three orders against the numerics (relative errors, fitted slopes)"),
+    ("neck", "derivations.neck", ["neck.tex"],
+     "The small neck one order further (O(r0 ln r0) and O(r0); matched asymptotics)"),
+    ("neck_orders", "derivations.neck_orders",
+     ["neck_orders.md", "neck_orders.json", "neck_orders.png"],
+     "The small neck's two orders against the numerics (relative errors, fitted slopes)"),
 ]
 QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
@@ -353,7 +358,7 @@ def table_columns(quick: bool) -> list:
 # the table columns and figures that read them.
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
            "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 40, "phase_volume": 30,
-           "disc_orders": 40}
+           "disc_orders": 40, "neck": 30, "neck_orders": 25}
 TRACE_PRIORITY = 100
 
 

@@ -135,7 +135,7 @@ def test_the_force_is_8pi_dhB_dr0_along_the_prediction():
     agree: a wrong h2L or h2 (generated separately from F1L, F1) would show at 1e-4."""
     for constraint, cs in (("area", "0.5"), ("volume", "-1")):
         for r0 in ("1e-3", "1e-4"):
-            def energy(x):
+            def energy(x, constraint=constraint, cs=cs):
                 return P.predict("neck", constraint, cs, x, 30, order=2)["energy"]
             f0 = P.predict("neck", constraint, cs, r0, 30, order=2)["force"]
             ctx = mpmath.MPContext()
