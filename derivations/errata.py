@@ -90,6 +90,30 @@ def _stiffness_at_6():
 
 
 # Derived here and not in the paper: (quantity, where, our form, what it is compared with)
+class _SymPyFunctions:
+    """The generated functions' namespace on SymPy: their forms, exactly."""
+
+    pi = sp.pi
+    sqrt, log, power = staticmethod(sp.sqrt), staticmethod(sp.log), staticmethod(sp.Pow)
+
+    @staticmethod
+    def q(n, d):
+        return sp.Rational(n, d)
+
+
+def _neck_force_at_cs0(constraint):
+    """f0/(4 pi) of the small neck one order further at c_s = 0, from the generated module
+    (asymptotics.neck_next.results; sigma = 0: a_w, b_w, m_w = 1, 0, -1), exactly."""
+    from asymptotics import _generated_asymptotic as gen
+
+    fn = _SymPyFunctions()
+    f = gen.neck_second_area if constraint == "area" else gen.neck_second_volume
+    k = dict(zip(gen.NECK_SECOND_NAMES, f(0, 1, 0, -1, fn)))
+    mc = lim.max_constriction(constraint)
+    r0, L = sp.Symbol("r_0"), sp.Symbol(r"\ln r_0")
+    return sp.nsimplify(mc["force_over_4pi"].subs(cs, 0) + k["F1L"] * r0 * L + k["F1"] * r0)
+
+
 NEW = [
     ("K", "near sphere, fixed area: f0 = K eps to first order in eps = r0 - 1",
      lambda: ns.results("area")["stiffness"],
@@ -100,6 +124,12 @@ NEW = [
      "to begin the deformation vanishes at spontaneous curvature 6 -- agrees"),
     (r"f_0 r_0/(4\pi)", "any equilibrium (a derivation of eq:phif0)",
      lambda: lim.scaling_relation(), "the Lagrangian stationary under a dilation"),
+    (r"f_0/(4\pi)", "small neck, fixed area, $c_s = 0$, next order",
+     lambda: _neck_force_at_cs0("area"),
+     "matched asymptotics (asymptotics.neck\\_next); 1.3e-4 off the numerics at r0 = 1e-3"),
+    (r"f_0/(4\pi)", "small neck, fixed volume, $c_s = 0$, next order",
+     lambda: _neck_force_at_cs0("volume"),
+     "matched asymptotics (asymptotics.neck\\_next); 1.0e-4 off the numerics at r0 = 1e-3"),
 ]
 
 

@@ -177,3 +177,19 @@ def test_sigma_two_is_a_regular_point(constraint, point):
             for key in ("F1", "h2", "F1L"):
                 assert abs(got[key] - ref[key]) <= ctx.mpf(10) ** -19 * max(abs(ref[key]), 1)
             assert abs(got["F1"] - at["F1"]) < 100 * ctx.mpf(10) ** -k
+
+
+def test_the_errata_rows_are_the_predictions():
+    """The errata table's "not in the paper" rows for the neck (exact forms read from the
+    generated module on a SymPy namespace) give predict's force at r0 = 1e-3."""
+    import sympy as sp
+
+    from derivations import errata
+
+    for constraint in ("area", "volume"):
+        expr = errata._neck_force_at_cs0(constraint)
+        r0 = sp.Rational(1, 1000)
+        value = expr.subs({sp.Symbol("r_0"): r0, sp.Symbol(r"\ln r_0"): sp.log(r0)})
+        force = P.predict("neck", constraint, 0, "1e-3", 30, order=2)["force"]
+        want = force / (4 * force.context.pi)  # at the force's own 30 digits
+        assert abs(sp.N(value, 40) - sp.Float(str(want), 40)) < 1e-28
