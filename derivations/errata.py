@@ -114,6 +114,16 @@ def _neck_force_at_cs0(constraint):
     return sp.nsimplify(mc["force_over_4pi"].subs(cs, 0) + k["F1L"] * r0 * L + k["F1"] * r0)
 
 
+def _disc_second(key):
+    """The disc limit through O(1) (asymptotics.disc_limit.second_order_results), exactly,
+    from the generated module (its derivation costs ~25 s of 120-digit quadratures)."""
+    from asymptotics import _generated_asymptotic as gen
+
+    rho = dl.rho
+    out = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, cs, _SymPyFunctions())))
+    return sp.nsimplify(sp.expand(out[key]))
+
+
 NEW = [
     ("K", "near sphere, fixed area: f0 = K eps to first order in eps = r0 - 1",
      lambda: ns.results("area")["stiffness"],
@@ -124,6 +134,11 @@ NEW = [
      "to begin the deformation vanishes at spontaneous curvature 6 -- agrees"),
     (r"f_0 r_0/(4\pi)", "any equilibrium (a derivation of eq:phif0)",
      lambda: lim.scaling_relation(), "the Lagrangian stationary under a dilation"),
+    *[(name, "disc limit, fixed area, through $O(1)$", lambda key=key: _disc_second(key),
+       "derived one order past the paper's leading order (the exact rim equation; "
+       "relative errors $O(\\rho_D^3)$ against the numerics)")
+      for key, name in (("force_over_4pi", r"f_0/(4\pi)"), ("mu", r"\mu"),
+                        ("theta_ddot0", r"\ddot\Theta_0"))],
     (r"f_0/(4\pi)", "small neck, fixed area, $c_s = 0$, next order",
      lambda: _neck_force_at_cs0("area"),
      "matched asymptotics (asymptotics.neck\\_next); 1.3e-4 off the numerics at r0 = 1e-3"),
