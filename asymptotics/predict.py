@@ -795,8 +795,9 @@ def neck_coefficients(constraint: str, cs, dps: int = 30) -> dict:
 
 
 # Above this estimated relative size of the first neglected term an expansion is
-# reported as used outside its regime.
-OUTSIDE_REGIME = 0.1
+# reported as used outside its regime (issue 27: "warns when it exceeds 1e-2"; the
+# estimates are the derived next terms for the neck and the sphere, measured for the disc).
+OUTSIDE_REGIME = 1e-2
 DISC_ERROR_COEFFICIENT = 5  # measured, see validity
 
 

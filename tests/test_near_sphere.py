@@ -228,7 +228,7 @@ def test_order_is_checked():
     from asymptotics.inputs import InputError
 
     with pytest.raises(InputError, match="order"):
-        predict("neck", "area", 0, "0.01", 15, order=2)
+        predict("disc", "area", 0, "1.4", 15, order=2)  # the disc has no order 2
     with pytest.raises(InputError, match="order"):
         predict("sphere", "area", 0, "1.01", 15, order=3)
 

@@ -185,7 +185,9 @@ def test_an_expansion_outside_its_regime_says_so():
     assert "warning" in p.stderr and "outside the neck regime" in p.stderr
     from asymptotics.predict import validity
 
-    assert validity("neck", "area", 0, "0.01")["inside"]
+    assert validity("neck", "area", 0, "1e-3")["inside"]  # estimate 9.5e-3
+    assert not validity("neck", "area", 0, "0.01")["inside"]  # 6.2e-2 (measured 6.1e-2)
+    assert validity("neck", "area", 0, "0.01", order=2)["inside"]  # 3.9e-3
     assert not validity("disc", "area", 0, "1.2")["inside"]  # rho_D = 0.26
     assert validity("disc", "area", 0, "1.40")["inside"]  # rho_D = 0.017
 
