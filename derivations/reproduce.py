@@ -66,6 +66,9 @@ STUDIES = [  # (step, module, files, title): the full set only (new, not in the 
     ("neck_orders", "derivations.neck_orders",
      ["neck_orders.md", "neck_orders.json", "neck_orders.png"],
      "The small neck's two orders against the numerics (relative errors, fitted slopes)"),
+    ("sphere_orders", "derivations.sphere_orders",
+     ["sphere_orders.md", "sphere_orders.json", "sphere_orders.png"],
+     "The near sphere's two orders against the numerics (relative errors, fitted slopes)"),
 ]
 QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
@@ -358,7 +361,8 @@ def table_columns(quick: bool) -> list:
 # the table columns and figures that read them.
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
            "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 40, "phase_volume": 30,
-           "disc_orders": 40, "neck": 30, "neck_orders": 25}
+           "disc_orders": 40, "neck": 30, "neck_orders": 25,
+           "sphere_orders": 15}
 TRACE_PRIORITY = 100
 
 
