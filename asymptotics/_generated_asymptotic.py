@@ -9,7 +9,7 @@ Every function takes a numeric namespace ``fn`` (see asymptotics.predict).
 # ruff: noqa
 NECK_NAMES = ('R0', 'Z0', 'Theta0', 'K1', 'R1', 'Z1', 'Theta1', 'dTheta1', 'ddTheta1')
 MC_NAMES = ('radius', 'k_q', 'mu', 'p', 'force_over_4pi', 'area', 'volume', 'total_mean_curvature', 'energy', 'ell_p')
-NECK_SECOND_NAMES = ('sigma', 'F1L', 'F1', 'h2L', 'h2', 'lambda1', 'theta_dot0_r0')
+NECK_SECOND_NAMES = ('sigma', 'F1L', 'F1', 'h2L', 'h2', 'lambda1', 'theta_dot0_r0', 'F2LL')
 DISC_NAMES = ('rho_D', 'theta_dot0', 'theta_ddot0', 'mu', 'force_over_4pi', 'energy', 'ell_p', 'z_far')
 DISC_NEXT_NAMES = ('mu', 'theta_ddot0', 'force_over_4pi', 'energy')
 DISC_SECOND_NAMES = ('mu', 'theta_ddot0', 'force_over_4pi', 'energy', 'r0')
@@ -55,27 +55,31 @@ def neck(t, C, c_s, fn):
 def neck_second_area(c_s, a_w, b_w, m_w, fn):
     """The neck one order further, fixed area (asymptotics.neck_next.results):
     sigma and f0/(4 pi) = F0 + F1L r0 ln r0 + F1 r0, h_B's r0^2 ln r0 and r0^2
-    terms, mu's r0 term, dotTheta_0's r0 term (order as in NECK_SECOND_NAMES);
+    terms, mu's r0 term, dotTheta_0's r0 term, and F2LL: the r0^2 ln^2 r0 term of
+    f0/(4 pi), the next order's leading logarithm (order as in NECK_SECOND_NAMES);
     a_w, b_w, m_w: P_nu's logarithmic constants at sigma."""
     t_0 = fn.sqrt(2)
     t_1 = c_s*t_0
     t_2 = (fn.q(1, 2))*t_1
-    t_3 = 1/((a_w))
-    t_4 = fn.log(2)
-    t_5 = ((c_s)*(c_s))
-    t_6 = 2*t_3
-    t_7 = (fn.q(3, 2))*t_4
-    t_8 = b_w*t_3
-    t_9 = (fn.q(3, 8))*t_1
-    t_10 = (fn.q(1, 2))*t_3
+    t_3 = t_1 - 4
+    t_4 = 1/((a_w))
+    t_5 = fn.log(2)
+    t_6 = ((c_s)*(c_s))
+    t_7 = 2*t_4
+    t_8 = (fn.q(3, 2))*t_5
+    t_9 = b_w*t_4
+    t_10 = (fn.q(3, 8))*t_1
+    t_11 = (fn.q(1, 2))*t_4
+    t_12 = c_s - 2*t_0
     return (
         t_2,
-        t_1 - 4,
-        -b_w*t_6 + m_w*t_6 - t_1*t_7 + 2*t_1 + t_2*t_8 + t_3 + 6*t_4 - fn.q(1, 2)*t_5 - 4,
+        t_3,
+        -b_w*t_7 + m_w*t_7 - t_1*t_8 + 2*t_1 + t_2*t_9 + t_4 + 6*t_5 - fn.q(1, 2)*t_6 - 4,
         (fn.q(1, 4))*t_1 - 1,
-        -b_w*t_10 + m_w*t_10 + (fn.q(1, 8))*t_1*t_8 + (fn.q(1, 4))*t_3 - t_4*t_9 - fn.q(1, 8)*t_5 + t_7 + t_9 + fn.q(-1, 2),
+        -b_w*t_11 + m_w*t_11 + (fn.q(1, 8))*t_1*t_9 - t_10*t_5 + t_10 + (fn.q(1, 4))*t_4 - fn.q(1, 8)*t_6 + t_8 + fn.q(-1, 2),
         -t_0,
-        (fn.q(1, 2))*c_s*(c_s - 2*t_0),
+        (fn.q(1, 2))*c_s*t_12,
+        -fn.q(3, 4)*t_12*t_3,
     )
 
 def neck_second_volume(c_s, a_w, b_w, m_w, fn):
@@ -103,6 +107,7 @@ def neck_second_volume(c_s, a_w, b_w, m_w, fn):
         m_w*t_14*t_9 - t_1*t_8 + (fn.q(1, 2))*t_1 + (fn.q(1, 8))*t_11 - t_12*t_14 + t_12*t_2 - fn.q(1, 16)*t_13 - t_14 + t_3*t_8 + (fn.q(5, 24))*t_5*t_6 - fn.q(3, 16)*t_5,
         2*t_0,
         0,
+        (fn.q(3, 8))*((c_s)*(c_s)*(c_s)) + (fn.q(9, 2))*c_s*t_3 - fn.q(9, 4)*t_0*t_5 - 6,
     )
 
 def max_constriction_area(c_s, fn):

@@ -145,6 +145,61 @@ def inner_second_order() -> dict:
 
 
 @functools.cache
+def third_order_leading_log() -> dict:
+    """The r0^2 ln^2 r0 term of f0/(4 pi), G2 (the leading logarithm of the next order).
+
+    K's r0^3 order holds ln^2 r0 K3LL + ln r0 K3L + K3.  K3LL is homogeneous (no source
+    holds ln^2 r0 at this order): alpha3 t/R0, its far field alpha3 set by matching.  K3L
+    solves t K3L' - K3L/R0^2 = S3L, S3L linear in the ln r0 fields of the second order
+    (R2L, Theta2L, K2L = the first-order response to K2L = alpha t/R0: C -> alpha,
+    c_s -> 0); far out K3L = beta3 ln t + ...  The outer curvature near the touching point
+    at O(r0^2) holds gamma2 ln^2(rho) (read at rho = r0 t: gamma2 (ln r0 + ln t)^2) and,
+    from a second singular amplitude, delta ln r0 ln(rho): the inner Theta1's far field
+    -(C/2) ln(t)/t is, in the outer variable, +(C/2) r0^2 ln r0/rho -- the first-order
+    singular field again, with amplitude (C/2) r0 ln r0 relative to r0, so
+    delta = (C/2) alpha.  Matching the ln r0 ln t terms: beta3 = 2 gamma2 + delta; the
+    ln^2 r0 constants: alpha3 = gamma2 + delta = (beta3 + delta)/2, and (as at second
+    order) Theta3LL''(0) = K3LL'(0) = alpha3: G2 = -alpha3.  Checked against the numerics
+    (tests/test_neck_next.py): the second order's remainder over r0^2 ln^2 r0 tends to
+    G2/F0."""
+    Rs, Ks, (dR, dZ, dTh, dK) = ct.scaled_system()
+    Th, eps = se.Theta, ct.eps
+    fo, z0 = ct.first_order(), ct.zeroth_order()
+    R0 = z0["R0"]
+    alpha, lam, mu1 = sp.symbols("alpha lambda_L mu_1")
+    L_fields = {k: fo[k].subs({C: alpha, cs: 0}) for k in ("R1", "Theta1", "K1")}
+    K3L = sp.Function("K3L")(t)
+    R2, T2, K2 = (sp.Function(n)(t) for n in ("R2", "T2", "K2"))
+    K = eps * fo["K1"] + eps**2 * (lam * L_fields["K1"] + K2) + eps**3 * lam * K3L
+    sub = {Rs: R0 + eps * fo["R1"] + eps**2 * (lam * L_fields["R1"] + R2),
+           Th: z0["Theta0"] + eps * fo["Theta1"] + eps**2 * (lam * L_fields["Theta1"] + T2),
+           Ks: K, se.mu: mu0 + eps * mu1, se.p: 0}
+    third = sp.diff((sp.cos(Th) * sp.diff(K, t) - dK).subs(sub), eps, 3).subs(eps, 0) / 6
+    third_L = sp.expand(sp.diff(third, lam).subs(lam, 0))  # the ln r0 part, linear in lam
+    a2, a1 = third_L.coeff(sp.diff(K3L, t)), third_L.coeff(K3L)
+    assert sp.simplify(a2 - t / R0) == 0 and sp.simplify(a1 + 1 / R0**3) == 0
+    rest = third_L - a2 * sp.diff(K3L, t) - a1 * K3L
+    assert not rest.has(K2) and not rest.has(R2) and not rest.has(T2)
+    S3L = sp.simplify(-rest * t / a2)
+    assert sp.series(S3L, t, 0, 3).removeO() == 0  # K3L regular, K3L(0) = 0
+    u = ct.u
+    per_u = (S3L * R0 / t**2).subs(t, sp.sinh(u)).subs(sp.asinh(sp.sinh(u)), u)
+    per_u = sp.expand(sp.simplify(per_u.subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u))
+                                  * sp.cosh(u)).rewrite(sp.exp))
+    beta3 = sp.simplify(sp.limit(per_u, u, sp.oo))  # d/du of int S3L R0/t^2 -> beta3
+    # the ln(t)/t coefficient of Theta1 far out (u = asinh t ~ ln 2t)
+    th1_u = sp.simplify(fo["Theta1"].subs(t, sp.sinh(u)).subs(sp.asinh(sp.sinh(u)), u)
+                        .subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u)))
+    grow = (C + cs) / 2 * sp.sinh(u)  # the linear growth (the sphere's)
+    log_coef = sp.simplify(sp.limit(sp.expand(((th1_u - grow) * sp.sinh(u) / u)
+                                              .rewrite(sp.exp)), u, sp.oo))
+    delta = -log_coef * alpha  # amplitude ratio -log_coef = C/2, times alpha
+    alpha3 = sp.simplify((beta3 + delta) / 2)
+    return {"S3L": S3L, "beta3": beta3, "theta1_log_coefficient": log_coef,
+            "alpha3": alpha3, "G2": -alpha3, "alpha_symbol": alpha}
+
+
+@functools.cache
 def outer_first_order(constraint: str) -> dict:
     """The cap's first-order response, singular where the caps touch: kappa1, the angle at
     fixed r, the constraint, and (in a_w, b_w, m_w) a, d, alpha', beta', the multiplier."""
@@ -241,7 +296,9 @@ def results(constraint: str) -> dict:
     lam_l1 = k * h1 - k * cs * sp.diff(h1, cs)  # r0 f0/(8 pi) = h1 r0 + ...
     lam1_scaling = 2 * lam_l1 if constraint == "area" else -6 * lam_l1
     assert sp.simplify(lam1 - lam1_scaling) == 0, (lam1, lam1_scaling)
-    return {"F0": sp.simplify(F0), "F1L": F1L, "F1": sp.expand(F1),
+    ll = third_order_leading_log()
+    G2 = sp.simplify(ll["G2"].subs({ll["alpha_symbol"]: alpha, C: Cv}))
+    return {"F0": sp.simplify(F0), "F1L": F1L, "F1": sp.expand(F1), "F2LL": G2,
             # h_B = h0 + int_0^r0 f0/(8 pi): h2L = F1L/4, h2 = F1/4 - F1L/8
             "h0": mc["energy"], "h1": sp.simplify(h1), "h2L": F1L / 4,
             "h2": sp.expand(F1 / 4 - F1L / 8),

@@ -783,7 +783,8 @@ def _neck_second(constraint, cs, r0, fn) -> dict:
 
 def neck_coefficients(constraint: str, cs, dps: int = 30) -> dict:
     """The neck's expansion coefficients at c_s (asymptotics.neck_next): f0/(4 pi) = F0 +
-    F1L r0 ln r0 + F1 r0 + O(r0^2 ln^2 r0), h_B = h0 + h1 r0 + h2L r0^2 ln r0 + h2 r0^2,
+    F1L r0 ln r0 + F1 r0 + F2LL r0^2 ln^2 r0 + O(r0^2 ln r0) (F2LL: the next order's
+    leading logarithm, not in ``predict``), h_B = h0 + h1 r0 + h2L r0^2 ln r0 + h2 r0^2,
     the multiplier's r0 term ``lambda1`` (of mu or p), dotTheta_0's r0 term and sigma.
     Right to ``dps`` digits (``_settled``)."""
     constraint, _cs, _r0, dps = check_inputs(constraint, cs, 0.5, dps)
@@ -834,19 +835,22 @@ def _sphere_next_order(constraint, cs, eps, order):
 
 def _neck_next_order(constraint, cs, r0, order):
     """(estimated relative size of the first term the neck's prediction leaves out, what it
-    is).  First order: the derived next terms over the leading ones, the larger of the
-    force's |F1L r0 ln r0 + F1 r0|/|F0| and the energy's |h1 r0|/h0 (``neck_coefficients``;
-    the multiplier, 0 at leading order for c_s = 0 at fixed area, is left out).  Second
-    order: the next terms (O(r0^2 ln^2 r0) relative, measured) are not derived; the square
-    of the force's ratio (a geometric estimate: measured 1.28e-4 against 8.97e-5 at
-    r0 = 1e-3, fixed area c_s = 0; tested within a factor 3)."""
+    is), both from derived terms.  First order: the larger of the force's
+    |F1L r0 ln r0 + F1 r0|/|F0| and the energy's |h1 r0|/h0 (``neck_coefficients``; the
+    multiplier, 0 at leading order for c_s = 0 at fixed area, is left out).  Second
+    order: the next order's leading logarithm, |F2LL| r0^2 ln^2 r0/|F0|
+    (``neck_next.third_order_leading_log``; the r0^2 ln r0 and r0^2 terms beside it are
+    not derived: measured, the actual error is 0.8 .. 1.3 times this at r0 = 1e-3 and
+    0.86 .. 1.13 at 1e-5, tested)."""
     k = neck_coefficients(constraint, cs, 15)
-    F0, F1L, F1, h0, h1 = (float(k[n]) for n in ("F0", "F1L", "F1", "h0", "h1"))
-    force = abs(F1L * r0 * math.log(r0) + F1 * r0) / abs(F0) if F0 != 0 else math.inf
-    energy = abs(h1 * r0) / abs(h0) if h0 != 0 else math.inf
+    F0, F1L, F1, h0, h1, F2LL = (float(k[n]) for n in ("F0", "F1L", "F1", "h0", "h1", "F2LL"))
+    L = math.log(r0)
     if order == 1:
+        force = abs(F1L * r0 * L + F1 * r0) / abs(F0) if F0 != 0 else math.inf
+        energy = abs(h1 * r0) / abs(h0) if h0 != 0 else math.inf
         return max(force, energy), "the derived next terms over the leading ones (the larger)"
-    return force**2, "the square of the force's next-order ratio (r0^2 ln^2 r0 terms)"
+    size = abs(F2LL) * (r0 * L) ** 2 / abs(F0) if F0 != 0 else math.inf
+    return size, "the next order's leading logarithm, |F2LL| r0^2 ln^2 r0 / |F0| (derived)"
 
 
 def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -> dict:

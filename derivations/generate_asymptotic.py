@@ -36,7 +36,7 @@ SPHERE_NAMES = ("sigma", "theta_dot0_slope", "theta_ddot0_slope", "stiffness", "
                 "energy_eps2", "A", "c0", "G", "z_pole_slope")
 SPHERE_TRIAL_NAMES = ("dr", "energy", "constraint")  # each with its eps^0..eps^3 coefficients
 SPHERE_SECOND_NAMES = ("lambda2", "theta_dot0_eps2", "theta_ddot0_eps2", "energy_eps3")
-NECK_SECOND_NAMES = ("sigma", "F1L", "F1", "h2L", "h2", "lambda1", "theta_dot0_r0")
+NECK_SECOND_NAMES = ("sigma", "F1L", "F1", "h2L", "h2", "lambda1", "theta_dot0_r0", "F2LL")
 DISC_NAMES = ("rho_D", "theta_dot0", "theta_ddot0", "mu", "force_over_4pi", "energy", "ell_p",
               "z_far")
 
@@ -122,7 +122,8 @@ def render() -> str:
             "neck_second_area", "c_s, a_w, b_w, m_w", neck_second["area"],
             "The neck one order further, fixed area (asymptotics.neck_next.results):\n"
             "    sigma and f0/(4 pi) = F0 + F1L r0 ln r0 + F1 r0, h_B's r0^2 ln r0 and r0^2\n"
-            "    terms, mu's r0 term, dotTheta_0's r0 term (order as in NECK_SECOND_NAMES);\n"
+            "    terms, mu's r0 term, dotTheta_0's r0 term, and F2LL: the r0^2 ln^2 r0 term of\n"
+            "    f0/(4 pi), the next order's leading logarithm (order as in NECK_SECOND_NAMES);\n"
             "    a_w, b_w, m_w: P_nu's logarithmic constants at sigma."),
         codegen.namespace_function(
             "neck_second_volume", "c_s, a_w, b_w, m_w", neck_second["volume"],

@@ -47,7 +47,8 @@ def render() -> str:
             rf"  a^{{{sup}}} &= {sp.latex(o['a'])},\quad d^{{{sup}}} = {sp.latex(o['d'])},"
             rf"\quad \alpha'^{{{sup}}} = {sp.latex(o['alpha_prime'])}",
             rf"  \beta'^{{{sup}}} &= {sp.latex(o['beta_prime'])}",
-            rf"  f_0^{{{sup}}}/(4\pi) &= {sp.latex(f0)} + O(r_0^2 \ln^2 r_0)",
+            rf"  f_0^{{{sup}}}/(4\pi) &= {sp.latex(f0)} + "
+            rf"({sp.latex(sp.factor(r['F2LL']))}) r_0^2 \ln^2 r_0 + O(r_0^2 \ln r_0)",
             rf"  f_0^{{{sup}}}/(4\pi)\big|_{{c_s=0}} &= {sp.latex(sp.nsimplify(f0.subs(at0)))}"
             r" + \dots",
             rf"  h_B^{{{sup}}} &= {sp.latex(h)} + O(r_0^3 \ln^2 r_0)",

@@ -148,14 +148,35 @@ def test_the_force_is_8pi_dhB_dr0_along_the_prediction():
 @pytest.mark.parametrize("constraint", ["area", "volume"])
 def test_validity_estimates_the_neck_error(constraint):
     """validity: first order, the derived next terms (within 10 % of the force's actual
-    error at r0 = 1e-3); second order, their square (within a factor 3)."""
+    error at r0 = 1e-3); second order, the next order's derived leading logarithm
+    F2LL r0^2 ln^2 r0 (within 35 % at r0 = 1e-3 and 20 % at 1e-5, where the logarithms
+    it leaves out weigh less: the error over it tends to 1)."""
     for cs in ("0", "1", "-1"):
-        num = _numeric(constraint, cs, "1e-3")
-        for order, tol in ((1, 1.1), (2, 3.0)):
-            err = _rel(P.predict("neck", constraint, cs, "1e-3", 20, order=order)["force"],
-                       num["force"])
-            est = P.validity("neck", constraint, cs, "1e-3", order=order)["next_order"]
-            assert 1 / tol < err / est < tol, (cs, order, err, est)
+        for r0, tol2 in (("1e-3", 1.35), ("1e-5", 1.2)):
+            num = _numeric(constraint, cs, r0)
+            for order, tol in ((1, 1.1), (2, tol2)):
+                if order == 1 and r0 != "1e-3":
+                    continue
+                err = _rel(P.predict("neck", constraint, cs, r0, 20, order=order)["force"],
+                           num["force"])
+                est = P.validity("neck", constraint, cs, r0, order=order)["next_order"]
+                assert 1 / tol < err / est < tol, (cs, r0, order, err, est)
+
+
+def test_the_leading_logarithm_of_the_next_order():
+    """F2LL = -(3/4) C alpha (derived by matching the ln r0 ln t terms, with the second
+    outer amplitude (C/2) r0^2 ln r0 that the first-order catenoid's ln(t)/t tail puts on
+    the caps): the second order's force error, with its sign, over F2LL r0^2 ln^2 r0/F0
+    at r0 = 1e-5 is 1 within 20 % (measured 0.86 .. 1.13; its approach is like 1/ln r0)."""
+    for constraint, cs in CASES:
+        k = P.neck_coefficients(constraint, cs, 20)
+        alpha = -k["F1L"]
+        assert abs(k["F2LL"] - 3 * k["F0"] * alpha / 4) <= 1e-18 * abs(k["F2LL"])  # C = -F0
+        num = _numeric(constraint, cs, "1e-5")
+        p2 = P.predict("neck", constraint, cs, "1e-5", 20, order=2)["force"]
+        x = 1e-5
+        predicted = float(k["F2LL"] / k["F0"]) * (x * math.log(x)) ** 2
+        assert 0.8 < float(num["force"] / p2 - 1) / predicted < 1.2, (constraint, cs)
 
 
 @pytest.mark.parametrize("constraint, point", [("area", "2*sqrt(2)"), ("volume", "2**(4/3)")])
