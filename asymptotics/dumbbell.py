@@ -25,7 +25,9 @@ Rayleigh quotient, with E = 8 pi h_B (energies in k_B, as ``numerics.stability``
 bounds the lowest odd m = 0 eigenvalue from above (to the order computed): negative
 means unstable.  At c_s = 0, where the pair's energy does not depend on the split,
 the O(1) Hessian is degenerate on this mode and lambda_transfer is the eigenvalue's
-leading term: -9 sqrt2 r0 (fixed area), -6 2^(2/3) r0 (fixed volume).
+leading term: -9 sqrt2 r0 (fixed area), -6 2^(2/3) r0 (fixed volume).  It changes sign
+at c_s* = 3 r0 (fixed area) and 2^(2/3) r0 (fixed volume) + O(r0^2): below, the
+symmetric dumbbell is unstable against the transfer.
 """
 
 from __future__ import annotations
@@ -69,6 +71,12 @@ def transfer(constraint: str) -> dict:
     dR = [sp.simplify(sp.diff(Ri, x).subs(x, 0)) for Ri in (R1, R2)]
     norm = sp.simplify(sum(psi2 * d**2 for d in dR))
     lam = sp.simplify(8 * sp.pi * d2 / norm)
+    # where the transfer quotient changes sign, to first order in r0 (c_s ~ r0): the
+    # boundary of the symmetric dumbbell's stability near the origin of (c_s, r0)
+    slope = sp.Symbol("k")
+    lin = sp.series(lam.subs(cs, slope * r0), r0, 0, 2).removeO()
+    (k,) = sp.solve(sp.expand(lin / r0), slope)
     return {"h": h, "d2_pair": d2_pair, "d2_neck": d2_neck, "norm": norm,
             "lambda_transfer": sp.expand(lam),
-            "lambda_cs0_per_r0": sp.nsimplify(sp.simplify(lam.subs(cs, 0) / r0))}
+            "lambda_cs0_per_r0": sp.nsimplify(sp.simplify(lam.subs(cs, 0) / r0)),
+            "critical_cs_per_r0": sp.nsimplify(k)}

@@ -62,3 +62,16 @@ def test_the_transfer_quotient_bounds_the_odd_eigenvalue(constraint, cs):
                                                                     db.r0: sp.Rational(1, 100)}))
     assert math.copysign(1, lam) == math.copysign(1, bound) == math.copysign(1, float(cs))
     assert lam < bound and abs(lam - bound) < 0.15 * abs(bound), (lam, bound)
+
+
+@pytest.mark.parametrize("constraint", ["area", "volume"])
+def test_the_stability_boundary_near_the_origin(constraint):
+    """The transfer quotient vanishes at c_s* = 3 r0 (fixed area), 2^(2/3) r0 (fixed
+    volume): at r0 = 5e-3 the odd eigenvalue changes sign between 0.9 c_s* and 1.1 c_s*
+    (measured zero 4.3 % and 3.6 % below c_s*; 7 % and 6 % at r0 = 1e-2)."""
+    k = float(db.transfer(constraint)["critical_cs_per_r0"])
+    assert k == pytest.approx(3 if constraint == "area" else 2 ** (2 / 3))
+    r0 = 5e-3
+    lo, _ = _odd(constraint, repr(0.9 * k * r0), str(r0))
+    hi, _ = _odd(constraint, repr(1.1 * k * r0), str(r0))
+    assert lo < 0 < hi, (lo, hi)
