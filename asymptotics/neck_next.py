@@ -45,7 +45,9 @@ c_K = beta - J_fin and (def:Fext, f0/(4 pi) = -r0 ddotTheta_0):
 
     f0/(4 pi) = -C - alpha r0 ln r0 - (beta - J_fin) r0 + O(r0^2 ln^2 r0),
 
-h_B = h_B(0) + int_0^r0 f0/(8 pi) (the exact f0 = 8 pi dh_B/dr0), mu or p from the
+and the next order's leading logarithm F2LL r0^2 ln^2 r0, F2LL = -(3/4) C alpha
+(``third_order_leading_log``; not in ``predict``: validity's estimate of what it leaves
+out); h_B = h_B(0) + int_0^r0 f0/(8 pi) (the exact f0 = 8 pi dh_B/dr0), mu or p from the
 scaling relation (``limits.scaling_relation``: lambda = (r0/2) f0/(8 pi) - (c_s/2)
 dh_B/dc_s, 1/3 at fixed volume) and dotTheta_0 from H = 0 at the ring.  No ln^2 r0
 appears at this order.  a_w vanishes at sigma = 2 (nu = 1: P_1 = x has no logarithm):
