@@ -50,9 +50,12 @@ and the next order's leading logarithm F2LL r0^2 ln^2 r0, F2LL = -(3/4) C alpha
 out); h_B = h_B(0) + int_0^r0 f0/(8 pi) (the exact f0 = 8 pi dh_B/dr0), mu or p from the
 scaling relation (``limits.scaling_relation``: lambda = (r0/2) f0/(8 pi) - (c_s/2)
 dh_B/dc_s, 1/3 at fixed volume) and dotTheta_0 from H = 0 at the ring.  No ln^2 r0
-appears at this order.  a_w vanishes at sigma = 2 (nu = 1: P_1 = x has no logarithm):
-there, at c_s = 2 sqrt2 (fixed area) and 2^(4/3) (fixed volume), the coefficients have a
-pole and the expansion is not uniform in c_s.
+appears at this order.  a_w vanishes where nu is a positive integer (P_n has no
+logarithm).  At sigma = 2 (nu = 1: fixed area c_s = 2 sqrt2, fixed volume 2^(4/3)) the
+generated forms' numerators vanish with it: the coefficients are regular there (and
+alpha = 0).  At sigma = n (n + 1), n >= 2 they have a pole -- the cap has a free mode P_n
+that the neck drives at resonance: fixed area c_s = 6 sqrt2, 12 sqrt2, ...; at fixed volume
+sigma <= 2, so never -- and the expansion is not uniform in c_s there.
 """
 
 from __future__ import annotations

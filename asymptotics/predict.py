@@ -629,12 +629,15 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30, order: int = 1)
     """Asymptotic values of the solve keys at (cs, r0); see the module docstring.  Each is
     right to ``dps`` digits as an evaluation of its formula (``_settled``); what is zero
     in exact arithmetic (the force at r0 = 1, p at fixed area) is exactly zero.
-    ``order`` (sphere only): 2 adds the eps^2 terms of theta_dot0, theta_ddot0, mu or p
-    and f0 and the eps^3 term of h_B (``near_sphere(..., second=True)``; z_pole and
-    ell_p stay first order)."""
+    ``order``: 2 adds, near the sphere, the eps^2 terms of theta_dot0, theta_ddot0, mu or
+    p and f0 and the eps^3 term of h_B (``near_sphere(..., second=True)``; z_pole and
+    ell_p stay first order); at the neck the r0 ln r0 and r0 terms of f0 and
+    theta_ddot0, h_B through r0^2, mu or p and theta_dot0 one order further
+    (``_neck_second``; ell_p, a, v, m stay at leading order)."""
     constraint, dps = _check(regime, constraint, cs, r0, dps)
     if order not in (1, 2) or (order == 2 and regime == "disc"):
-        raise InputError("order", "1, or 2 in the neck and sphere regimes", order)
+        raise InputError("order", "1 in the disc regime; 1 or 2 in the neck and sphere "
+                         "regimes", order)
     if regime == "neck" and order == 2:
         return _settled(lambda w: _neck_second(constraint, cs, r0, MPFunctions(w)), dps)
     if regime == "sphere":
@@ -731,11 +734,16 @@ def _neck_coefficients(constraint, c, fn) -> dict:
     f = MPFunctions(ctx.dps + extra)
     cf = _into(f.ctx, c)
     sf = second(cf, 1, 0, -1, f)[0]  # a_w, b_w, m_w at the sigma the forms use
-    if sigma == 2 or sf == 2:
-        d = f.ctx.mpf(10) ** -(ctx.dps // 2 + 4)
-        sides = [_neck_coefficients(constraint, cf + h, f) for h in (d, -d)]
-        return {k: _into(ctx, (sides[0][k] + sides[1][k]) / 2) for k in sides[0]}
-    out = dict(zip(gen.NECK_SECOND_NAMES, second(cf, *_neck_log_constants(sf, f.ctx), f)))
+    constants = _neck_log_constants(sf, f.ctx)
+    if constants[0] == 0:  # a_w = 0: nu an integer >= 1 at these digits
+        if abs(sf - 2) < 1:  # nu = 1: regular, the mean of the neighbours
+            d = f.ctx.mpf(10) ** -(ctx.dps // 2 + 4)
+            sides = [_neck_coefficients(constraint, cf + h, f) for h in (d, -d)]
+            return {k: _into(ctx, (sides[0][k] + sides[1][k]) / 2) for k in sides[0]}
+        raise InputError("cs", "c_s away from the neck's second-order poles, sigma = n (n + 1) "
+                         "with n >= 2 (P_n has no logarithm: fixed area c_s = 6 sqrt2, "
+                         "12 sqrt2, ...)", c)
+    out = dict(zip(gen.NECK_SECOND_NAMES, second(cf, *constants, f)))
     mc = _mc(constraint, cf, f)
     out.update(F0=mc["force_over_4pi"], h0=mc["energy"], h1=mc["force_over_4pi"] / 2)
     return {k: _into(ctx, v) if hasattr(v, "_mpf_") else ctx.mpf(v) for k, v in out.items()}
@@ -769,8 +777,13 @@ def _neck_second(constraint, cs, r0, fn) -> dict:
     mu = lam_l if constraint == "area" else ctx.zero
     p = -2 * lam_l if constraint == "volume" else ctx.zero
     # H = 0 at the ring: (r0/2) kappa0^2 + (r0 c_s - 1) kappa0 - mu r0 + p r0^2/2 = 0
+    # the root that vanishes with qc (the regime's), in the form without cancellation;
+    # with no real root (far outside the regime: validity says so) the double root's
     qa, qb, qc = r0m / 2, r0m * csm - 1, -mu * r0m + p * r0m**2 / 2
-    kappa0 = 2 * qc / (-qb + ctx.sqrt(qb * qb - 4 * qa * qc))
+    disc = qb * qb - 4 * qa * qc
+    root = ctx.sqrt(disc) if disc > 0 else ctx.zero
+    den = -qb + root if qb < 0 else -qb - root
+    kappa0 = 2 * qc / den if den != 0 else -qb / (2 * qa)
     mc = _mc(constraint, csm, fn)
     return {
         "theta_dot0": kappa0 - 1 / r0m + csm,
@@ -835,22 +848,30 @@ def _sphere_next_order(constraint, cs, eps, order):
 
 def _neck_next_order(constraint, cs, r0, order):
     """(estimated relative size of the first term the neck's prediction leaves out, what it
-    is), both from derived terms.  First order: the larger of the force's
+    is), from derived terms.  First order: the larger of the force's
     |F1L r0 ln r0 + F1 r0|/|F0| and the energy's |h1 r0|/h0 (``neck_coefficients``; the
     multiplier, 0 at leading order for c_s = 0 at fixed area, is left out).  Second
-    order: the next order's leading logarithm, |F2LL| r0^2 ln^2 r0/|F0|
-    (``neck_next.third_order_leading_log``; the r0^2 ln r0 and r0^2 terms beside it are
-    not derived: measured, the actual error is 0.8 .. 1.3 times this at r0 = 1e-3 and
-    0.86 .. 1.13 at 1e-5, tested)."""
+    order: the larger of the next order's leading logarithm, |F2LL| r0^2 ln^2 r0/|F0|
+    (``neck_next.third_order_leading_log``), and the square of the first order's ratio --
+    the latter where the leading logarithm says too little: near C = 0 (c_s = k_q, where
+    F2LL vanishes with F0 but the terms beside it do not) and near the poles of F1
+    (sigma = n (n + 1), n >= 2).  Measured, the actual error is 0.8 .. 1.3 times the
+    estimate at r0 = 1e-3 and 0.86 .. 1.13 at 1e-5 (six cases, tested).  ln^2 r0 is
+    taken at least 1 (towards r0 = 1 the logarithm vanishes, the expansion does not hold),
+    and the first order's estimate is at least the second's."""
     k = neck_coefficients(constraint, cs, 15)
     F0, F1L, F1, h0, h1, F2LL = (float(k[n]) for n in ("F0", "F1L", "F1", "h0", "h1", "F2LL"))
     L = math.log(r0)
+    force = abs(F1L * r0 * L + F1 * r0) / abs(F0) if F0 != 0 else math.inf
+    # ln^2 r0 at least 1: towards r0 = 1 the logarithm vanishes, the terms beside it not
+    lead_log = abs(F2LL) * r0 * r0 * max(1.0, L * L) / abs(F0) if F0 != 0 else math.inf
     if order == 1:
-        force = abs(F1L * r0 * L + F1 * r0) / abs(F0) if F0 != 0 else math.inf
         energy = abs(h1 * r0) / abs(h0) if h0 != 0 else math.inf
-        return max(force, energy), "the derived next terms over the leading ones (the larger)"
-    size = abs(F2LL) * (r0 * L) ** 2 / abs(F0) if F0 != 0 else math.inf
-    return size, "the next order's leading logarithm, |F2LL| r0^2 ln^2 r0 / |F0| (derived)"
+        return max(force, energy, lead_log), ("the derived next terms over the leading ones "
+                                              "(the larger)")
+    return max(lead_log, force**2), ("the next order's leading logarithm, |F2LL| r0^2 "
+                                     "ln^2 r0 / |F0| (derived), or the square of the first "
+                                     "order's ratio if larger")
 
 
 def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -> dict:

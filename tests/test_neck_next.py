@@ -214,3 +214,23 @@ def test_the_errata_rows_are_the_predictions():
         force = P.predict("neck", constraint, 0, "1e-3", 30, order=2)["force"]
         want = force / (4 * force.context.pi)  # at the force's own 30 digits
         assert abs(sp.N(value, 40) - sp.Float(str(want), 40)) < 1e-28
+
+
+def test_where_the_second_order_says_it_does_not_hold():
+    """validity at order 2 also flags what the leading logarithm alone would miss: near
+    c_s = k_q = 2 sqrt2 (F2LL vanishes with F0, the other terms do not: the actual force
+    error there is 5.4e-3 at r0 = 1e-3, a review found "inside") and near the pole of F1
+    at sigma = 6 (fixed area c_s = 6 sqrt2 ~ 8.485); at the pole itself predict refuses
+    c_s, naming it; far out (r0 = 0.9, no real root of H = 0 for the ring's curvature)
+    it returns real numbers and says it is outside."""
+    from asymptotics.inputs import InputError
+
+    for cs in ("2.8284271247", "8.48"):
+        v = P.validity("neck", "area", cs, "1e-3", order=2)
+        assert not v["inside"], (cs, v)
+    assert P.validity("neck", "area", "1", "1e-3", order=2)["inside"]
+    with pytest.raises(InputError, match="cs"):
+        P.predict("neck", "area", "6*sqrt(2)", "1e-3", 20, order=2)
+    far = P.predict("neck", "area", "0", "0.9", 20, order=2)
+    assert all(not hasattr(v, "_mpc_") for v in far.values())
+    assert not P.validity("neck", "area", "0", "0.9", order=2)["inside"]

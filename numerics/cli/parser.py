@@ -129,8 +129,9 @@ def _add_asymptotic(sub) -> None:
         "asymptotic",
         help="asymptotic prediction (small neck, disc limit or near-sphere) at one point",
         description="Print the asymptotic prediction at (cs, r0) with the keys and number "
-        "format of `ringvesicle solve`: regime neck (r0 -> 0, first-order catenoid "
-        "perturbation and the maximum-constriction limit), disc (fixed area, r0 -> sqrt(2)) "
+        "format of `ringvesicle solve`: regime neck (r0 -> 0: the maximum-constriction limit "
+        "and the first-order catenoid; --order 2 one order further, matched to the caps), "
+        "disc (fixed area, r0 -> sqrt(2)) "
         "or sphere (r0 -> 1: the sphere's linear response, new, not in the paper). "
         "With --compare, also solve numerically and print the numeric value and the "
         "difference per quantity.  Exit status 0 ok, 1 the numerical solve failed, 2 bad input.",
@@ -146,9 +147,9 @@ def _add_asymptotic(sub) -> None:
     sa.add_argument("--order", type=integer, default=1, choices=(1, 2),
                     help="neck and sphere regimes: 1 (default) the leading order (neck) or "
                     "the linear response (sphere), 2 one order further (neck: the r0 ln r0 "
-                    "and r0 terms of f0, mu or p, the r0^2 ln r0 and r0^2 terms of h_B; "
-                    "sphere: the eps^2 terms and K2, f0 = K eps + K2 eps^2; ~1 s, ~15 s "
-                    "within 0.025 of c_s = 0, 2 or, at fixed volume, 4)")
+                    "and r0 terms of f0, mu or p, the r0^2 ln r0 and r0^2 terms of h_B, "
+                    "~0.1 s; sphere: the eps^2 terms and K2, f0 = K eps + K2 eps^2, ~1 s, "
+                    "~15 s within 0.025 of c_s = 0, 2 or, at fixed volume, 4)")
     sa.add_argument("--json", action="store_true", help="print one JSON object")
     sa.add_argument("--compare", action="store_true",
                     help="also solve numerically (at --dps, without the digit check) and "
