@@ -234,3 +234,21 @@ def test_where_the_second_order_says_it_does_not_hold():
     far = P.predict("neck", "area", "0", "0.9", 20, order=2)
     assert all(not hasattr(v, "_mpc_") for v in far.values())
     assert not P.validity("neck", "area", "0", "0.9", order=2)["inside"]
+
+
+def test_beyond_sigma_two():
+    """Fixed area c_s = 3 and 4 (sigma = 2.12, 2.83: beyond the regular point sigma = 2,
+    on the branch that reaches r0 -> 0): the second order's force error falls from
+    1.2e-4 .. 6e-5 at r0 = 1e-3 to 1.5e-6 .. 1e-6 at 1e-4 (measured), within 40 % of
+    validity's estimate."""
+    for cs in ("3", "4"):
+        errs = []
+        for r0 in ("1e-3", "1e-4"):
+            s = numerics.solve("area", cs, r0, dps=20, check_digits=False,
+                               branch="max_constriction")
+            assert s.success, s.message
+            err = _rel(P.predict("neck", "area", cs, r0, 20, order=2)["force"], s.force)
+            est = P.validity("neck", "area", cs, r0, order=2)["next_order"]
+            assert 1 / 1.6 < err / est < 1.4, (cs, r0, err, est)
+            errs.append(err)
+        assert errs[1] < errs[0] / 50
