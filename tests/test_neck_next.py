@@ -240,7 +240,7 @@ def test_beyond_sigma_two():
     """Fixed area c_s = 3 and 4 (sigma = 2.12, 2.83: beyond the regular point sigma = 2,
     on the branch that reaches r0 -> 0): the second order's force error falls from
     1.2e-4 .. 6e-5 at r0 = 1e-3 to 1.5e-6 .. 1e-6 at 1e-4 (measured), within a factor 2 of
-    validity's estimate (a factor 2: measured 0.66 .. 1.46)."""
+    validity's estimate (measured 0.66 .. 1.46)."""
     for cs in ("3", "4"):
         errs = []
         for r0 in ("1e-3", "1e-4"):
