@@ -30,12 +30,14 @@ STUDY = {
     "remainder": ("force_next_over_r0sq_lnsq", "(r0 ln r0)^2",
                   lambda x: (x * math.log(x)) ** 2),
     "slopes_note": "the next order's remainder is O(r0^2 ln^2 r0): local slopes 1.7 .. 1.8",
-    "suptitle": "The small neck: leading order (dashed) and one order further (solid)",
+    "suptitle": "The small neck: leading order (dashed), one order further (solid), and with "
+                "the next order's leading logarithm (dotted, force)",
+    "leading_log": True,
 }
 
 
 def compute(study=STUDY, progress=None) -> list:
-    from asymptotics.predict import predict
+    from asymptotics.predict import neck_coefficients, predict
     from numerics import solve
 
     out = []
@@ -59,6 +61,13 @@ def compute(study=STUDY, progress=None) -> list:
                 row[k] = {o: float(num[k] / pred[o][name] - 1) if pred[o][name] != 0
                           else math.inf for o in ORDERS}
             row[key] = row["force"]["next"] / size(abs(x))
+            if study.get("leading_log"):  # the next order's derived leading logarithm added
+                ctx = pred["next"]["force"].context
+                k = neck_coefficients(constraint, cs, 20)
+                L = ctx.log(ctx.mpf(point))
+                x_m = ctx.mpf(point)
+                with_log = pred["next"]["force"] + 4 * ctx.pi * k["F2LL"] * (x_m * L) ** 2
+                row["force_with_leading_log"] = float(s.force / with_log - 1)
             rows.append(row)
             if progress:
                 progress(f"{constraint}, c_s = {cs}, r0 = {point}: done")
@@ -99,6 +108,14 @@ def render_md(data, study=STUDY) -> str:
             ratio = f"{d['rows'][-1][key]:.3f}" if k == "force" else ""
             lines.append(f"| {d['constraint']}{d.get('label', '')} | {d['cs']} | {k} | {lead} | "
                          f"{s['next']:.2f} | {ratio} |")
+    if any("force_with_leading_log" in r for d in data for r in d["rows"]):
+        lines += ["", "The force with the next order's derived leading logarithm added "
+                  "(F2LL r0^2 ln^2 r0, `neck_coefficients`; not in `predict`), relative error:",
+                  "", "| constraint | c_s | " + " | ".join(f"{r[xs]:.0e}" for r in data[0]["rows"])
+                  + " |", "|---|---|" + "---|" * len(data[0]["rows"])]
+        for d in data:
+            lines.append(f"| {d['constraint']} | {d['cs']} | " + " | ".join(
+                f"{r['force_with_leading_log']:.1e}" for r in d["rows"]) + " |")
     return "\n".join(lines) + "\n"
 
 
@@ -122,6 +139,10 @@ def figure(data, path, study=STUDY) -> None:
                           ls="--" if o == "leading" else "-",
                           label=f"{o}, {d['constraint']}, $c_s = {d['cs']}$"
                           + d.get("label", ""))
+            if k == "force" and "force_with_leading_log" in d["rows"][0]:
+                ax.loglog(x, [abs(r["force_with_leading_log"]) for r in d["rows"]], marker="^",
+                          ms=3, color=f"C{i}", ls=":",
+                          label=f"next + leading log, {d['constraint']}, $c_s = {d['cs']}$")
         ax.set_xlabel(study["x_label"])
         ax.set_title(LABELS[k], fontsize=10)
     axes[0].set_ylabel("relative error against the numerics")
