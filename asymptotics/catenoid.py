@@ -124,6 +124,20 @@ def first_order_equations():
 u = sp.Symbol("u", nonnegative=True)
 
 
+def in_u(expr: sp.Expr) -> sp.Expr:
+    """expr(t) in the catenoid's own variable u = asinh(t): t = sinh u, asinh t = u,
+    sqrt(1 + t^2) = cosh u."""
+    e = expr.subs(t, sp.sinh(u))
+    return e.subs(sp.asinh(sp.sinh(u)), u).subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u))
+
+
+def primitive_in_u(expr: sp.Expr) -> tuple[sp.Expr, sp.Expr]:
+    """(int_0^t expr dt, its integrand d/du) in u = asinh(t), both as exponential
+    polynomials in u (dt = cosh u du)."""
+    e = sp.expand(sp.simplify(in_u(expr) * sp.cosh(u)).rewrite(sp.exp))
+    return sp.integrate(e, (u, 0, u)), e
+
+
 def integrate_from_equator(expr: sp.Expr) -> sp.Expr:
     """int_0^t expr dt, done in the catenoid's own variable u = asinh(t).
 
@@ -132,10 +146,7 @@ def integrate_from_equator(expr: sp.Expr) -> sp.Expr:
     in t the same integrals take minutes.  The result is checked by
     differentiation.
     """
-    e = (expr * sp.cosh(u)).subs(t, sp.sinh(u))
-    e = e.subs(sp.asinh(sp.sinh(u)), u).subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u))
-    e = sp.expand(sp.simplify(e).rewrite(sp.exp))
-    prim = sp.integrate(e, (u, 0, u))
+    prim, _e = primitive_in_u(expr)
     # back to t: exp(k u) = (t + sqrt(1 + t^2))^k, u = asinh(t)
     prim = sp.expand(prim).replace(sp.exp, lambda a: (t + R0) ** sp.expand(a / u))
     back = sp.simplify(sp.radsimp(sp.expand(prim.subs(u, sp.asinh(t)))))

@@ -96,8 +96,8 @@ def inner_second_order() -> dict:
     ser = sp.series(S, t, 0, 3).removeO()
     assert sp.simplify(ser - mu0) == 0, ser  # S = mu0 + O(t^3): K2 regular, K2(0) = -mu0
     integrand = sp.expand(sp.simplify((S * R0 - mu0) / t**2))
-    # J = int_0^t (S R0 - mu0)/t'^2 dt' in u = asinh(t) (catenoid.integrate_from_equator's
-    # variable), kept in u: its behaviour for large t is all that is needed, and the
+    # J = int_0^t (S R0 - mu0)/t'^2 dt' in u = asinh(t) (catenoid.primitive_in_u), kept
+    # in u: its behaviour for large t is all that is needed, and the
     # conversion back to t (radsimp) can take minutes for some hash seeds
     u = ct.u
     J_u = 0
@@ -106,10 +106,7 @@ def inner_second_order() -> dict:
     for mono in (C**2, C * cs, mu0):
         part = sp.simplify(integrand.coeff(mono) if mono != C * cs
                            else integrand.coeff(C).coeff(cs))
-        e = (part * sp.cosh(u)).subs(t, sp.sinh(u))
-        e = e.subs(sp.asinh(sp.sinh(u)), u).subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u))
-        e = sp.expand(sp.simplify(e).rewrite(sp.exp))
-        prim = sp.integrate(e, (u, 0, u))
+        prim, e = ct.primitive_in_u(part)
         assert sp.simplify(sp.diff(prim, u) - e) == 0 and prim.subs(u, 0) == 0
         Je = sp.expand(prim.rewrite(sp.exp))
         log_coef = sp.limit(Je / u, u, sp.oo)  # ln t = u - ln 2 + O(e^(-2u))
@@ -188,13 +185,10 @@ def third_order_leading_log() -> dict:
     S3L = sp.simplify(-rest * t / a2)
     assert sp.series(S3L, t, 0, 3).removeO() == 0  # K3L regular, K3L(0) = 0
     u = ct.u
-    per_u = (S3L * R0 / t**2).subs(t, sp.sinh(u)).subs(sp.asinh(sp.sinh(u)), u)
-    per_u = sp.expand(sp.simplify(per_u.subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u))
-                                  * sp.cosh(u)).rewrite(sp.exp))
+    per_u = sp.expand(sp.simplify(ct.in_u(S3L * R0 / t**2) * sp.cosh(u)).rewrite(sp.exp))
     beta3 = sp.simplify(sp.limit(per_u, u, sp.oo))  # d/du of int S3L R0/t^2 -> beta3
     # the ln(t)/t coefficient of Theta1 far out (u = asinh t ~ ln 2t)
-    th1_u = sp.simplify(fo["Theta1"].subs(t, sp.sinh(u)).subs(sp.asinh(sp.sinh(u)), u)
-                        .subs(sp.sqrt(sp.sinh(u) ** 2 + 1), sp.cosh(u)))
+    th1_u = sp.simplify(ct.in_u(fo["Theta1"]))
     grow = (C + cs) / 2 * sp.sinh(u)  # the linear growth (the sphere's)
     log_coef = sp.simplify(sp.limit(sp.expand(((th1_u - grow) * sp.sinh(u) / u)
                                               .rewrite(sp.exp)), u, sp.oo))
