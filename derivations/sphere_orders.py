@@ -11,6 +11,8 @@ digits.  About 40 s on 2 cores (the same study as ``derivations.neck_orders``).
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 from derivations import neck_orders
 
 UP = ("1.1", "1.03", "1.01", "1.003", "1.001")
@@ -20,7 +22,8 @@ STUDY = {
     "title": "The near sphere order by order",
     "cases": (("area", "0.5", UP, ", eps > 0"), ("area", "0.5", DOWN, ", eps < 0"),
               ("volume", "1", UP, ", eps > 0"), ("volume", "1", DOWN, ", eps < 0")),
-    "points": UP, "x": lambda r0: float(r0) - 1, "x_label": r"$|\varepsilon| = |r_0 - 1|$",
+    "points": UP, "x": lambda r0: float(Fraction(r0) - 1),  # eps exact, then a double
+    "x_label": r"$|\varepsilon| = |r_0 - 1|$",
     "x_name": "eps", "fit_below": 1e-2,
     "orders": "leading = the linear response (`order=1`), next = `predict(..., order=2)` "
               "(asymptotics.near_sphere.second_order_results)",
