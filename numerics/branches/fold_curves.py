@@ -64,6 +64,9 @@ class FoldCurve:
     points: list = field(default_factory=list)
     cusps: list = field(default_factory=list)  # {cs, r0, digits, index}
     end: str = ""
+    # per turning point in ``cusps``, the accepted point just before it (the seed of
+    # its working-precision refinement, ``turning``); not in the JSON
+    seeds: list = field(default_factory=list)
 
     def to_json(self) -> dict:
         return {"constraint": self.constraint, "end": self.end, "cusps": self.cusps,
@@ -187,7 +190,7 @@ class FoldTracker:
             self.tangent = -self.tangent
         self.ds, self.ds_max, self.ds_min = ds0, ds_max, ds_min
         self.cusp_steps = cusp_steps
-        self.points, self.cusps = [start], []
+        self.points, self.cusps, self.seeds = [start], [], []
         self.refining, self.since_turn = 0, None
         self.message = ""
         self._why = ""  # why the last proposal was refused ("", "sharp turn", "cusp")
@@ -225,6 +228,8 @@ class FoldTracker:
                 return False
             before = self.points[-2] if len(self.points) > 1 else self.points[-1]
             self.cusps.append(_cusp(before, z_new, z, n, self.ds))
+            self.seeds.append(FoldPoint(float(z[n + 1]), float(z[n]), list(z[:n]),
+                                        self.layout, self._residual))
             self.refining = 0
             if self.since_turn is not None:
                 self.ds = self.since_turn[2]
@@ -279,7 +284,8 @@ def follow_fold(constraint, start: FoldPoint, direction: float, *, cs_min=-2.0, 
     a tenth of the step each."""
     tracker = FoldTracker(constraint, start, direction, ds0=ds0, ds_max=ds_max,
                           ds_min=ds_min, cusp_steps=cusp_steps)
-    curve = FoldCurve(constraint, points=tracker.points, cusps=tracker.cusps)
+    curve = FoldCurve(constraint, points=tracker.points, cusps=tracker.cusps,
+                      seeds=tracker.seeds)
     walk = co.Walk(tracker, max_steps)
     for tr in walk:
         if progress:
@@ -367,20 +373,26 @@ def _cusp(before: FoldPoint, after_z, at_z, n, ds) -> dict:
             "r0_digits": r0_digits, "dr0_ds": r0_slope, "step": ds}
 
 
-def turning_points(curves, tol=1e-6) -> list:
+def turning_points(curves, tol=1e-6, seeds=None) -> list:
     """The turning points of c_s on ``curves``, each once (runs from different folds
-    find the same point; their spread says how well it is located)."""
-    out = []
+    find the same point; their spread says how well it is located).  ``seeds``: a list
+    that receives, per turning point returned, the ``FoldPoint`` before it (on the curve
+    that found it first), for ``turning.refine``."""
+    out, first = [], []
     for c in curves:
-        for t in c.cusps:
+        for k, t in enumerate(c.cusps):
             same = [o for o in out if o["kind"] == t["kind"] and abs(o["cs"] - t["cs"]) < 1e-4
                     and abs(o["r0"] - t["r0"]) < 1e-2]
             if same:
                 same[0]["found"].append(t["cs"])
             else:
                 out.append({**t, "found": [t["cs"]]})
+                first.append(c.seeds[k] if k < len(c.seeds) else None)
     for o in out:
         spread = max(o["found"]) - min(o["found"])
         o["agreement"] = spread  # between the runs that found it (0: found once)
-    return sorted(out, key=lambda o: o["cs"])
+    order = sorted(range(len(out)), key=lambda i: out[i]["cs"])
+    if seeds is not None:
+        seeds.extend(first[i] for i in order)
+    return [out[i] for i in order]
 

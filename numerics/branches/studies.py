@@ -9,10 +9,13 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from .. import problem as pb
 from . import deflation as df
 from . import fold_curves as fc
 from . import limit_shapes as ls
+from . import turning as tu
 from .points import Kind, json_value
 from .store import shared_runs
 from .trace import trace_branches
@@ -81,12 +84,18 @@ def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tu
 
 
 def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
-             cache_dir=None) -> dict:
+             cache_dir=None, dps=None, say=None) -> dict:
     """Every fold of the curves traced at ``cs`` (double precision, from the run cache
     under ``cache_dir``),
     each continued in c_s both ways over [cs_min, cs_max] (default cs -/+ 1.5), and the
-    turning points of c_s found on them, each once (``fold_curves``): JSON-ready."""
-    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    turning points of c_s found on them, each once (``fold_curves``): JSON-ready.
+
+    ``dps``: each turning point refined too, at dps and dps + 10 digits
+    (``turning.refine_checked``; minutes per point), under its key "working_precision":
+    c_s and r0 as strings of dps digits and the digits the two refinements agree to.
+    ``say``: a callable that receives progress lines of the refinements."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0,
+                                                 15 if dps is None else dps)
     lo = csf - 1.5 if cs_min is None else float(cs_min)
     hi = csf + 1.5 if cs_max is None else float(cs_max)
     if not lo <= csf <= hi:
@@ -96,7 +105,19 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
                         runs_cache=shared_runs(constraint, csf, cache_dir))
     starts, curves = fold_curves_from(constraint, csf, bs.folds, bs.all_points, lo, hi,
                                       progress)
+    seeds = []
+    turns = fc.turning_points(curves, seeds=seeds)
+    if dps is not None:
+        for t, seed in zip(turns, seeds):
+            if say:
+                say(f"refining the {t['kind']} at c_s = {t['cs']:.8g} at dps {dps} and "
+                    f"{dps + 10}")
+            try:
+                t["working_precision"] = tu.refine_checked(constraint, t["kind"], seed,
+                                                           _dps, progress=say)
+            except (tu.TurningPointError, ArithmeticError, ValueError,
+                    np.linalg.LinAlgError) as exc:
+                t["working_precision"] = {"refined": False, "why": str(exc)}
     return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "folds": starts,
-            "curves": [c.to_json() for c in curves],
-            "turning_points": fc.turning_points(curves),
-            "seconds": round(time.perf_counter() - t0, 2)}
+            "curves": [c.to_json() for c in curves], "turning_points": turns,
+            "dps": dps, "seconds": round(time.perf_counter() - t0, 2)}

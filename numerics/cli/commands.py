@@ -515,6 +515,16 @@ def _bad_input(command: str, exc) -> int:
     return EXIT_BAD_INPUT
 
 
+def _claimed(digits_str, digits) -> str:
+    """A number given as a string of many digits, to the digits claimed and one guard
+    digit (the JSON keeps them all)."""
+    import mpmath
+
+    ctx = mpmath.MPContext()
+    ctx.dps = len(digits_str) + 5
+    return ctx.nstr(ctx.mpf(digits_str), max(1, math.ceil(digits)) + 1, strip_zeros=False)
+
+
 def _cmd_folds(ns) -> int:
     from .. import branches  # lazy: see the module docstring
 
@@ -526,7 +536,7 @@ def _cmd_folds(ns) -> int:
 
     try:
         data = branches.fold_map(ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to,
-                                 progress=progress)
+                                 progress=progress, dps=ns.dps, say=say)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("folds"))
         return 2
@@ -549,6 +559,16 @@ def _cmd_folds(ns) -> int:
         print(f"  {t['kind']}: c_s = {t['cs']:.{math.ceil(t['digits']) + 1}g} "
               f"[{t['digits']} digits], r0 = {t['r0']:.{math.ceil(t['r0_digits']) + 1}g} "
               f"[{t['r0_digits']} digits]")
+        wp = t.get("working_precision")
+        if wp is None:
+            continue
+        if not wp["refined"]:
+            print(f"    at dps {data['dps']}: NOT refined: {wp['why']}")
+            continue
+        print(f"    at dps {wp['dps']} and {wp['dps'] + 10}: c_s = "
+              f"{_claimed(wp['cs'], wp['cs_digits'])} [{wp['cs_digits']} digits], r0 = "
+              f"{_claimed(wp['r0'], wp['r0_digits'])} [{wp['r0_digits']} digits]; "
+              f"residual {wp['residual']}, {wp['seconds']} s")
     for c in data["curves"]:
         print(f"  fold curve from c_s = {c['cs'][0]:g}, r0 = {c['r0'][0]:.6g}: "
               f"{len(c['cs'])} points, ends: {c['end']}")

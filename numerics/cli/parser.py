@@ -264,11 +264,17 @@ def _add_folds(sub) -> None:
         "continuation).  Prints the turning points of c_s on the fold curves: a cusp "
         "(two folds of one curve meet) or a branch point (two curves at fixed c_s touch: "
         "an isola is born, or two curves reconnect), each with its c_s, r0 and digits.  "
+        "With --dps each turning point is refined at the working precision (its own "
+        "extended system; minutes per point).  "
         "docs/branches.md, 'Fold curves'.  Exit status 0, 2 bad input.",
     )
     _shape_arguments(sf)
     sf.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
     sf.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
+    sf.add_argument("--dps", type=integer,
+                    help="refine every turning point at this many digits, 15..1000, and again "
+                    "at dps + 10: the digits claimed are those the two agree to (default: "
+                    "double precision only)")
     sf.add_argument("--json", action="store_true",
                     help="one JSON object: the folds at cs, every fold curve (c_s, r0, "
                     "residual) and the turning points")
