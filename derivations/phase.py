@@ -2,7 +2,8 @@
 
 For each constraint, the (c_s, r0) map of ``ringvesicle phase`` (numerics/branches/phase.py):
 the number of smooth equilibria found and the piece of the lowest bending energy, with
-the fold curves and their turning points.  Writes ``phase_area.png/.pdf/.json`` and
+the fold curves and their turning points, and the event curves (energy crossings,
+central self-contacts) with where they end.  Writes ``phase_area.png/.pdf/.json`` and
 ``phase_volume.png/.pdf/.json``.  Ranges: fixed area c_s in [2, 3.2], fixed volume
 [2, 3] (below 2 the curves have no fold in these ranges of r0); grid step ``--cs-step``
 (default 0.1; the maps in docs/guide.md use 0.05).
@@ -33,7 +34,8 @@ def make(constraint: str, out: pathlib.Path, step: float = STEP, points: int = P
          cache_dir=None) -> list:
     """Compute and draw one constraint's map; the files written."""
     lo, hi = RANGES[constraint]
-    data = phase.phase_map(constraint, lo, hi, step=step, points=points, cache_dir=cache_dir)
+    data = phase.phase_map(constraint, lo, hi, step=step, points=points, cache_dir=cache_dir,
+                           events=True)
     files = []
     for ext in ("png", "pdf"):
         path = out / f"phase_{constraint}.{ext}"

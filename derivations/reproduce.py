@@ -360,7 +360,7 @@ def table_columns(quick: bool) -> list:
 # machine), so the longest start first; the traces come before all, as they unlock
 # the table columns and figures that read them.
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
-           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 40, "phase_volume": 30,
+           "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 100, "phase_volume": 90,
            "disc_orders": 40, "neck": 30, "neck_orders": 25,
            "sphere_orders": 15}
 TRACE_PRIORITY = 100

@@ -126,6 +126,43 @@ def draw_fold_curves(data: dict, path) -> None:
     plt.close(fig)
 
 
+def draw_event_curves(data: dict, path) -> None:
+    """The event curves of ``branches.event_map`` in the (c_s, r0) plane (energy crossings
+    solid, central self-contacts dashed), with where they end on other curves marked,
+    into the file ``path``."""
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
+    style = {"crossing": ("C1", "-", "energy crossings"),
+             "self_contact": ("C4", "--", "central self-contacts")}
+    seen = set()
+    for c in data["curves"]:
+        col, ls, label = style[c["kind"]]
+        ax.plot(c["cs"], c["r0"], color=col, ls=ls, lw=1.2,
+                label=None if c["kind"] in seen else label)
+        seen.add(c["kind"])
+    marks = {"merge": ("D", "C3", "two crossings merge"),
+             "cusp": ("v", "C2", "ends at a cusp of a fold curve"),
+             "neck": ("o", "C5", "ends where a neck closes"),
+             "fold": ("s", "C0", "meets a fold curve")}
+    for m in data["meetings"]:
+        key = ("merge" if m["kind"].endswith("merge") else "cusp" if "cusp" in m["kind"]
+               else "neck" if "neck" in m["kind"] else "fold")
+        mk, col, label = marks[key]
+        ax.plot(m["cs"], m["r0"], mk, color=col, ms=6,
+                label=None if key in seen else label)
+        seen.add(key)
+        ax.annotate(f"  {m['cs']:.5f}", (m["cs"], m["r0"]), fontsize=8)
+    cs0 = float(exact_real("cs", data["cs"]))
+    ax.plot([cs0] * len(data["events"]), [e["r0"] for e in data["events"]], "ks", ms=4,
+            mfc="w", label=f"events traced at c_s = {cs0:g}")
+    ax.set_xlabel("spontaneous curvature $c_s$")
+    ax.set_ylabel("equatorial radius $r_0$")
+    ax.set_title(f"Event curves, fixed {data['constraint']} (double precision)", fontsize=9)
+    ax.legend(fontsize=8, loc="best")
+    fig.savefig(path, dpi=150)
+    plt.close(fig)
+
+
 def _point_styles(n, marks):
     """Per traced point: "stable", "unstable" or None (unresolved or not sampled), from
     the marks of ``branches.spectra`` (each point takes the nearest mark's verdict, so
@@ -345,6 +382,11 @@ def draw_phase_map(data: dict, path) -> None:
         for t in data["turning_points"]:
             ax.plot(t["cs"], t["r0"], "v" if t["kind"] == "cusp" else "o", color="w",
                     mec="k", ms=6)
+        for c in data.get("event_curves", []):  # energy crossings, central self-contacts
+            ax.plot(c["cs"], c["r0"], color="w", lw=1.0,
+                    ls="-" if c["kind"] == "crossing" else ":")
+        for mt in data.get("event_meetings", []):
+            ax.plot(mt["cs"], mt["r0"], "D", color="w", mec="k", ms=4)
         for p in data.get("paper_columns", []):  # the folds at the paper's table columns
             ax.plot([p["cs"]] * len(p["folds"]), p["folds"], "s", color="w", mec="k", ms=4)
         ax.set_xlim(cs[0], cs[-1])
@@ -356,8 +398,11 @@ def draw_phase_map(data: dict, path) -> None:
                       "sphere:k: the k-th piece of the sphere's curve from the sphere; "
                       "neck:k: of the curve\nfrom $r_0 \\to 0$; isola:k: of a curve "
                       "through a fold of the fold curves", fontsize=7)
-    axes[1].set_title("fold curves, cusps (v), branch points (o), folds at the paper's "
-                      "table c_s (squares)", fontsize=8)
+    axes[1].set_title("fold curves (black), cusps (v), branch points (o), folds at the "
+                      "paper's table c_s (squares)" + (
+                          ";\nenergy crossings (white), self-contacts (white dotted), "
+                          "where they end (diamonds)" if "event_curves" in data else ""),
+                      fontsize=8)
     fig.suptitle(f"Phase map, fixed {data['constraint']} (new; limit shapes with closed necks "
                  "not included)", fontsize=10)
     fig.savefig(path, dpi=150)

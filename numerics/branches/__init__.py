@@ -5,11 +5,13 @@ Modules, lowest first: ``points`` (a traced point and its quantities),
 ``refine`` (folds, events, crossings at the working precision), ``trace``
 (the continuation runs and what is found along them), ``limit_shapes`` (the
 family with closed necks), ``fold_curves`` (folds continued in c_s, their
-turning points), ``store`` (traces on disk; ``fold_map``).  The names below are
+turning points), ``turning`` (those turning points at the working precision),
+``event_curves`` (energy crossings and self-contacts continued in c_s), ``store``
+(traces on disk; ``fold_map``, ``event_map``).  The names below are
 the public face (``from numerics import branches``; ``branches.traced_json``).
 """
 
-from . import deflation, fold_curves, limit_shapes, refine
+from . import deflation, event_curves, fold_curves, limit_shapes, refine, turning
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -37,6 +39,7 @@ from .store import RunCache, cache_key, shared_runs, traced_json
 from .studies import (
     SEARCH_TOP,
     deflation_search,
+    event_map,
     fold_curves_from,
     fold_map,
     limit_families,
@@ -63,6 +66,7 @@ __all__ = [
     "traced_json", "CLOSURE_SAFETY_DIGITS", "MC_START", "closure_digits", "find_events",
     "gaps", "pieces", "trace_branches", "trace_run", "came_back", "until_closed",
     "limit_shapes", "refine",
-    "fold_curves", "fold_map", "fold_curves_from", "limit_families",
+    "fold_curves", "fold_map", "event_map", "event_curves", "turning", "fold_curves_from",
+    "limit_families",
     "deflation", "deflation_search", "search_grid", "SEARCH_TOP",
 ]

@@ -35,6 +35,7 @@ from .. import branches
 from .. import problem as pb
 from .. import shooting as sh
 from ..support import parallel as par
+from . import event_curves as ec
 from . import fold_curves as fc
 
 NO_SHAPE = "none"
@@ -218,9 +219,11 @@ def _crossings_of(curves, cs, constraint):
 
 
 def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
-              scheduler=None, cache_dir=None, progress=None) -> dict:
+              scheduler=None, cache_dir=None, progress=None, events=False) -> dict:
     """The map (module docstring) over c_s in [cs_from, cs_to] with the given step, r0
-    on ``points`` grid values; units on ``workers`` processes (Dask when > 1)."""
+    on ``points`` grid values; units on ``workers`` processes (Dask when > 1).
+    ``events``: the energy crossings and central self-contacts of the traced curves
+    continued in c_s too (``event_curves``; "event_curves", "event_meetings")."""
     constraint, lo, _r0, _dps = pb.check_inputs(constraint, cs_from, 1.0, 15)
     _c, hi, _r0, _dps = pb.check_inputs(constraint, cs_to, 1.0, 15)
     if not hi > lo:
@@ -240,10 +243,41 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
             progress(f"[{k}/{n}] {o.name}: {o.status} ({o.seconds:.1f} s)")
 
     with par.Session(workers, scheduler) as session:
-        return _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0)
+        return _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0,
+                          events)
 
 
-def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0):
+def _event_curves(constraint, grid, lo, hi, cache_dir, progress):
+    """Every event of every column's trace continued in c_s, once per event curve: a start
+    within 5e-3 in r0 of a curve already found at that c_s is on it."""
+    curves = []
+    for cs in grid:
+        bs = _trace(constraint, cs, cache_dir)
+        for kind, r0, shapes in ec.starts_of(bs):
+            on = False
+            for c in curves:
+                if c.kind != kind or len(c.cs) < 2:
+                    continue
+                for (ca, ra), (cb, rb) in zip(zip(c.cs, c.r0), zip(c.cs[1:], c.r0[1:])):
+                    if (ca - cs) * (cb - cs) <= 0 and ca != cb:
+                        if abs(ra + (rb - ra) * (cs - ca) / (cb - ca) - r0) < 5e-3:
+                            on = True
+            if on:
+                continue
+            for direction in (-1.0, 1.0):
+                try:
+                    curves.append(ec.follow_event(constraint, kind, cs, r0, shapes, direction,
+                                                  cs_min=lo, cs_max=hi))
+                except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+                    continue
+            if progress:
+                progress(f"event curves from c_s = {cs:g}: {kind} at r0 = {r0:.4g} "
+                         f"(total {len(curves)})")
+    return curves
+
+
+def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0,
+               events=False):
     traced = session.run([par.Unit(f"trace c_s = {cs:g}", trace_unit,
                                    (constraint, cs, cache_dir)) for cs in grid], on_done=say)
     # every fold of every column, continued in c_s: once per fold curve
@@ -264,6 +298,7 @@ def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress,
         if progress:
             progress(f"fold curves from c_s = {cs:g}: {len(more)} (total {len(curves)})")
     seeds = {cs: _crossings_of(curves, cs, constraint) for cs in grid}
+    ev_curves = _event_curves(constraint, grid, lo, hi, cache_dir, progress) if events else []
     cols = session.run([par.Unit(f"column c_s = {cs:g}", column_unit,
                                  (constraint, cs, r0s, seeds[cs], cache_dir)) for cs in grid],
                        on_done=say)
@@ -284,6 +319,8 @@ def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress,
             "failed_columns": failed, "labels": labels,
             "fold_curves": [c.to_json() for c in curves],
             "turning_points": fc.turning_points(curves),
+            **({"event_curves": [c.to_json() for c in ev_curves],
+                "event_meetings": ec.meetings(ev_curves)} if events else {}),
             "grid_check": {"columns": len(columns),
                            "agree": sum(c["grid_check"]["agree"] for c in columns)},
             "covers": "smooth shapes on the sphere's curve, the curve from r0 -> 0 and the "

@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import problem as pb
 from . import deflation as df
+from . import event_curves as ec
 from . import fold_curves as fc
 from . import limit_shapes as ls
 from . import turning as tu
@@ -121,3 +122,25 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "folds": starts,
             "curves": [c.to_json() for c in curves], "turning_points": turns,
             "dps": dps, "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
+              cache_dir=None) -> dict:
+    """The energy crossings and central self-contacts of the curves traced at ``cs``
+    (double precision, from the run cache under ``cache_dir``), each continued in c_s both
+    ways over [cs_min, cs_max] (default cs -/+ 1.5), with where they end: on a fold
+    curve, at a turn where two of them merge, at a closing neck, or the range's end
+    (``event_curves``): JSON-ready."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    lo = csf - 1.5 if cs_min is None else float(cs_min)
+    hi = csf + 1.5 if cs_max is None else float(cs_max)
+    if not lo <= csf <= hi:
+        raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
+    t0 = time.perf_counter()
+    bs = trace_branches(constraint, csf, refine=False,
+                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    starts = [{"kind": k, "r0": r0} for k, r0, _shapes in ec.starts_of(bs)]
+    curves = ec.event_curves_from(constraint, csf, bs, lo, hi, progress=progress)
+    return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "events": starts,
+            "curves": [c.to_json() for c in curves], "meetings": ec.meetings(curves),
+            "seconds": round(time.perf_counter() - t0, 2)}

@@ -575,6 +575,44 @@ def _cmd_folds(ns) -> int:
     return 0
 
 
+def _cmd_events(ns) -> int:
+    from .. import branches  # lazy: see the module docstring
+
+    say = progress_printer(ns, "events")
+    try:
+        data = branches.event_map(ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to,
+                                  progress=say)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("events"))
+        return 2
+    if ns.plot:
+        from ..drawing import draw_event_curves  # lazy: matplotlib only when asked
+
+        draw_event_curves(data, ns.plot)
+    if ns.json:
+        print(json.dumps(data, indent=1))
+        return 0
+    print(f"constraint {data['constraint']}, cs = {data['cs']}, c_s range "
+          f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
+    print("events at cs:" + ("" if data["events"] else " none"))
+    for e in data["events"]:
+        print(f"  {e['kind']}: r0 ~ {e['r0']:.4g} (on the traced points)")
+    print("event curves (double precision):")
+    for c in data["curves"]:
+        if not c["cs"]:
+            print(f"  {c['kind']}: {c['end']}")
+            continue
+        worst = max(c["residual"])
+        print(f"  {c['kind']} from c_s = {c['cs'][0]:g}, r0 = {c['r0'][0]:.6g}: "
+              f"{len(c['cs'])} points (|E| <= {worst:.0e}), ends: {c['end']}")
+    print("where they end on other curves:" +
+          ("" if data["meetings"] else " nowhere in the range"))
+    for m in data["meetings"]:
+        print(f"  {m['kind']}: c_s = {m['cs']:.{math.ceil(m['digits']) + 1}g} "
+              f"[{m['digits']} digits], r0 = {m['r0']:.6g}")
+    return 0
+
+
 def _cmd_phase(ns) -> int:
     from ..branches import phase  # lazy: see the module docstring
 
@@ -582,7 +620,7 @@ def _cmd_phase(ns) -> int:
     try:
         data = phase.phase_map(ns.constraint, ns.cs_from, ns.cs_to, step=float(ns.cs_step),
                                points=ns.points, workers=ns.workers, scheduler=ns.scheduler,
-                               cache_dir=ns.cache, progress=say)
+                               cache_dir=ns.cache, progress=say, events=ns.events)
     except (InputError, ParallelError) as exc:
         return _bad_input("phase", exc)
     if ns.plot:
@@ -597,6 +635,12 @@ def _cmd_phase(ns) -> int:
         for t in data["turning_points"]:
             print(f"  {t['kind']}: c_s = {t['cs']:.{math.ceil(t['digits']) + 1}g} "
                   f"[{t['digits']} digits], r0 = {t['r0']:.{math.ceil(t['r0_digits']) + 1}g}")
+        if "event_meetings" in data:
+            print(f"event curves: {len(data['event_curves'])}; where they end on other "
+                  "curves:")
+            for m in data["event_meetings"]:
+                print(f"  {m['kind']}: c_s = {m['cs']:.{math.ceil(m['digits']) + 1}g} "
+                      f"[{m['digits']} digits], r0 = {m['r0']:.6g}")
         g = data["grid_check"]
         print(f"grid check: {g['agree']} of {g['columns']} columns have exactly the folds "
               "of the fold curves")
@@ -660,5 +704,6 @@ def _cmd_stability(ns) -> int:
 
 
 COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,
-            "branches": _cmd_branches, "folds": _cmd_folds, "phase": _cmd_phase,
+            "branches": _cmd_branches, "folds": _cmd_folds, "events": _cmd_events,
+            "phase": _cmd_phase,
             "stability": _cmd_stability, "bench": _cmd_bench}

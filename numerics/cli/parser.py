@@ -77,6 +77,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_sweep(sub)
     _add_branches(sub)
     _add_folds(sub)
+    _add_events(sub)
     _add_phase(sub)
     _add_stability(sub)
     _add_bench(sub)
@@ -283,6 +284,30 @@ def _add_folds(sub) -> None:
     _progress_arguments(sf)
 
 
+def _add_events(sub) -> None:
+    """``ringvesicle events``."""
+    se = sub.add_parser(
+        "events",
+        help="the energy crossings and central self-contacts at c_s continued in c_s: event "
+        "curves and where they end",
+        description="Trace the curves at --cs (as `ringvesicle branches`), take each energy "
+        "crossing (two pieces with the same h_B: where the shape of least energy changes) "
+        "and each central self-contact (fixed volume: the poles meet) and continue it in "
+        "c_s over [--cs-from, --cs-to] (double precision).  Prints each curve's end: on a "
+        "fold curve, at a turn where two crossings merge, where a neck closes, or the "
+        "range's end.  docs/event_curves.md.  Exit status 0, 2 bad input.",
+    )
+    _shape_arguments(se)
+    se.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
+    se.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
+    se.add_argument("--json", action="store_true",
+                    help="one JSON object: the events at cs, every event curve (c_s, r0, h_B, "
+                    "residual, end) and where they meet other curves")
+    se.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
+                    help="draw the event curves in the (c_s, r0) plane into this file")
+    _progress_arguments(se)
+
+
 def _add_phase(sub) -> None:
     """``ringvesicle phase``."""
     sp = sub.add_parser(
@@ -302,6 +327,10 @@ def _add_phase(sub) -> None:
     sp.add_argument("--cs-to", type=real, required=True, help="highest c_s")
     sp.add_argument("--cs-step", type=real, default="0.05", help="c_s step (default 0.05)")
     sp.add_argument("--points", type=integer, default=200, help="r0 grid points (default 200)")
+    sp.add_argument("--events", action="store_true",
+                    help="also continue the energy crossings and central self-contacts of the "
+                    "columns in c_s (as `ringvesicle events`) and draw them: the regions' "
+                    "other boundaries as curves (minutes more)")
     sp.add_argument("--json", action="store_true", help="print the map as one JSON object")
     sp.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
                     help="draw the map (two panels) into this file")

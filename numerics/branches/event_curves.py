@@ -1,0 +1,511 @@
+"""Event curves in the (c_s, r0) plane: energy crossings and central self-contacts
+continued in c_s (issue 29, part 4; docs/event_curves.md).
+
+At fixed c_s the trace (``trace``) finds, besides its folds, the r0 where two pieces of
+the curves have the same h_B (an **energy crossing**: where the shape of least energy
+changes) and where the two poles meet at the centre (a **central self-contact**: z at
+the pole = 0; past it the shape passes through itself).  Both are zeros of an event
+function E(r0) of shapes at fixed (c_s, r0):
+
+* crossing: E = h_B(shape a) - h_B(shape b), two shapes on different pieces;
+* self-contact: E = z_pole(shape a).
+
+Followed in c_s, each is a curve r0(c_s) -- with the fold curves (``fold_curves``), the
+boundaries of the phase map's regions.  ``EventTracker`` steps it on
+``continuation.Walk`` (the loop every curve runs on): a step moves c_s, predicts r0 by
+the secant of the last two points, and solves E(r0) = 0 by the secant method, each
+value Newton solves (double precision, exact Jacobian) of the shapes at (c_s, r0) from
+their states at the last point.  A step is refused if a shape's Jacobian changed sign
+(it passed a fold: it would be on another piece) or its head unknowns jumped.
+
+**Where a curve ends on a fold curve.**  A crossing of pieces a and b ends where the
+piece a ends, at its fold: there the crossing meets the fold curve (beyond, the curve of
+least energy is bounded by the fold curve itself).  The walk then stalls with a shape's
+Jacobian nearly singular; the end is reported with the smallest singular value of each
+shape's Jacobian (relative), so that "meets a fold" is a measured statement, and the
+meeting point is the last point (c_s to about the last step, ``ds_min``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .. import backends as bk
+from .. import continuation as co
+from .. import linear
+from .. import newton as nt
+from .. import problem as pb
+from .. import shooting as sh
+from .points import point_quantities
+from .refine import illinois
+
+KINDS = ("crossing", "self_contact")
+
+# a step whose head unknowns change by more than this (relative) is a jump, refused
+MAX_HEAD_CHANGE = 0.2
+# a shape's Jacobian whose smallest singular value is below this fraction of its largest
+# at the end of a curve: the curve ends at a fold of that shape
+FOLD_SINGULAR = 1e-3
+# a neck radius below this at the end of a curve: it ends where a neck closes
+NECK_END = 0.02
+
+
+class EventCurveError(ArithmeticError):
+    """The event could not be solved at the start."""
+
+
+@dataclass
+class EventCurve:
+    """One event curve, in the order traced from its start (one direction of c_s)."""
+
+    kind: str
+    constraint: str
+    cs: list = field(default_factory=list)
+    r0: list = field(default_factory=list)
+    energy: list = field(default_factory=list)  # h_B of shape a at each point
+    residual: list = field(default_factory=list)  # |E| at each point
+    end: str = ""
+    end_kind: str = ""  # "fold", "turn", "neck", "stalled", "range", "steps", "start"
+    meets_fold: dict | None = None  # {cs, r0, shape, smallest_singular, at_start}
+    final: object = None  # the EventTracker at the last point
+
+    def to_json(self) -> dict:
+        return {"kind": self.kind, "constraint": self.constraint, "cs": self.cs,
+                "r0": self.r0, "energy": self.energy, "residual": self.residual,
+                "end": self.end, "end_kind": self.end_kind, "meets_fold": self.meets_fold}
+
+
+@dataclass
+class _Shape:
+    x: list
+    layout: sh.Layout
+    det_sign: int = 0
+
+
+def _solve(constraint, cs, r0, shape: _Shape) -> tuple:
+    """Newton at (cs, r0) from the shape's state: (new _Shape, evaluation, J) or raises."""
+    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, shape.layout)
+    out = nt.newton(system, list(shape.x), 11.0, max_iter=15)
+    if not out.converged:
+        raise ArithmeticError(f"Newton at c_s = {cs:.10g}, r0 = {r0:.10g}: {out.status}")
+    x = [float(v) for v in out.x]
+    J = linear.dense(system.linearise(x)[1])
+    return _Shape(x, shape.layout, linear.Factor(J).det_sign()), out.evaluation, J
+
+
+class EventTracker:
+    """One step at a time along an event curve, for ``continuation.Walk``."""
+
+    def __init__(self, constraint, kind, cs, r0, shapes, direction, *, ds0=0.01, ds_max=0.05,
+                 ds_min=1e-6):
+        if kind not in KINDS:
+            raise ValueError(f"kind: expected one of {KINDS}, got {kind!r}")
+        self.constraint, self.kind = constraint, kind
+        self.direction = 1.0 if direction > 0 else -1.0
+        self.ds, self.ds_max, self.ds_min = ds0, ds_max, ds_min
+        self.message = ""
+        self.slope_E = math.nan  # dE/dr0 at the last event solved
+        self.curve = EventCurve(kind, constraint)
+        r0, shapes, energy, res = self.solve_event(cs, r0, shapes, r0 * 1e-4)
+        self.cs, self.r0, self.shapes = cs, r0, shapes
+        self._record(energy, res)
+        self.start_singular = self.fold_at_end()[1]
+        self.start_slope_E = self.slope_E
+        self._slope = 0.0  # d r0 / d c_s from the last two points
+        self._proposal = None
+
+    # -- the event at fixed c_s -------------------------------------------------------
+    def _value(self, cs, r0, shapes):
+        out, vals = [], {}
+        for s in shapes:
+            new, ev, _J = _solve(self.constraint, cs, r0, s)
+            out.append(new)
+            vals.setdefault("energy", []).append(float(ev.totals[pb.I_E]))
+            vals.setdefault("z_pole", []).append(float(ev.totals[pb.I_Z]))
+        if self.kind == "crossing":
+            e = vals["energy"][0] - vals["energy"][1]
+        else:
+            e = vals["z_pole"][0]
+        return e, out, vals["energy"][0]
+
+    def solve_event(self, cs, r0, shapes, dr, max_iter=30):
+        """(r0, shapes, h_B of shape a, |E|): the secant method in r0 on E at c_s."""
+        a, b = r0, r0 + dr
+        fa, sa, _ = self._value(cs, a, shapes)
+        fb, sb, hb = self._value(cs, b, sa)
+        slope = (fb - fa) / (b - a)  # dE/dr0 over dr (not the converged secant's roundoff)
+        for _ in range(max_iter):
+            if fb == fa:
+                break
+            c = b - fb * (b - a) / (fb - fa)
+            if not math.isfinite(c) or abs(c - b) > 0.05 * max(1.0, abs(b)):
+                raise ArithmeticError(f"the secant left the neighbourhood at c_s = {cs:.10g}")
+            fc, sc, hc = self._value(cs, c, sb)
+            a, fa, b, fb, sb, hb = b, fb, c, fc, sc, hc
+            # the values carry the Newton solves' noise (~3e-13 at fixed area, c_s = 2.4):
+            # r0 to 1e-11 is what they can give
+            if abs(b - a) < 1e-11 * max(1.0, abs(b)) or abs(fb) < 1e-13:
+                self.slope_E = slope
+                return b, sb, hb, abs(fb)
+        raise ArithmeticError(f"the secant did not converge at c_s = {cs:.10g}")
+
+    def _record(self, energy, res):
+        c = self.curve
+        c.cs.append(self.cs)
+        c.r0.append(self.r0)
+        c.energy.append(energy)
+        c.residual.append(res)
+
+    # -- the Walk protocol ----------------------------------------------------------
+    def propose(self):
+        cs_new = self.cs + self.direction * self.ds
+        r_pred = self.r0 + self._slope * (cs_new - self.cs)
+        try:
+            got = self.solve_event(cs_new, r_pred, self.shapes, 1e-6 * max(1.0, r_pred))
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            self._why = str(exc)
+            return None
+        self._proposal = (cs_new, *got)
+        return self._proposal
+
+    def accept(self, proposal) -> bool:
+        cs_new, r0_new, shapes, energy, res = proposal
+        for old, new in zip(self.shapes, shapes):
+            if old.det_sign and new.det_sign != old.det_sign:
+                self._why = "a shape passed a fold"
+                return False
+            head_old, head_new = np.array(old.x[:sh.N_HEAD]), np.array(new.x[:sh.N_HEAD])
+            if np.max(np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
+                    MAX_HEAD_CHANGE:
+                self._why = "a shape jumped"
+                return False
+        self._slope = (r0_new - self.r0) / (cs_new - self.cs)
+        self.cs, self.r0, self.shapes = cs_new, r0_new, shapes
+        self._record(energy, res)
+        self.ds = min(self.ds_max, self.ds * 1.5)
+        return True
+
+    def shrink(self) -> bool:
+        self.ds /= 2
+        if self.ds < self.ds_min:
+            self.message = f"step below {self.ds_min:g} at c_s = {self.cs:.8g} " \
+                f"({getattr(self, '_why', '')})"
+            return False
+        return True
+
+    def maybe_relayout(self):
+        out = []
+        for s in self.shapes:
+            want = co.relayout_wanted(s.layout, s.x, self.constraint)
+            if want is None:
+                out.append(s)
+                continue
+            system = sh.ShootingSystem(bk.FloatBackend(), self.constraint, self.cs, self.r0,
+                                       s.layout)
+            x, layout = co.relayout(system, list(s.x), want)
+            new, _ev, _J = _solve(self.constraint, self.cs, self.r0, _Shape(x, layout))
+            out.append(new)
+        self.shapes = out
+
+    def fold_at_end(self):
+        """At the last point: the shape whose Jacobian is nearly singular, or None."""
+        worst = None
+        for k, s in enumerate(self.shapes):
+            system = sh.ShootingSystem(bk.FloatBackend(), self.constraint, self.cs, self.r0,
+                                       s.layout)
+            sv = np.linalg.svd(linear.dense(system.linearise(s.x)[1]), compute_uv=False)
+            ratio = float(sv[-1] / sv[0])
+            if worst is None or ratio < worst[1]:
+                worst = (k, ratio)
+        return worst
+
+
+def follow_event(constraint, kind, cs, r0, shapes, direction, *, cs_min, cs_max,
+                 r_min=0.01, r_max=2.0, max_steps=400, progress=None, **steps) -> EventCurve:
+    """An event curve from (cs, r0) (``shapes``: (x, layout) of shape a, and b for a
+    crossing, near the event) in one direction of c_s, until c_s or r0 leaves its range
+    or the step falls below its minimum (at a fold of a shape: ``meets_fold``)."""
+    tracker = EventTracker(constraint, kind, cs, r0,
+                           [_Shape(list(x), lay) for x, lay in shapes], direction, **steps)
+    curve = tracker.curve
+    curve.final = tracker  # the last point's shapes (not in the JSON)
+    walk = co.Walk(tracker, max_steps)
+    for tr in walk:
+        if progress:
+            progress(f"{kind} curve at c_s = {tr.cs:.6g}, r0 = {tr.r0:.6g}")
+        if not (cs_min <= tr.cs <= cs_max and r_min <= tr.r0 <= r_max):
+            curve.end = f"left the range at c_s = {tr.cs:.6g}, r0 = {tr.r0:.6g}"
+            curve.end_kind = "range"
+            return curve
+    curve.end = walk.ending.message
+    if walk.ending.kind == "stalled":
+        curve.end_kind, curve.end = _classify_end(tracker, curve.end)
+        if curve.end_kind == "fold":
+            k, ratio = tracker.fold_at_end()
+            curve.meets_fold = {"cs": tracker.cs, "r0": tracker.r0, "shape": "ab"[k],
+                                "smallest_singular": ratio,
+                                "at_start": tracker.start_singular}
+    return curve
+
+
+def _classify_end(tracker, message) -> tuple:
+    """Why a curve stalled, from measurements at its last point: ("fold", ...) when a
+    shape's Jacobian became nearly singular (its smallest singular value relative to
+    the largest below FOLD_SINGULAR and below a tenth of its value at the start);
+    ("turn", ...) when dE/dr0 fell below a hundredth of its value at the start (E has
+    a double root there: two events merge, the curve turns back in c_s); ("neck", ...)
+    when a shape's neck radius is below NECK_END; else ("stalled", message)."""
+    at = f"c_s = {tracker.cs:.8g}, r0 = {tracker.r0:.8g}"
+    k, ratio = tracker.fold_at_end()
+    if ratio < FOLD_SINGULAR and ratio < 0.1 * tracker.start_singular:
+        return "fold", (f"meets a fold of shape {'ab'[k]} at {at} (its Jacobian's smallest "
+                        f"singular value {ratio:.1e} of the largest, {tracker.start_singular:.1e}"
+                        f" at the start)")
+    s0, s1 = abs(tracker.start_slope_E), abs(tracker.slope_E)
+    if math.isfinite(s0) and math.isfinite(s1) and s1 < 1e-2 * s0:
+        return "turn", (f"turns at {at}: dE/dr0 = {s1:.1e} ({s0:.1e} at the start), two "
+                        f"events merge")
+    for k, s in enumerate(tracker.shapes):
+        q = point_quantities(tracker.constraint, tracker.cs, tracker.r0, s.x, s.layout)
+        if q["neck_radius"] < NECK_END:
+            return "neck", (f"the neck of shape {'ab'[k]} closes at {at} (neck radius "
+                            f"{q['neck_radius']:.2g})")
+    return "stalled", message
+
+
+def starts_of(bs) -> list:
+    """The events of a trace (``BranchSet``, double precision) that become curves:
+    (kind, r0, shapes) per energy crossing (outside vanishing-neck gaps) and per central
+    self-contact."""
+    pts = bs.all_points
+    out = []
+
+    def near(piece, r0):
+        i0, i1 = piece
+        p = pts[min(range(i0, i1 + 1), key=lambda t: abs(pts[t].r0 - r0))]
+        return (list(p.x), p.layout)
+
+    for c in bs.crossings:
+        if c.get("in_gap"):
+            continue
+        p1, p2 = c["piece_ranges"]
+        out.append(("crossing", c["r0"], [near(p1, c["r0"]), near(p2, c["r0"])]))
+    for e in bs.events:
+        if e["kind"] == "self_contact" and e.get("where") == "poles" and "index" in e:
+            p = pts[e["index"]]
+            out.append(("self_contact", e["r0"], [(list(p.x), p.layout)]))
+    return out
+
+
+def event_curves_from(constraint, cs, bs, lo, hi, progress=None) -> list:
+    """Every event of the trace ``bs`` at ``cs`` continued both ways in c_s over [lo, hi]:
+    a list of ``EventCurve`` (those that could not start are left out, with a curve whose
+    ``end`` says why)."""
+    curves = []
+    for kind, r0, shapes in starts_of(bs):
+        for direction in (-1.0, 1.0):
+            try:
+                curves.append(follow_event(constraint, kind, cs, r0, shapes, direction,
+                                           cs_min=lo, cs_max=hi, progress=progress))
+            except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                c = EventCurve(kind, constraint)
+                c.end = f"could not start at c_s = {cs:g}, r0 = {r0:.6g}: {exc}"
+                c.end_kind = "start"
+                curves.append(c)
+    return curves
+
+
+def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
+    """Where event curves end on other curves, each once: a crossing curve on a fold
+    curve ("meets a fold"), two crossing curves at a common turn ("merge": the energy
+    curves of the pieces touch there, and below it one piece is above the other at every
+    r0).  c_s to about the walk's last step (``cs_step``)."""
+    out = []
+    for i, c in enumerate(curves):
+        if not c.cs or c.end_kind not in ("fold", "turn", "neck"):
+            continue
+        cs, r0 = c.cs[-1], c.r0[-1]
+        if c.end_kind in ("fold", "neck"):
+            what = "meets a fold" if c.end_kind == "fold" else "ends where a neck closes"
+            m = {"kind": f"{c.kind} {what}", "cs": cs, "r0": r0, "curves": [i],
+                 "digits": 4.0}  # two walks to a step of 1e-6 from different c_s: 3e-5
+            if c.end_kind == "fold" and c.final is not None:
+                try:
+                    m.update(refine_fold_meeting(c.final, "ab".index(c.meets_fold["shape"])))
+                except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                    m["refine"] = f"not refined: {exc}"
+                if m.pop("at_cusp", False):
+                    m["kind"] = f"{c.kind} ends at a cusp of the fold curve"
+            out.append(m)
+            continue
+        same = [m for m in out if m["kind"] == f"{c.kind}s merge" and
+                abs(m["cs"] - cs) < tol_cs and abs(m["r0"] - r0) < tol_r0]
+        if same:
+            m = same[0]
+            m["curves"].append(i)
+            if not m.get("refined"):  # between the two ends (r0 ~ sqrt at a turn)
+                m["r0"] = (m["r0"] + r0) / 2
+        else:
+            m = {"kind": f"{c.kind}s merge", "cs": cs, "r0": r0, "curves": [i], "digits": 5.0}
+            if c.kind == "crossing" and c.final is not None:
+                try:
+                    m.update(refine_merge(c.final))
+                except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                    m["refine"] = f"not refined: {exc}"
+            out.append(m)
+    return sorted(out, key=lambda m: m["cs"])
+
+
+def _vertex(f, r0, h):
+    """The extremum of f near r0 by successive parabolas, h shrinking: (r0*, f(r0*))."""
+    fr = f(r0)
+    for _ in range(6):
+        fm, fp = f(r0 - h), f(r0 + h)
+        den = fp - 2 * fr + fm
+        if den == 0:
+            break
+        step = -h * (fp - fm) / (2 * den)
+        if abs(step) > 2 * h:
+            step = math.copysign(2 * h, step)
+        r0 += step
+        fr = f(r0)
+        h = max(abs(step), 1e-7 * max(1.0, abs(r0)))
+        if abs(step) < 1e-9 * max(1.0, abs(r0)):
+            break
+    return r0, fr
+
+
+def _secant_cs(D, c1, c0, max_iter=12):
+    """The secant method in c_s on D: (c_s, |D|, last change)."""
+    d1, d0 = D(c1), D(c0)
+    change = math.inf
+    for _ in range(max_iter):
+        if d1 == d0:
+            break
+        c2 = c1 - d1 * (c1 - c0) / (d1 - d0)
+        change = abs(c2 - c1)
+        c0, d0, c1, d1 = c1, d1, c2, D(c2)
+        if change < 1e-13 * max(1.0, abs(c1)):
+            break
+    return c1, abs(d1), change
+
+
+def _digits(change) -> float:
+    return 12.0 if change == 0 else round(min(12.0, -math.log10(max(change, 1e-15))), 1)
+
+
+def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
+    """Where an event curve meets a fold curve, in double precision.  D(c_s): the event
+    function with shape k at its fold (``fold_curves.locate_fold``: F = 0, g = 0 in
+    (x, r0) at fixed c_s) and the other shape solved at the fold's r0.  From the walk's
+    last c_s onwards, steps doubling from 1e-5: where D changes sign the meeting is its
+    zero (regula falsi, Illinois); where the fold itself vanishes first (D -> 0 without
+    a change of sign: the two folds of an S-bend merge), the curve ends at the **cusp**
+    of the fold curve: bisection on "the fold exists" brackets it (to ~1e-5: the fold's
+    Newton fails before the folds merge), and the cusp's own extended system
+    (``turning.locate_double``: F = 0, g = 0, w^T F_xx[v, v] = 0) from the last fold gives
+    it to double precision (11 digits claimed; ``folds --dps`` for more).
+    Returns {cs, r0, digits, refined, at_cusp}."""
+    from . import fold_curves as fc  # noqa: PLC0415 (a sibling, only here)
+
+    constraint, direction = tracker.constraint, tracker.direction
+    state = {"shapes": list(tracker.shapes), "r0": tracker.r0}
+
+    def D(cs):
+        a = state["shapes"][k]
+        point = type("Seed", (), {"x": a.x, "r0": state["r0"], "layout": a.layout})()
+        f = fc.locate_fold(constraint, cs, point)
+        shapes = list(state["shapes"])
+        shapes[k] = _Shape(list(f.x), f.layout)
+        vals = []
+        for j, s_ in enumerate(shapes):
+            if j != k:
+                s_, _ev, _J = _solve(constraint, cs, f.r0, s_)
+                shapes[j] = s_
+            system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, f.r0, s_.layout)
+            vals.append(system.evaluate(s_.x).totals)
+        state.update(shapes=shapes, r0=f.r0)
+        if tracker.kind == "crossing":
+            return float(vals[0][pb.I_E] - vals[1][pb.I_E])
+        return float(vals[0][pb.I_Z])
+
+    c_good = tracker.cs
+    d_good = D(c_good)
+    good_state = dict(state)
+    h = 1e-5
+    for _ in range(max_iter):
+        c_try = c_good + direction * h
+        try:
+            d_try = D(c_try)
+        except (fc.FoldCurveError, ArithmeticError, np.linalg.LinAlgError):
+            state.update(good_state)
+            break  # no fold there: between c_good and c_try the fold vanishes
+        if d_try * d_good <= 0:  # a zero of D between: regula falsi on the bracket
+            root, _f, other, _it = illinois(D, c_good, c_try, d_good, d_try,
+                                            lambda a, b, fc_: abs(a - b) < 1e-13, 60)
+            return {"cs": root, "r0": state["r0"], "digits": _digits(abs(root - other)),
+                    "refined": True, "at_cusp": False}
+        c_good, d_good, good_state = c_try, d_try, dict(state)
+        h *= 2
+    else:
+        raise ArithmeticError("no zero of the event function along the fold in reach")
+    lo, hi = c_good, c_try  # the fold exists at lo, not at hi: bisect
+    while abs(hi - lo) > 1e-9:
+        mid = (lo + hi) / 2
+        try:
+            D(mid)
+            lo, good_state = mid, dict(state)
+        except (fc.FoldCurveError, ArithmeticError, np.linalg.LinAlgError):
+            state.update(good_state)
+            hi = mid
+    # the cusp itself: its minimally extended system (``turning``) from the last fold
+    from . import turning as tu  # noqa: PLC0415
+
+    a = good_state["shapes"][k]
+    seed = fc.FoldPoint(lo, good_state["r0"], list(a.x), a.layout, 0.0)
+    z, *_rest = tu.locate_double(constraint, "cusp", seed)
+    n = len(a.x)
+    cs_cusp, r0_cusp = float(z[n + 1]), float(z[n])
+    if abs(cs_cusp - lo) > 1e-3:
+        raise ArithmeticError(f"the fold vanishes near c_s = {lo:.8g} but the cusp found "
+                              f"from there is at {cs_cusp:.8g}")
+    return {"cs": cs_cusp, "r0": r0_cusp, "digits": 11.0, "refined": True, "at_cusp": True,
+            "fold_vanishes": lo}
+
+
+def refine_merge(tracker, max_iter=12) -> dict:
+    """The turn where two energy crossings merge, in double precision: at the turn
+    E(r0) = h_B(a) - h_B(b) has a double root, so c_s* is the zero of the extremal value
+    m(c_s) = extr_r0 E (a simple zero), by the secant method in c_s, each m by successive
+    parabolas in r0.  Both shapes stay regular there (no fold), unlike the walk in c_s at
+    fixed r0.  Returns {cs, r0, digits, refined}; digits from the last secant change."""
+    shapes = list(tracker.shapes)
+
+    def m_of(cs, r0):
+        def f(r):
+            nonlocal shapes
+            e, shapes, _h = tracker._value(cs, r, shapes)
+            return e
+        return _vertex(f, r0, 2e-3)
+
+    c1, r1 = tracker.cs, tracker.r0
+    r1, m1 = m_of(c1, r1)
+    c0 = c1 + (c1 - tracker.curve.cs[-2]) if len(tracker.curve.cs) > 1 else c1 + 1e-5
+    r0_, m0 = m_of(c0, r1)
+    change = math.inf
+    for _ in range(max_iter):
+        if m1 == m0:
+            break
+        c2 = c1 - m1 * (c1 - c0) / (m1 - m0)
+        change = abs(c2 - c1)
+        c0, m0 = c1, m1
+        r1, m1 = m_of(c2, r1)
+        c1 = c2
+        if change < 1e-13 * max(1.0, abs(c1)):
+            break
+    digits = 15.0 if change == 0 else min(12.0, -math.log10(max(change, 1e-15)))
+    return {"cs": c1, "r0": r1, "digits": round(digits, 1), "refined": True,
+            "residual": abs(m1)}

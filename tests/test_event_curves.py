@@ -1,0 +1,182 @@
+"""Event curves in (c_s, r0): energy crossings and central self-contacts continued in c_s
+(numerics/branches/event_curves.py; docs/event_curves.md)."""
+
+import json
+import subprocess
+import sys
+
+import mpmath
+import numpy as np
+import pytest
+
+from numerics import backends as bk
+from numerics import newton as nt
+from numerics import problem as pb
+from numerics import shooting as sh
+from numerics import solver as sv
+from numerics.branches import event_curves as ec
+from numerics.branches import fold_curves as fc
+from numerics.branches import refine as rf
+from numerics.branches.store import shared_runs
+from numerics.branches.trace import trace_branches
+
+
+def _trace(cs, cache):
+    return trace_branches("area", cs, refine=False, runs_cache=shared_runs("area", cs, cache))
+
+
+def _at(curve, cs):
+    """r0 of a curve at cs (linear between its points; they are ~0.01 apart)."""
+    order = np.argsort(curve.cs)
+    return float(np.interp(cs, np.array(curve.cs)[order], np.array(curve.r0)[order]))
+
+
+def test_crossing_curves_meet_the_crossings_traced_at_another_cs(shared_cache):
+    """Fixed area: the two energy crossings at c_s = 2.75, continued to 2.8, arrive where
+    the trace at c_s = 2.8 -- another run of the whole curve, its crossings refined
+    independently (secant in r0 on working-precision solves at fixed c_s) -- puts them:
+    within the interpolation between the curve's points, and the event solved at exactly
+    c_s = 2.8 from the curve's last state to 1e-9.  Along the curve the two energies agree
+    to 1e-11."""
+    bs = _trace(2.75, shared_cache)
+    starts = ec.starts_of(bs)
+    assert [k for k, _r, _s in starts] == ["crossing", "crossing"]
+    other = _trace(2.8, shared_cache)
+    assert len(other.crossings) == 2
+    for (kind, r0, shapes), c_other in zip(starts, sorted(other.crossings,
+                                                          key=lambda c: c["r0"])):
+        curve = ec.follow_event("area", kind, 2.75, r0, shapes, 1.0, cs_min=2.7,
+                                cs_max=2.8 + 1e-9)
+        assert curve.end_kind == "range" and max(curve.residual) < 1e-11
+        want = rf.refine_crossing("area", 2.8, 15, other.all_points, c_other)
+        assert want["refined"], want
+        r_want = float(want["r0"])
+        # the event at exactly c_s = 2.8 from the curve's last point
+        tr = curve.final
+        r_at, _shapes, _h, res = tr.solve_event(2.8, _at(curve, 2.8), tr.shapes, 1e-6)
+        assert abs(r_at - r_want) < 1e-9, (r_at, r_want)
+        assert abs(_at(curve, 2.8) - r_want) < 1e-3
+
+
+def test_event_tracker_checks_its_kind():
+    with pytest.raises(ValueError, match="kind"):
+        ec.EventTracker("area", "kiss", 2.75, 0.5, [], 1.0)
+
+
+def test_events_command_bad_range_is_one_line():
+    bad = subprocess.run([sys.executable, "-m", "numerics.cli", "events", "--constraint",
+                          "area", "--cs", "2.75", "--cs-from", "2.8"], capture_output=True,
+                         text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
+    assert "cs-from" in bad.stderr
+
+
+@pytest.fixture(scope="module")
+def area_events(shared_cache):
+    bs = _trace(2.75, shared_cache)
+    return ec.event_curves_from("area", 2.75, bs, 2.2, 3.3)
+
+
+@pytest.mark.slow  # 60 s
+def test_where_the_crossing_curves_end(area_events, shared_cache):
+    """Fixed area from c_s = 2.75 over [2.2, 3.3]: the two crossings merge at a turn
+    (c_s = 2.578245029643: below it the isola's energy is above the sphere's curve at
+    every r0), the lower one runs along a fold into the cusp where the S-bend's folds
+    merge, the upper one ends where a neck closes.  Each end checked by something else:
+
+    * the merge against the same construction at 25 digits (working-precision solves,
+      successive parabolas in r0, the secant in c_s): 1e-11;
+    * the cusp: the event function with the shape at its fold, D(c_s), has no zero before
+      the fold vanishes, and falls like the square of the distance to the cusp (a fitted
+      slope); the cusp's c_s agrees with the working-precision refinement of
+      ``turning`` (printed in docs/branches.md: 2.82741198132499254490889073127) to
+      1e-11;
+    * the neck: the walk stops at a neck radius below 1e-6."""
+    kinds = sorted(c.end_kind for c in area_events)
+    assert kinds == ["fold", "neck", "turn", "turn"], [c.end for c in area_events]
+    meets = ec.meetings(area_events)
+    merge = next(m for m in meets if m["kind"] == "crossings merge")
+    assert merge["refined"] and len(merge["curves"]) == 2 and merge["digits"] >= 10
+    assert abs(merge["cs"] - 2.578245029643) < 1e-10
+    # the merge at 25 digits
+    turn = next(c for c in area_events if c.end_kind == "turn")
+    cs_wp = _merge_at_working_precision(turn.final, merge, 25)
+    assert abs(merge["cs"] - float(cs_wp)) < 1e-11, (merge["cs"], cs_wp)
+    # the cusp
+    cusp = next(m for m in meets if m["kind"] == "crossing ends at a cusp of the fold curve")
+    assert abs(cusp["cs"] - 2.82741198132499254490889073127) < 1e-11, cusp
+    fold_end = next(c for c in area_events if c.end_kind == "fold")
+    tr = fold_end.final
+    k = "ab".index(fold_end.meets_fold["shape"])
+    a, b = tr.shapes[k], tr.shapes[1 - k]
+    gaps, values = [], []
+    for gap in (8e-4, 4e-4, 2e-4, 1e-4):
+        cs = cusp["cs"] - gap
+        point = type("P", (), {"x": a.x, "r0": tr.r0, "layout": a.layout})()
+        f = fc.locate_fold("area", cs, point)
+        h_a = sh.ShootingSystem(bk.FloatBackend(), "area", cs, f.r0, f.layout).evaluate(
+            f.x).totals[pb.I_E]
+        _b, ev, _J = ec._solve("area", cs, f.r0, b)
+        gaps.append(gap)
+        values.append(h_a - ev.totals[pb.I_E])
+    assert all(v > 0 for v in values) or all(v < 0 for v in values), values
+    slope = np.polyfit(np.log(gaps), np.log(np.abs(values)), 1)[0]
+    assert 1.8 < slope < 2.2, slope
+    neck_end = next(c for c in area_events if c.end_kind == "neck")
+    assert float(neck_end.end.split("neck radius ")[1].rstrip(")")) < 1e-6
+
+
+def _merge_at_working_precision(tracker, merge, dps):
+    """The merge's c_s from working-precision solves of the two shapes (an independent
+    re-computation of refine_merge's construction)."""
+    ctx = sv.working_context(dps + 12)
+    state = [(list(s.x), s.layout) for s in tracker.shapes]
+
+    def E(cs, r):
+        out = []
+        for k, (x, lay) in enumerate(state):
+            _ctx, system = sv.mp_system("area", cs, 0.5, x, lay.nodes, dps + 12)
+            res = nt.newton(system.at_r0(_ctx.mpf(r)), x, dps + 2, max_iter=30)
+            assert res.converged, res.status
+            state[k] = (list(res.x), lay)
+            out.append(res.evaluation.totals[pb.I_E])
+        return ctx.mpf(out[0] - out[1])
+
+    def m_of(cs, r0):
+        h, r = ctx.mpf("1e-4"), ctx.mpf(r0)
+        for _ in range(8):
+            fm, f0, fp = E(cs, r - h), E(cs, r), E(cs, r + h)
+            step = -h * (fp - fm) / (2 * (fp - 2 * f0 + fm))
+            r += step
+            h = max(abs(step), ctx.mpf(10) ** -(dps // 2 + 2))
+            if abs(step) < ctx.mpf(10) ** -(dps // 2 + 1):
+                break
+        return r, E(cs, r)
+
+    c1 = ctx.mpf(merge["cs"])
+    c0 = c1 + ctx.mpf("1e-7")
+    r1, m1 = m_of(c1, merge["r0"])
+    _r, m0 = m_of(c0, merge["r0"])
+    for _ in range(6):
+        c2 = c1 - m1 * (c1 - c0) / (m1 - m0)
+        c0, m0 = c1, m1
+        r1, m1 = m_of(c2, r1)
+        c1 = c2
+        if abs(c1 - c0) < ctx.mpf(10) ** -20:
+            break
+    return mpmath.mpf(c1)
+
+
+@pytest.mark.slow  # 60 s
+def test_events_command_json_and_plot(tmp_path):
+    png = tmp_path / "events.png"
+    run = subprocess.run([sys.executable, "-m", "numerics.cli", "events", "--constraint",
+                          "area", "--cs", "2.75", "--cs-from", "2.2", "--cs-to", "3.3",
+                          "--json", "--plot", str(png)], capture_output=True, text=True,
+                         timeout=900)
+    assert run.returncode == 0, run.stderr[-2000:]
+    data = json.loads(run.stdout)
+    assert png.stat().st_size > 10_000
+    assert [m["kind"] for m in data["meetings"]] == [
+        "crossings merge", "crossing ends at a cusp of the fold curve",
+        "crossing ends where a neck closes"]
