@@ -130,3 +130,32 @@ def test_shapes_traced_twice_count_once():
     # equal energy, different shapes (a crossing): both stay
     assert len(phase._distinct([(0.30, "sphere:0", 2.24), (0.30, "neck:0", 0.46)])) == 2
     assert len(phase._distinct([(0.30, "sphere:0", 2.24), (0.31, "neck:0", 2.24)])) == 2
+
+
+@pytest.mark.slow  # ~2 min
+def test_the_lowest_piece_changes_only_on_event_or_fold_curves(map_cache):
+    """With ``events=True`` the map's energy crossings are continued curves.  In every
+    column, each change of the lowest piece between two neighbouring r0 of the grid (read
+    off the traced pieces by interpolation) lies on a crossing curve, a fold curve, or a
+    self-contact curve passing between them (one grid spacing of slack): the grid and the
+    continued curves agree.  (The crossings start at c_s = 2.8, where the sphere's curve
+    has its folds, and reach 2.6 through the branch point as crossings with the isola.)"""
+    data = phase.phase_map(*MAP_ARGS, **MAP_OPTIONS, cache_dir=map_cache, events=True)
+    assert data["event_curves"], "no event curves"
+    r0s = data["r0"]
+    dr = r0s[1] - r0s[0]
+    curves = [(c["cs"], c["r0"]) for c in data["event_curves"] + data["fold_curves"]]
+    changes = 0
+    for col in data["columns"]:
+        cs, low = col["cs"], col["lowest"]
+        at = []
+        for c_cs, c_r0 in curves:
+            for (ca, ra), (cb, rb) in zip(zip(c_cs, c_r0), zip(c_cs[1:], c_r0[1:])):
+                if (ca - cs) * (cb - cs) <= 0 and ca != cb:
+                    at.append(ra + (rb - ra) * (cs - ca) / (cb - ca))
+        for i in range(len(low) - 1):
+            if low[i] != low[i + 1]:
+                changes += 1
+                assert any(r0s[i] - dr <= r <= r0s[i + 1] + dr for r in at), \
+                    (cs, r0s[i], low[i], low[i + 1], sorted(at))
+    assert changes >= 3
