@@ -5,15 +5,12 @@ import json
 import subprocess
 import sys
 
-import mpmath
 import numpy as np
 import pytest
 
 from numerics import backends as bk
-from numerics import newton as nt
 from numerics import problem as pb
 from numerics import shooting as sh
-from numerics import solver as sv
 from numerics.branches import event_curves as ec
 from numerics.branches import fold_curves as fc
 from numerics.branches import refine as rf
@@ -100,7 +97,7 @@ def test_where_the_crossing_curves_end(area_events, shared_cache):
     assert abs(merge["cs"] - 2.578245029643) < 1e-10
     # the merge at 25 digits
     turn = next(c for c in area_events if c.end_kind == "turn")
-    cs_wp = _merge_at_working_precision(turn.final, merge, 25)
+    cs_wp, _r_wp = ec.refine_merge_at(turn.final, merge, 25)
     assert abs(merge["cs"] - float(cs_wp)) < 1e-11, (merge["cs"], cs_wp)
     # the cusp
     cusp = next(m for m in meets if m["kind"] == "crossing ends at a cusp of the fold curve")
@@ -124,47 +121,6 @@ def test_where_the_crossing_curves_end(area_events, shared_cache):
     assert 1.8 < slope < 2.2, slope
     neck_end = next(c for c in area_events if c.end_kind == "neck")
     assert float(neck_end.end.split("neck radius ")[1].rstrip(")")) < 1e-6
-
-
-def _merge_at_working_precision(tracker, merge, dps):
-    """The merge's c_s from working-precision solves of the two shapes (an independent
-    re-computation of refine_merge's construction)."""
-    ctx = sv.working_context(dps + 12)
-    state = [(list(s.x), s.layout) for s in tracker.shapes]
-
-    def E(cs, r):
-        out = []
-        for k, (x, lay) in enumerate(state):
-            _ctx, system = sv.mp_system("area", cs, 0.5, x, lay.nodes, dps + 12)
-            res = nt.newton(system.at_r0(_ctx.mpf(r)), x, dps + 2, max_iter=30)
-            assert res.converged, res.status
-            state[k] = (list(res.x), lay)
-            out.append(res.evaluation.totals[pb.I_E])
-        return ctx.mpf(out[0] - out[1])
-
-    def m_of(cs, r0):
-        h, r = ctx.mpf("1e-4"), ctx.mpf(r0)
-        for _ in range(8):
-            fm, f0, fp = E(cs, r - h), E(cs, r), E(cs, r + h)
-            step = -h * (fp - fm) / (2 * (fp - 2 * f0 + fm))
-            r += step
-            h = max(abs(step), ctx.mpf(10) ** -(dps // 2 + 2))
-            if abs(step) < ctx.mpf(10) ** -(dps // 2 + 1):
-                break
-        return r, E(cs, r)
-
-    c1 = ctx.mpf(merge["cs"])
-    c0 = c1 + ctx.mpf("1e-7")
-    r1, m1 = m_of(c1, merge["r0"])
-    _r, m0 = m_of(c0, merge["r0"])
-    for _ in range(6):
-        c2 = c1 - m1 * (c1 - c0) / (m1 - m0)
-        c0, m0 = c1, m1
-        r1, m1 = m_of(c2, r1)
-        c1 = c2
-        if abs(c1 - c0) < ctx.mpf(10) ** -20:
-            break
-    return mpmath.mpf(c1)
 
 
 @pytest.mark.slow  # 60 s

@@ -359,6 +359,56 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
     return sorted(out, key=lambda m: m["cs"])
 
 
+def refine_merge_at(tracker, merge, dps, max_iter=8) -> object:
+    """The merge of two crossings at dps digits (wp = dps + guard digits): the
+    construction of ``refine_merge`` on working-precision solves of the two shapes
+    (``solver.mp_system``; Newton from their double-precision states), started from the
+    double-precision merge ``merge`` ({cs, r0}).  Returns (c_s, r0) as mpf."""
+    from .. import solver as sv  # noqa: PLC0415 (the working precision only here)
+
+    wp = dps + sv.guard_digits(tracker.constraint, float(merge["r0"]))
+    ctx = sv.working_context(wp)
+    state = [(list(s_.x), s_.layout) for s_ in tracker.shapes]
+
+    def E(cs, r):
+        out = []
+        for k, (x, lay) in enumerate(state):
+            _ctx, system = sv.mp_system(tracker.constraint, cs, 0.5, x, lay.nodes, wp)
+            res = nt.newton(system.at_r0(_ctx.mpf(r)), x, dps + 2, max_iter=30)
+            if not res.converged:
+                raise ArithmeticError(f"Newton at c_s = {float(cs):.12g}, r0 = "
+                                      f"{float(r):.12g}, dps {dps}: {res.status}")
+            state[k] = (list(res.x), lay)
+            out.append(res.evaluation.totals[pb.I_E])
+        return ctx.mpf(out[0] - out[1])
+
+    def m_of(cs, r0):
+        h, r = ctx.mpf("1e-4"), ctx.mpf(r0)
+        for _ in range(max_iter):
+            fm, f0, fp = E(cs, r - h), E(cs, r), E(cs, r + h)
+            step = -h * (fp - fm) / (2 * (fp - 2 * f0 + fm))
+            r += step
+            h = max(abs(step), ctx.mpf(10) ** -(wp // 2 + 2))
+            if abs(step) < ctx.mpf(10) ** -(wp // 2 + 1):
+                break
+        return r, E(cs, r)
+
+    c1 = ctx.mpf(merge["cs"])
+    c0 = c1 + ctx.mpf("1e-7")
+    r1, m1 = m_of(c1, merge["r0"])
+    _r, m0 = m_of(c0, merge["r0"])
+    for _ in range(max_iter):
+        if m1 == m0:
+            break
+        c2 = c1 - m1 * (c1 - c0) / (m1 - m0)
+        c0, m0 = c1, m1
+        r1, m1 = m_of(c2, r1)
+        c1 = c2
+        if abs(c1 - c0) < ctx.mpf(10) ** -(dps + 2):
+            break
+    return c1, r1
+
+
 def _vertex(f, r0, h):
     """The extremum of f near r0 by successive parabolas, h shrinking: (r0*, f(r0*))."""
     fr = f(r0)

@@ -125,13 +125,16 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
 
 
 def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
-              cache_dir=None) -> dict:
+              cache_dir=None, dps=None) -> dict:
     """The energy crossings and central self-contacts of the curves traced at ``cs``
     (double precision, from the run cache under ``cache_dir``), each continued in c_s both
     ways over [cs_min, cs_max] (default cs -/+ 1.5), with where they end: on a fold
     curve, at a turn where two of them merge, at a closing neck, or the range's end
-    (``event_curves``): JSON-ready."""
-    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0, 15)
+    (``event_curves``): JSON-ready.  ``dps``: each merge of two crossings refined too,
+    at dps and dps + 10 digits (``event_curves.refine_merge_at``), under its key
+    "working_precision" with the digits the two agree to."""
+    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0,
+                                                 15 if dps is None else dps)
     lo = csf - 1.5 if cs_min is None else float(cs_min)
     hi = csf + 1.5 if cs_max is None else float(cs_max)
     if not lo <= csf <= hi:
@@ -141,6 +144,30 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
                         runs_cache=shared_runs(constraint, csf, cache_dir))
     starts = [{"kind": k, "r0": r0} for k, r0, _shapes in ec.starts_of(bs)]
     curves = ec.event_curves_from(constraint, csf, bs, lo, hi, progress=progress)
+    meets = ec.meetings(curves)
+    if dps is not None:
+        for m in meets:
+            if m["kind"].endswith("merge") and m.get("refined"):
+                if progress:
+                    progress(f"refining the merge at c_s = {m['cs']:.10g} at dps {_dps} and "
+                             f"{_dps + 10}")
+                m["working_precision"] = _merge_checked(curves[m["curves"][0]].final, m, _dps)
     return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "events": starts,
-            "curves": [c.to_json() for c in curves], "meetings": ec.meetings(curves),
+            "curves": [c.to_json() for c in curves], "meetings": meets, "dps": dps,
             "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def _merge_checked(tracker, merge, dps) -> dict:
+    """A merge at dps and dps + 10: values of the second as strings of dps digits, the
+    digits the two agree to (capped at dps)."""
+    t0 = time.perf_counter()
+    try:
+        lo = ec.refine_merge_at(tracker, merge, dps)
+        hi = ec.refine_merge_at(tracker, merge, dps + 10)
+    except (ArithmeticError, ValueError, ZeroDivisionError) as exc:
+        return {"refined": False, "why": str(exc)}
+    out = {"refined": True, "dps": dps, "seconds": round(time.perf_counter() - t0, 1)}
+    for key, a, b in (("cs", lo[0], hi[0]), ("r0", lo[1], hi[1])):
+        out[key] = tu._digits_str(b, dps)
+        out[f"{key}_digits"] = tu.agreement_digits(a, b, dps)
+    return out

@@ -581,7 +581,7 @@ def _cmd_events(ns) -> int:
     say = progress_printer(ns, "events")
     try:
         data = branches.event_map(ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to,
-                                  progress=say)
+                                  progress=say, dps=ns.dps)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("events"))
         return 2
@@ -610,6 +610,16 @@ def _cmd_events(ns) -> int:
     for m in data["meetings"]:
         print(f"  {m['kind']}: c_s = {m['cs']:.{math.ceil(m['digits']) + 1}g} "
               f"[{m['digits']} digits], r0 = {m['r0']:.6g}")
+        wp = m.get("working_precision")
+        if wp is None:
+            continue
+        if not wp["refined"]:
+            print(f"    at dps {data['dps']}: NOT refined: {wp['why']}")
+            continue
+        print(f"    at dps {wp['dps']} and {wp['dps'] + 10}: c_s = "
+              f"{_claimed(wp['cs'], wp['cs_digits'])} [{wp['cs_digits']} digits], r0 = "
+              f"{_claimed(wp['r0'], wp['r0_digits'])} [{wp['r0_digits']} digits]; "
+              f"{wp['seconds']} s")
     return 0
 
 

@@ -300,6 +300,10 @@ def _add_events(sub) -> None:
     _shape_arguments(se)
     se.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
     se.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
+    se.add_argument("--dps", type=integer,
+                    help="refine where two crossings merge at this many digits, 15..1000, and "
+                    "again at dps + 10: the digits claimed are those the two agree to "
+                    "(default: double precision only)")
     se.add_argument("--json", action="store_true",
                     help="one JSON object: the events at cs, every event curve (c_s, r0, h_B, "
                     "residual, end) and where they meet other curves")
