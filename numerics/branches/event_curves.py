@@ -49,6 +49,10 @@ MAX_HEAD_CHANGE = 0.2
 # a shape's Jacobian whose smallest singular value is below this fraction of its largest
 # at the end of a curve: the curve ends at a fold of that shape
 FOLD_SINGULAR = 1e-3
+# |dr0/dc_s| above this at the end of a curve: it turns back in c_s (measured: ~200 at
+# the walk's last step, 1e-6, before the fixed-area merge; of order 1 elsewhere on the
+# curves of docs/event_curves.md, by their figures)
+TURN_SLOPE = 50.0
 # a neck radius below this at the end of a curve: it ends where a neck closes
 NECK_END = 0.02
 
@@ -255,8 +259,9 @@ def _classify_end(tracker, message) -> tuple:
     """Why a curve stalled, from measurements at its last point: ("fold", ...) when a
     shape's Jacobian became nearly singular (its smallest singular value relative to
     the largest below FOLD_SINGULAR and below a tenth of its value at the start);
-    ("turn", ...) when dE/dr0 fell below a hundredth of its value at the start (E has
-    a double root there: two events merge, the curve turns back in c_s); ("neck", ...)
+    ("turn", ...) when dE/dr0 fell below 5 % of its value at the start or |dr0/dc_s|
+    rose above TURN_SLOPE (E has a double root there: two events merge, the curve turns
+    back in c_s, r0 - r0* ~ sqrt(c_s - c_s*)); ("neck", ...)
     when a shape's neck radius is below NECK_END; else ("stalled", message)."""
     at = f"c_s = {tracker.cs:.8g}, r0 = {tracker.r0:.8g}"
     k, ratio = tracker.fold_at_end()
@@ -265,9 +270,10 @@ def _classify_end(tracker, message) -> tuple:
                         f"singular value {ratio:.1e} of the largest, {tracker.start_singular:.1e}"
                         f" at the start)")
     s0, s1 = abs(tracker.start_slope_E), abs(tracker.slope_E)
-    if math.isfinite(s0) and math.isfinite(s1) and s1 < 1e-2 * s0:
-        return "turn", (f"turns at {at}: dE/dr0 = {s1:.1e} ({s0:.1e} at the start), two "
-                        f"events merge")
+    if (math.isfinite(s0) and math.isfinite(s1) and s1 < 0.05 * s0) or \
+            abs(tracker._slope) > TURN_SLOPE:
+        return "turn", (f"turns at {at}: dE/dr0 = {s1:.1e} ({s0:.1e} at the start), "
+                        f"dr0/dc_s = {tracker._slope:.3g}: two events merge")
     for k, s in enumerate(tracker.shapes):
         q = point_quantities(tracker.constraint, tracker.cs, tracker.r0, s.x, s.layout)
         if q["neck_radius"] < NECK_END:
