@@ -145,8 +145,9 @@ def draw_event_curves(data: dict, path) -> None:
              "neck": ("o", "C5", "ends where a neck closes"),
              "fold": ("s", "C0", "meets a fold curve")}
     for m in data["meetings"]:
-        key = ("merge" if m["kind"].endswith("merge") else "cusp" if "cusp" in m["kind"]
-               else "neck" if "neck" in m["kind"] else "fold")
+        kind = m["kind"]
+        key = ("merge" if kind.endswith(("merge", "(not confirmed)")) else
+               "cusp" if "cusp" in kind else "neck" if "neck" in kind else "fold")
         mk, col, label = marks[key]
         ax.plot(m["cs"], m["r0"], mk, color=col, ms=6,
                 label=None if key in seen else label)

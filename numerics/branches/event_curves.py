@@ -361,6 +361,7 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
                     m.update(refine_merge(c.final))
                 except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
                     m["refine"] = f"not refined: {exc}"
+                    m["kind"] = f"{c.kind} curve turns (not confirmed)"
             out.append(m)
     return sorted(out, key=lambda m: m["cs"])
 
@@ -562,6 +563,10 @@ def refine_merge(tracker, max_iter=12) -> dict:
         c1 = c2
         if change < 1e-13 * max(1.0, abs(c1)):
             break
+    if not (abs(m1) < 1e-10 and abs(c1 - tracker.cs) < 1e-3):
+        # no simple zero of m near the end: the curve did not turn there
+        raise ArithmeticError(f"no merge near c_s = {tracker.cs:.8g} (the extremal energy "
+                              f"difference is {m1:.1e} at c_s = {c1:.8g})")
     digits = 15.0 if change == 0 else min(12.0, -math.log10(max(change, 1e-15)))
     return {"cs": c1, "r0": r1, "digits": round(digits, 1), "refined": True,
             "residual": abs(m1)}

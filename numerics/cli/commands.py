@@ -610,6 +610,8 @@ def _cmd_events(ns) -> int:
     for m in data["meetings"]:
         print(f"  {m['kind']}: c_s = {m['cs']:.{math.ceil(m['digits']) + 1}g} "
               f"[{m['digits']} digits], r0 = {m['r0']:.6g}")
+        if "refine" in m:
+            print(f"    {m['refine']}")
         wp = m.get("working_precision")
         if wp is None:
             continue
