@@ -130,3 +130,32 @@ def test_agreement_digits():
     assert tu.agreement_digits(mpmath.mpf("2.5"), mpmath.mpf("2.5000001"), 30) == \
         pytest.approx(7.4, abs=0.05)
     assert tu.agreement_digits(mpmath.mpf(1), mpmath.mpf(1), 30) == 30.0
+
+
+def test_claimed_digits_are_printed_with_one_guard_digit():
+    from numerics.cli.commands import _claimed
+
+    assert _claimed("2.37914388495086986607498585172", 30.0) == \
+        "2.379143884950869866074985851720"  # 30 claimed + 1 guard
+    assert _claimed("0.430377576750527729805293321434", 12.3) == "0.43037757675053"
+
+
+@pytest.mark.slow  # ~1 min
+def test_folds_command_at_the_working_precision(tmp_path):
+    """`folds --dps 20` from c_s = 2.4 over [2.3, 2.5] (fixed volume): the branch point
+    with its 20 digits checked at dps 30, in the JSON and in the printed line."""
+    import json
+    import subprocess
+    import sys
+
+    args = [sys.executable, "-m", "numerics.cli", "folds", "--constraint", "volume",
+            "--cs", "2.4", "--cs-from", "2.3", "--cs-to", "2.5", "--dps", "20"]
+    run = subprocess.run(args + ["--json"], capture_output=True, text=True, timeout=900)
+    assert run.returncode == 0, run.stderr[-2000:]
+    (t,) = json.loads(run.stdout)["turning_points"]
+    wp = t["working_precision"]
+    assert wp["refined"] and wp["cs_digits"] >= 19 and wp["r0_digits"] >= 19, wp
+    # the 30-digit value of docs/branches.md (a printed number, compared as such)
+    assert wp["cs"][:20] == "2.379143884950869866"
+    bad = subprocess.run(args[:-1] + ["5"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "dps" in bad.stderr
