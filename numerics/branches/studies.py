@@ -158,8 +158,8 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
 
 
 def _merge_checked(tracker, merge, dps) -> dict:
-    """A merge at dps and dps + 10: values of the second as strings of dps digits, the
-    digits the two agree to (capped at dps)."""
+    """A merge at dps and dps + 10: values of the second as strings of dps + 10 digits
+    (every digit computed), the digits the two agree to (capped at dps: the claim)."""
     t0 = time.perf_counter()
     try:
         lo = ec.refine_merge_at(tracker, merge, dps)
@@ -168,6 +168,6 @@ def _merge_checked(tracker, merge, dps) -> dict:
         return {"refined": False, "why": str(exc)}
     out = {"refined": True, "dps": dps, "seconds": round(time.perf_counter() - t0, 1)}
     for key, a, b in (("cs", lo[0], hi[0]), ("r0", lo[1], hi[1])):
-        out[key] = tu._digits_str(b, dps)
+        out[key] = tu._digits_str(b, dps + 10)
         out[f"{key}_digits"] = tu.agreement_digits(a, b, dps)
     return out

@@ -231,13 +231,13 @@ def agreement_digits(a, b, cap) -> float:
 
 def refine_checked(constraint, kind, seed, dps, progress=None) -> dict:
     """The turn at dps and at dps + 10: the claim is the digits they agree to (each of c_s
-    and r0), capped at dps.  Values are the dps + 10 refinement's, as strings of dps
-    digits (JSON-ready)."""
+    and r0), capped at dps.  Values are the dps + 10 refinement's, as strings of dps + 10
+    digits (JSON-ready: every digit computed; the claim is ``cs_digits``, ``r0_digits``)."""
     lo = refine(constraint, kind, seed, dps, progress=progress)
     hi = refine(constraint, kind, seed, dps + 10, progress=progress)
     out = {"refined": True, "kind": kind, "dps": dps}
     for key in ("cs", "r0"):
-        out[key] = _digits_str(hi[key], dps)
+        out[key] = _digits_str(hi[key], dps + 10)
         out[f"{key}_digits"] = agreement_digits(lo[key], hi[key], dps)
     out["residual"] = _digits_str(hi["residual"], 2)
     out["seconds"] = round(lo["seconds"] + hi["seconds"], 1)
