@@ -53,6 +53,8 @@ FOLD_SINGULAR = 1e-3
 # the walk's last step, 1e-6, before the fixed-area merge; of order 1 elsewhere on the
 # curves of docs/event_curves.md, by their figures)
 TURN_SLOPE = 50.0
+# how far in c_s from a curve's end its meeting with a fold curve is looked for
+MEETING_REACH = 0.05
 # a neck radius below this at the end of a curve: it ends where a neck closes
 NECK_END = 0.02
 
@@ -116,6 +118,7 @@ class EventTracker:
         r0, shapes, energy, res = self.solve_event(cs, r0, shapes, r0 * 1e-4)
         self.cs, self.r0, self.shapes = cs, r0, shapes
         self._record(energy, res)
+        self.slope_E = self._pending_slope
         self.start_singular = self.fold_at_end()[1]
         self.start_slope_E = self.slope_E
         self._slope = 0.0  # d r0 / d c_s from the last two points
@@ -152,7 +155,7 @@ class EventTracker:
             # the values carry the Newton solves' noise (~3e-13 at fixed area, c_s = 2.4):
             # r0 to 1e-11 is what they can give
             if abs(b - a) < 1e-11 * max(1.0, abs(b)) or abs(fb) < 1e-13:
-                self.slope_E = slope
+                self._pending_slope = slope  # taken by accept (or __init__), not before
                 return b, sb, hb, abs(fb)
         raise ArithmeticError(f"the secant did not converge at c_s = {cs:.10g}")
 
@@ -172,11 +175,11 @@ class EventTracker:
         except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
             self._why = str(exc)
             return None
-        self._proposal = (cs_new, *got)
+        self._proposal = (cs_new, *got, self._pending_slope)
         return self._proposal
 
     def accept(self, proposal) -> bool:
-        cs_new, r0_new, shapes, energy, res = proposal
+        cs_new, r0_new, shapes, energy, res, slope_E = proposal
         for old, new in zip(self.shapes, shapes):
             if old.det_sign and new.det_sign != old.det_sign:
                 self._why = "a shape passed a fold"
@@ -187,6 +190,7 @@ class EventTracker:
                 self._why = "a shape jumped"
                 return False
         self._slope = (r0_new - self.r0) / (cs_new - self.cs)
+        self.slope_E = slope_E
         self.cs, self.r0, self.shapes = cs_new, r0_new, shapes
         self._record(energy, res)
         self.ds = min(self.ds_max, self.ds * 1.5)
@@ -236,7 +240,7 @@ def follow_event(constraint, kind, cs, r0, shapes, direction, *, cs_min, cs_max,
                            [_Shape(list(x), lay) for x, lay in shapes], direction, **steps)
     curve = tracker.curve
     curve.final = tracker  # the last point's shapes (not in the JSON)
-    walk = co.Walk(tracker, max_steps)
+    walk = co.Walk(tracker, max_steps, errors=(ArithmeticError, ValueError))
     for tr in walk:
         if progress:
             progress(f"{kind} curve at c_s = {tr.cs:.6g}, r0 = {tr.r0:.6g}")
@@ -245,8 +249,14 @@ def follow_event(constraint, kind, cs, r0, shapes, direction, *, cs_min, cs_max,
             curve.end_kind = "range"
             return curve
     curve.end = walk.ending.message
+    if walk.ending.kind in ("error", "steps"):
+        curve.end_kind = walk.ending.kind
     if walk.ending.kind == "stalled":
-        curve.end_kind, curve.end = _classify_end(tracker, curve.end)
+        try:
+            curve.end_kind, curve.end = _classify_end(tracker, curve.end)
+        except (ArithmeticError, ValueError) as exc:
+            curve.end_kind = "stalled"
+            curve.end += f" (the end could not be classified: {exc})"
         if curve.end_kind == "fold":
             k, ratio = tracker.fold_at_end()
             curve.meets_fold = {"cs": tracker.cs, "r0": tracker.r0, "shape": "ab"[k],
@@ -397,8 +407,8 @@ def refine_merge_at(tracker, merge, dps, max_iter=8) -> object:
             r += step
             h = max(abs(step), ctx.mpf(10) ** -(wp // 2 + 2))
             if abs(step) < ctx.mpf(10) ** -(wp // 2 + 1):
-                break
-        return r, E(cs, r)
+                return r, E(cs, r)
+        raise ArithmeticError(f"the parabolas in r0 did not converge at c_s = {float(cs):.12g}")
 
     c1 = ctx.mpf(merge["cs"])
     c0 = c1 + ctx.mpf("1e-7")
@@ -406,14 +416,14 @@ def refine_merge_at(tracker, merge, dps, max_iter=8) -> object:
     _r, m0 = m_of(c0, merge["r0"])
     for _ in range(max_iter):
         if m1 == m0:
-            break
+            return c1, r1
         c2 = c1 - m1 * (c1 - c0) / (m1 - m0)
         c0, m0 = c1, m1
         r1, m1 = m_of(c2, r1)
         c1 = c2
         if abs(c1 - c0) < ctx.mpf(10) ** -(dps + 2):
-            break
-    return c1, r1
+            return c1, r1
+    raise ArithmeticError(f"the secant in c_s did not converge at dps {dps}")
 
 
 def _vertex(f, r0, h):
@@ -435,23 +445,11 @@ def _vertex(f, r0, h):
     return r0, fr
 
 
-def _secant_cs(D, c1, c0, max_iter=12):
-    """The secant method in c_s on D: (c_s, |D|, last change)."""
-    d1, d0 = D(c1), D(c0)
-    change = math.inf
-    for _ in range(max_iter):
-        if d1 == d0:
-            break
-        c2 = c1 - d1 * (c1 - c0) / (d1 - d0)
-        change = abs(c2 - c1)
-        c0, d0, c1, d1 = c1, d1, c2, D(c2)
-        if change < 1e-13 * max(1.0, abs(c1)):
-            break
-    return c1, abs(d1), change
-
-
-def _digits(change) -> float:
-    return 12.0 if change == 0 else round(min(12.0, -math.log10(max(change, 1e-15))), 1)
+def _digits(error) -> float:
+    """Digits of a double-precision location from an error estimate, capped at 12."""
+    if not math.isfinite(error):
+        raise ArithmeticError("no error estimate (the iteration did not run)")
+    return 12.0 if error == 0 else round(max(0.0, min(12.0, -math.log10(error))), 1)
 
 
 def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
@@ -480,7 +478,13 @@ def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
         vals = []
         for j, s_ in enumerate(shapes):
             if j != k:
+                old = s_
                 s_, _ev, _J = _solve(constraint, cs, f.r0, s_)
+                head_old, head_new = np.array(old.x[:sh.N_HEAD]), np.array(s_.x[:sh.N_HEAD])
+                if (old.det_sign and s_.det_sign != old.det_sign) or np.max(
+                        np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
+                        MAX_HEAD_CHANGE:
+                    raise ArithmeticError(f"the other shape left its piece at c_s = {cs:.10g}")
                 shapes[j] = s_
             system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, f.r0, s_.layout)
             vals.append(system.evaluate(s_.x).totals)
@@ -491,19 +495,29 @@ def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
 
     c_good = tracker.cs
     d_good = D(c_good)
+    d_start = abs(d_good)
     good_state = dict(state)
     h = 1e-5
     for _ in range(max_iter):
         c_try = c_good + direction * h
+        if abs(c_try - tracker.cs) > MEETING_REACH:
+            raise ArithmeticError(f"no zero of the event function along the fold within "
+                                  f"{MEETING_REACH:g} in c_s")
         try:
             d_try = D(c_try)
         except (fc.FoldCurveError, ArithmeticError, np.linalg.LinAlgError):
             state.update(good_state)
-            break  # no fold there: between c_good and c_try the fold vanishes
+            break  # no fold there (or the other shape left its piece): bisect below
         if d_try * d_good <= 0:  # a zero of D between: regula falsi on the bracket
-            root, _f, other, _it = illinois(D, c_good, c_try, d_good, d_try,
-                                            lambda a, b, fc_: abs(a - b) < 1e-13, 60)
-            return {"cs": root, "r0": state["r0"], "digits": _digits(abs(root - other)),
+            slope = abs(d_try - d_good) / abs(c_try - c_good)
+            root, f_root, other, _it = illinois(D, c_good, c_try, d_good, d_try,
+                                                lambda a, b, fc_: abs(a - b) < 1e-13, 60)
+            if not abs(f_root) <= max(1e-12, 1e-6 * d_start):
+                raise ArithmeticError(f"D changes sign at c_s = {root:.10g} without a zero "
+                                      f"there (|D| = {abs(f_root):.1e}): a jump")
+            # the bracket's width, or what D's noise (~1e-13) allows at this slope
+            return {"cs": root, "r0": state["r0"],
+                    "digits": _digits(max(abs(root - other), 1e-13 / slope)),
                     "refined": True, "at_cusp": False}
         c_good, d_good, good_state = c_try, d_try, dict(state)
         h *= 2
@@ -529,7 +543,9 @@ def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
     if abs(cs_cusp - lo) > 1e-3:
         raise ArithmeticError(f"the fold vanishes near c_s = {lo:.8g} but the cusp found "
                               f"from there is at {cs_cusp:.8g}")
-    return {"cs": cs_cusp, "r0": r0_cusp, "digits": 11.0, "refined": True, "at_cusp": True,
+    # locate_double stops at relative corrections below 1e-11: a convergence estimate;
+    # claimed one digit less (``folds --dps`` gives the cusp with checked digits)
+    return {"cs": cs_cusp, "r0": r0_cusp, "digits": 10.0, "refined": True, "at_cusp": True,
             "fold_vanishes": lo}
 
 
@@ -552,10 +568,11 @@ def refine_merge(tracker, max_iter=12) -> dict:
     r1, m1 = m_of(c1, r1)
     c0 = c1 + (c1 - tracker.curve.cs[-2]) if len(tracker.curve.cs) > 1 else c1 + 1e-5
     r0_, m0 = m_of(c0, r1)
-    change = math.inf
+    change, slope = math.inf, math.nan
     for _ in range(max_iter):
         if m1 == m0:
             break
+        slope = abs(m1 - m0) / abs(c1 - c0)
         c2 = c1 - m1 * (c1 - c0) / (m1 - m0)
         change = abs(c2 - c1)
         c0, m0 = c1, m1
@@ -563,10 +580,13 @@ def refine_merge(tracker, max_iter=12) -> dict:
         c1 = c2
         if change < 1e-13 * max(1.0, abs(c1)):
             break
-    if not (abs(m1) < 1e-10 and abs(c1 - tracker.cs) < 1e-3):
+    if not math.isfinite(change) or not slope > 0:
+        raise ArithmeticError(f"the secant in c_s did not move from c_s = {c1:.10g}")
+    if not (abs(m1) < 1e-10 and abs(c1 - tracker.cs) < 1e-4):
         # no simple zero of m near the end: the curve did not turn there
         raise ArithmeticError(f"no merge near c_s = {tracker.cs:.8g} (the extremal energy "
                               f"difference is {m1:.1e} at c_s = {c1:.8g})")
-    digits = 15.0 if change == 0 else min(12.0, -math.log10(max(change, 1e-15)))
-    return {"cs": c1, "r0": r1, "digits": round(digits, 1), "refined": True,
+    # the last change, or what the energies' noise (~1e-13) allows at m's slope
+    digits = _digits(max(change, 1e-13 / slope))
+    return {"cs": c1, "r0": r1, "digits": digits, "refined": True,
             "residual": abs(m1)}

@@ -75,13 +75,34 @@ def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tu
     ``cs``) located and continued both ways in c_s over [lo, hi]."""
     starts, curves = [], []
     for f in folds:
-        start = fc.locate_fold(constraint, cs, points[f["index"]])
+        try:
+            start = fc.locate_fold(constraint, cs, points[f["index"]])
+        except (fc.FoldCurveError, ArithmeticError, np.linalg.LinAlgError) as exc:
+            starts.append({"kind": f["kind"], "r0": f["r0"], "residual": None,
+                           "error": str(exc)})
+            continue
         starts.append({"kind": f["kind"], "r0": start.r0, "residual": start.residual})
         for direction in (-1.0, 1.0):
-            curves.append(fc.follow_fold(constraint, start, direction, cs_min=lo, cs_max=hi,
-                                         r_max=1.41 if constraint == "area" else 2.0,
-                                         progress=progress))
+            try:
+                curves.append(fc.follow_fold(constraint, start, direction, cs_min=lo,
+                                             cs_max=hi,
+                                             r_max=1.41 if constraint == "area" else 2.0,
+                                             progress=progress))
+            except (fc.FoldCurveError, ArithmeticError, np.linalg.LinAlgError) as exc:
+                starts[-1].setdefault("error", str(exc))
     return starts, curves
+
+
+def _not_the_turn(t, wp) -> str:
+    """Why the refined point is not the double-precision turn t ("" if it is): c_s and r0
+    must lie within ten times the double's claimed error of it (else the extended system
+    converged to another of its solutions, and dps and dps + 10 would agree on it)."""
+    for key, dkey in (("cs", "digits"), ("r0", "r0_digits")):
+        off = abs(float(wp[key]) - t[key])
+        if off > max(1e-12, 10 * 10 ** -t[dkey]):
+            return (f"the refined {key} = {float(wp[key]):.12g} is {off:.1e} from the "
+                    f"double-precision turn ({t[key]:.12g}, {t[dkey]} digits)")
+    return ""
 
 
 def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
@@ -93,7 +114,8 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
 
     ``dps``: each turning point refined too, at dps and dps + 10 digits
     (``turning.refine_checked``; minutes per point), under its key "working_precision":
-    c_s and r0 as strings of dps digits and the digits the two refinements agree to.
+    c_s and r0 as strings of dps + 10 digits and the digits the two refinements agree to
+    (not refined, with why, if the refined point is not the double-precision turn).
     ``say``: a callable that receives progress lines of the refinements."""
     constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0,
                                                  15 if dps is None else dps)
@@ -114,8 +136,9 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
                 say(f"refining the {t['kind']} at c_s = {t['cs']:.8g} at dps {dps} and "
                     f"{dps + 10}")
             try:
-                t["working_precision"] = tu.refine_checked(constraint, t["kind"], seed,
-                                                           _dps, progress=say)
+                wp = tu.refine_checked(constraint, t["kind"], seed, _dps, progress=say)
+                far = _not_the_turn(t, wp)
+                t["working_precision"] = {"refined": False, "why": far} if far else wp
             except (tu.TurningPointError, ArithmeticError, ValueError,
                     np.linalg.LinAlgError) as exc:
                 t["working_precision"] = {"refined": False, "why": str(exc)}

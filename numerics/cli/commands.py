@@ -551,7 +551,11 @@ def _cmd_folds(ns) -> int:
           f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
     print("folds at cs:" + ("" if data["folds"] else " none"))
     for f in data["folds"]:
-        print(f"  {f['kind']}: r0 = {f['r0']:.15g} (residual {f['residual']:.1e})")
+        if f.get("residual") is None:
+            print(f"  {f['kind']}: r0 ~ {f['r0']:.6g}: NOT located: {f['error']}")
+            continue
+        print(f"  {f['kind']}: r0 = {f['r0']:.15g} (residual {f['residual']:.1e})" +
+              (f"; its fold curve stopped: {f['error']}" if "error" in f else ""))
     print("turning points of c_s on the fold curves:" +
           ("" if data["turning_points"] else " none in the range"))
     for t in data["turning_points"]:
