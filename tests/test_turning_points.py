@@ -159,3 +159,17 @@ def test_folds_command_at_the_working_precision(tmp_path):
     assert wp["cs"][:20] == "2.379143884950869866"
     bad = subprocess.run(args[:-1] + ["5"], capture_output=True, text=True)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "dps" in bad.stderr
+
+
+def test_a_refined_point_far_from_the_double_turn_is_refused():
+    """dps and dps + 10 started from the same double point agree on whatever solution of
+    the extended system they converge to: the refined turn must also lie within the
+    double-precision turn's claimed digits, else it is not reported as refined."""
+    from numerics.branches.studies import _not_the_turn
+
+    t = {"cs": 2.730134513432719, "digits": 8.5, "r0": 0.40098265925, "r0_digits": 4.8}
+    near = {"cs": "2.73013451343270726110167631010", "r0": "0.400982659432530362059"}
+    assert _not_the_turn(t, near) == ""
+    far = dict(near, cs="2.7302")
+    assert "cs" in _not_the_turn(t, far)
+    assert "r0" in _not_the_turn(t, dict(near, r0="0.4012"))
