@@ -376,7 +376,7 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
     return sorted(out, key=lambda m: m["cs"])
 
 
-def refine_merge_at(tracker, merge, dps, max_iter=8) -> object:
+def refine_merge_at(tracker, merge, dps, max_iter=12) -> object:
     """The merge of two crossings at dps digits (wp = dps + guard digits): the
     construction of ``refine_merge`` on working-precision solves of the two shapes
     (``solver.mp_system``; Newton from their double-precision states), started from the
@@ -391,7 +391,8 @@ def refine_merge_at(tracker, merge, dps, max_iter=8) -> object:
         out = []
         for k, (x, lay) in enumerate(state):
             _ctx, system = sv.mp_system(tracker.constraint, cs, 0.5, x, lay.nodes, wp)
-            res = nt.newton(system.at_r0(_ctx.mpf(r)), x, dps + 2, max_iter=30)
+            # to wp - 2 digits: the parabolas below divide E's differences by h^2
+            res = nt.newton(system.at_r0(_ctx.mpf(r)), x, wp - 2, max_iter=30)
             if not res.converged:
                 raise ArithmeticError(f"Newton at c_s = {float(cs):.12g}, r0 = "
                                       f"{float(r):.12g}, dps {dps}: {res.status}")
@@ -405,8 +406,10 @@ def refine_merge_at(tracker, merge, dps, max_iter=8) -> object:
             fm, f0, fp = E(cs, r - h), E(cs, r), E(cs, r + h)
             step = -h * (fp - fm) / (2 * (fp - 2 * f0 + fm))
             r += step
-            h = max(abs(step), ctx.mpf(10) ** -(wp // 2 + 2))
-            if abs(step) < ctx.mpf(10) ** -(wp // 2 + 1):
+            # r0 at the extremum to about sqrt(E's error): 10^-(wp/2 - 2) is reachable;
+            # m (the value there) is insensitive to it, off by its square
+            h = max(abs(step), ctx.mpf(10) ** -(wp // 2 - 1))
+            if abs(step) < ctx.mpf(10) ** -(wp // 2 - 2):
                 return r, E(cs, r)
         raise ArithmeticError(f"the parabolas in r0 did not converge at c_s = {float(cs):.12g}")
 
