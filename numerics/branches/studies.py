@@ -93,6 +93,21 @@ def fold_curves_from(constraint, cs, folds, points, lo, hi, progress=None) -> tu
     return starts, curves
 
 
+def _traced_at(constraint, cs, cs_min, cs_max, dps, cache_dir) -> tuple:
+    """The checked inputs of ``fold_map`` and ``event_map`` and the double-precision trace
+    at cs (from the run cache): (constraint, c_s, dps, lo, hi, BranchSet); the c_s range
+    defaults to cs -/+ 1.5 and must hold cs."""
+    constraint, csf, _r0, dps_ = pb.check_inputs(constraint, cs, 1.0,
+                                                 15 if dps is None else dps)
+    lo = csf - 1.5 if cs_min is None else float(cs_min)
+    hi = csf + 1.5 if cs_max is None else float(cs_max)
+    if not lo <= csf <= hi:
+        raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
+    bs = trace_branches(constraint, csf, refine=False,
+                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    return constraint, csf, dps_, lo, hi, bs
+
+
 def _not_the_turn(t, wp) -> str:
     """Why the refined point is not the double-precision turn t ("" if it is): c_s and r0
     must lie within ten times the double's claimed error of it (else the extended system
@@ -117,15 +132,9 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     c_s and r0 as strings of dps + 10 digits and the digits the two refinements agree to
     (not refined, with why, if the refined point is not the double-precision turn).
     ``say``: a callable that receives progress lines of the refinements."""
-    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0,
-                                                 15 if dps is None else dps)
-    lo = csf - 1.5 if cs_min is None else float(cs_min)
-    hi = csf + 1.5 if cs_max is None else float(cs_max)
-    if not lo <= csf <= hi:
-        raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
     t0 = time.perf_counter()
-    bs = trace_branches(constraint, csf, refine=False,
-                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    constraint, csf, _dps, lo, hi, bs = _traced_at(constraint, cs, cs_min, cs_max, dps,
+                                                   cache_dir)
     starts, curves = fold_curves_from(constraint, csf, bs.folds, bs.all_points, lo, hi,
                                       progress)
     seeds = []
@@ -156,15 +165,9 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     (``event_curves``): JSON-ready.  ``dps``: each merge of two crossings refined too,
     at dps and dps + 10 digits (``event_curves.refine_merge_at``), under its key
     "working_precision" with the digits the two agree to."""
-    constraint, csf, _r0, _dps = pb.check_inputs(constraint, cs, 1.0,
-                                                 15 if dps is None else dps)
-    lo = csf - 1.5 if cs_min is None else float(cs_min)
-    hi = csf + 1.5 if cs_max is None else float(cs_max)
-    if not lo <= csf <= hi:
-        raise pb.InputError("cs-from/cs-to", f"a range that holds c_s = {csf:g}", [lo, hi])
     t0 = time.perf_counter()
-    bs = trace_branches(constraint, csf, refine=False,
-                        runs_cache=shared_runs(constraint, csf, cache_dir))
+    constraint, csf, _dps, lo, hi, bs = _traced_at(constraint, cs, cs_min, cs_max, dps,
+                                                   cache_dir)
     starts = [{"kind": k, "r0": r0} for k, r0, _shapes in ec.starts_of(bs)]
     curves = ec.event_curves_from(constraint, csf, bs, lo, hi, progress=progress)
     meets = ec.meetings(curves)

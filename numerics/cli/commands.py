@@ -525,6 +525,39 @@ def _claimed(digits_str, digits) -> str:
     return ctx.nstr(ctx.mpf(digits_str), max(1, math.ceil(digits)) + 1, strip_zeros=False)
 
 
+def _continued_in_cs(name, ns, compute, drawer):
+    """Run a folds/events study: its data (None after printing the JSON), or 2 after a bad
+    input's one line; the plot drawn when asked, the header line printed."""
+    try:
+        data = compute()
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line(name))
+        return 2
+    if ns.plot:
+        getattr(drawing, drawer)(data, ns.plot)  # matplotlib is imported only here
+    if ns.json:
+        print(json.dumps(data, indent=1))
+        return None
+    print(f"constraint {data['constraint']}, cs = {data['cs']}, c_s range "
+          f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
+    return data
+
+
+def _print_refined(wp, dps) -> None:
+    """The working-precision line of a turning point or a merge (claimed digits + one
+    guard digit), or why it was not refined; nothing when no --dps was given."""
+    if wp is None:
+        return
+    if not wp["refined"]:
+        print(f"    at dps {dps}: NOT refined: {wp['why']}")
+        return
+    extra = f"residual {wp['residual']}, " if "residual" in wp else ""
+    print(f"    at dps {wp['dps']} and {wp['dps'] + 10}: c_s = "
+          f"{_claimed(wp['cs'], wp['cs_digits'])} [{wp['cs_digits']} digits], r0 = "
+          f"{_claimed(wp['r0'], wp['r0_digits'])} [{wp['r0_digits']} digits]; "
+          f"{extra}{wp['seconds']} s")
+
+
 def _cmd_folds(ns) -> int:
     from .. import branches  # lazy: see the module docstring
 
@@ -534,21 +567,11 @@ def _cmd_folds(ns) -> int:
         if say:
             say(f"fold curve at c_s = {point.cs:.6g}, r0 = {point.r0:.6g}")
 
-    try:
-        data = branches.fold_map(ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to,
-                                 progress=progress, dps=ns.dps, say=say)
-    except InputError as exc:
-        sys.stderr.write(exc.cli_line("folds"))
-        return 2
-    if ns.plot:
-        from ..drawing import draw_fold_curves  # lazy: matplotlib only when asked
-
-        draw_fold_curves(data, ns.plot)
-    if ns.json:
-        print(json.dumps(data, indent=1))
-        return 0
-    print(f"constraint {data['constraint']}, cs = {data['cs']}, c_s range "
-          f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
+    data = _continued_in_cs("folds", ns, lambda: branches.fold_map(
+        ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to, progress=progress,
+        dps=ns.dps, say=say), "draw_fold_curves")
+    if data is None or isinstance(data, int):
+        return data or 0
     print("folds at cs:" + ("" if data["folds"] else " none"))
     for f in data["folds"]:
         if f.get("residual") is None:
@@ -563,16 +586,7 @@ def _cmd_folds(ns) -> int:
         print(f"  {t['kind']}: c_s = {t['cs']:.{math.ceil(t['digits']) + 1}g} "
               f"[{t['digits']} digits], r0 = {t['r0']:.{math.ceil(t['r0_digits']) + 1}g} "
               f"[{t['r0_digits']} digits]")
-        wp = t.get("working_precision")
-        if wp is None:
-            continue
-        if not wp["refined"]:
-            print(f"    at dps {data['dps']}: NOT refined: {wp['why']}")
-            continue
-        print(f"    at dps {wp['dps']} and {wp['dps'] + 10}: c_s = "
-              f"{_claimed(wp['cs'], wp['cs_digits'])} [{wp['cs_digits']} digits], r0 = "
-              f"{_claimed(wp['r0'], wp['r0_digits'])} [{wp['r0_digits']} digits]; "
-              f"residual {wp['residual']}, {wp['seconds']} s")
+        _print_refined(t.get("working_precision"), data["dps"])
     for c in data["curves"]:
         print(f"  fold curve from c_s = {c['cs'][0]:g}, r0 = {c['r0'][0]:.6g}: "
               f"{len(c['cs'])} points, ends: {c['end']}")
@@ -583,21 +597,11 @@ def _cmd_events(ns) -> int:
     from .. import branches  # lazy: see the module docstring
 
     say = progress_printer(ns, "events")
-    try:
-        data = branches.event_map(ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to,
-                                  progress=say, dps=ns.dps)
-    except InputError as exc:
-        sys.stderr.write(exc.cli_line("events"))
-        return 2
-    if ns.plot:
-        from ..drawing import draw_event_curves  # lazy: matplotlib only when asked
-
-        draw_event_curves(data, ns.plot)
-    if ns.json:
-        print(json.dumps(data, indent=1))
-        return 0
-    print(f"constraint {data['constraint']}, cs = {data['cs']}, c_s range "
-          f"[{data['cs_range'][0]:g}, {data['cs_range'][1]:g}], {data['seconds']} s")
+    data = _continued_in_cs("events", ns, lambda: branches.event_map(
+        ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to, progress=say,
+        dps=ns.dps), "draw_event_curves")
+    if data is None or isinstance(data, int):
+        return data or 0
     print("events at cs:" + ("" if data["events"] else " none"))
     for e in data["events"]:
         print(f"  {e['kind']}: r0 ~ {e['r0']:.4g} (on the traced points)")
@@ -616,16 +620,7 @@ def _cmd_events(ns) -> int:
               f"[{m['digits']} digits], r0 = {m['r0']:.6g}")
         if "refine" in m:
             print(f"    {m['refine']}")
-        wp = m.get("working_precision")
-        if wp is None:
-            continue
-        if not wp["refined"]:
-            print(f"    at dps {data['dps']}: NOT refined: {wp['why']}")
-            continue
-        print(f"    at dps {wp['dps']} and {wp['dps'] + 10}: c_s = "
-              f"{_claimed(wp['cs'], wp['cs_digits'])} [{wp['cs_digits']} digits], r0 = "
-              f"{_claimed(wp['r0'], wp['r0_digits'])} [{wp['r0_digits']} digits]; "
-              f"{wp['seconds']} s")
+        _print_refined(m.get("working_precision"), data["dps"])
     return 0
 
 

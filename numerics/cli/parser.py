@@ -269,19 +269,26 @@ def _add_folds(sub) -> None:
         "extended system; minutes per point).  "
         "docs/branches.md, 'Fold curves'.  Exit status 0, 2 bad input.",
     )
-    _shape_arguments(sf)
-    sf.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
-    sf.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
-    sf.add_argument("--dps", type=integer,
-                    help="refine every turning point at this many digits, 15..1000, and again "
-                    "at dps + 10: the digits claimed are those the two agree to (default: "
-                    "double precision only)")
-    sf.add_argument("--json", action="store_true",
-                    help="one JSON object: the folds at cs, every fold curve (c_s, r0, "
-                    "residual) and the turning points")
-    sf.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
-                    help="draw the fold curves in the (c_s, r0) plane into this file")
-    _progress_arguments(sf)
+    _continued_in_cs_arguments(
+        sf, "every turning point",
+        "the folds at cs, every fold curve (c_s, r0, residual) and the turning points",
+        "the fold curves")
+
+
+def _continued_in_cs_arguments(sp, refined, json_what, drawn) -> None:
+    """The arguments of the commands that continue what is traced at --cs in c_s (folds,
+    events): the shape, the c_s range, --dps for what is refined, --json, --plot."""
+    _shape_arguments(sp)
+    sp.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
+    sp.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
+    sp.add_argument("--dps", type=integer,
+                    help=f"refine {refined} at this many digits, 15..1000, and again at dps + "
+                    "10: the digits claimed are those the two agree to (default: double "
+                    "precision only)")
+    sp.add_argument("--json", action="store_true", help=f"one JSON object: {json_what}")
+    sp.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
+                    help=f"draw {drawn} in the (c_s, r0) plane into this file")
+    _progress_arguments(sp)
 
 
 def _add_events(sub) -> None:
@@ -297,19 +304,10 @@ def _add_events(sub) -> None:
         "fold curve, at a turn where two crossings merge, where a neck closes, or the "
         "range's end.  docs/event_curves.md.  Exit status 0, 2 bad input.",
     )
-    _shape_arguments(se)
-    se.add_argument("--cs-from", type=real, help="lower end of the c_s range (default cs - 1.5)")
-    se.add_argument("--cs-to", type=real, help="upper end of the c_s range (default cs + 1.5)")
-    se.add_argument("--dps", type=integer,
-                    help="refine where two crossings merge at this many digits, 15..1000, and "
-                    "again at dps + 10: the digits claimed are those the two agree to "
-                    "(default: double precision only)")
-    se.add_argument("--json", action="store_true",
-                    help="one JSON object: the events at cs, every event curve (c_s, r0, h_B, "
-                    "residual, end) and where they meet other curves")
-    se.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
-                    help="draw the event curves in the (c_s, r0) plane into this file")
-    _progress_arguments(se)
+    _continued_in_cs_arguments(
+        se, "where two crossings merge",
+        "the events at cs, every event curve (c_s, r0, h_B, residual, end) and where they "
+        "meet other curves", "the event curves")
 
 
 def _add_phase(sub) -> None:
