@@ -64,6 +64,9 @@ class ShootingSystem:
         self.layout = layout
         self.i_constraint = pb.I_A if constraint == "area" else pb.I_V
         self.n = N_HEAD + 4 * layout.n_interior
+        # Theta at the ring: None is pi/2 (the mirror-symmetric shapes); a number for the
+        # halves of a pinned ring (``branches.pinned``), whose tangent there may tilt
+        self.ring_angle = None
 
     # -- segments -----------------------------------------------------------------
     def _par(self, x):
@@ -76,7 +79,8 @@ class ShootingSystem:
         b = self.b
         nodes = self.layout.nodes
         if key == "eq":
-            y0 = pb.equator_state(b.num, self.r0, x[pb.X_P0], x[pb.X_Q0], b.half_pi)
+            angle = b.half_pi if self.ring_angle is None else self.ring_angle
+            y0 = pb.equator_state(b.num, self.r0, x[pb.X_P0], x[pb.X_Q0], angle)
             return y0, b.zero, b.num(nodes[0])
         if key == "pole":
             coefs = pb.pole_coefficients(x[pb.X_CP], self._par(x), b.q)
@@ -180,7 +184,7 @@ class ShootingSystem:
         """Per segment: (end state, {column: d end / d column}) in one variational pass.
 
         Columns are unknown indices, or "r0" and "cs" (the parameters a chart or a
-        fixed-unknown system moves).  Each value is a 9-vector (ndarray).
+        fixed-unknown system moves), or "ring_angle" (Theta at the ring's start).  Each value is a 9-vector (ndarray).
         """
         b = self.b
         par = self._par(x)
@@ -200,7 +204,8 @@ class ShootingSystem:
                 continue
             if key == "eq":
                 # S columns: d / d(r, Theta, P_Theta, P_R at the start; mu, p, c_s)
-                cols = {pb.X_P0: S[:, 2], pb.X_Q0: S[:, 3], "r0": S[:, 0]}
+                cols = {pb.X_P0: S[:, 2], pb.X_Q0: S[:, 3], "r0": S[:, 0],
+                        "ring_angle": S[:, 1]}
             else:
                 k = N_HEAD + 4 * key[1]
                 cols = {k + m: S[:, m] for m in range(4)}
@@ -238,7 +243,7 @@ class ShootingSystem:
     def linearise(self, x, extra=()):
         """(Evaluation, J, {name: dF/dname}) at x from one variational pass.
 
-        ``extra`` names parameter columns wanted besides J ("r0", "cs").  J is a
+        ``extra`` names parameter columns wanted besides J ("r0", "cs", "ring_angle").  J is a
         dense ndarray, or sparse above ``linear.SPARSE_MIN`` unknowns.
         """
         segs = self.segment_sensitivities(x)
