@@ -39,7 +39,8 @@ class InputError(ValueError):
         """The one line the command line prints for this error (an exact real shown as
         the text it was given)."""
         got = self.got.text if isinstance(self.got, ExactReal) else self.got
-        return (f"ringvesicle {command}: error: argument --{self.argument}: expected "
+        option = self.argument.replace("_", "-")  # the option's spelling (--area-fraction)
+        return (f"ringvesicle {command}: error: argument --{option}: expected "
                 f"{self.expected}, got {got!r}\n")
 
 

@@ -99,6 +99,38 @@ def draw_shape(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
     return ax
 
 
+def draw_pinned(shape, ax=None, n: int = 400, colorbar: bool = True, cmap=CMAP):
+    """Draw a pinned-ring shape (``branches.pinned.PinnedShape``, converged): each half's
+    meridian mirrored about the axis, the upper one above the ring's plane and the lower
+    one below it, coloured by the energy density; the axes."""
+    if not shape.profiles:
+        raise ValueError(f"shape: expected a converged shape, got status {shape.status!r}")
+    plt = pyplot()
+    if ax is None:
+        _fig, ax = plt.subplots(figsize=(4.6, 4.0), layout="compressed")
+    up, down = (p.sample(n) for p in shape.profiles)
+    norm = energy_norm(np.concatenate([up.energy_density, down.energy_density]))
+    for s, sz in ((up, 1), (down, -1)):
+        for sx in (1, -1):
+            colored_line(ax, sx * s.r, sz * s.z, s.energy_density, norm, cmap, 2.0)
+    ring(ax, float(shape.r0))
+    ext = max(float(np.nanmax(np.concatenate([up.r, down.r]))),
+              float(np.nanmax(np.abs(np.concatenate([up.z, down.z]))))) * 1.08
+    ax.set_xlim(-ext, ext)
+    ax.set_ylim(-ext, ext)
+    ax.set_aspect("equal")
+    ax.set_xlabel("$r$")
+    ax.set_ylabel("$z$")
+    cs_text, r0_text, a_text = (getattr(v, "text", v) for v in (shape.cs, shape.r0,
+                                                                 shape.alpha))
+    ax.set_title(f"fixed area, $c_s = {cs_text}$, $r_0 = {r0_text}$, pinned ring, "
+                 f"area fraction {a_text} above", fontsize=9)
+    if colorbar:
+        sm = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+        ax.figure.colorbar(sm, ax=ax, shrink=0.8, label="energy density $(k - c_s)^2/2$")
+    return ax
+
+
 def draw_fold_curves(data: dict, path) -> None:
     """The fold curves of ``branches.fold_map`` in the (c_s, r0) plane, with the turning
     points of c_s (cusps, branch points) marked and labelled, into the file ``path``."""

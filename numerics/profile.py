@@ -116,8 +116,9 @@ class Profile:
     def __call__(self, ell) -> ProfileState:
         ell = self._ell(ell)
         if ell == 0:  # the ring: its boundary values, not an interpolant's (r = r0, z = 0)
+            angle = getattr(self.system, "ring_angle", None)  # a pinned ring's half: tilted
             y = pb.equator_state(self.ctx.mpf, self.r0, self.x[pb.X_P0], self.x[pb.X_Q0],
-                                 self.ctx.pi / 2)
+                                 self.ctx.pi / 2 if angle is None else angle)
             return ProfileState(*y)
         segments, pole_seg, coefs = self._segments()
         for lo, hi, seg, off in segments:

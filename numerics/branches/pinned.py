@@ -38,6 +38,7 @@ from .. import problem as pb
 from .. import shooting as sh
 from .. import solver as sv
 from .. import tracker as tk
+from ..profile import Profile
 from ..result import format_number
 from ..taylor import StepLimitError, TaylorIntegrator
 
@@ -60,6 +61,26 @@ def check_fraction(alpha):
                             f"{1 - MIN_FRACTION}] (the fraction of the area above the "
                             "ring; 1/2: the paper's symmetric shapes)", alpha)
     return a
+
+
+def check_reach(r0, alpha) -> None:
+    """``InputError`` unless r0 < 2 sqrt(min(alpha, 1 - alpha)): each side's area must
+    exceed the flat disc that spans the ring (pi r0^2 of the 4 pi; sqrt 2 at 1/2, the
+    paper's disc limit)."""
+    side = min(alpha.fraction, 1 - alpha.fraction) if alpha.fraction is not None else \
+        min(float(alpha), 1 - float(alpha))
+    r2 = r0.fraction ** 2 if r0.fraction is not None else float(r0) ** 2
+    if not r2 < 4 * side:
+        raise pb.InputError("r0", "r0 < 2 sqrt(min(alpha, 1 - alpha)) for a pinned ring "
+                            f"(= {2 * math.sqrt(float(side)):.6g} here: the smaller side's "
+                            "area must exceed the disc spanning the ring)", r0)
+
+
+def sphere_radius(alpha) -> float:
+    """The ring radius 2 sqrt(alpha (1 - alpha)) at which the unit sphere, cut at the
+    latitude z = 1 - 2 alpha, is the pinned shape (zero force)."""
+    a = float(alpha)
+    return 2 * math.sqrt(a * (1 - a))
 
 
 class PinnedSystem:
@@ -218,6 +239,117 @@ def _same_kind(y, y_new):
         abs(y_new[o + 3] / y[o + 3] - 1) < 0.3 for o in HALF_HEAD)
 
 
+def sphere_start(cs, alpha):
+    """(y, layouts) of the exact pinned sphere at r0 = 2 sqrt(alpha (1 - alpha)): the unit
+    sphere with the ring at the latitude beta, sin beta = 1 - 2 alpha.  On each half,
+    ell from the ring: r = cos(b + ell), Theta = pi/2 + b + ell, P_Theta = (2 - c_s) r,
+    P_R = 0 (p = 0), with b = beta above and -beta below (the mirrored lower half);
+    mu = c_s (1 - c_s/2), c_p = 1, ell_p = pi/2 - b."""
+    b = bk.FloatBackend()
+    cs, a = float(cs), float(alpha)
+    beta = math.asin(1 - 2 * a)
+    r0 = math.cos(beta)
+    u = pb.sphere_unknowns(CONSTRAINT, cs)
+    halves, layouts = [], []
+    for bh in (beta, -beta):
+        ell_p = math.pi / 2 - bh
+        par = pb.Params(CONSTRAINT, cs)(u["lam"], 0.0)
+        coefs = pb.pole_coefficients(1.0, par, b.q)
+        s0 = pb.pole_offset(coefs, 16, ell_p, pb.pole_sensitivity_coefficients(1.0, par))
+        lay = tk.default_layout(ell_p, s0)
+        x = [(2 - cs) * r0, 0.0, u["lam"], 1.0, ell_p]
+        for ell in lay.nodes[:-1]:
+            x.extend([math.cos(bh + ell), math.pi / 2 + bh + ell, (2 - cs) * math.cos(bh + ell),
+                      0.0])
+        halves.append(x)
+        layouts.append(lay)
+    y = PinnedSystem.join(math.pi / 2 + beta, *halves)
+    res = b.norm(_double_system(cs, r0, a, layouts).evaluate(y).residual)
+    if not res < 1e-11:
+        raise ArithmeticError(f"the pinned sphere is not a solution (residual {res:.2g})")
+    return y, tuple(layouts), r0
+
+
+@dataclass
+class TracedPoint:
+    """A point of a traced pinned curve (double precision; ``residual`` its max)."""
+
+    r0: float
+    force: float
+    force_scaling: float
+    energy: float
+    theta_ring: float
+    mu_up: float
+    mu_down: float
+    residual: float
+
+    def as_dict(self):
+        return {k: getattr(self, k) for k in ("r0", "force", "force_scaling", "energy",
+                                              "theta_ring", "mu_up", "mu_down", "residual")}
+
+
+def _point(system, y):
+    ev = system.evaluate(y)
+    q, res = quantities(system, y, ev)
+    return TracedPoint(float(system.r0), *(float(q[k]) for k in (
+        "force", "force_scaling", "energy", "theta_ring", "mu_up", "mu_down")),
+        max(float(v) for v in res.values() if v is not None and v == v))
+
+
+# r0 is stepped in eta = ln r0 towards the neck and eta = -ln(r_max - r0) towards the
+# flat side's disc (r_max = 2 sqrt(min(alpha, 1 - alpha))), as the symmetric chart does
+TRACE_STEP, TRACE_MIN_STEP, TRACE_MAX_STEP = 0.05, 1e-4, 0.25
+
+
+def trace(cs, alpha, r0_to, *, max_steps=2000, progress=None):
+    """The pinned curve at area fraction alpha from its exact sphere (r0 = 2 sqrt(alpha
+    (1 - alpha))) to ``r0_to``, by natural continuation in eta (secant predictor, Newton
+    with the exact double Jacobian, each half's nodes moved as it changes).  Returns
+    (points, ending): the TracedPoints in order of r0 from the sphere, and "reached" or
+    why it stopped (a fold in r0 stops a natural continuation; the text says where)."""
+    say = progress or (lambda text: None)
+    a = check_fraction(alpha)
+    cs = pb.exact_real("cs", cs)
+    y, layouts, r_s = sphere_start(cs, a)
+    r_max = 2 * math.sqrt(min(float(a), 1 - float(a)))
+    target = float(r0_to)
+    if not 0 < target < r_max:
+        raise pb.InputError("r0_to", f"0 < r0 < {r_max:.6g} (2 sqrt(min(alpha, 1 - alpha)))",
+                            r0_to)
+    down = target < r_s
+    eta = (lambda r: math.log(r)) if down else (lambda r: -math.log(r_max - r))
+    r_of = (lambda e: math.exp(e)) if down else (lambda e: r_max - math.exp(-e))
+    e, e_t = eta(r_s), eta(target)
+    points = [_point(_double_system(cs, r_s, a, layouts), y)]
+    step = math.copysign(TRACE_STEP, e_t - e)
+    prev = None
+    for _ in range(max_steps):
+        if e == e_t:
+            return points, "reached"
+        e_new = e_t if abs(e_t - e) <= abs(step) else e + step
+        guess = list(y)
+        if prev is not None and len(prev[1]) == len(y):
+            t = (e_new - e) / (e - prev[0])
+            guess = [v + t * (v - w) for v, w in zip(y, prev[1])]
+        system = _double_system(cs, r_of(e_new), a, layouts)
+        y_new = _newton_double(system, guess)
+        if y_new is None or not _same_kind(y, y_new):
+            step /= 2
+            if abs(step) < TRACE_MIN_STEP:
+                return points, (f"stopped at r0 = {points[-1].r0:.8g}: the natural "
+                                "continuation could not step on (a fold in r0, or the "
+                                "shape left the layout's reach)")
+            continue
+        prev, e, y = (e, y), e_new, y_new
+        points.append(_point(system, y))
+        say(f"pinned ring, alpha = {float(a):.6g}: r0 = {points[-1].r0:.6g}")
+        y2, layouts2 = _relayout(system, y)
+        if layouts2 is not layouts:
+            y, layouts, prev = y2, layouts2, None
+        step = math.copysign(min(TRACE_MAX_STEP, abs(step) * 1.3), step)
+    return points, f"{max_steps} steps taken"
+
+
 # -- working precision -------------------------------------------------------------
 
 def mp_system(cs, r0, alpha, y, layouts, wp):
@@ -317,6 +449,15 @@ class PinnedShape:
     success: bool
     notes: tuple = ()
     unknowns: tuple = field(default=(), repr=False, compare=False)
+    # each half's dense profile at the working precision (numerics.profile.Profile, the
+    # lower half mirrored: z up from the ring), () when not converged
+    profiles: tuple = field(default=(), repr=False, compare=False)
+
+    def plot(self, ax=None, **kwargs):
+        """Draw the shape (``numerics.drawing.draw_pinned``; needs matplotlib)."""
+        from .. import drawing  # the layer above (plotting only when asked)
+
+        return drawing.draw_pinned(self, ax, **kwargs)
 
     def __getattr__(self, name):
         values = object.__getattribute__(self, "values")
@@ -359,6 +500,7 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     t0 = time.perf_counter()
     _c, csx, r0x, dps = pb.check_inputs(CONSTRAINT, cs, r0, dps)
     a = check_fraction(alpha)
+    check_reach(r0x, a)
     sv.check_options(40, guard)
     say = progress or (lambda text: None)
     wp = dps + (sv.guard_digits(CONSTRAINT, float(r0x)) if guard is None else guard)
@@ -404,12 +546,15 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     if min(q["z_pole_up"], q["z_pole_down"]) < 0:
         notes.append("a pole has crossed the ring's plane: the profile self-intersects")
     rnd = sv._rounding(dps)
+    xs = system.split(out.x)
+    profiles = tuple(Profile(ctx, h, x, dps, out.evaluation.ends[name].totals)
+                     for name, h, x in zip(HALVES, system.halves, xs))
     result = PinnedShape(cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0), alpha=a,
                          dps=dps, working_dps=wp, values={k: rnd(v) for k, v in q.items()},
                          residuals={k: float(v) for k, v in res.items()},
                          correct_digits=correct, seconds=time.perf_counter() - t0,
                          status=status, success=status == "converged", notes=tuple(notes),
-                         unknowns=tuple(out.x))
+                         unknowns=tuple(out.x), profiles=profiles)
     if throw and not result.success:
         raise PinnedError(result)
     return result

@@ -144,6 +144,8 @@ def _cmd_solve(ns) -> int:
         except ImportError as exc:
             sys.stderr.write(f"ringvesicle solve: error: argument --plot: {exc}\n")
             return EXIT_BAD_INPUT
+    if ns.area_fraction is not None:
+        return _solve_pinned(ns, scale)
     try:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
                       check_digits=not ns.no_check, branch=ns.branch,
@@ -171,6 +173,60 @@ def _cmd_solve(ns) -> int:
     elif ns.profile or ns.plot:
         sys.stderr.write("ringvesicle solve: no shape to write (not converged)\n")
     return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
+
+
+def _solve_pinned(ns, scale) -> int:
+    """``solve --area-fraction``: the pinned ring (``branches.pinned.solve_pinned``)."""
+    for given, name in ((ns.constraint != "area", "--constraint"),
+                        (ns.branch != "sphere", "--branch"), (ns.profile, "--profile"),
+                        (scale is not None, "--kappa")):
+        if given:
+            why = ("fixed area only with --area-fraction (at fixed volume the tension is "
+                   "0 on both sides, and a pinned ring holds no more than a sliding one)"
+                   if name == "--constraint" else "not with --area-fraction (yet)")
+            sys.stderr.write(f"ringvesicle solve: error: argument {name}: {why}\n")
+            return EXIT_BAD_INPUT
+    from ..branches import pinned
+
+    try:
+        shape = pinned.solve_pinned(ns.cs, ns.r0, ns.area_fraction, ns.dps, throw=False,
+                                    check_digits=not ns.no_check,
+                                    progress=progress_printer(ns, "solve"))
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("solve"))
+        return EXIT_BAD_INPUT
+    except ArithmeticError as exc:  # the double-precision start did not get there
+        sys.stderr.write(f"ringvesicle solve: not converged: {exc}\n")
+        return EXIT_NOT_CONVERGED
+    data = shape.to_dict()
+    print(json.dumps(data, indent=1) if ns.json else render_pinned_text(data))
+    if ns.plot and shape.profiles:
+        ax = shape.plot(n=ns.samples)
+        ax.figure.savefig(ns.plot, dpi=150, bbox_inches="tight")
+        drawing.pyplot().close(ax.figure)
+        sys.stderr.write(f"wrote {ns.plot}\n")
+    elif ns.plot:
+        sys.stderr.write("ringvesicle solve: no shape to write (not converged)\n")
+    return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
+
+
+def render_pinned_text(d: dict) -> str:
+    """A pinned-ring result for a reader (the same as ``--json``)."""
+    from ..branches.pinned import QUANTITY_MEANING as meaning
+
+    checked = (f"{d['correct_digits']} of {d['dps']} digits checked" if d["correct_digits"]
+               else "digits not checked")
+    lines = [f"fixed area (a = 1), c_s = {d['cs']}, r0 = {d['r0']}, pinned ring with area "
+             f"fraction {d['area_fraction']} above: {d['status']} ({checked}; working "
+             f"precision {d['working_dps']} digits; {d['seconds']} s)"]
+    width = max(len(k) for k in meaning)
+    vw = max(len(_text(d.get(k))) for k in meaning)
+    for k, text in meaning.items():
+        lines.append(f"{k:<{width}}  {_text(d.get(k)):<{vw}}  {text}")
+    res = ", ".join(f"{k} {v}" for k, v in d["residuals"].items()) or "none (not converged)"
+    lines.append(f"residuals: {res}")
+    lines.append("notes: " + ("; ".join(d["notes"]) if d["notes"] else "none"))
+    return "\n".join(lines)
 
 
 def _cmd_asymptotic(ns) -> int:

@@ -113,6 +113,11 @@ def _add_solve(sub) -> None:
                     "sphere towards smaller r0), sphere:+K, neck:K, isola:J:K "
                     "(`ringvesicle branches` lists them; docs/branch_names.md; the trace "
                     "is cached in ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
+    sp.add_argument("--area-fraction", metavar="ALPHA", type=real, default=None,
+                    help="a ring that lipids cannot pass, with the fraction ALPHA of the "
+                    "area above it (fixed area only; the shape need not be mirror-"
+                    "symmetric; docs/pinned_ring.md).  Without it the membrane slides "
+                    "through the ring (the paper)")
     sp.add_argument("--plot", metavar="FILE", type=output_file(".png", ".pdf", ".svg"),
                     help="also draw the shape into FILE (.png, .pdf or .svg; needs matplotlib)")
     sp.add_argument("--profile", metavar="FILE", type=output_file(".csv"),

@@ -1,0 +1,130 @@
+"""A ring that lipids cannot pass (issue 26; docs/pinned_ring.md): the two-half system
+with the area fraction alpha above the ring, Theta at the ring an unknown, one tension
+per half.
+
+Witnesses that know nothing of the two-half system's construction: the exact solution
+(the unit sphere cut at the latitude z = 1 - 2 alpha, r0 = 2 sqrt(alpha (1 - alpha))),
+the sliding ring's symmetric shape at alpha = 1/2 (``solve``, another system), the
+mirror symmetry alpha <-> 1 - alpha (the other half carries the small side), and
+f0 = 8 pi dh_B/dr0 (a central difference of energies: it sees a wrong force
+expression or a wrong ring condition).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import mpmath
+import pytest
+
+import numerics as rv
+from numerics import cli
+from numerics.branches import pinned as pn
+
+CTX = mpmath.MPContext()
+CTX.dps = 40
+
+
+def test_the_cut_sphere_is_the_pinned_shape_at_its_radius():
+    """alpha = 1/10, r0 = 2 sqrt(0.09) = 0.6 exactly: the unit sphere with the ring at
+    z = 0.8 above its centre, to the 20 digits asked."""
+    cs = CTX.mpf("0.5")
+    s = pn.solve_pinned("0.5", "0.6", "0.1", 20)
+    assert s.success and s.correct_digits >= 19
+    tol = CTX.mpf(10) ** -19
+    assert abs(s.force) < tol
+    assert abs(s.energy - (1 - cs / 2) ** 2) < tol
+    mu = cs * (1 - cs / 2)
+    assert abs(s.mu_up - mu) < tol and abs(s.mu_down - mu) < tol
+    assert abs(s.theta_ring - (CTX.pi / 2 + CTX.asin(CTX.mpf("0.8")))) < tol
+    assert abs(s.z_pole_up - CTX.mpf("0.2")) < tol
+    assert abs(s.z_pole_down - CTX.mpf("1.8")) < tol
+    assert abs(s.area_up - CTX.mpf("0.1")) < tol
+
+
+def test_a_half_fraction_is_the_sliding_rings_symmetric_shape():
+    """alpha = 1/2 reproduces ``solve`` (the mirror-symmetric system, the membrane sliding)
+    to the working precision's 25 digits, with the tangent axial."""
+    p = pn.solve_pinned("0.5", "0.7", "1/2", 25)
+    s = rv.solve("area", "0.5", "0.7", 25)
+    tol = CTX.mpf(10) ** -24
+    for a, b in ((p.force, s.force), (p.energy, s.energy), (p.mu_up, s.mu),
+                 (p.mu_down, s.mu), (p.z_pole_up, s.z_pole), (p.volume, s.volume)):
+        assert abs(a - b) < tol * max(1, abs(b))
+    assert abs(p.theta_ring - CTX.pi / 2) < tol
+
+
+def test_mirror_symmetry_of_the_fraction():
+    """alpha and 1 - alpha are one shape turned over: the same force and energy, the
+    tensions and pole heights exchanged, Theta_ring -> pi - Theta_ring (two solves whose
+    halves carry the small side in turn)."""
+    a = pn.solve_pinned("0", "0.7", "0.3", 20, check_digits=False)
+    b = pn.solve_pinned("0", "0.7", "0.7", 20, check_digits=False)
+    tol = CTX.mpf(10) ** -18
+    assert abs(a.force - b.force) < tol * abs(a.force)
+    assert abs(a.energy - b.energy) < tol
+    assert abs(a.mu_up - b.mu_down) < tol and abs(a.mu_down - b.mu_up) < tol
+    assert abs(a.z_pole_up - b.z_pole_down) < tol
+    assert abs(a.theta_ring + b.theta_ring - CTX.pi) < tol
+    assert abs(a.mu_up - a.mu_down) > 0.1  # not trivially symmetric
+
+
+def test_force_is_the_energy_derivative():
+    """f0 = 8 pi dh_B/dr0 at fixed alpha (fixed area), by a central difference of three
+    30-digit solves (step 1e-8: truncation ~1e-16, rounding ~1e-22)."""
+    h = CTX.mpf("1e-8")
+    r0 = CTX.mpf("0.7")
+    energies = [pn.solve_pinned("0.5", CTX.nstr(r0 + k * h, 30), "0.3", 30,
+                                check_digits=False).energy for k in (-1, 1)]
+    f0 = pn.solve_pinned("0.5", "0.7", "0.3", 30, check_digits=False).force
+    derivative = 8 * CTX.pi * (energies[1] - energies[0]) / (2 * h)
+    assert abs(derivative - f0) < 1e-12 * abs(f0)
+
+
+def test_trace_from_the_cut_sphere_agrees_with_a_solve():
+    """The trace at fixed alpha starts at the exact sphere and reaches r0 = 0.3 (double
+    precision, residuals < 1e-9); a point of it agrees with ``solve_pinned`` (a different
+    path: the symmetric shape at that r0 continued in alpha) to 1e-9."""
+    points, ending = pn.trace("0", "0.3", "0.3")
+    assert ending == "reached"
+    assert abs(points[0].r0 - pn.sphere_radius(0.3)) < 1e-15 and abs(points[0].force) < 1e-9
+    assert all(p.residual < 1e-9 for p in points)
+    assert all(abs(p.force - p.force_scaling) < 1e-7 * max(1, abs(p.force)) for p in points)
+    mid = points[len(points) // 2]
+    s = pn.solve_pinned("0", repr(mid.r0), "0.3", 15, check_digits=False)
+    for k in ("force", "energy", "theta_ring", "mu_up", "mu_down"):
+        assert abs(float(getattr(s, k)) - getattr(mid, k)) < 1e-9 * max(1, abs(getattr(mid, k)))
+
+
+def test_inputs_checked():
+    with pytest.raises(rv.InputError, match="area_fraction"):
+        pn.solve_pinned("0", "0.5", "0", 15)
+    with pytest.raises(rv.InputError, match="r0"):
+        pn.solve_pinned("0", "0.9", "0.2", 15)  # 2 sqrt(0.2) = 0.894 < 0.9
+    with pytest.raises(rv.InputError, match="r0_to"):
+        pn.trace("0", "0.2", "0.95")
+
+
+@pytest.mark.parametrize("extra", [
+    ["--constraint", "volume", "--area-fraction", "0.3"],
+    ["--constraint", "area", "--area-fraction", "1.5"],
+    ["--constraint", "area", "--area-fraction", "x"],
+    ["--constraint", "area", "--area-fraction", "0.3", "--branch", "sphere:1"],
+])
+def test_cli_bad_input_one_line_exit_2(extra):
+    p = subprocess.run([sys.executable, "-m", "numerics.cli", "solve", "--cs", "0", "--r0",
+                        "0.5", *extra], capture_output=True, text=True, timeout=120)
+    assert p.returncode == 2, p.stderr
+    assert len(p.stderr.strip().splitlines()) == 1 and "Traceback" not in p.stderr
+
+
+def test_cli_json(capsys, tmp_path):
+    out = tmp_path / "pinned.png"
+    rc = cli.main(["solve", "--constraint", "area", "--cs", "0", "--r0", "0.6",
+                   "--area-fraction", "0.1", "--dps", "16", "--json", "--plot", str(out)])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["converged"] and d["area_fraction"] == "0.1"
+    assert CTX.mpf(d["energy"]) == 1 and float(d["correct_digits"]) >= 15
+    assert d["force"] == "0.0" and out.stat().st_size > 10000
