@@ -69,6 +69,9 @@ STUDIES = [  # (step, module, files, title): the full set only (new, not in the 
     ("sphere_orders", "derivations.sphere_orders",
      ["sphere_orders.md", "sphere_orders.json", "sphere_orders.png"],
      "The near sphere's two orders against the numerics (relative errors, fitted slopes)"),
+    ("pinned_ring", "derivations.pinned_ring",
+     ["pinned_ring.md", "pinned_ring.json", "pinned_ring.png"],
+     "A ring that lipids cannot pass: the area fraction above it, force and energy"),
 ]
 QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
@@ -302,7 +305,8 @@ def write_index(outdir: pathlib.Path, quick: bool, done: dict, seconds: float) -
                       "the folds of the fold curves", ""]
     studies = [(n, f, t) for n, _m, f, t in STUDIES if n in done]
     if studies:
-        lines += ["## New: the expansions against the numerics (not in the paper)", ""]
+        lines += ["## New: the expansions against the numerics, and the pinned ring (not in "
+                  "the paper)", ""]
         for name, files, title in studies:
             png = next((f for f in files if f.endswith(".png")), None)
             lines += [f"### {title}", ""] + ([f"![{name}]({png})", ""] if png else []) + [
@@ -362,7 +366,7 @@ def table_columns(quick: bool) -> list:
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
            "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 100, "phase_volume": 90,
            "disc_orders": 40, "neck": 30, "neck_orders": 25,
-           "sphere_orders": 15}
+           "sphere_orders": 15, "pinned_ring": 60}
 TRACE_PRIORITY = 100
 
 

@@ -301,12 +301,13 @@ def _point(system, y):
 TRACE_STEP, TRACE_MIN_STEP, TRACE_MAX_STEP = 0.05, 1e-4, 0.25
 
 
-def trace(cs, alpha, r0_to, *, max_steps=2000, progress=None):
+def trace(cs, alpha, r0_to, *, max_step=TRACE_MAX_STEP, max_steps=2000, progress=None):
     """The pinned curve at area fraction alpha from its exact sphere (r0 = 2 sqrt(alpha
     (1 - alpha))) to ``r0_to``, by natural continuation in eta (secant predictor, Newton
     with the exact double Jacobian, each half's nodes moved as it changes).  Returns
     (points, ending): the TracedPoints in order of r0 from the sphere, and "reached" or
-    why it stopped (a fold in r0 stops a natural continuation; the text says where)."""
+    why it stopped (a fold in r0 stops a natural continuation; the text says where).
+    ``max_step``: the largest step in eta (a figure wants its points closer)."""
     say = progress or (lambda text: None)
     a = check_fraction(alpha)
     cs = pb.exact_real("cs", cs)
@@ -321,7 +322,7 @@ def trace(cs, alpha, r0_to, *, max_steps=2000, progress=None):
     r_of = (lambda e: math.exp(e)) if down else (lambda e: r_max - math.exp(-e))
     e, e_t = eta(r_s), eta(target)
     points = [_point(_double_system(cs, r_s, a, layouts), y)]
-    step = math.copysign(TRACE_STEP, e_t - e)
+    step = math.copysign(min(TRACE_STEP, max_step), e_t - e)
     prev = None
     for _ in range(max_steps):
         if e == e_t:
@@ -346,7 +347,7 @@ def trace(cs, alpha, r0_to, *, max_steps=2000, progress=None):
         y2, layouts2 = _relayout(system, y)
         if layouts2 is not layouts:
             y, layouts, prev = y2, layouts2, None
-        step = math.copysign(min(TRACE_MAX_STEP, abs(step) * 1.3), step)
+        step = math.copysign(min(max_step, abs(step) * 1.3), step)
     return points, f"{max_steps} steps taken"
 
 
