@@ -128,3 +128,14 @@ def test_cli_json(capsys, tmp_path):
     assert rc == 0 and d["converged"] and d["area_fraction"] == "0.1"
     assert CTX.mpf(d["energy"]) == 1 and float(d["correct_digits"]) >= 15
     assert d["force"] == "0.0" and out.stat().st_size > 10000
+
+
+def test_every_digit_of_the_fraction_is_used():
+    """The area fraction is read exactly: moving it by 1e-31 from the cut sphere's 0.1
+    moves the force linearly (its response per unit alpha is that of a 1e-25 move to
+    1e-5) -- a fraction rounded to a double would give a force of ~1e-14 or none."""
+    f = {}
+    for d in ("1e-31", "1e-25"):
+        a = CTX.nstr(CTX.mpf("0.1") + CTX.mpf(d), 40)
+        f[d] = pn.solve_pinned("0", "0.6", a, 40, check_digits=False).force / CTX.mpf(d)
+    assert abs(f["1e-31"] / f["1e-25"] - 1) < 1e-5 and abs(f["1e-31"]) > 100
