@@ -378,6 +378,25 @@ def draw_branch_diagram(data: dict, path, quantity: str = "energy") -> list:
     return named
 
 
+def _stability_marks(ax, columns) -> None:
+    """The lowest shape's stability where the map was asked for it (``phase --stability``):
+    black dots stable, white crosses unstable, grey dots undecided."""
+    kinds = {"stable": ([], dict(marker=".", color="k", ms=3, ls="none")),
+             "unstable": ([], dict(marker="x", color="w", mew=0.9, ms=3.5, ls="none")),
+             "undecided": ([], dict(marker=".", color="0.55", ms=3, ls="none"))}
+    for c in columns:
+        for mk in c.get("stability", []):
+            kind = ("undecided" if mk["index"] is None else
+                    "stable" if mk["index"] == 0 else "unstable")
+            kinds[kind][0].append((c["cs"], mk["r0"]))
+    for kind, (pts, style) in kinds.items():
+        if pts:
+            xs, ys = zip(*pts)
+            ax.plot(xs, ys, label=f"lowest shape {kind}", **style)
+    if any(pts for pts, _s in kinds.values()):
+        ax.legend(fontsize=6, loc="lower left", framealpha=0.6)
+
+
 def draw_phase_map(data: dict, path) -> None:
     """``branches.phase.phase_map`` as two panels over (c_s, r0): the piece of the lowest
     bending energy among the smooth shapes found, and how many were found; the fold
@@ -425,6 +444,7 @@ def draw_phase_map(data: dict, path) -> None:
         ax.set_xlim(cs[0], cs[-1])
         ax.set_ylim(r0[0], r0[-1])
         ax.set_xlabel("spontaneous curvature $c_s$")
+    _stability_marks(axes[0], data["columns"])
     axes[0].set_ylabel("equatorial radius $r_0$")
     # the categories defined in the figure (per column; docs/branch_names.md)
     axes[0].set_title("lowest $h_B$ among the smooth shapes found\n"

@@ -159,3 +159,39 @@ def test_the_lowest_piece_changes_only_on_event_or_fold_curves(map_cache):
                 assert any(r0s[i] - dr <= r <= r0s[i + 1] + dr for r in at), \
                     (cs, r0s[i], low[i], low[i + 1], sorted(at))
     assert changes >= 3
+
+
+def _mark_against_a_solve(cs, mark):
+    """The mark's index against the second variation of the first-passage ``solve`` at the
+    mark's r0 (another path to the shape: the sphere's curve continued to r0, not the
+    traced point re-solved)."""
+    import numerics as rv
+    from numerics import stability as st
+
+    shape = rv.solve("area", cs, repr(mark["r0"]), 20, check_digits=False)
+    s = st.stability(shape, phase.MARK_M_MAX, max_degree=phase.MARK_MAX_DEGREE, count=1)
+    return s.index if s.stable is not None else None
+
+
+def test_stability_marks_agree_with_a_solve(area_map, map_cache):
+    """``phase --stability``: a column's marks (the lowest piece's traced point nearest
+    each grid r0, re-solved) give the index of the shape ``solve`` finds there; at
+    c_s = 2.7 the stretched shapes are stable and the constricted one at 0.8 slides (odd
+    m = 0: the membrane through the ring)."""
+    col = phase.column_unit("area", 2.7, [0.8, 1.2], [], map_cache, stability_every=1)
+    marks = col["stability"]
+    assert [m["piece"] for m in marks] == ["sphere:0", "sphere:0"]
+    assert [m["index"] for m in marks] == [1, 0] and marks[0]["negative"] == ["m = 0 odd"]
+    for m in marks:
+        assert abs(m["r0"] - {0: 0.8, 1: 1.2}[marks.index(m)]) < 0.05
+        assert _mark_against_a_solve(2.7, m) == m["index"]
+
+
+@pytest.mark.slow  # ~40 s: a column trace of its own
+def test_stability_marks_follow_the_symmetry_breaking_scan(tmp_path):
+    """At c_s = 2 the marks change where the scan of the odd eigenvalue along the first
+    passage found its zeros (docs/stability.md: 0.2318 and 0.4432 zero-force crossings,
+    the pitchfork 0.6124, the sphere 1): index 0, 3 (odd m = 0 and the tilts), 0, 1, 0."""
+    col = phase.column_unit("area", 2.0, [0.15, 0.35, 0.52, 0.8, 1.2], [], tmp_path,
+                            stability_every=1)
+    assert [m["index"] for m in col["stability"]] == [0, 3, 0, 1, 0]

@@ -67,14 +67,17 @@ def _trace(constraint, cs, cache_dir):
                                    runs_cache=branches.shared_runs(constraint, cs, cache_dir))
 
 
-def _pieces_of(points, name, start_index):
+def _pieces_of(points, name, start_index, held=None):
     """[(label, r0, h_B, theta_dot0 arrays)] of the monotone pieces of one curve, numbered from
     the piece holding ``start_index``.  h_B is NaN at a shape that touches or crosses
-    itself (z < 0 somewhere: not a vesicle), so no r0 next to one counts."""
+    itself (z < 0 somewhere: not a vesicle), so no r0 next to one counts.  ``held``: a
+    dict that gets each piece's points by its label."""
     ranges = branches.pieces(points) if len(points) > 2 else [(0, len(points) - 1)]
     home = next((k for k, (a, b) in enumerate(ranges) if a <= start_index <= b), 0)
     out = []
     for k, (a, b) in enumerate(ranges):
+        if held is not None:  # the points themselves, for a re-solve (stability marks)
+            held[f"{name}:{abs(k - home)}"] = points[a:b + 1]
         r = np.array([p.r0 for p in points[a:b + 1]])
         h = np.array([p.q["energy"] if (p.q.get("z_contact") or 0.0) >= 0 else math.nan
                       for p in points[a:b + 1]])
@@ -127,19 +130,21 @@ def _distinct(cand, rel_h=1e-4, rel_t=1e-3):
     return out
 
 
-def column_unit(constraint, cs, r0s, seeds, cache_dir):
+def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
     """Unit: one column of the map (see the module docstring).  ``seeds``: (r0, x, nodes,
-    s0) of the folds of the fold curves at this c_s."""
+    s0) of the folds of the fold curves at this c_s.  ``stability_every`` = K > 0: the
+    lowest shape at every K-th grid r0 marked stable or not (``_stability_marks``)."""
     t0 = time.perf_counter()
     bs = _trace(constraint, cs, cache_dir)
     pieces = []
+    held = {}
     for curve in bs.curves:
         if any(abs(p.r0 - 1.0) < 1e-12 for p in curve):  # the sphere's curve
             i = next(j for j, p in enumerate(curve) if abs(p.r0 - 1.0) < 1e-12)
-            pieces += _pieces_of(curve, "sphere", i)
+            pieces += _pieces_of(curve, "sphere", i, held)
         else:  # the curve from r0 -> 0
             i = min(range(len(curve)), key=lambda j: curve[j].r0)
-            pieces += _pieces_of(curve, "neck", i)
+            pieces += _pieces_of(curve, "neck", i, held)
     traced = [f["r0"] for f in bs.folds]
     located = []
     extra = 0
@@ -167,9 +172,12 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
         # junction would not split them), numbered on from one side to the other
         offset = 0
         for got in runs:
-            got_pieces = _pieces_of(got, "isola", 0)
+            got_held = {}
+            got_pieces = _pieces_of(got, "isola", 0, got_held)
             pieces += [(f"isola:{int(name.split(':')[1]) + offset}", *rest)
                        for name, *rest in got_pieces]
+            held.update({f"isola:{int(name.split(':')[1]) + offset}": pts
+                         for name, pts in got_held.items()})
             offset += len(got_pieces)
             traced += [got[i].r0 for i in range(1, len(got) - 1)
                        if (got[i].r0 - got[i - 1].r0) * (got[i + 1].r0 - got[i].r0) < 0
@@ -193,12 +201,49 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir):
     closes = [e["r0"] for e in bs.events if e["kind"] == "neck_closes"]
     unmatched = [t for t in traced if not any(abs(t - s) < 5e-3 for s in located)]
     missing = [s for s in located if not any(abs(t - s) < 5e-3 for t in traced)]
-    return {"cs": cs, "counts": counts, "lowest": lowest, "closed_neck": closes,
+    marks = {"stability": _stability_marks(constraint, cs, r0s, lowest, held,
+                                           stability_every)} if stability_every else {}
+    return {"cs": cs, "counts": counts, "lowest": lowest, "closed_neck": closes, **marks,
             "folds_traced": sorted(traced), "folds_of_fold_curves": sorted(located),
             "grid_check": {"agree": not unmatched and not missing,
                            "traced_not_on_fold_curves": unmatched,
                            "fold_curves_not_traced": missing},
             "curves_from_folds": extra, "seconds": round(time.perf_counter() - t0, 2)}
+
+
+# The spectrum behind a stability mark: m = 0, 1, both parities (the lowest sectors: m = 2
+# was never the first to go negative on the branches scanned), Legendre degree <= 64
+MARK_M_MAX, MARK_MAX_DEGREE = 1, 64
+
+
+def _stability_marks(constraint, cs, r0s, lowest, held, every):
+    """At every ``every``-th grid r0: the traced point of the lowest piece nearest to it,
+    re-solved at 20 digits, and its index (``spectra``; None: undecided or the re-solve
+    failed).  The mark sits at the point's own r0 (within a path step of the grid's)."""
+    from .. import stability as st  # the spectrum: only for a map that asks
+
+    from . import spectra
+
+    out = []
+    for i in range(0, len(r0s), every):
+        name = lowest[i]
+        pts = held.get(name)
+        if not pts:
+            continue
+        p = min(pts, key=lambda q: abs(q.r0 - r0s[i]))
+        point = {"r0": p.r0, "x": [float(v) for v in p.x], "nodes": list(p.layout.nodes),
+                 "s0": float(p.layout.s0)}
+        shape = spectra.point_shape(constraint, cs, point)
+        if shape is None:
+            out.append({"r0": p.r0, "piece": name, "index": None, "why": "re-solve failed"})
+            continue
+        s = st.stability(shape, MARK_M_MAX, max_degree=MARK_MAX_DEGREE, count=1)
+        out.append({"r0": p.r0, "piece": name,
+                    "index": s.index if s.stable is not None else None,
+                    "negative": [f"m = {sec.m} {sec.parity}" for sec in s.sectors
+                                 if sec.index],
+                    "why": "; ".join(s.notes) if s.stable is None else ""})
+    return out
 
 
 def _crossings_of(curves, cs, constraint):
@@ -219,17 +264,24 @@ def _crossings_of(curves, cs, constraint):
 
 
 def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
-              scheduler=None, cache_dir=None, progress=None, events=False) -> dict:
+              scheduler=None, cache_dir=None, progress=None, events=False,
+              stability_every=0) -> dict:
     """The map (module docstring) over c_s in [cs_from, cs_to] with the given step, r0
     on ``points`` grid values; units on ``workers`` processes (Dask when > 1).
     ``events``: the energy crossings and central self-contacts of the traced curves
-    continued in c_s too (``event_curves``; "event_curves", "event_meetings")."""
+    continued in c_s too (``event_curves``; "event_curves", "event_meetings").
+    ``stability_every`` = K > 0: each column's lowest shape at every K-th grid r0 marked
+    with the index of its second variation (column key "stability"; ~1 s a mark)."""
     constraint, lo, _r0, _dps = pb.check_inputs(constraint, cs_from, 1.0, 15)
     _c, hi, _r0, _dps = pb.check_inputs(constraint, cs_to, 1.0, 15)
     if not hi > lo:
         raise pb.InputError("cs-to", f"a number above --cs-from = {lo:g}", cs_to)
     if not (isinstance(points, int) and 10 <= points <= 2000):
         raise pb.InputError("points", "an integer in [10, 2000]", points)
+    if isinstance(stability_every, bool) or not isinstance(stability_every, int) or \
+            not 0 <= stability_every <= points:
+        raise pb.InputError("stability-every", f"an integer in [0, {points}] (0: no marks)",
+                            stability_every)
     if not (isinstance(step, (int, float)) and 0 < step <= hi - lo and
             (hi - lo) / step <= 400):
         raise pb.InputError("cs-step", f"a step in (0, {hi - lo:g}] with at most 400 "
@@ -244,7 +296,7 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
 
     with par.Session(workers, scheduler) as session:
         return _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0,
-                          events)
+                          events, stability_every)
 
 
 def _event_curves(constraint, grid, lo, hi, cache_dir, progress):
@@ -277,7 +329,7 @@ def _event_curves(constraint, grid, lo, hi, cache_dir, progress):
 
 
 def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress, t0,
-               events=False):
+               events=False, stability_every=0):
     traced = session.run([par.Unit(f"trace c_s = {cs:g}", trace_unit,
                                    (constraint, cs, cache_dir)) for cs in grid], on_done=say)
     # every fold of every column, continued in c_s: once per fold curve
@@ -300,7 +352,9 @@ def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress,
     seeds = {cs: _crossings_of(curves, cs, constraint) for cs in grid}
     ev_curves = _event_curves(constraint, grid, lo, hi, cache_dir, progress) if events else []
     cols = session.run([par.Unit(f"column c_s = {cs:g}", column_unit,
-                                 (constraint, cs, r0s, seeds[cs], cache_dir)) for cs in grid],
+                                 (constraint, cs, r0s, seeds[cs], cache_dir) + (
+                                     (stability_every,) if stability_every else ()))
+                        for cs in grid],
                        on_done=say)
     columns, failed = [], []
     for cs in grid:

@@ -687,7 +687,8 @@ def _cmd_phase(ns) -> int:
     try:
         data = phase.phase_map(ns.constraint, ns.cs_from, ns.cs_to, step=float(ns.cs_step),
                                points=ns.points, workers=ns.workers, scheduler=ns.scheduler,
-                               cache_dir=ns.cache, progress=say, events=ns.events)
+                               cache_dir=ns.cache, progress=say, events=ns.events,
+                               stability_every=ns.every if ns.stability else 0)
     except (InputError, ParallelError) as exc:
         return _bad_input("phase", exc)
     if ns.plot:
@@ -719,9 +720,23 @@ def _cmd_phase(ns) -> int:
                     prev = name
             print(f"  c_s = {c['cs']:g}: lowest h_B: " + ", ".join(runs) +
                   f"; up to {max(c['counts'])} smooth shapes")
+            if "stability" in c:
+                print("    its stability: " + _stability_runs(c["stability"]))
         for f in data["failed_columns"]:
             print(f"  c_s = {f['cs']:g}: FAILED: {f['why']}")
     return 1 if data["failed_columns"] else 0
+
+
+def _stability_runs(marks) -> str:
+    """The marks of a column as runs: "stable from 0.02, index 1 (m = 0 odd) from 0.6"."""
+    runs, prev = [], object()
+    for mk in marks:
+        what = ("undecided" if mk["index"] is None else "stable" if mk["index"] == 0 else
+                f"index {mk['index']} ({', '.join(mk['negative'])})")
+        if what != prev:
+            runs.append(f"{what} from {mk['r0']:.3f}")
+            prev = what
+    return ", ".join(runs) or "no marks"
 
 
 def _cmd_stability(ns) -> int:

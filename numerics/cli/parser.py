@@ -338,6 +338,12 @@ def _add_phase(sub) -> None:
                     help="also continue the energy crossings and central self-contacts of the "
                     "columns in c_s (as `ringvesicle events`) and draw them: the regions' "
                     "other boundaries as curves (minutes more)")
+    sp.add_argument("--stability", action="store_true",
+                    help="mark the lowest shape at every --every-th r0 of each column stable "
+                    "or not (the second variation, m = 0, 1, both parities, the membrane "
+                    "sliding through the ring; ~1 s a mark)")
+    sp.add_argument("--every", type=integer, default=10,
+                    help="with --stability: every how many grid r0 a mark (default 10)")
     sp.add_argument("--json", action="store_true", help="print the map as one JSON object")
     sp.add_argument("--plot", type=output_file(".png", ".pdf", ".svg"),
                     help="draw the map (two panels) into this file")
