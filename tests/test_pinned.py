@@ -139,3 +139,21 @@ def test_every_digit_of_the_fraction_is_used():
         a = CTX.nstr(CTX.mpf("0.1") + CTX.mpf(d), 40)
         f[d] = pn.solve_pinned("0", "0.6", a, 40, check_digits=False).force / CTX.mpf(d)
     assert abs(f["1e-31"] / f["1e-25"] - 1) < 1e-5 and abs(f["1e-31"]) > 100
+
+
+def test_the_halves_are_coupled_tension_law_and_tangential_balance():
+    """Two laws that couple the halves (the dilation's force expression and H = 0 hold for
+    each half on its own): dh_B/d alpha = (mu_down - mu_up)/2 (the envelope of the two
+    area constraints; a central difference of 30-digit energies) and f0 cos Theta_ring =
+    2 pi r0 (mu_down - mu_up) (the ring's force along the membrane holds the tension
+    difference), at c_s = 0.5, r0 = 0.7, alpha = 0.3."""
+    h = CTX.mpf("1e-8")
+    e = [pn.solve_pinned("0.5", "0.7", CTX.nstr(CTX.mpf("0.3") + k * h, 30), 30,
+                         check_digits=False).energy for k in (-1, 1)]
+    s = pn.solve_pinned("0.5", "0.7", "0.3", 30, check_digits=False)
+    law = (s.mu_down - s.mu_up) / 2
+    assert abs((e[1] - e[0]) / (2 * h) - law) < 1e-12 * abs(law)
+    balance = s.force * CTX.cos(s.theta_ring) - 2 * CTX.pi * CTX.mpf("0.7") * (
+        s.mu_down - s.mu_up)
+    assert abs(balance) < 1e-27 and abs(s.mu_down - s.mu_up) > 0.5
+    assert s.residuals["tangential_balance"] < 1e-28

@@ -71,13 +71,13 @@ def _pieces_of(points, name, start_index, held=None):
     """[(label, r0, h_B, theta_dot0 arrays)] of the monotone pieces of one curve, numbered from
     the piece holding ``start_index``.  h_B is NaN at a shape that touches or crosses
     itself (z < 0 somewhere: not a vesicle), so no r0 next to one counts.  ``held``: a
-    dict that gets each piece's points by its label."""
+    list that gets each piece's points, in the order of the pieces returned."""
     ranges = branches.pieces(points) if len(points) > 2 else [(0, len(points) - 1)]
     home = next((k for k, (a, b) in enumerate(ranges) if a <= start_index <= b), 0)
     out = []
     for k, (a, b) in enumerate(ranges):
-        if held is not None:  # the points themselves, for a re-solve (stability marks)
-            held[f"{name}:{abs(k - home)}"] = points[a:b + 1]
+        if held is not None:  # the points themselves, for a re-solve (stability marks), in
+            held.append(points[a:b + 1])  # the order of the pieces (labels can repeat)
         r = np.array([p.r0 for p in points[a:b + 1]])
         h = np.array([p.q["energy"] if (p.q.get("z_contact") or 0.0) >= 0 else math.nan
                       for p in points[a:b + 1]])
@@ -137,7 +137,7 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
     t0 = time.perf_counter()
     bs = _trace(constraint, cs, cache_dir)
     pieces = []
-    held = {}
+    held = []  # each piece's points, in the order of ``pieces``
     for curve in bs.curves:
         if any(abs(p.r0 - 1.0) < 1e-12 for p in curve):  # the sphere's curve
             i = next(j for j, p in enumerate(curve) if abs(p.r0 - 1.0) < 1e-12)
@@ -172,12 +172,9 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
         # junction would not split them), numbered on from one side to the other
         offset = 0
         for got in runs:
-            got_held = {}
-            got_pieces = _pieces_of(got, "isola", 0, got_held)
+            got_pieces = _pieces_of(got, "isola", 0, held)
             pieces += [(f"isola:{int(name.split(':')[1]) + offset}", *rest)
                        for name, *rest in got_pieces]
-            held.update({f"isola:{int(name.split(':')[1]) + offset}": pts
-                         for name, pts in got_held.items()})
             offset += len(got_pieces)
             traced += [got[i].r0 for i in range(1, len(got) - 1)
                        if (got[i].r0 - got[i - 1].r0) * (got[i + 1].r0 - got[i].r0) < 0
@@ -185,24 +182,27 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
         traced.append(r0)  # the seed is a fold of this curve by construction
         extra += 1
     pieces = _marked_duplicates(pieces)
-    counts, lowest = [], []
+    counts, lowest, lowest_piece = [], [], []
     for r0 in r0s:
-        cand = []
-        for name, r, h, t, dup in pieces:
+        cand, where = [], {}
+        for j, (name, r, h, t, dup) in enumerate(pieces):
             if dup is not None and dup[0] <= r0 <= dup[1]:
                 continue  # the same shapes as an earlier piece there
             if len(r) > 1 and r[0] <= r0 <= r[-1]:
                 e = float(np.interp(r0, r, h))
                 if math.isfinite(e):
                     cand.append((e, name, float(np.interp(r0, r, t))))
+                    where.setdefault((e, name), j)
         cand = _distinct(cand)
         counts.append(len(cand))
-        lowest.append(min(cand)[1] if cand else NO_SHAPE)
+        best = min(cand) if cand else None
+        lowest.append(best[1] if best else NO_SHAPE)
+        lowest_piece.append(where[best[:2]] if best else None)
     closes = [e["r0"] for e in bs.events if e["kind"] == "neck_closes"]
     unmatched = [t for t in traced if not any(abs(t - s) < 5e-3 for s in located)]
     missing = [s for s in located if not any(abs(t - s) < 5e-3 for t in traced)]
-    marks = {"stability": _stability_marks(constraint, cs, r0s, lowest, held,
-                                           stability_every)} if stability_every else {}
+    marks = {"stability": _stability_marks(constraint, cs, r0s, lowest, lowest_piece,
+                                           held, stability_every)} if stability_every else {}
     return {"cs": cs, "counts": counts, "lowest": lowest, "closed_neck": closes, **marks,
             "folds_traced": sorted(traced), "folds_of_fold_curves": sorted(located),
             "grid_check": {"agree": not unmatched and not missing,
@@ -212,37 +212,45 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
 
 
 # The spectrum behind a stability mark: m = 0, 1, both parities (the lowest sectors: m = 2
-# was never the first to go negative on the branches scanned), Legendre degree <= 64
-MARK_M_MAX, MARK_MAX_DEGREE = 1, 64
+# was never the first to go negative on the branches scanned), the lowest MARK_COUNT
+# eigenvalues of each (the index counts at most that many a sector), Legendre degree <= 64
+MARK_M_MAX, MARK_MAX_DEGREE, MARK_COUNT = 1, 64, 3
 
 
-def _stability_marks(constraint, cs, r0s, lowest, held, every):
+def _stability_marks(constraint, cs, r0s, lowest, lowest_piece, held, every):
     """At every ``every``-th grid r0: the traced point of the lowest piece nearest to it,
-    re-solved at 20 digits, and its index (``spectra``; None: undecided or the re-solve
-    failed).  The mark sits at the point's own r0 (within a path step of the grid's)."""
+    re-solved at 20 digits, and its index (``spectra``).  "index" None: undecided (an
+    eigenvalue within its error of zero and none clearly negative) or the re-solve or
+    spectrum failed ("why" says which); a clearly negative eigenvalue makes the shape
+    unstable whatever the others.  The mark sits at the point's own r0 (within a path
+    step of the grid's)."""
     from .. import stability as st  # the spectrum: only for a map that asks
 
     from . import spectra
 
     out = []
     for i in range(0, len(r0s), every):
-        name = lowest[i]
-        pts = held.get(name)
-        if not pts:
+        if lowest_piece[i] is None:
             continue
+        pts = held[lowest_piece[i]]
         p = min(pts, key=lambda q: abs(q.r0 - r0s[i]))
         point = {"r0": p.r0, "x": [float(v) for v in p.x], "nodes": list(p.layout.nodes),
                  "s0": float(p.layout.s0)}
-        shape = spectra.point_shape(constraint, cs, point)
+        mark = {"r0": p.r0, "piece": lowest[i], "index": None, "negative": [], "why": ""}
+        try:
+            shape = spectra.point_shape(constraint, cs, point)
+            s = None if shape is None else st.stability(
+                shape, MARK_M_MAX, max_degree=MARK_MAX_DEGREE, count=MARK_COUNT)
+        except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+            shape, s, mark["why"] = None, None, f"failed: {exc}"
         if shape is None:
-            out.append({"r0": p.r0, "piece": name, "index": None, "why": "re-solve failed"})
-            continue
-        s = st.stability(shape, MARK_M_MAX, max_degree=MARK_MAX_DEGREE, count=1)
-        out.append({"r0": p.r0, "piece": name,
-                    "index": s.index if s.stable is not None else None,
-                    "negative": [f"m = {sec.m} {sec.parity}" for sec in s.sectors
-                                 if sec.index],
-                    "why": "; ".join(s.notes) if s.stable is None else ""})
+            mark["why"] = mark["why"] or "re-solve failed"
+        elif s.stable is not None or s.index > 0:
+            mark["index"] = s.index
+            mark["negative"] = spectra.negative_sectors(s)
+        else:
+            mark["why"] = "; ".join(s.notes)
+        out.append(mark)
     return out
 
 
@@ -280,7 +288,7 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
         raise pb.InputError("points", "an integer in [10, 2000]", points)
     if isinstance(stability_every, bool) or not isinstance(stability_every, int) or \
             not 0 <= stability_every <= points:
-        raise pb.InputError("stability-every", f"an integer in [0, {points}] (0: no marks)",
+        raise pb.InputError("every", f"an integer in [1, {points}] with --stability",
                             stability_every)
     if not (isinstance(step, (int, float)) and 0 < step <= hi - lo and
             (hi - lo) / step <= 400):

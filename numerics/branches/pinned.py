@@ -1,11 +1,14 @@
 """A ring that lipids cannot pass (issue 26): the fraction ``alpha`` of the membrane area
 above the ring is fixed, and the shape need not be mirror-symmetric (docs/pinned_ring.md).
 
-Conditions at the ring, from L = E_bend + mu_up (A_up - alpha A) + mu_down (A_down -
-(1 - alpha) A) (fixed area, p = 0): each half ends at its own regular pole, so H = 0 and
-P_Z = 0 hold on each half (H with its own mu: no condition between them -- the jump of H
-is the tangential force that holds the tension difference); the surface is C^1 and the
-ring exerts no torque, so Theta and the curvature (P_Theta = r kappa) are continuous.
+Conditions at the ring, from L = E_bend + mu_up (A_up - alpha A0) + mu_down (A_down -
+(1 - alpha) A0) with A0 the fixed total area (fixed area, p = 0): each half ends at its
+own regular pole, so H = 0 and P_Z = 0 hold on each half (H with its own mu: no
+condition between them); the surface is C^1 and the ring exerts no torque, so Theta and
+the curvature (P_Theta = r kappa) are continuous.  The ring's force is radial (P_Z = 0
+on both sides); its component along the membrane holds the tension difference:
+f0 cos Theta_0 = 2 pi r0 (mu_down - mu_up) (H = 0 on both halves with the shared P0 and
+the mirrored angles; a residual check that couples the halves).
 Theta at the ring is an unknown: with mu_up != mu_down nothing forces it to pi/2.  At
 fixed volume (mu = 0 on both sides) a pinned ring is the sliding one: fixed area only.
 
@@ -186,8 +189,8 @@ def _relayout(system, y):
         new.append(xn)
         moved = True
     if not moved:
-        return y, system.layouts
-    return PinnedSystem.join(y[Y_ANGLE], *new), tuple(layouts)
+        return y, system.layouts, False
+    return PinnedSystem.join(y[Y_ANGLE], *new), tuple(layouts), True
 
 
 def _newton_double(system, y):
@@ -225,16 +228,16 @@ def continue_in_fraction(cs, r0, alpha_to, y, layouts, alpha_from=0.5, *, max_st
         prev = (a, y)
         a, y = a_new, y_new
         say(f"area fraction: alpha = {a:.6g}")
-        y2, layouts2 = _relayout(_double_system(cs, r0, a, layouts), y)
-        if layouts2 is not layouts:
-            y, layouts, prev = y2, layouts2, None
+        y, layouts, moved = _relayout(_double_system(cs, r0, a, layouts), y)
+        if moved:
+            prev = None
         step = math.copysign(min(0.1, abs(step) * 1.5), step)
     return y, layouts
 
 
 def _same_kind(y, y_new):
-    """A Newton that jumped to another solution: both halves' arclengths moved by more
-    than 30 %, or the ring angle by more than 0.5."""
+    """False for a Newton that jumped to another solution: the ring angle moved by 0.5 or
+    more, or either half's arclength by 30 % or more."""
     return abs(y_new[Y_ANGLE] - y[Y_ANGLE]) < 0.5 and all(
         abs(y_new[o + 3] / y[o + 3] - 1) < 0.3 for o in HALF_HEAD)
 
@@ -310,10 +313,13 @@ def trace(cs, alpha, r0_to, *, max_step=TRACE_MAX_STEP, max_steps=2000, progress
     ``max_step``: the largest step in eta (a figure wants its points closer)."""
     say = progress or (lambda text: None)
     a = check_fraction(alpha)
-    cs = pb.exact_real("cs", cs)
+    _c, cs, _r, _d = pb.check_inputs(CONSTRAINT, cs, 1, 15)
+    if isinstance(max_step, bool) or not isinstance(max_step, (int, float)) or \
+            not 0 < max_step <= 1:
+        raise pb.InputError("max_step", "a step in (0, 1]", max_step)
+    target = float(pb.exact_real("r0_to", r0_to))
     y, layouts, r_s = sphere_start(cs, a)
     r_max = 2 * math.sqrt(min(float(a), 1 - float(a)))
-    target = float(r0_to)
     if not 0 < target < r_max:
         raise pb.InputError("r0_to", f"0 < r0 < {r_max:.6g} (2 sqrt(min(alpha, 1 - alpha)))",
                             r0_to)
@@ -344,9 +350,9 @@ def trace(cs, alpha, r0_to, *, max_step=TRACE_MAX_STEP, max_steps=2000, progress
         prev, e, y = (e, y), e_new, y_new
         points.append(_point(system, y))
         say(f"pinned ring, alpha = {float(a):.6g}: r0 = {points[-1].r0:.6g}")
-        y2, layouts2 = _relayout(system, y)
-        if layouts2 is not layouts:
-            y, layouts, prev = y2, layouts2, None
+        y, layouts, moved = _relayout(system, y)
+        if moved:
+            prev = None
         step = math.copysign(min(max_step, abs(step) * 1.3), step)
     return points, f"{max_steps} steps taken"
 
@@ -412,9 +418,13 @@ def quantities(system, y, ev):
         par = (m, b.zero, cs)
         states = [h.segment_start("eq", x)[0], *ev.ends[name].ends.values()]
         H.extend(abs(sv.gen.hamiltonian(*st, *par, b.sin, b.cos, b.q)[0]) for st in states)
+    # the ring's force along the membrane holds the tension difference (docstring): the
+    # one check that couples the halves (the others hold for each half on its own)
+    balance = q["force"] * b.cos(y[Y_ANGLE]) - 2 * b.pi * r0 * (mu[1] - mu[0])
     res = {"matching": max(abs(v) for v in ev.residual),
            "hamiltonian": max(H),
-           "force_agreement": abs(q["force"] - q["force_scaling"])}
+           "force_agreement": abs(q["force"] - q["force_scaling"]),
+           "tangential_balance": abs(balance)}
     return q, res
 
 
@@ -433,7 +443,7 @@ def agreement_digits(q1, q2, cap):
     return max(0.0, worst)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity (values is a dict)
 class PinnedShape:
     """A shape with a pinned ring at area fraction ``alpha`` (fixed area)."""
 
@@ -484,8 +494,9 @@ class PinnedShape:
 def _tolerances(ctx, q, dps, r0):
     eps = ctx.mpf(10) ** (-dps)
     scale = max(1, abs(q["mu_up"]), abs(q["mu_down"]))
+    force_tol = eps * max(1, abs(q["force"])) * max(1, 1 / r0) * 10
     return {"matching": eps, "hamiltonian": eps * scale * 100,
-            "force_agreement": eps * max(1, abs(q["force"])) * max(1, 1 / r0) * 10}
+            "force_agreement": force_tol, "tangential_balance": force_tol * scale}
 
 
 def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool = True,
@@ -496,8 +507,9 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     The start is the mirror-symmetric shape at r0 (first passage of the sphere's curve),
     continued in alpha from 1/2 in double precision; then Newton at the working
     precision and, with ``check_digits``, an independent Newton at 10 more digits.
-    Raises ``InputError`` on bad input, ``ShootingError``-like ``ArithmeticError`` when
-    a stage fails (``throw``), else returns a result with ``success`` False."""
+    Raises ``InputError`` on bad input and ``PinnedError`` (an ``ArithmeticError``, with
+    ``.result``) when a stage fails and ``throw``; else the result says so (``success``
+    False, ``status``, ``notes``)."""
     t0 = time.perf_counter()
     _c, csx, r0x, dps = pb.check_inputs(CONSTRAINT, cs, r0, dps)
     a = check_fraction(alpha)
@@ -505,10 +517,13 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     sv.check_options(40, guard)
     say = progress or (lambda text: None)
     wp = dps + (sv.guard_digits(CONSTRAINT, float(r0x)) if guard is None else guard)
-    y, layouts = symmetric_start(csx, r0x, progress=lambda v: say(f"continuation: r0 = {v:.6g}"))
-    y, layouts = continue_in_fraction(csx, r0x, a, y, layouts, progress=say)
-    fsys = _double_system(csx, r0x, a, layouts)
-    J0 = fsys.jacobian(y)
+    try:
+        y, layouts = symmetric_start(csx, r0x,
+                                     progress=lambda v: say(f"continuation: r0 = {v:.6g}"))
+        y, layouts = continue_in_fraction(csx, r0x, a, y, layouts, progress=say)
+        J0 = _double_system(csx, r0x, a, layouts).jacobian(y)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        return _fail(cs, r0, a, dps, wp, t0, "continuation_failed", str(exc), throw)
     systems = {}
 
     def system_at(digits):
@@ -529,7 +544,10 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     if check_digits:
         say(f"digit check: an independent Newton at {wp + sv.CHECK_EXTRA_DIGITS} digits")
         ctx2, system2 = mp_system(csx, r0x, a, y, layouts, wp + sv.CHECK_EXTRA_DIGITS)
-        out2 = nt.newton(system2, out.x, dps + 2 + sv.CHECK_EXTRA_DIGITS, out.jacobian)
+        try:
+            out2 = nt.newton(system2, out.x, dps + 2 + sv.CHECK_EXTRA_DIGITS, out.jacobian)
+        except StepLimitError:
+            out2 = nt.NewtonOutcome(out.x, None, False, 0, "integration_failed", None)
         if out2.converged:
             q2, _ = quantities(system2, out2.x, out2.evaluation)
             correct = agreement_digits(q, q2, float(dps))
@@ -545,7 +563,8 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     elif check_digits and correct < dps - 3:
         status = "digits_short"
     if min(q["z_pole_up"], q["z_pole_down"]) < 0:
-        notes.append("a pole has crossed the ring's plane: the profile self-intersects")
+        notes.append("a pole lies beyond the ring's plane (z_pole < 0): look at the profile, "
+                     "it may cross itself (self-contact is not checked)")
     rnd = sv._rounding(dps)
     xs = system.split(out.x)
     profiles = tuple(Profile(ctx, h, x, dps, out.evaluation.ends[name].totals)

@@ -54,7 +54,8 @@ def point_shape(constraint, cs, point: dict, dps: int = SOLVE_DPS):
                        q["p"], constraint)
 
 
-def _negative(s) -> list:
+def negative_sectors(s) -> list:
+    """The sectors of a ``stability.Stability`` with a negative eigenvalue, as text."""
     return [f"m = {sec.m} {sec.parity}" for sec in s.sectors if sec.index]
 
 
@@ -80,7 +81,7 @@ def branch_spectra(data: dict, *, m_max: int = 1, every: int = 4, max_degree: in
             s = st.stability(shape, m_max, max_degree=max_degree, count=1)
             marks.append({"i": i, "r0": p["r0"],
                           "index": s.index if s.stable is not None else None,
-                          "negative": _negative(s),
+                          "negative": negative_sectors(s),
                           "why": "; ".join(s.notes) if s.stable is None else ""})
             say(f"{label}: r0 = {p['r0']:.6g}, index {s.index}")
         pieces, cur = [], None

@@ -684,6 +684,10 @@ def _cmd_phase(ns) -> int:
     from ..branches import phase  # lazy: see the module docstring
 
     say = progress_printer(ns, "phase")
+    if ns.stability and ns.every < 1:
+        sys.stderr.write("ringvesicle phase: error: argument --every: expected an integer "
+                         f">= 1, got {ns.every}\n")
+        return EXIT_BAD_INPUT
     try:
         data = phase.phase_map(ns.constraint, ns.cs_from, ns.cs_to, step=float(ns.cs_step),
                                points=ns.points, workers=ns.workers, scheduler=ns.scheduler,
