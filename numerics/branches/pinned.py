@@ -138,21 +138,40 @@ class PinnedSystem:
 
     def jacobian(self, y, ev=None):
         """dF/dy from each half's linearisation (exact: variational equations in double,
-        the tangent tape at the working precision) and its ring-angle column."""
+        the tangent tape at the working precision) and its ring-angle column: in double
+        a dense ndarray, or sparse above ``linear.SPARSE_MIN`` unknowns (a disc-like
+        half has a thousand nodes); at the working precision a dense object array."""
         xs = self.split(y)
-        J = np.zeros((self.n, self.n)) if not hasattr(self.b, "ctx") else np.array(
-            [[self.b.zero] * self.n for _ in range(self.n)], dtype=object)
+        rows, cols, vals = [], [], []
         row = 0
         for k, (h, x, o, no) in enumerate(zip(self.halves, xs, HALF_HEAD,
                                               self.node_offsets())):
             _ev, Jh, extra = h.linearise(x, extra=("ring_angle",))
-            Jh = linear.dense(Jh) if linear.issparse(Jh) else np.asarray(Jh)
-            size = Jh.shape[0]
-            cols = [Y_P0, o, o + 1, o + 2, o + 3] + list(range(no, no + size - sh.N_HEAD))
-            J[row:row + size, cols] = Jh
+            size = h.n
+            where = np.array([Y_P0, o, o + 1, o + 2, o + 3] +
+                             list(range(no, no + size - sh.N_HEAD)))
+            if linear.issparse(Jh):
+                coo = Jh.tocoo()
+                r, c, v = coo.row, coo.col, coo.data
+            else:
+                Jh = np.asarray(Jh)
+                r, c = (a.ravel() for a in np.indices(Jh.shape))
+                v = Jh.ravel()
+            rows.append(row + np.asarray(r))
+            cols.append(where[np.asarray(c)])
+            vals.append(np.asarray(v))
             sign = 1 if k == 0 else -1  # the lower half starts at pi - Theta_0
-            J[row:row + size, Y_ANGLE] = sign * np.asarray(extra["ring_angle"])
+            rows.append(row + np.arange(size))
+            cols.append(np.full(size, Y_ANGLE))
+            vals.append(np.array([sign * t for t in extra["ring_angle"]], dtype=object))
             row += size
+        rows, cols = np.concatenate(rows), np.concatenate(cols)
+        vals = np.concatenate([np.asarray(v, dtype=object) for v in vals])
+        if not hasattr(self.b, "ctx"):
+            return linear.from_triplets(rows, cols, vals.astype(float), (self.n, self.n))
+        J = np.array([[self.b.zero] * self.n for _ in range(self.n)], dtype=object)
+        for r, c, v in zip(rows, cols, vals):
+            J[r, c] += v
         return J
 
 
