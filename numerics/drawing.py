@@ -272,6 +272,8 @@ def draw_sweep(rows: list, path) -> list:
     cs = (rows[0] if rows else {}).get("cs", "")
     branches = sorted({r.get("branch", "sphere") for r in rows})
     on = "" if branches == ["sphere"] else f", branch {', '.join(branches)}"
+    if rows and "area_fraction" in rows[0]:  # a pinned ring's sweep
+        on = f", pinned ring, area fraction {rows[0]['area_fraction']} above"
     checked = (f"{len(good)} of {len(rows)} converged, >= {digits:g} digits checked"
                if np.isfinite(digits) else f"{len(good)} of {len(rows)} converged, digits "
                "not checked")

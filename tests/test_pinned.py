@@ -186,3 +186,31 @@ def test_the_two_half_jacobian_is_the_residuals_derivative():
     Jw = np.array([[float(v) for v in row] for row in
                    wp_system.jacobian([ctx.mpf(v) for v in y])])
     assert np.max(np.abs(J - Jw)) < 1e-11 * np.max(np.abs(J))
+
+
+def test_a_pinned_sweep(tmp_path):
+    """``sweep --area-fraction``: each row is the pinned solve's (its own columns in CSV),
+    cached and read back, drawn; a fixed-volume or out-of-reach sweep is one line."""
+    from numerics.tools import sweep as sw
+
+    rows = sw.sweep("area", "0", "0.6", "0.8", 2, 16, area_fraction="0.3",
+                    cache_dir=tmp_path / "c", check_digits=False)
+    s = pn.solve_pinned("0", "0.8", "0.3", 16, check_digits=False)
+    assert [r["r0"] for r in rows] == ["0.6", "0.8"]
+    assert rows[1]["force"] == s.to_dict()["force"] and rows[1]["area_fraction"] == "0.3"
+    text = sw.render(rows, "csv")
+    assert text.splitlines()[0].split(",")[:6] == ["constraint", "cs", "r0", "area_fraction",
+                                                   "dps", "converged"]
+    assert "tangential_balance" in text.splitlines()[0]
+    cached = []
+    again = sw.sweep("area", "0", "0.6", "0.8", 2, 16, area_fraction="0.3",
+                     cache_dir=tmp_path / "c", check_digits=False,
+                     progress=lambda i, n, r0, row, c: cached.append(c))
+    assert again == rows and cached == [True, True]
+    assert list(sw.table(rows)["force"]) == [float(r["force"]) for r in rows]
+    for argv in (["--constraint", "volume", "--from", "0.5", "--to", "0.6"],
+                 ["--constraint", "area", "--from", "0.5", "--to", "0.95"]):
+        p = subprocess.run([sys.executable, "-m", "numerics.cli", "sweep", "--cs", "0",
+                            "--area-fraction", "0.2", *argv, "--cache", str(tmp_path)],
+                           capture_output=True, text=True, timeout=120)
+        assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr

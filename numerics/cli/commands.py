@@ -288,6 +288,10 @@ def _cmd_sweep(ns) -> int:
     scale, bad = _scale(ns, "sweep")
     if bad is not None:
         return bad
+    if scale is not None and ns.area_fraction is not None:
+        sys.stderr.write("ringvesicle sweep: error: argument --kappa: not with "
+                         "--area-fraction (yet)\n")
+        return EXIT_BAD_INPUT
 
     out = pathlib.Path(ns.out) if ns.out else None
     fmt = "json" if (out is None or out.suffix.lower() == ".json") else "csv"
@@ -323,7 +327,9 @@ def _cmd_sweep(ns) -> int:
         rows = sw.sweep(ns.constraint, ns.cs, ns.from_, ns.to, ns.points, ns.dps, r0=ns.r0,
                         log=ns.log, check_digits=not ns.no_check, cache_dir=ns.cache,
                         progress=progress, branch=ns.branch, workers=ns.workers,
-                        scheduler=ns.scheduler)
+                        scheduler=ns.scheduler,
+                        **({} if ns.area_fraction is None else
+                           {"area_fraction": ns.area_fraction}))
     except (InputError, ParallelError) as exc:
         return _bad_input("sweep", exc)
     except ImportError as exc:

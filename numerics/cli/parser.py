@@ -191,6 +191,9 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--cache", type=output_dir, help="cache directory for finished points")
     sw.add_argument("--no-check", action="store_true",
                     help="skip the higher-precision digit check of each point")
+    sw.add_argument("--area-fraction", metavar="ALPHA", type=real, default=None,
+                    help="a ring that lipids cannot pass, with the fraction ALPHA of the "
+                    "area above it (fixed area; as `solve --area-fraction`)")
     sw.add_argument("--branch", default="sphere", metavar="NAME",
                     help="which curve each point is on, as for `ringvesicle solve --branch` "
                     "(a point a named piece does not reach is a failed row, not_on_branch)")

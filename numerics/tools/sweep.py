@@ -36,13 +36,24 @@ CSV_COLUMNS = (("constraint", "cs", "r0", "dps", "branch", "converged") + QUANTI
                tuple(f"residual_{k}" for k in RESIDUAL_NAMES) +
                ("status", "message", "notes", "folds_before", "first_passage", "seconds"))
 NOTE_SEPARATOR = " | "
+# A pinned ring's row (``PinnedShape.to_dict()``, ``--area-fraction``): its own quantities
+PINNED_QUANTITY_KEYS = ("force", "force_scaling", "energy", "theta_ring", "mu_up", "mu_down",
+                        "area_up", "area_down", "volume", "total_mean_curvature", "z_pole_up",
+                        "z_pole_down", "kappa_ring", "Q0_up", "Q0_down")
+PINNED_RESIDUAL_NAMES = ("matching", "hamiltonian", "force_agreement", "tangential_balance")
+PINNED_CSV_COLUMNS = (("constraint", "cs", "r0", "area_fraction", "dps", "converged") +
+                      PINNED_QUANTITY_KEYS + ("correct_digits", "working_dps") +
+                      tuple(f"residual_{k}" for k in PINNED_RESIDUAL_NAMES) +
+                      ("status", "notes", "seconds"))
 
 
-def point_key(constraint, cs, r0, dps, check, branch="sphere") -> str:
-    return cache.key("sweep point", {"constraint": constraint,
-                                     "cs": pb.exact_real("cs", cs).key,
-                                     "r0": pb.exact_real("r0", r0).key,
-                                     "dps": dps, "check": bool(check), "branch": branch})
+def point_key(constraint, cs, r0, dps, check, branch="sphere", area_fraction=None) -> str:
+    fields = {"constraint": constraint, "cs": pb.exact_real("cs", cs).key,
+              "r0": pb.exact_real("r0", r0).key, "dps": dps, "check": bool(check),
+              "branch": branch}
+    if area_fraction is not None:  # a pinned ring (the other keys as they were)
+        fields["area_fraction"] = pb.exact_real("area_fraction", area_fraction).key
+    return cache.key("sweep point", fields)
 
 
 GRID_GUARD = 20  # digits the grid values are computed with beyond the sweep's dps
@@ -105,9 +116,17 @@ def r0_list(constraint, cs, values, dps) -> list[str]:
     return out
 
 
-def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
+def solve_point(constraint, cs, r0, dps, check_digits, branch, path,
+                area_fraction=None) -> dict:
     """One sweep point: the solve's row, cached at ``path`` when it converged (a unit of
-    a parallel sweep, or called in this process)."""
+    a parallel sweep, or called in this process); ``area_fraction``: a pinned ring's
+    (``branches.pinned.solve_pinned``)."""
+    if area_fraction is not None:
+        from ..branches import pinned  # lazy: only a pinned sweep loads it
+
+        s = pinned.solve_pinned(cs, r0, area_fraction, dps, throw=False,
+                                check_digits=check_digits)
+        return _row(s, r0, path)
     try:
         s = solve(constraint, cs, r0, dps, throw=False, check_digits=check_digits,
                   branch=branch)
@@ -115,6 +134,12 @@ def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
         if exc.argument != "branch":
             raise
         s = failed_shape(constraint, cs, r0, dps, "not_on_branch", str(exc), branch)
+    return _row(s, r0, path)
+
+
+def _row(s, r0, path) -> dict:
+    """The point's row (its r0 as the sweep spelled it), cached at ``path`` if it
+    converged."""
     row = s.to_dict()
     row["r0"] = r0
     if s.success:  # a failure is not cached: a later run (or a fixed solver) retries it
@@ -125,7 +150,7 @@ def solve_point(constraint, cs, r0, dps, check_digits, branch, path) -> dict:
 
 def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
           log=False, check_digits=True, cache_dir=None, progress=None, branch="sphere",
-          workers=1, scheduler=None) -> list[dict]:
+          workers=1, scheduler=None, area_fraction=None) -> list[dict]:
     """Solve at ``points`` evenly spaced r0 from ``r_from`` to ``r_to`` (``log``: evenly
     in ln r0), or at each value of ``r0`` (any iterable, a numpy array too; then no
     ends); cached and resumable.
@@ -133,7 +158,8 @@ def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
     Each row is the point's ``Shape.to_dict()``: the keys of ``ringvesicle solve --json``,
     its residuals and its notes (a shape past self-contact says so); ``table(rows)``
     makes columns of them.  ``progress(i, n, r0, row, cached)`` is called after each
-    point.
+    point.  ``area_fraction``: a ring that lipids cannot pass (fixed area; the rows are
+    ``PinnedShape.to_dict()``: docs/pinned_ring.md).
     """
     if r0 is not None:
         if r_from is not None or r_to is not None:
@@ -146,6 +172,8 @@ def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
                                 "the ends of the sweep (or a list of r0)", None)
         check_sweep_inputs(constraint, cs, r_from, r_to, points, dps)  # r0 > 0: log works
         r0s = grid(r_from, r_to, points, dps, log=log)
+    if area_fraction is not None:
+        _check_pinned(constraint, branch, area_fraction, r0s, r0 is None)
     if branch not in ("sphere", "max_constriction"):  # a named piece: it must exist here
         from ..branches import named  # lazy: the branch studies load only when asked
 
@@ -160,9 +188,9 @@ def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
     rows = []
     if workers > 1 or scheduler is not None:
         return _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where,
-                               progress, workers, scheduler)
+                               progress, workers, scheduler, area_fraction)
     for i, r0 in enumerate(r0s):
-        key = point_key(constraint, cs, r0, dps, check_digits, branch)
+        key = point_key(constraint, cs, r0, dps, check_digits, branch, area_fraction)
         f = where / f"{key}.json"
         stored = cache.read_json(f)
         if isinstance(stored, dict) and "row" in stored:
@@ -170,20 +198,43 @@ def sweep(constraint, cs, r_from=None, r_to=None, points=11, dps=30, *, r0=None,
             if progress:
                 progress(i + 1, len(r0s), r0, stored["row"], True)
             continue
-        row = solve_point(constraint, cs, r0, dps, check_digits, branch, str(f))
+        row = solve_point(constraint, cs, r0, dps, check_digits, branch, str(f),
+                          *(() if area_fraction is None else (area_fraction,)))
         rows.append(row)
         if progress:
             progress(i + 1, len(r0s), r0, row, False)
     return rows
 
 
+def _check_pinned(constraint, branch, area_fraction, r0s, ends) -> None:
+    """A pinned sweep's inputs: fixed area, no named piece, a fraction in range, every r0
+    within the pinned ring's reach (``InputError`` naming the argument: "from" or "to"
+    for a grid between ``ends``, else "r0")."""
+    from ..branches import pinned
+
+    if constraint != "area":
+        raise pb.InputError("constraint", "'area' with an area fraction (at fixed volume "
+                            "a pinned ring holds no more than a sliding one)", constraint)
+    if branch != "sphere":
+        raise pb.InputError("branch", "the default with an area fraction", branch)
+    a = pinned.check_fraction(area_fraction)
+    # a grid lies between its ends (the reach is an upper bound on r0): the ends decide
+    named = [("from", r0s[0]), ("to", r0s[-1])] if ends else [("r0", v) for v in r0s]
+    for name, r0 in named:
+        try:
+            pinned.check_reach(pb.exact_real("r0", r0), a)
+        except pb.InputError as exc:
+            raise pb.InputError(name, exc.expected, r0) from None
+
+
 def _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where, progress,
-                    workers, scheduler):
+                    workers, scheduler, area_fraction=None):
     """The points not cached as units on Dask (``numerics.support.parallel``); rows in
     the order of r0 whatever order they finish in; progress as each finishes."""
     rows, units, done = {}, [], [0]
     for r0 in r0s:
-        f = where / f"{point_key(constraint, cs, r0, dps, check_digits, branch)}.json"
+        f = where / (point_key(constraint, cs, r0, dps, check_digits, branch, area_fraction)
+                     + ".json")
         stored = cache.read_json(f)
         if isinstance(stored, dict) and "row" in stored:
             rows[r0] = stored["row"]
@@ -192,7 +243,8 @@ def _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where, progr
                 progress(done[0], len(r0s), r0, stored["row"], True)
         else:
             units.append(par.Unit(r0, solve_point, (constraint, cs, r0, dps, check_digits,
-                                                    branch, str(f))))
+                                                    branch, str(f)) + (
+                (area_fraction,) if area_fraction is not None else ())))
 
     def on_done(outcome, _k, _n):
         r0 = outcome.name
@@ -202,7 +254,10 @@ def _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where, progr
             rows[r0] = {"constraint": constraint, "cs": str(pb.exact_real("cs", cs)),
                         "r0": r0, "dps": dps,
                         "converged": False, "status": "error", "message": outcome.error,
-                        "notes": [f"the point's task failed: {outcome.error}"]}
+                        "notes": [f"the point's task failed: {outcome.error}"],
+                        **({"area_fraction": str(pb.exact_real("area_fraction",
+                                                               area_fraction))}
+                           if area_fraction is not None else {})}
         done[0] += 1
         if progress:
             progress(done[0], len(r0s), r0, rows[r0], False)
@@ -212,14 +267,25 @@ def _sweep_parallel(constraint, cs, r0s, dps, check_digits, branch, where, progr
     return [rows[r0] for r0 in r0s]
 
 
+def _pinned(rows) -> bool:
+    """Rows of a pinned-ring sweep (they carry their area fraction)."""
+    return bool(rows) and "area_fraction" in rows[0]
+
+
+def columns_of(rows) -> tuple:
+    """The CSV columns of these rows: ``CSV_COLUMNS``, or ``PINNED_CSV_COLUMNS``."""
+    return PINNED_CSV_COLUMNS if _pinned(rows) else CSV_COLUMNS
+
+
 def csv_row(row: dict) -> dict:
     """A row with its residuals as columns and its notes as one text column."""
+    pinned = "area_fraction" in row
     out = {k: v for k, v in row.items() if k not in ("residuals", "notes")}
     res = row.get("residuals") or {}
-    for k in RESIDUAL_NAMES:
+    for k in PINNED_RESIDUAL_NAMES if pinned else RESIDUAL_NAMES:
         out[f"residual_{k}"] = res.get(k, "")
     out["notes"] = NOTE_SEPARATOR.join(row.get("notes") or ())
-    return {k: out.get(k, "") for k in CSV_COLUMNS}
+    return {k: out.get(k, "") for k in (PINNED_CSV_COLUMNS if pinned else CSV_COLUMNS)}
 
 
 def render(rows, fmt: str) -> str:
@@ -234,8 +300,8 @@ def render(rows, fmt: str) -> str:
             if k not in phys:
                 phys.append(k)
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=list(CSV_COLUMNS) + [f"physical_{k}" for k in phys],
-                       lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=list(columns_of(rows)) +
+                       [f"physical_{k}" for k in phys], lineterminator="\n")
     w.writeheader()
     for r in rows:
         out = csv_row(r)
@@ -248,12 +314,15 @@ def table(rows):
     """The rows as columns: a pandas DataFrame when pandas is installed (``df.plot("r0",
     "force")``), else a numpy structured array (``t["force"]``).  Numbers are doubles
     here -- for plotting; the rows keep every digit -- and a quantity a row lacks (a
-    point that did not converge) is NaN.  The columns are ``CSV_COLUMNS``."""
+    point that did not converge) is NaN.  The columns are ``CSV_COLUMNS`` (a pinned
+    sweep's: ``PINNED_CSV_COLUMNS``)."""
     import numpy as np
 
     flat = [csv_row(r) for r in rows]
+    names = columns_of(rows)
     numeric = {"dps", "correct_digits", "working_dps", "folds_before", "seconds", "r0",
-               "cs"} | set(QUANTITY_KEYS) | {f"residual_{k}" for k in RESIDUAL_NAMES}
+               "cs", "area_fraction"} | set(QUANTITY_KEYS) | set(PINNED_QUANTITY_KEYS) | {
+                   f"residual_{k}" for k in RESIDUAL_NAMES + PINNED_RESIDUAL_NAMES}
 
     def value(v, name):
         if name in flags:
@@ -269,14 +338,14 @@ def table(rows):
         return "" if v is None else str(v)
 
     flags = {"converged", "first_passage"}
-    columns = {c: [value(r.get(c), c) for r in flat] for c in CSV_COLUMNS}
+    columns = {c: [value(r.get(c), c) for r in flat] for c in names}
     try:
         import pandas
     except ImportError:
         dtype = [(c, bool if c in flags else float if c in numeric else object)
-                 for c in CSV_COLUMNS]
+                 for c in names]
         out = np.empty(len(flat), dtype=dtype)
-        for c in CSV_COLUMNS:
+        for c in names:
             out[c] = columns[c]
         return out
     return pandas.DataFrame(columns)
