@@ -152,8 +152,11 @@ class Discretisation:
     psi' continuous (the form needs psi in H^2): a neck much thinner than the vesicle
     gets an element of its own.  Without breaks, one series over [0, ell_p]."""
 
-    def __init__(self, base: BaseShape, n_quad: int, breaks=()):
+    def __init__(self, base: BaseShape, n_quad: int, breaks=(), pinned: bool = False):
         self.base = base
+        # a ring that lipids cannot pass (fixed area): each half keeps its own area, so
+        # the odd m = 0 modes are held to int_half k psi dA = 0 too (docs/stability.md)
+        self.pinned = pinned
         ctx = base.ctx
         x, wq = leg.leggauss(n_quad)
         self.ell_p = float(base.ell_p)
@@ -230,7 +233,8 @@ class Discretisation:
 
     def constraints(self, m, parity, degree):
         """Rows B with B a = 0: the ring, the pole's regularity, the joins of the
-        elements and (even m = 0) the first-order area or volume constraint."""
+        elements and (even m = 0; with a pinned ring odd m = 0 too: each half's area) the
+        first-order area or volume constraint."""
         last = len(self.elements) - 1
         ring = lambda k: self._end_row(degree, 0, -1.0, k)  # noqa: E731
         pole = lambda k: self._end_row(degree, last, 1.0, k)  # noqa: E731
@@ -247,7 +251,7 @@ class Discretisation:
             for k in (0, 1):
                 rows.append(self._end_row(degree, e, 1.0, k) -
                             self._end_row(degree, e + 1, -1.0, k))
-        if m == 0 and parity == "even":
+        if m == 0 and (parity == "even" or self.pinned):
             dA, dV = sg.constraint_coefficients(*self._args(0))
             g = self._column(dA if self.base.constraint == "area" else dV)
             rows.append(self.values(degree)[0].T @ (self.weights * g))
@@ -319,8 +323,11 @@ THIN_NECK = 0.1
 NECK_WIDTHS = 3
 
 
-def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
-              ) -> Stability:
+RINGS = ("sliding", "pinned")
+
+
+def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4,
+              ring: str = "sliding") -> Stability:
     """The lowest ``count`` eigenvalues of the second variation of ``shape`` (a converged
     ``Shape`` from ``solve``) for m = 0..m_max, even and odd about the ring's plane.
 
@@ -328,16 +335,27 @@ def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
     and keeps the degree where the eigenvalues change least (``_sector``); that change
     is the error estimate.  An eigenvalue counts as negative (unstable) only
     beyond its error; one within its error of zero makes ``stable`` None (undecided,
-    said in ``notes``)."""
+    said in ``notes``).
+
+    ``ring``: "sliding" (the paper's: the membrane slides through the ring, the halves
+    exchange membrane) or "pinned" (fixed area: a ring that lipids cannot pass, each
+    half keeps its area -- the symmetric shape at area fraction 1/2; one more constraint
+    on the odd m = 0 modes, so their eigenvalues can only rise)."""
+    if ring not in RINGS:
+        raise pb.InputError("ring", "'sliding' or 'pinned'", ring)
     m_max = _check_int("m_max", m_max, 0, 20)
     max_degree = _check_int("max_degree", max_degree, 16, 400)
     count = _check_int("count", count, 1, 50)
     if not getattr(shape, "success", False) or shape.profile is None:
         raise pb.InputError("shape", "a converged Shape from solve", shape)
+    if ring == "pinned" and shape.constraint != "area":
+        raise pb.InputError("ring", "'sliding' at fixed volume (the area is free there: a "
+                            "pinned ring holds no more than a sliding one)", ring)
+    pinned = ring == "pinned"
     base = BaseShape(shape.profile, shape.mu, shape.p, shape.constraint)
     degrees = [d for d in DEGREES if d < max_degree] + [max_degree]
     n_quad = 2 * max_degree + 16
-    disc = Discretisation(base, n_quad)
+    disc = Discretisation(base, n_quad, pinned=pinned)
     sectors, total, undecided, used = [], 0, 0, 0
     # what the shape's reader must know stays with its spectrum (e.g. past self-contact
     # the profile self-intersects: a spectrum of an unphysical shape)
@@ -348,7 +366,7 @@ def stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4
         ell_p = float(base.ell_p)
         lo, hi = max(float(at) - NECK_WIDTHS * rho, 0.02 * ell_p), min(
             float(at) + NECK_WIDTHS * rho, 0.98 * ell_p)
-        disc = Discretisation(base, n_quad, breaks=(lo, hi))
+        disc = Discretisation(base, n_quad, breaks=(lo, hi), pinned=pinned)
         notes.append(f"a neck of radius {rho:.3g} at ell = {float(at):.4g}: the meridian "
                      f"is split there ([{lo:.4g}, {hi:.4g}] an element of its own); necks "
                      "much thinner lose digits to roundoff (the errors say how many)")

@@ -214,3 +214,27 @@ def test_a_pinned_sweep(tmp_path):
                             "--area-fraction", "0.2", *argv, "--cache", str(tmp_path)],
                            capture_output=True, text=True, timeout=120)
         assert p.returncode == 2 and len(p.stderr.strip().splitlines()) == 1, p.stderr
+
+
+@pytest.mark.parametrize("cs,r0", [("0", "0.5"), ("1", "0.35"), ("1", "0.45")])
+def test_pinned_spectrum_and_the_pinned_family_agree(cs, r0):
+    """Two computations that share nothing but the shape: the second variation with each
+    half's area held (``stability(..., ring="pinned")``, one more constraint on the odd
+    m = 0 modes) and the pinned family's d^2 h_B / d alpha^2 at alpha = 1/2 (from
+    mu_down - mu_up at alpha = 1/2 + 1e-6, ``solve_pinned``).  The sliding problem is the
+    pinned one plus the transfer direction, so its odd m = 0 index is the pinned one plus
+    one where d^2 h_B / d alpha^2 < 0 (Haynsworth's inertia additivity of the Schur
+    complement), and one constraint interlaces the eigenvalues (Cauchy):
+    sliding_1 <= pinned_1 <= sliding_2."""
+    from numerics import stability as st
+
+    shape = rv.solve("area", cs, r0, 20, check_digits=False)
+    sliding = st.stability(shape, 0, count=2).sector(0, "odd")
+    pinned = st.stability(shape, 0, count=2, ring="pinned").sector(0, "odd")
+    assert sliding.eigenvalues[0] <= pinned.eigenvalues[0] <= sliding.eigenvalues[1]
+    assert st.stability(shape, 0, count=2, ring="pinned").sector(0, "even").eigenvalues == \
+        st.stability(shape, 0, count=2).sector(0, "even").eigenvalues
+    near = pn.solve_pinned(cs, r0, "0.500001", 20, check_digits=False)
+    curvature = (near.mu_down - near.mu_up) / CTX.mpf("1e-6")  # 2 d^2 h_B / d alpha^2
+    assert abs(curvature) > 0.1
+    assert sliding.index == pinned.index + (1 if curvature < 0 else 0)

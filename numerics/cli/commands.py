@@ -775,15 +775,21 @@ def _cmd_stability(ns) -> int:
     if say:
         say("second variation: eigenvalues per (m, parity)")
     t0 = time.perf_counter()
-    result = stability.stability(shape, ns.m_max, max_degree=ns.max_degree, count=ns.count)
-    data = {"shape": head, "stability": result.to_dict(),
+    try:
+        result = stability.stability(shape, ns.m_max, max_degree=ns.max_degree,
+                                     count=ns.count, ring=ns.ring)
+    except InputError as exc:  # a pinned ring at fixed volume
+        sys.stderr.write(exc.cli_line("stability"))
+        return EXIT_BAD_INPUT
+    data = {"shape": head, "ring": ns.ring, "stability": result.to_dict(),
             "seconds": f"{time.perf_counter() - t0:.3f}"}
     if ns.json:
         print(json.dumps(data, indent=1))
         return EXIT_OK
     verdict = {True: "stable", False: "unstable", None: "marginal (undecided)"}[result.stable]
+    ring = "" if ns.ring == "sliding" else ", pinned ring (each half keeps its area)"
     print(f"fixed {ns.constraint}, c_s = {head['cs']}, r0 = {head['r0']}, branch "
-          f"{ns.branch}: {verdict}, index {result.index} (Legendre degree up to "
+          f"{ns.branch}{ring}: {verdict}, index {result.index} (Legendre degree up to "
           f"{result.degree}; {data['seconds']} s)")
     print("  eigenvalues of the Hessian of E + mu A - p V per unit area (k_B / R_S^4), "
           "lowest first, +- discretisation error")

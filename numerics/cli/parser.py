@@ -384,6 +384,10 @@ def _add_stability(sub) -> None:
                     help="eigenvalues per (m, parity) (default 3)")
     st.add_argument("--max-degree", type=integer, default=96,
                     help="highest Legendre degree of the discretisation (default 96)")
+    st.add_argument("--ring", choices=("sliding", "pinned"), default="sliding",
+                    help="sliding (default, the paper's: the membrane slides through the "
+                    "ring) or pinned (fixed area: a ring that lipids cannot pass, each half "
+                    "keeps its area -- the symmetric shape at area fraction 1/2)")
     st.add_argument("--json", action="store_true", help="print one JSON object")
     _progress_arguments(st)
 
