@@ -238,3 +238,44 @@ def test_pinned_spectrum_and_the_pinned_family_agree(cs, r0):
     curvature = (near.mu_down - near.mu_up) / CTX.mpf("1e-6")  # 2 d^2 h_B / d alpha^2
     assert abs(curvature) > 0.1
     assert sliding.index == pinned.index + (1 if curvature < 0 else 0)
+
+
+def test_two_half_spectrum_of_the_symmetric_pinned_shape_is_both_parities():
+    """The second variation on both halves (``pinned_stability``: the halves coupled at
+    the ring by psi = 0 and psi' continuous, each half's area kept) knows no parity; on
+    the symmetric shape (alpha = 1/2) its spectrum must be the union of the mirror-
+    symmetric code's even and odd sectors with the pinned constraint (another
+    discretisation: one half, parity conditions at the ring), m = 0 and 1."""
+    import numpy as np
+
+    from numerics import stability as st
+
+    two = pn.pinned_stability(pn.solve_pinned("0", "0.5", "1/2", 20, check_digits=False),
+                              1, count=4)
+    one = st.stability(rv.solve("area", "0", "0.5", 20, check_digits=False), 1, count=4,
+                       ring="pinned")
+    for m in (0, 1):
+        union = sorted(one.sector(m, "even").eigenvalues + one.sector(m, "odd").eigenvalues)
+        got = np.array(two.sector(m, "none").eigenvalues)
+        assert np.all(np.abs(got - union[:4]) < 1e-6 * np.abs(got)), (m, got, union)
+    assert two.stable is True
+
+
+def test_asymmetric_pinned_spectrum_converges():
+    """alpha = 0.3, r0 = 0.5, c_s = 0: the two-half spectrum converges with the degree
+    (errors < 1e-5 relative) and the shape is stable (m <= 1): the ring holds it."""
+    s = pn.pinned_stability(pn.solve_pinned("0", "0.5", "0.3", 20, check_digits=False), 1,
+                            count=3)
+    for sec in s.sectors:
+        assert all(e < 1e-5 * max(1, abs(v)) for v, e in zip(sec.eigenvalues, sec.errors))
+    assert s.stable is True and s.sector(0, "none").eigenvalues[0] > 1
+
+
+def test_cli_stability_of_a_pinned_shape(capsys):
+    """``stability --area-fraction``: the two-half spectrum as JSON, one sector per m."""
+    rc = cli.main(["stability", "--constraint", "area", "--cs", "0", "--r0", "0.5",
+                   "--area-fraction", "0.3", "--m-max", "1", "--count", "2", "--json"])
+    d = json.loads(capsys.readouterr().out)
+    assert rc == 0 and d["ring"] == "pinned" and d["shape"]["area_fraction"] == "0.3"
+    assert [s["parity"] for s in d["stability"]["sectors"]] == ["none", "none"]
+    assert d["stability"]["stable"] is True

@@ -40,6 +40,7 @@ from .. import newton as nt
 from .. import problem as pb
 from .. import shooting as sh
 from .. import solver as sv
+from .. import stability as st
 from .. import tracker as tk
 from ..profile import Profile
 from ..result import format_number
@@ -616,3 +617,83 @@ def _fail(cs, r0, a, dps, wp, t0, status, message, throw):
     if throw:
         raise PinnedError(result)
     return result
+
+
+# -- the second variation of a pinned shape (no mirror symmetry) -----------------------
+
+class _TwoHalfSpectrum:
+    """The second variation on both halves of a pinned shape, for ``stability._sector``:
+    psi on each half a Legendre series (``stability.Discretisation``, each half's form
+    with its own tension), coupled at the ring -- psi = 0 on both (the surface keeps
+    passing through the ring) and psi' continuous along the whole meridian, psi_up'(0) +
+    psi_down'(0) = 0 (the lower half's arclength runs the other way) -- each pole
+    regular, and for m = 0 each half's area kept at first order (the ring lets no lipid
+    through).  K and M are the sums of the halves' (``Discretisation.matrices`` on each
+    half's rows of the null space)."""
+
+    def __init__(self, halves):
+        self.halves = halves
+
+    def constraints(self, m, degree):
+        blocks = []
+        for d in self.halves:
+            rows = d.constraints(m, "odd", degree)[1:]  # all but psi(0) = 0 (added below)
+            if m == 0:  # the pinned ring: this half's area (odd: not already there)
+                dA, _dV = st.sg.constraint_coefficients(*d._args(0))
+                rows = np.vstack([rows, d.values(degree)[0].T @ (d.weights * d._column(dA))])
+            blocks.append(rows)
+        nu, nl = blocks[0].shape[1], blocks[1].shape[1]
+        out = [np.hstack([blocks[0], np.zeros((len(blocks[0]), nl))]),
+               np.hstack([np.zeros((len(blocks[1]), nu)), blocks[1]])]
+        ring = [d._end_row(degree, 0, -1.0, k) for d in self.halves for k in (0, 1)]
+        out.append(np.concatenate([ring[0], np.zeros(nl)])[None, :])  # psi_up(0) = 0
+        out.append(np.concatenate([np.zeros(nu), ring[2]])[None, :])  # psi_down(0) = 0
+        out.append(np.concatenate([ring[1], ring[3]])[None, :])  # psi' continuous
+        return np.vstack(out), nu
+
+    def eigenvalues(self, m, _parity, degree):
+        B, nu = self.constraints(m, degree)
+        Z = st.linalg.null_space(B)
+        K = np.zeros((Z.shape[1], Z.shape[1]))
+        M = np.zeros_like(K)
+        for d, Zh in zip(self.halves, (Z[:nu], Z[nu:])):
+            Kh, Mh = d.matrices(m, Zh, degree)
+            K += Kh
+            M += Mh
+        return st.linalg.eigh((K + K.T) / 2, (M + M.T) / 2, eigvals_only=True)
+
+
+def pinned_stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4):
+    """The lowest ``count`` eigenvalues of the second variation of a pinned shape
+    (``PinnedShape``, converged) for m = 0..m_max: one sector per m (parity "none": no
+    mirror symmetry), the degree ladder and error estimate of ``stability.stability``.
+    Each half's form has its own tension; each half keeps its area (m = 0).  A
+    ``stability.Stability``."""
+    m_max = st._check_int("m_max", m_max, 0, 20)
+    max_degree = st._check_int("max_degree", max_degree, 16, 400)
+    count = st._check_int("count", count, 1, 50)
+    if not getattr(shape, "success", False) or not getattr(shape, "profiles", None):
+        raise pb.InputError("shape", "a converged PinnedShape from solve_pinned", shape)
+    degrees = [d for d in st.DEGREES if d < max_degree] + [max_degree]
+    n_quad = 2 * max_degree + 16
+    halves = [st.Discretisation(st.BaseShape(p, mu, 0, CONSTRAINT), n_quad)
+              for p, mu in zip(shape.profiles, (shape.mu_up, shape.mu_down))]
+    notes = [f"the shape: {n}" for n in shape.notes]
+    for name, d in zip(HALVES, halves):
+        neck = st.thinnest_neck(d)
+        if neck is not None and neck[0] < st.THIN_NECK:
+            notes.append(f"a neck of radius {neck[0]:.3g} on the {name} half: one series "
+                         "per half may miss a mode localised there (the errors say so)")
+    disc = _TwoHalfSpectrum(halves)
+    sectors, total, undecided, used = [], 0, 0, 0
+    for m in range(m_max + 1):
+        lam, err, deg = st._sector(disc, m, "none", degrees, count)
+        used = max(used, deg)
+        neg, near = int(np.sum(lam < -err)), int(np.sum(np.abs(lam) <= err))
+        sectors.append(st.Sector(m, "none", tuple(lam), tuple(err), neg, near))
+        total += neg * (1 if m == 0 else 2)
+        undecided += near
+        if near:
+            notes.append(f"m = {m}: an eigenvalue within its discretisation error of zero")
+    return st.Stability(tuple(sectors), used, total, None if undecided else total == 0,
+                        tuple(notes))

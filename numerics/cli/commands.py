@@ -759,6 +759,8 @@ def _cmd_stability(ns) -> int:
             sys.stderr.write(f"ringvesicle stability: error: argument {name}: expected an "
                              f"integer in [{lo}, {hi}], got {value}\n")
             return EXIT_BAD_INPUT
+    if ns.area_fraction is not None:
+        return _pinned_stability(ns, say)
     try:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False,
                       branch=ns.branch, progress=say)
@@ -786,11 +788,56 @@ def _cmd_stability(ns) -> int:
     if ns.json:
         print(json.dumps(data, indent=1))
         return EXIT_OK
-    verdict = {True: "stable", False: "unstable", None: "marginal (undecided)"}[result.stable]
     ring = "" if ns.ring == "sliding" else ", pinned ring (each half keeps its area)"
-    print(f"fixed {ns.constraint}, c_s = {head['cs']}, r0 = {head['r0']}, branch "
-          f"{ns.branch}{ring}: {verdict}, index {result.index} (Legendre degree up to "
-          f"{result.degree}; {data['seconds']} s)")
+    _print_spectrum(f"fixed {ns.constraint}, c_s = {head['cs']}, r0 = {head['r0']}, branch "
+                    f"{ns.branch}{ring}", result, data["seconds"])
+    return EXIT_OK
+
+
+def _pinned_stability(ns, say) -> int:
+    """``stability --area-fraction``: a pinned shape's two-half second variation."""
+    from ..branches import pinned
+
+    for given, name in ((ns.constraint != "area", "--constraint"),
+                        (ns.branch != "sphere", "--branch"), (ns.ring != "sliding", "--ring")):
+        if given:
+            sys.stderr.write(f"ringvesicle stability: error: argument {name}: not with "
+                             "--area-fraction (fixed area, the default branch; the ring is "
+                             "pinned)\n")
+            return EXIT_BAD_INPUT
+    try:
+        shape = pinned.solve_pinned(ns.cs, ns.r0, ns.area_fraction, ns.dps, throw=False,
+                                    check_digits=False, progress=say)
+    except InputError as exc:
+        sys.stderr.write(exc.cli_line("stability"))
+        return EXIT_BAD_INPUT
+    full = shape.to_dict()
+    head = {k: full.get(k) for k in ("constraint", "cs", "r0", "area_fraction", "dps",
+                                     "status", "energy", "force", "mu_up", "mu_down",
+                                     "theta_ring", "notes")}
+    if not shape.success:
+        print(json.dumps({"shape": head, "stability": None}, indent=1) if ns.json else
+              f"the shape did not converge: {shape.status}; " + "; ".join(shape.notes))
+        return EXIT_NOT_CONVERGED
+    t0 = time.perf_counter()
+    result = pinned.pinned_stability(shape, ns.m_max, max_degree=ns.max_degree,
+                                     count=ns.count)
+    data = {"shape": head, "ring": "pinned", "stability": result.to_dict(),
+            "seconds": f"{time.perf_counter() - t0:.3f}"}
+    if ns.json:
+        print(json.dumps(data, indent=1))
+        return EXIT_OK
+    _print_spectrum(f"fixed area, c_s = {head['cs']}, r0 = {head['r0']}, pinned ring at area "
+                    f"fraction {head['area_fraction']} (no mirror symmetry: one sector per "
+                    "m)", result, data["seconds"])
+    return EXIT_OK
+
+
+def _print_spectrum(what, result, seconds) -> None:
+    """The verdict line, the eigenvalues per sector and the notes of a spectrum."""
+    verdict = {True: "stable", False: "unstable", None: "marginal (undecided)"}[result.stable]
+    print(f"{what}: {verdict}, index {result.index} (Legendre degree up to "
+          f"{result.degree}; {seconds} s)")
     print("  eigenvalues of the Hessian of E + mu A - p V per unit area (k_B / R_S^4), "
           "lowest first, +- discretisation error")
     d = result.to_dict()
@@ -798,7 +845,6 @@ def _cmd_stability(ns) -> int:
         vals = ", ".join(f"{v} +- {e}" for v, e in zip(sec["eigenvalues"], sec["errors"]))
         print(f"  m = {sec['m']} {sec['parity']:<4}  index {sec['index']}  {vals}")
     print("notes: " + ("; ".join(result.notes) if result.notes else "none"))
-    return EXIT_OK
 
 
 COMMANDS = {"solve": _cmd_solve, "asymptotic": _cmd_asymptotic, "sweep": _cmd_sweep,

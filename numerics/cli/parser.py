@@ -384,6 +384,10 @@ def _add_stability(sub) -> None:
                     help="eigenvalues per (m, parity) (default 3)")
     st.add_argument("--max-degree", type=integer, default=96,
                     help="highest Legendre degree of the discretisation (default 96)")
+    st.add_argument("--area-fraction", metavar="ALPHA", type=real, default=None,
+                    help="the shape held by a ring that lipids cannot pass at area fraction "
+                    "ALPHA (fixed area; as `solve --area-fraction`): its second variation "
+                    "on both halves, one sector per m (no mirror symmetry)")
     st.add_argument("--ring", choices=("sliding", "pinned"), default="sliding",
                     help="sliding (default, the paper's: the membrane slides through the "
                     "ring) or pinned (fixed area: a ring that lipids cannot pass, each half "
