@@ -184,7 +184,8 @@ class ShootingSystem:
         """Per segment: (end state, {column: d end / d column}) in one variational pass.
 
         Columns are unknown indices, or "r0" and "cs" (the parameters a chart or a
-        fixed-unknown system moves), or "ring_angle" (Theta at the ring's start).  Each value is a 9-vector (ndarray).
+        fixed-unknown system moves), or "ring_angle" (Theta at the ring's start).  Each
+        value is a 9-vector (ndarray).
         """
         b = self.b
         par = self._par(x)

@@ -225,7 +225,6 @@ def _stability_marks(constraint, cs, r0s, lowest, lowest_piece, held, every):
     unstable whatever the others.  The mark sits at the point's own r0 (within a path
     step of the grid's)."""
     from .. import stability as st  # the spectrum: only for a map that asks
-
     from . import spectra
 
     out = []

@@ -111,8 +111,7 @@ class PinnedSystem:
     def split(self, y):
         """[x_up, x_down]: each half's unknown vector, and sets each half's start angle."""
         out = []
-        for h, (o, no), size in zip(self.halves, zip(HALF_HEAD, self.node_offsets()),
-                                    self.sizes):
+        for (o, no), size in zip(zip(HALF_HEAD, self.node_offsets()), self.sizes):
             out.append([y[Y_P0], *y[o:o + 4], *y[no:no + size - sh.N_HEAD]])
         self.halves[0].ring_angle = y[Y_ANGLE]
         self.halves[1].ring_angle = self.b.pi - y[Y_ANGLE]
@@ -631,20 +630,25 @@ class _TwoHalfSpectrum:
     through).  K and M are the sums of the halves' (``Discretisation.matrices`` on each
     half's rows of the null space)."""
 
-    def __init__(self, halves):
+    def __init__(self, halves, ring="pinned"):
         self.halves = halves
+        self.ring = ring
 
     def constraints(self, m, degree):
-        blocks = []
+        blocks, areas = [], []
         for d in self.halves:
             rows = d.constraints(m, "odd", degree)[1:]  # all but psi(0) = 0 (added below)
-            if m == 0:  # the pinned ring: this half's area (odd: not already there)
+            if m == 0:  # the area change of this half, at first order
                 dA, _dV = st.sg.constraint_coefficients(*d._args(0))
-                rows = np.vstack([rows, d.values(degree)[0].T @ (d.weights * d._column(dA))])
+                areas.append(d.values(degree)[0].T @ (d.weights * d._column(dA)))
+                if self.ring == "pinned":  # each half keeps its area (odd: not there yet)
+                    rows = np.vstack([rows, areas[-1]])
             blocks.append(rows)
         nu, nl = blocks[0].shape[1], blocks[1].shape[1]
         out = [np.hstack([blocks[0], np.zeros((len(blocks[0]), nl))]),
                np.hstack([np.zeros((len(blocks[1]), nu)), blocks[1]])]
+        if m == 0 and self.ring == "sliding":  # lipids pass the ring: the total area kept
+            out.append(np.concatenate([areas[0], areas[1]])[None, :])
         ring = [d._end_row(degree, 0, -1.0, k) for d in self.halves for k in (0, 1)]
         out.append(np.concatenate([ring[0], np.zeros(nl)])[None, :])  # psi_up(0) = 0
         out.append(np.concatenate([np.zeros(nu), ring[2]])[None, :])  # psi_down(0) = 0
@@ -663,17 +667,32 @@ class _TwoHalfSpectrum:
         return st.linalg.eigh((K + K.T) / 2, (M + M.T) / 2, eigvals_only=True)
 
 
-def pinned_stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4):
-    """The lowest ``count`` eigenvalues of the second variation of a pinned shape
-    (``PinnedShape``, converged) for m = 0..m_max: one sector per m (parity "none": no
-    mirror symmetry), the degree ladder and error estimate of ``stability.stability``.
-    Each half's form has its own tension; each half keeps its area (m = 0).  A
-    ``stability.Stability``."""
+# the tensions of a shape whose stability with a sliding ring is asked agree this well
+# (relative to max(1, |mu|)): the spectrum is computed in double precision
+SLIDING_TENSIONS = 1e-10
+
+
+def pinned_stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int = 4,
+                     ring: str = "pinned"):
+    """The lowest ``count`` eigenvalues of the second variation of a shape without mirror
+    symmetry (``PinnedShape``, converged) for m = 0..m_max: one sector per m (parity
+    "none"), the degree ladder and error estimate of ``stability.stability``.  Each
+    half's form has its own tension.  ``ring``: "pinned", each half keeps its area
+    (m = 0: lipids cannot pass); "sliding", only the total area is kept -- for a shape
+    whose tensions agree (``sliding_asymmetric.solve_sliding_asymmetric``, or alpha =
+    1/2), ``InputError`` otherwise.  A ``stability.Stability``."""
     m_max = st._check_int("m_max", m_max, 0, 20)
     max_degree = st._check_int("max_degree", max_degree, 16, 400)
     count = st._check_int("count", count, 1, 50)
+    if ring not in ("pinned", "sliding"):
+        raise pb.InputError("ring", "'pinned' or 'sliding'", ring)
     if not getattr(shape, "success", False) or not getattr(shape, "profiles", None):
         raise pb.InputError("shape", "a converged PinnedShape from solve_pinned", shape)
+    if ring == "sliding" and not abs(float(shape.mu_up - shape.mu_down)) <= \
+            SLIDING_TENSIONS * max(1.0, abs(float(shape.mu_up))):
+        raise pb.InputError("ring", "'pinned' for a shape whose halves' tensions differ "
+                            f"(mu_up - mu_down = {float(shape.mu_up - shape.mu_down):.3g}: "
+                            "it is not an equilibrium of a sliding ring)", ring)
     degrees = [d for d in st.DEGREES if d < max_degree] + [max_degree]
     n_quad = 2 * max_degree + 16
     halves = [st.Discretisation(st.BaseShape(p, mu, 0, CONSTRAINT), n_quad)
@@ -684,7 +703,7 @@ def pinned_stability(shape, m_max: int = 2, *, max_degree: int = 96, count: int 
         if neck is not None and neck[0] < st.THIN_NECK:
             notes.append(f"a neck of radius {neck[0]:.3g} on the {name} half: one series "
                          "per half may miss a mode localised there (the errors say so)")
-    disc = _TwoHalfSpectrum(halves)
+    disc = _TwoHalfSpectrum(halves, ring)
     sectors, total, undecided, used = [], 0, 0, 0
     for m in range(m_max + 1):
         lam, err, deg = st._sector(disc, m, "none", degrees, count)

@@ -48,6 +48,10 @@ def progress_printer(ns, command: str):
 
 
 PROGRESS_INTERVAL = 1.0  # seconds between two progress lines of the same kind
+# ``--branch unequal_halves``: the sliding shape whose halves differ (fixed area;
+# numerics.branches.sliding_asymmetric), solved and shown with the pinned ring's code
+UNEQUAL_HALVES = "unequal_halves"
+RING_UNEQUAL = "sliding ring, unequal halves"
 
 
 def _text(v) -> str:
@@ -144,7 +148,7 @@ def _cmd_solve(ns) -> int:
         except ImportError as exc:
             sys.stderr.write(f"ringvesicle solve: error: argument --plot: {exc}\n")
             return EXIT_BAD_INPUT
-    if ns.area_fraction is not None:
+    if ns.area_fraction is not None or ns.branch == UNEQUAL_HALVES:
         return _solve_pinned(ns, scale)
     try:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False,
@@ -175,23 +179,50 @@ def _cmd_solve(ns) -> int:
     return EXIT_OK if shape.success else EXIT_NOT_CONVERGED
 
 
-def _solve_pinned(ns, scale) -> int:
-    """``solve --area-fraction``: the pinned ring (``branches.pinned.solve_pinned``)."""
+def _two_half_options(ns, command, extra=()) -> str | None:
+    """The error line for options a two-half shape (``--area-fraction`` or ``--branch
+    unequal_halves``) does not take, or None."""
+    unequal = ns.branch == UNEQUAL_HALVES
+    what = "--branch unequal_halves" if unequal else "--area-fraction"
     for given, name in ((ns.constraint != "area", "--constraint"),
-                        (ns.branch != "sphere", "--branch"), (ns.profile, "--profile"),
-                        (scale is not None, "--kappa")):
+                        (unequal and ns.area_fraction is not None, "--area-fraction"),
+                        (not unequal and ns.branch != "sphere", "--branch"), *extra):
         if given:
-            why = ("fixed area only with --area-fraction (at fixed volume the tension is "
-                   "0 on both sides, and a pinned ring holds no more than a sliding one)"
-                   if name == "--constraint" else "not with --area-fraction (yet)")
-            sys.stderr.write(f"ringvesicle solve: error: argument {name}: {why}\n")
-            return EXIT_BAD_INPUT
-    from ..branches import pinned
+            why = {"--constraint": f"fixed area only with {what} " + (
+                "(solved as the pinned shape whose tensions agree; at fixed volume the "
+                "unequal halves are traced in double precision only, "
+                "numerics.branches.asymmetric)" if unequal else
+                "(at fixed volume the tension is 0 on both sides, and a pinned ring "
+                "holds no more than a sliding one)"),
+                   "--area-fraction": f"not with {what} (the fraction is computed)",
+                   "--ring": f"not with {what} (the ring is pinned)"}.get(
+                       name, f"not with {what} (yet)")
+            return f"ringvesicle {command}: error: argument {name}: {why}\n"
+    return None
 
+
+def _solve_two_halves(ns, check_digits, say):
+    """The pinned shape at --area-fraction, or the sliding shape with unequal halves."""
+    from ..branches import pinned, sliding_asymmetric
+
+    if ns.branch == UNEQUAL_HALVES:
+        return sliding_asymmetric.solve_sliding_asymmetric(
+            ns.cs, ns.r0, ns.dps, throw=False, check_digits=check_digits, progress=say)
+    return pinned.solve_pinned(ns.cs, ns.r0, ns.area_fraction, ns.dps, throw=False,
+                               check_digits=check_digits, progress=say)
+
+
+def _solve_pinned(ns, scale) -> int:
+    """``solve --area-fraction``: the pinned ring (``branches.pinned.solve_pinned``);
+    ``solve --branch unequal_halves``: the sliding shape whose halves differ
+    (``branches.sliding_asymmetric``)."""
+    line = _two_half_options(ns, "solve", ((ns.profile, "--profile"),
+                                           (scale is not None, "--kappa")))
+    if line:
+        sys.stderr.write(line)
+        return EXIT_BAD_INPUT
     try:
-        shape = pinned.solve_pinned(ns.cs, ns.r0, ns.area_fraction, ns.dps, throw=False,
-                                    check_digits=not ns.no_check,
-                                    progress=progress_printer(ns, "solve"))
+        shape = _solve_two_halves(ns, not ns.no_check, progress_printer(ns, "solve"))
     except InputError as exc:
         sys.stderr.write(exc.cli_line("solve"))
         return EXIT_BAD_INPUT
@@ -199,6 +230,8 @@ def _solve_pinned(ns, scale) -> int:
         sys.stderr.write(f"ringvesicle solve: not converged: {exc}\n")
         return EXIT_NOT_CONVERGED
     data = shape.to_dict()
+    if ns.branch == UNEQUAL_HALVES:
+        data["ring"] = RING_UNEQUAL
     print(json.dumps(data, indent=1) if ns.json else render_pinned_text(data))
     if ns.plot and shape.profiles:
         ax = shape.plot(n=ns.samples)
@@ -216,8 +249,11 @@ def render_pinned_text(d: dict) -> str:
 
     checked = (f"{d['correct_digits']} of {d['dps']} digits checked" if d["correct_digits"]
                else "digits not checked")
-    lines = [f"fixed area (a = 1), c_s = {d['cs']}, r0 = {d['r0']}, pinned ring with area "
-             f"fraction {d['area_fraction']} above: {d['status']} ({checked}; working "
+    ring = (f"{RING_UNEQUAL}, area fraction {d['area_fraction']} above (computed)"
+            if d.get("ring") == RING_UNEQUAL else
+            f"pinned ring with area fraction {d['area_fraction']} above")
+    lines = [f"fixed area (a = 1), c_s = {d['cs']}, r0 = {d['r0']}, {ring}: "
+             f"{d['status']} ({checked}; working "
              f"precision {d['working_dps']} digits; {d['seconds']} s)"]
     width = max(len(k) for k in meaning)
     vw = max(len(_text(d.get(k))) for k in meaning)
@@ -759,7 +795,7 @@ def _cmd_stability(ns) -> int:
             sys.stderr.write(f"ringvesicle stability: error: argument {name}: expected an "
                              f"integer in [{lo}, {hi}], got {value}\n")
             return EXIT_BAD_INPUT
-    if ns.area_fraction is not None:
+    if ns.area_fraction is not None or ns.branch == UNEQUAL_HALVES:
         return _pinned_stability(ns, say)
     try:
         shape = solve(ns.constraint, ns.cs, ns.r0, ns.dps, throw=False, check_digits=False,
@@ -795,19 +831,20 @@ def _cmd_stability(ns) -> int:
 
 
 def _pinned_stability(ns, say) -> int:
-    """``stability --area-fraction``: a pinned shape's two-half second variation."""
+    """``stability --area-fraction``: a pinned shape's two-half second variation;
+    ``stability --branch unequal_halves [--ring pinned]``: the sliding shape with unequal
+    halves, the membrane sliding (default) or that shape held by a pinned ring."""
     from ..branches import pinned
 
-    for given, name in ((ns.constraint != "area", "--constraint"),
-                        (ns.branch != "sphere", "--branch"), (ns.ring != "sliding", "--ring")):
-        if given:
-            sys.stderr.write(f"ringvesicle stability: error: argument {name}: not with "
-                             "--area-fraction (fixed area, the default branch; the ring is "
-                             "pinned)\n")
-            return EXIT_BAD_INPUT
+    unequal = ns.branch == UNEQUAL_HALVES
+    line = _two_half_options(ns, "stability", () if unequal else
+                             ((ns.ring != "sliding", "--ring"),))
+    if line:
+        sys.stderr.write(line)
+        return EXIT_BAD_INPUT
+    ring = ns.ring if unequal else "pinned"
     try:
-        shape = pinned.solve_pinned(ns.cs, ns.r0, ns.area_fraction, ns.dps, throw=False,
-                                    check_digits=False, progress=say)
+        shape = _solve_two_halves(ns, False, say)
     except InputError as exc:
         sys.stderr.write(exc.cli_line("stability"))
         return EXIT_BAD_INPUT
@@ -821,15 +858,17 @@ def _pinned_stability(ns, say) -> int:
         return EXIT_NOT_CONVERGED
     t0 = time.perf_counter()
     result = pinned.pinned_stability(shape, ns.m_max, max_degree=ns.max_degree,
-                                     count=ns.count)
-    data = {"shape": head, "ring": "pinned", "stability": result.to_dict(),
+                                     count=ns.count, ring=ring)
+    data = {"shape": head, "ring": ring, "stability": result.to_dict(),
             "seconds": f"{time.perf_counter() - t0:.3f}"}
     if ns.json:
         print(json.dumps(data, indent=1))
         return EXIT_OK
-    _print_spectrum(f"fixed area, c_s = {head['cs']}, r0 = {head['r0']}, pinned ring at area "
-                    f"fraction {head['area_fraction']} (no mirror symmetry: one sector per "
-                    "m)", result, data["seconds"])
+    what = (f"{RING_UNEQUAL} (area fraction {head['area_fraction']} above, computed)"
+            + (", held by a pinned ring" if ring == "pinned" else "") if unequal else
+            f"pinned ring at area fraction {head['area_fraction']}")
+    _print_spectrum(f"fixed area, c_s = {head['cs']}, r0 = {head['r0']}, {what} (no mirror "
+                    "symmetry: one sector per m)", result, data["seconds"])
     return EXIT_OK
 
 

@@ -112,7 +112,10 @@ def _add_solve(sub) -> None:
                     "a piece of a traced curve by name: sphere:K (K-th piece from the "
                     "sphere towards smaller r0), sphere:+K, neck:K, isola:J:K "
                     "(`ringvesicle branches` lists them; docs/branch_names.md; the trace "
-                    "is cached in ./.ringvesicle-cache or $RINGVESICLE_CACHE)")
+                    "is cached in ./.ringvesicle-cache or $RINGVESICLE_CACHE); "
+                    "unequal_halves: the free shape without mirror symmetry at r0 (fixed "
+                    "area; the membrane slides through the ring, the halves' tensions agree; "
+                    "the smaller half above, its area fraction computed; docs/stability.md)")
     sp.add_argument("--area-fraction", metavar="ALPHA", type=real, default=None,
                     help="a ring that lipids cannot pass, with the fraction ALPHA of the "
                     "area above it (fixed area only; the shape need not be mirror-"
@@ -374,7 +377,8 @@ def _add_stability(sub) -> None:
     st.add_argument("--r0", required=True, type=real, help="reduced ring radius r0 = R_0/R_S")
     st.add_argument("--branch", default="sphere", metavar="NAME",
                     help="which shape at r0, as for `ringvesicle solve --branch` (a name of "
-                    "docs/branch_names.md)")
+                    "docs/branch_names.md, or unequal_halves: the free shape without mirror "
+                    "symmetry, fixed area, one sector per m)")
     st.add_argument("--dps", type=integer, default=20,
                     help="digits of the shape (default 20; the spectrum is computed in double "
                     "precision from it)")
@@ -391,7 +395,8 @@ def _add_stability(sub) -> None:
     st.add_argument("--ring", choices=("sliding", "pinned"), default="sliding",
                     help="sliding (default, the paper's: the membrane slides through the "
                     "ring) or pinned (fixed area: a ring that lipids cannot pass, each half "
-                    "keeps its area -- the symmetric shape at area fraction 1/2)")
+                    "keeps its area -- the symmetric shape at area fraction 1/2, or with "
+                    "--branch unequal_halves that shape)")
     st.add_argument("--json", action="store_true", help="print one JSON object")
     _progress_arguments(st)
 
