@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import newton as nt
 from . import problem as pb
 from . import shooting as sh
 from .tracker import (  # noqa: F401  (the tracker's names, re-exported: the public face)
@@ -220,9 +221,13 @@ class Walk:
     def _solve_at(self, y_new, eta_t):
         """The solution at eta_t between the current point and y_new, or None."""
         tr = self.tracker
-        e0, e1 = tr.y[-1], y_new[-1]
-        t = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
-        out = tr.natural(list((1 - t) * tr.y[:-1] + t * y_new[:-1]), eta_t)
+        guess = getattr(tr, "interpolate", None)
+        guess = guess(y_new, eta_t) if guess is not None else None
+        if guess is None:
+            e0, e1 = tr.y[-1], y_new[-1]
+            t = (eta_t - e0) / (e1 - e0) if e1 != e0 else 1.0
+            guess = (1 - t) * tr.y[:-1] + t * y_new[:-1]
+        out = tr.natural(list(guess), eta_t)
         return [float(v) for v in out.x] if out.converged else None
 
     def __iter__(self):
@@ -259,6 +264,28 @@ class Walk:
             tr.maybe_relayout()
 
 
+def _fitted_layout(tr: Tracker, x, target):
+    """(x, layout) at the target with the nodes the shape there wants: the walk moves
+    the nodes after each accepted point, and the last step to the target can outrun
+    them (fixed area, c_s = 0.5, r0 = 1.40 on the disc chart: 9 nodes where 13 were
+    wanted, the double Jacobian 5x less accurate).  Moved and Newton at the target
+    (double precision); unchanged where the layout fits or that fails."""
+    if tr.chart.kind != "r0":
+        return x, tr.layout
+    want = relayout_wanted(tr.layout, x, tr.constraint, tr.fractions)
+    if want is None:
+        return x, tr.layout
+    eta = tr.chart.eta(target)
+    try:
+        xn, layout = relayout(tr.system(eta), list(x), want)
+        out = nt.newton(tr.system(eta, layout), xn, 12.0, max_iter=15)
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError):
+        return x, tr.layout
+    if not out.converged:
+        return x, tr.layout
+    return [float(v) for v in out.x], layout
+
+
 def _follow(tr: Tracker, target, max_steps, progress, out_of_range, no_start):
     """Step ``tr`` to the first passage through chart value ``target``."""
     path = [(tr.value, [float(v) for v in tr.y[:-1]])]
@@ -279,9 +306,10 @@ def _follow(tr: Tracker, target, max_steps, progress, out_of_range, no_start):
             return outcome(False, why)
     end = walk.ending
     if end.kind == "reached":
-        path.append((target, end.x))
-        layouts.append(tr.layout)
-        return outcome(True, "reached", ContinuationPoint(target, end.x, tr.layout))
+        x, layout = _fitted_layout(tr, end.x, target)
+        path.append((target, x))
+        layouts.append(layout)
+        return outcome(True, "reached", ContinuationPoint(target, x, layout))
     if end.kind == "steps":
         return outcome(False, "branch did not reach the target (step limit)")
     if end.rejected:  # the corrector ran away: the point was rejected

@@ -246,12 +246,16 @@ class TaylorIntegrator:
     def _from_fix(self, n):
         return self.ctx.ldexp(self.ctx.mpf(int(n)), -self.fbits)
 
-    def coefficients_fixed(self, y0, params, scale, order):
+    def coefficients_fixed(self, y0, params, scale, order, tail=None):
         """Scaled Taylor coefficients y_k * scale^k of the nine components.
 
         Every number is an integer holding value * 2^F (F = self.fbits): a
         convolution then costs one exact integer dot product and one shift,
-        instead of a rounded mpf operation per term.
+        instead of a rounded mpf operation per term.  ``tail`` (a fixed-point integer):
+        stop before ``order`` once two consecutive orders of every component are below
+        it in magnitude (the series has converged at this scale: a step much shorter
+        than the convergence radius needs fewer orders, and the cost grows with the
+        order's square); the lists are then shorter than order + 1.
         """
         F = self.fbits
         ctx = self.ctx
@@ -332,10 +336,16 @@ class TaylorIntegrator:
                         slots[out].append(val)
                 else:  # pragma: no cover - the generator emits only these
                     raise ValueError(kind)
+            small = tail is not None and k >= MIN_TAIL_ORDER
             for i in range(ns):
                 o = outs[i]
                 fk = 0 if (k and o in const) else slots[o][k]
-                slots[i].append(((fk * Hfix) >> F) // (k + 1))
+                c = ((fk * Hfix) >> F) // (k + 1)
+                slots[i].append(c)
+                if small and not (-tail < c < tail and -tail < slots[i][k] < tail):
+                    small = False
+            if small:
+                break
         return [slots[i] for i in range(ns)]
 
     def coefficients(self, y0, params, order=None):
@@ -379,13 +389,16 @@ class TaylorIntegrator:
         nsteps = 0
         # scale: the step the coefficients are scaled to; a step never exceeds it
         scale = h0 if h0 is not None else length
+        tail = 1 << max(0, F - ctx.prec - TAIL_GUARD_BITS)  # 2^-(prec + guard), fixed point
         while (t1 - t) * direction > 0:
             if nsteps >= self.max_steps:
                 raise StepLimitError(f"more than {self.max_steps} Taylor steps")
             rem = (t1 - t) * direction
             H = min(scale if fixed_step is None else float(fixed_step), float(rem))
-            c = self.coefficients_fixed(y, par, H * direction, N)
-            h = min(self._radius(c, N, H) * fac, H) if fixed_step is None else H
+            c = self.coefficients_fixed(y, par, H * direction, N,
+                                        tail if fixed_step is None else None)
+            n_c = len(c[0]) - 1  # the order reached (N, or fewer where the series converged)
+            h = min(self._radius(c, n_c, H) * fac, H) if fixed_step is None else H
             if not h > 0:
                 raise StepLimitError("non-finite Taylor step")
             last = h >= float(rem) * (1 - 1e-12)
@@ -410,6 +423,12 @@ class TaylorIntegrator:
         return out, seg, nsteps
 
 
+# A Taylor series is cut where two consecutive orders of every component are below
+# 2^-(prec + TAIL_GUARD_BITS) (``coefficients_fixed``'s ``tail``), not before this order.
+TAIL_GUARD_BITS = 10
+MIN_TAIL_ORDER = 6
+
+
 def _horner_fix(c, T, F):
     acc = c[-1]
     for x in reversed(c[:-1]):
@@ -419,3 +438,4 @@ def _horner_fix(c, T, F):
 
 class StepLimitError(ArithmeticError):
     """The integration could not proceed (step limit, overflow, singularity)."""
+

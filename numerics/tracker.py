@@ -65,6 +65,10 @@ BRANCH_POINT_DS = 1e-5
 # The corrector keeps its Jacobian while each step shrinks the residual by this factor
 # (a chord step costs one evaluation, a fresh exact Jacobian about three).
 CHORD_CONTRACTION = 0.2
+# A corrector whose residual exceeds this multiple of its smallest so far has diverged
+# (the step is shortened).  Converging correctors never came near it on the traces
+# measured: their residual falls, or rises at most ~10x for an iteration or two.
+CORRECTOR_DIVERGED = 1e3
 # Digits a segment may lose to the growth of perturbations in double precision.
 FLOAT_GROWTH_DIGITS = 3.0
 
@@ -257,7 +261,7 @@ class Tracker:
         y = np.array(y_pred, dtype=float)
         n = len(y) - 1
         J = None
-        last = np.inf
+        last = first = np.inf
         for it in range(1, max_iter + 1):
             try:
                 system = self.system(y[n])
@@ -266,6 +270,12 @@ class Tracker:
                 if not np.all(np.isfinite(F)):
                     return None, it
                 fn = np.max(np.abs(F))
+                if fn > CORRECTOR_DIVERGED * first:
+                    # diverging: the next linearisation, at a state far off the curve,
+                    # would cost up to 100 converging ones (DOP853 on a blowing-up
+                    # trajectory; measured 15 s of a 64 s continuation at the disc)
+                    return None, it
+                first = min(first, fn)
                 if fn < 1e-10 * max(1.0, float(np.max(np.abs(y)))):
                     self.corrector_orientation = J.det_sign() if J is not None else 0
                     return y, it
@@ -349,10 +359,55 @@ class Tracker:
             return np.array([float(v) for v in out.x] + [eta_try])
         # arclength in relative units: unknowns that grow (mu ~ 1/rho_D^2 in
         # the disc limit) must not stall the step in r0
-        self.y_predicted = self.y + self.ds * self.tangent
+        self.y_predicted = self._quadratic_prediction()
+        if self.y_predicted is None:
+            self.y_predicted = self.y + self.ds * self.tangent
         y_new, its = self._corrector(self.y_predicted)
         self.last_iterations = its
         return y_new
+
+    def _quadratic_prediction(self):
+        """On the disc chart (fixed area, stretched: the unknowns grow like powers of
+        rho_D, exponentially in eta), the parabola through the last three points on this
+        layout, at the step ds past the current one (in the arclength weights); None
+        elsewhere or without three points.  The secant's error there is O(curvature
+        ds^2) with a curvature that grows towards the disc: the corrector's first
+        residual reached 1e3-1e4 and took 6-8 iterations a step."""
+        if self.chart.side != 2 or self.chart.kind != "r0":
+            return None
+        back = getattr(self, "_back", ())
+        if len(back) < 2 or any(len(p) != len(self.y) for p in back):
+            return None
+        p0, p1, p2 = back[-2], back[-1], self.y
+        w = self.w
+        d1 = float(np.linalg.norm(w * (p1 - p0)))
+        d2 = float(np.linalg.norm(w * (p2 - p1)))
+        if not (d1 > 0 and d2 > 0):
+            return None
+        s0, s1, s = -(d1 + d2), -d2, self.ds  # p2 at 0
+        l0 = (s - s1) * s / ((s0 - s1) * s0)
+        l1 = (s - s0) * s / ((s1 - s0) * s1)
+        l2 = (s - s0) * (s - s1) / (s0 * s1)
+        return l0 * p0 + l1 * p1 + l2 * p2
+
+    def interpolate(self, y_new, eta_t):
+        """The start for Newton at eta_t between the current point and the proposal
+        y_new: on the disc chart the parabola in eta through the point before, the
+        current one and y_new (the linear interpolant took 15 Newton iterations at rho_D
+        = 1e-4, 3.7 s); None elsewhere (the walk interpolates linearly)."""
+        if self.chart.side != 2 or self.chart.kind != "r0":
+            return None
+        back = getattr(self, "_back", ())
+        if not back or len(back[-1]) != len(self.y) or len(y_new) != len(self.y):
+            return None
+        p0, p1, p2 = back[-1], self.y, y_new
+        e0, e1, e2 = p0[-1], p1[-1], p2[-1]
+        if not (e0 != e1 and e1 != e2 and e0 != e2):
+            return None
+        l0 = (eta_t - e1) * (eta_t - e2) / ((e0 - e1) * (e0 - e2))
+        l1 = (eta_t - e0) * (eta_t - e2) / ((e1 - e0) * (e1 - e2))
+        l2 = (eta_t - e0) * (eta_t - e1) / ((e2 - e0) * (e2 - e1))
+        return (l0 * p0 + l1 * p1 + l2 * p2)[:-1]
 
     def accept(self, y_new) -> bool:
         """Take the point; False if it is rejected (the corrector ran away)."""
@@ -409,6 +464,8 @@ class Tracker:
         self.tangent = new_tangent
         self.tangent_is_exact = False
         self.y_before = self.y
+        back = [p for p in getattr(self, "_back", ()) if len(p) == len(self.y)]
+        self._back = (back + [self.y])[-2:]  # the points before y_new, on this layout
         self.y = y_new
         its = self.last_iterations
         if its <= 5:
@@ -424,6 +481,7 @@ class Tracker:
         if want is not None:
             old = self.layout
             xn, self.layout = relayout(self.system(self.y[-1], old), list(self.y[:-1]), want)
+            self._back = ()  # points on the old nodes: no parabola through them
             self.direction = float(np.sign(self.tangent[-1])) or self.direction
             y_new = np.array(xn + [self.y[-1]])
             self.tangent = None

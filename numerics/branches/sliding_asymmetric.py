@@ -111,9 +111,10 @@ def double_start(cs, r0, progress=None):
         if g * g_prev <= 0:
             t = g_prev / (g_prev - g)  # linear interpolation between the two
             a_guess = a_prev + t * (a - a_prev)
-            guess = [u + t * (v - u) for u, v in zip(y_prev, y)] if len(y_prev) == len(y) \
-                else list(y)
-            lays = layouts if len(y_prev) != len(y) or t > 0.5 else lay_prev
+            if tuple(lay_prev) == tuple(layouts):  # both points on the same nodes
+                guess, lays = [u + t * (v - u) for u, v in zip(y_prev, y)], layouts
+            else:  # the nodes moved between them: the nearer one as it is
+                guess, lays = (list(y), layouts) if t > 0.5 else (list(y_prev), lay_prev)
             system = SlidingSystem(pn._double_system(cs, r0, a_guess, lays))
             out = nt.newton(system, guess + [a_guess], 11.0, max_iter=20)
             x = [float(v) for v in out.x]
