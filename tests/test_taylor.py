@@ -5,6 +5,7 @@ import math
 import mpmath
 import pytest
 
+from numerics import taylor
 from numerics.taylor import TaylorIntegrator
 
 
@@ -62,3 +63,30 @@ def test_dense_output_matches_endpoint():
     for t in ("0.1", "0.77", "1.3"):
         tt = ctx.mpf(t)
         assert abs(seg(tt)[0] - ctx.cos(tt)) < ctx.mpf(10) ** -28
+
+
+@pytest.mark.parametrize("dps", [30, 100])
+def test_series_cut_where_converged(dps):
+    """A step much shorter than the convergence radius (the sphere's is pi/2 from the
+    equator; a step of 1e-3) stops at the order where the series has converged -- far
+    below the full order -- and still lands on the exact sphere to the working
+    precision; the full order gives the same end state to 2^-(prec + 8)."""
+    ctx = mpmath.MPContext()
+    ctx.dps = dps
+    ti = TaylorIntegrator(ctx)
+    cs = ctx.mpf(1) / 3
+    y0 = [ti._to_fix(v) for v in sphere_state(ctx, ctx.mpf("0.4"), cs)]
+    par = [ti._to_fix(ctx.mpf(v)) for v in sphere_params(cs)]
+    tail = 1 << (ti.fbits - ctx.prec - taylor.TAIL_GUARD_BITS)
+    cut = ti.coefficients_fixed(y0, par, 1e-3, ti.order, tail)
+    full = ti.coefficients_fixed(y0, par, 1e-3, ti.order)
+    n_cut = len(cut[0]) - 1
+    assert n_cut < ti.order / 2 and len(full[0]) - 1 == ti.order
+    assert all(a == b for ca, cf in zip(cut, full) for a, b in zip(ca, cf))  # same orders
+    one = 1 << ti.fbits
+    for ca, cf in zip(cut, full):
+        assert abs(sum(ca) - sum(cf)) < one >> (ctx.prec + 8)  # the end states at tau = 1
+    y, _, _ = ti.integrate(sphere_state(ctx, ctx.mpf("0.4"), cs), ctx.mpf("0.4"),
+                           ctx.mpf("0.401"), sphere_params(cs))
+    exact = sphere_state(ctx, ctx.mpf("0.401"), cs)
+    assert max(abs(a - b) for a, b in zip(y, exact)) < ctx.mpf(10) ** (-(dps - 1))
