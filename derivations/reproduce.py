@@ -72,6 +72,9 @@ STUDIES = [  # (step, module, files, title): the full set only (new, not in the 
     ("pinned_ring", "derivations.pinned_ring",
      ["pinned_ring.md", "pinned_ring.json", "pinned_ring.png"],
      "A ring that lipids cannot pass: the area fraction above it, force and energy"),
+    ("unequal_halves", "derivations.unequal_halves",
+     ["unequal_halves.md", "unequal_halves.json", "unequal_halves.png"],
+     "The free shapes with unequal halves: saddles, the barrier to sliding"),
 ]
 QUICK_TABLES = ["table2", "table3"]  # the tables of the quick set
 TABLE_CAPTIONS = {"table1": "TableI", "table2": "TableII", "table3": "TableIII",
@@ -366,7 +369,7 @@ def table_columns(quick: bool) -> list:
 SECONDS = {"table1": 22, "table4": 19, "table3": 4, "table2": 2, "figure": 2, "sphere": 22,
            "limits": 17, "disc": 14, "catenoid": 6, "phase_area": 100, "phase_volume": 90,
            "disc_orders": 40, "neck": 30, "neck_orders": 25,
-           "sphere_orders": 15, "pinned_ring": 60}
+           "sphere_orders": 15, "pinned_ring": 60, "unequal_halves": 120}
 TRACE_PRIORITY = 100
 
 
