@@ -109,6 +109,9 @@ def figure(data, path) -> None:
         ax_l.plot(r0, [r["symmetric_lowest_odd"] for r in rows], "s--", color=col,
                   mfc="none", label=f"symmetric (odd), $c_s = {case['cs']}$")
         ax_l.axvline(case["r0_star"], color=col, lw=0.6, ls=":")
+    from matplotlib.ticker import NullFormatter
+
+    ax_g.xaxis.set_minor_formatter(NullFormatter())  # the decades only: no overprinting
     ax_g.set_xlabel("$r_0^* - r_0$")
     ax_g.set_ylabel("$h_B - h_B^{\\mathrm{sym}}$ (the barrier to sliding)")
     ax_g.legend(fontsize=8)
@@ -128,6 +131,8 @@ def figure(data, path) -> None:
                                       (sym, "symmetric (stable)"))):
         ax = fig.add_subplot(grid[1, j])
         drawing.draw_pinned(shape, ax, colorbar=False)
+        ax.set_xlim(-1.6, 1.6)  # the same frame for both: the halves' sizes compare
+        ax.set_ylim(-2.2, 2.2)
         ax.set_title(f"$c_s = {case['cs']}$, $r_0 = {far['r0']}$: {what}, area fraction "
                      f"above {float(shape.alpha):.4f}, $h_B$ = {float(shape.energy):.6f}",
                      fontsize=8)

@@ -133,7 +133,7 @@ def solve_sliding_asymmetric(cs=0, r0=0.5, dps: int = 30, *, check_digits: bool 
     """The free shape with unequal halves at ring radius ``r0`` (fixed area; the smaller
     half above), to ``dps`` digits: a ``pinned.PinnedShape`` whose ``alpha`` is the
     computed area fraction (rounded to dps digits), with mu_up = mu_down.  Residuals as
-    for a pinned shape plus ``tension_difference`` |mu_up - mu_down|.  Raises
+    for a pinned shape plus ``tension_difference``, abs(mu_up - mu_down).  Raises
     ``InputError`` on bad input, ``pinned.PinnedError`` when a stage fails and ``throw``."""
     t0 = time.perf_counter()
     _c, csx, r0x, dps = pb.check_inputs(pn.CONSTRAINT, cs, r0, dps)
