@@ -129,6 +129,7 @@ def test_far_from_the_pitchfork_it_finds_the_cut_sphere():
     assert abs(s.alpha.at(CTX) - CTX.mpf("0.1")) < tol
     assert abs(s.force) < tol and abs(s.energy - CTX.mpf("0.25")) < tol
     assert abs(s.theta_ring - (CTX.pi / 2 + CTX.asin(CTX.mpf("0.8")))) < tol
+    assert any("cut at a latitude" in n for n in s.notes)
 
 
 def test_none_in_the_scan_says_so(monkeypatch):

@@ -198,6 +198,9 @@ def solve_sliding_asymmetric(cs=0, r0=0.5, dps: int = 30, *, check_digits: bool 
                      for name, h, x in zip(pn.HALVES, system.halves, xs))
     notes.append(f"the sliding shape with unequal halves: area fraction above the ring "
                  f"{mpmath.nstr(alpha.at(ctx), min(dps, 15))} (computed; mu_up = mu_down)")
+    if abs(q["force"]) < ctx.mpf(10) ** (2 - dps):
+        notes.append("the ring exerts no force: this is the unit sphere cut at a latitude "
+                     "(r0 = 2 sqrt(alpha (1 - alpha))), not a pitchfork's branch")
     result = pn.PinnedShape(cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0),
                             alpha=alpha, dps=dps, working_dps=wp,
                             values={k: rnd(v) for k, v in q.items()},
