@@ -165,14 +165,15 @@ def draw_event_curves(data: dict, path) -> None:
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6), layout="constrained")
     style = {"crossing": ("C1", "-", "energy crossings"),
-             "self_contact": ("C4", "--", "central self-contacts")}
+             "self_contact": ("C4", "--", "central self-contacts"),
+             "closing_neck": ("C6", "-.", "closing necks (kissing points)")}
     seen = set()
     for c in data["curves"]:
         col, ls, label = style[c["kind"]]
         ax.plot(c["cs"], c["r0"], color=col, ls=ls, lw=1.2,
                 label=None if c["kind"] in seen else label)
         seen.add(c["kind"])
-    marks = {"merge": ("D", "C3", "two crossings merge"),
+    marks = {"merge": ("D", "C3", "two events merge (a turn)"),
              "cusp": ("v", "C2", "ends at a cusp of a fold curve"),
              "neck": ("o", "C5", "ends where a neck closes"),
              "fold": ("s", "C0", "meets a fold curve")}

@@ -136,3 +136,52 @@ def test_events_command_json_and_plot(tmp_path):
     assert [m["kind"] for m in data["meetings"]] == [
         "crossings merge", "crossing ends at a cusp of the fold curve",
         "crossing ends where a neck closes"]
+
+
+def test_closing_necks_are_one_curve_that_turns(shared_cache):
+    """Fixed area: the two closing necks of c_s = 3 (the kissing points of its limit-shape
+    family, r0 = 0.928 and 0.781) continued to c_s = 3.05 land where the trace at 3.05 --
+    another run of the whole construction (smooth branches, their closing necks, the
+    family traced from them, its kissing points refined) -- puts them, to 1e-10; towards
+    smaller c_s they are one curve, which turns where the two merge: c_s* refined from
+    either side (the extremal kissing function's zero) to the same 1e-10, and below c_s*
+    no smooth branch of the family closes its neck."""
+    from numerics import branches
+
+    here = ec.closing_neck_starts(branches.traced_json("area", 3.0, refine=False,
+                                                       cache_dir=shared_cache))
+    there = ec.closing_neck_starts(branches.traced_json("area", 3.05, refine=False,
+                                                        cache_dir=shared_cache))
+    assert [k for k, _r, _s in here] == ["closing_neck"] * 2 and len(there) == 2
+    want = sorted(r for _k, r, _s in there)
+    merges = []
+    for (kind, r0, shapes), r_want in zip(sorted(here, key=lambda s: s[1]), want):
+        up = ec.follow_event("area", kind, 3.0, r0, shapes, 1.0, cs_min=2.9, cs_max=3.05)
+        tr = up.final
+        r_at, _s, _h, res = tr.solve_event(3.05, tr.r0, tr.shapes, 1e-6)
+        assert abs(r_at - r_want) < 1e-10 and res < 1e-10, (r_at, r_want)
+        down = ec.follow_event("area", kind, 3.0, r0, shapes, -1.0, cs_min=2.5, cs_max=3.1)
+        assert down.end_kind == "turn", down.end
+        merges.append(ec.refine_merge(down.final))
+    assert abs(merges[0]["cs"] - merges[1]["cs"]) < 1e-10
+    assert abs(merges[0]["r0"] - merges[1]["r0"]) < 1e-5  # r0 at a double root: sqrt
+    assert 2.9654 < merges[0]["cs"] < 2.9655
+
+
+def test_events_command_closing_necks_json(shared_cache, tmp_path, monkeypatch):
+    """``events --closing-necks --json``: the two closing necks of c_s = 3 as curves, and
+    their merge refined (double precision) inside the range."""
+    from numerics import cli
+
+    monkeypatch.setenv("RINGVESICLE_CACHE", str(shared_cache))
+    out = tmp_path / "out.json"
+    with open(out, "w") as fh:
+        monkeypatch.setattr(sys, "stdout", fh)
+        rc = cli.main(["events", "--constraint", "area", "--cs", "3", "--cs-from", "2.95",
+                       "--cs-to", "3.02", "--closing-necks", "--json"])
+    assert rc == 0
+    data = json.loads(out.read_text())
+    kinds = [c["kind"] for c in data["curves"]]
+    assert kinds.count("closing_neck") == 4
+    merge = [m for m in data["meetings"] if m["kind"] == "closing_necks merge"]
+    assert len(merge) == 1 and merge[0]["refined"] and 2.9654 < merge[0]["cs"] < 2.9655

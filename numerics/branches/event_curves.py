@@ -42,7 +42,7 @@ from .. import shooting as sh
 from .points import point_quantities
 from .refine import illinois
 
-KINDS = ("crossing", "self_contact")
+KINDS = ("crossing", "self_contact", "closing_neck")
 
 # a step whose head unknowns change by more than this (relative) is a jump, refused
 MAX_HEAD_CHANGE = 0.2
@@ -89,17 +89,31 @@ class _Shape:
     x: list
     layout: sh.Layout
     det_sign: int = 0
+    # a limit shape (closed necks; ``limit_shapes.LimitSystem`` with this root of the free
+    # spheres' radius) instead of a smooth one when set
+    root: int | None = None
+
+
+def _system(constraint, cs, r0, shape: _Shape, layout=None):
+    """The shooting system of the shape at (cs, r0): smooth, or the limit shape's."""
+    lay = layout or shape.layout
+    if shape.root is None:
+        return sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, lay)
+    from . import limit_shapes as ls
+
+    return ls.LimitSystem(bk.FloatBackend(), constraint, cs, r0, lay, shape.root)
 
 
 def _solve(constraint, cs, r0, shape: _Shape) -> tuple:
     """Newton at (cs, r0) from the shape's state: (new _Shape, evaluation, J) or raises."""
-    system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, r0, shape.layout)
+    system = _system(constraint, cs, r0, shape)
     out = nt.newton(system, list(shape.x), 11.0, max_iter=15)
     if not out.converged:
         raise ArithmeticError(f"Newton at c_s = {cs:.10g}, r0 = {r0:.10g}: {out.status}")
     x = [float(v) for v in out.x]
     J = linear.dense(system.linearise(x)[1])
-    return _Shape(x, shape.layout, linear.Factor(J).det_sign()), out.evaluation, J
+    return (_Shape(x, shape.layout, linear.Factor(J).det_sign(), shape.root),
+            out.evaluation, J)
 
 
 class EventTracker:
@@ -134,6 +148,13 @@ class EventTracker:
             vals.setdefault("z_pole", []).append(float(ev.totals[pb.I_Z]))
         if self.kind == "crossing":
             e = vals["energy"][0] - vals["energy"][1]
+        elif self.kind == "closing_neck":
+            # the kissing function of the limit shape (limit_shapes.quantities): a smooth
+            # branch closes its neck on the family where it vanishes; h_B with the pair's
+            from . import limit_shapes as ls
+
+            q = ls.quantities(self.constraint, cs, r0, out[0].x, out[0].layout, out[0].root)
+            return float(q["kissing"]), out, float(q["energy"])
         else:
             e = vals["z_pole"][0]
         return e, out, vals["energy"][0]
@@ -211,10 +232,10 @@ class EventTracker:
             if want is None:
                 out.append(s)
                 continue
-            system = sh.ShootingSystem(bk.FloatBackend(), self.constraint, self.cs, self.r0,
-                                       s.layout)
+            system = _system(self.constraint, self.cs, self.r0, s)
             x, layout = co.relayout(system, list(s.x), want)
-            new, _ev, _J = _solve(self.constraint, self.cs, self.r0, _Shape(x, layout))
+            new, _ev, _J = _solve(self.constraint, self.cs, self.r0,
+                                  _Shape(x, layout, root=s.root))
             out.append(new)
         self.shapes = out
 
@@ -222,8 +243,7 @@ class EventTracker:
         """At the last point: the shape whose Jacobian is nearly singular, or None."""
         worst = None
         for k, s in enumerate(self.shapes):
-            system = sh.ShootingSystem(bk.FloatBackend(), self.constraint, self.cs, self.r0,
-                                       s.layout)
+            system = _system(self.constraint, self.cs, self.r0, s)
             sv = np.linalg.svd(linear.dense(system.linearise(s.x)[1]), compute_uv=False)
             ratio = float(sv[-1] / sv[0])
             if worst is None or ratio < worst[1]:
@@ -234,10 +254,12 @@ class EventTracker:
 def follow_event(constraint, kind, cs, r0, shapes, direction, *, cs_min, cs_max,
                  r_min=0.01, r_max=2.0, max_steps=400, progress=None, **steps) -> EventCurve:
     """An event curve from (cs, r0) (``shapes``: (x, layout) of shape a, and b for a
-    crossing, near the event) in one direction of c_s, until c_s or r0 leaves its range
+    crossing, near the event; (x, layout, root) for a limit shape, ``closing_neck``) in
+    one direction of c_s, until c_s or r0 leaves its range
     or the step falls below its minimum (at a fold of a shape: ``meets_fold``)."""
     tracker = EventTracker(constraint, kind, cs, r0,
-                           [_Shape(list(x), lay) for x, lay in shapes], direction, **steps)
+                           [_Shape(list(x), lay, root=rest[0] if rest else None)
+                            for x, lay, *rest in shapes], direction, **steps)
     curve = tracker.curve
     curve.final = tracker  # the last point's shapes (not in the JSON)
     walk = co.Walk(tracker, max_steps, errors=(ArithmeticError, ValueError))
@@ -285,6 +307,8 @@ def _classify_end(tracker, message) -> tuple:
         return "turn", (f"turns at {at}: dE/dr0 = {s1:.1e} ({s0:.1e} at the start), "
                         f"dr0/dc_s = {tracker._slope:.3g}: two events merge")
     for k, s in enumerate(tracker.shapes):
+        if s.root is not None:  # a limit shape: its necks are closed by construction
+            continue
         q = point_quantities(tracker.constraint, tracker.cs, tracker.r0, s.x, s.layout)
         if q["neck_radius"] < NECK_END:
             return "neck", (f"the neck of shape {'ab'[k]} closes at {at} (neck radius "
@@ -313,6 +337,25 @@ def starts_of(bs) -> list:
         if e["kind"] == "self_contact" and e.get("where") == "poles" and "index" in e:
             p = pts[e["index"]]
             out.append(("self_contact", e["r0"], [(list(p.x), p.layout)]))
+    return out
+
+
+def closing_neck_starts(trace: dict) -> list:
+    """The closing necks of a trace (``branches.traced_json``) as starts of event curves:
+    (kind, r0, shapes) per kissing point of its limit-shape families (``limit_shapes``:
+    where the family's kissing function vanishes, a smooth branch closes its neck on
+    it), the shape the family's limit shape there (x, layout, root)."""
+    from . import limit_shapes as ls
+
+    out = []
+    for fam in ls.families(trace):
+        for e in ls.family_events(fam, trace):
+            if e["kind"] != "kissing" or not e.get("refined"):
+                continue
+            if any(abs(e["r0"] - r) < 1e-6 for _k, r, _s in out):
+                continue  # reached from both of its families' ends: one curve
+            x, layout = ls.family_solution(fam, e["r0"])
+            out.append(("closing_neck", e["r0"], [(list(x), layout, fam.root)]))
     return out
 
 
@@ -366,8 +409,8 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
                 m["r0"] = (m["r0"] + r0) / 2
         else:
             m = {"kind": f"{c.kind}s merge", "cs": cs, "r0": r0, "curves": [i], "digits": 5.0}
-            if c.kind == "crossing" and c.final is not None:
-                try:
+            if c.kind in ("crossing", "closing_neck") and c.final is not None:
+                try:  # (the extremal event function's zero: either kind)
                     m.update(refine_merge(c.final))
                 except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
                     m["refine"] = f"not refined: {exc}"

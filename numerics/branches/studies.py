@@ -18,7 +18,7 @@ from . import fold_curves as fc
 from . import limit_shapes as ls
 from . import turning as tu
 from .points import Kind, json_value
-from .store import shared_runs
+from .store import shared_runs, traced_json
 from .trace import trace_branches
 
 
@@ -157,23 +157,41 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
 
 
 def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
-              cache_dir=None, dps=None) -> dict:
+              cache_dir=None, dps=None, closing_necks=False) -> dict:
     """The energy crossings and central self-contacts of the curves traced at ``cs``
     (double precision, from the run cache under ``cache_dir``), each continued in c_s both
     ways over [cs_min, cs_max] (default cs -/+ 1.5), with where they end: on a fold
     curve, at a turn where two of them merge, at a closing neck, or the range's end
     (``event_curves``): JSON-ready.  ``dps``: each merge of two crossings refined too,
     at dps and dps + 10 digits (``event_curves.refine_merge_at``), under its key
-    "working_precision" with the digits the two agree to."""
+    "working_precision" with the digits the two agree to.  ``closing_necks``: the
+    closing necks too (the kissing points of the trace's limit-shape families,
+    ``event_curves.closing_neck_starts``), continued the same way (double precision;
+    their merges refined in double precision only)."""
     t0 = time.perf_counter()
     constraint, csf, _dps, lo, hi, bs = _traced_at(constraint, cs, cs_min, cs_max, dps,
                                                    cache_dir)
     starts = [{"kind": k, "r0": r0} for k, r0, _shapes in ec.starts_of(bs)]
     curves = ec.event_curves_from(constraint, csf, bs, lo, hi, progress=progress)
+    if closing_necks:
+        traced = traced_json(constraint, csf, refine=False, cache_dir=cache_dir)
+        for kind, r0, shapes in ec.closing_neck_starts(traced):
+            starts.append({"kind": kind, "r0": r0})
+            for direction in (-1.0, 1.0):
+                try:
+                    curves.append(ec.follow_event(constraint, kind, float(csf), r0, shapes,
+                                                  direction, cs_min=lo, cs_max=hi,
+                                                  progress=progress))
+                except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                    c = ec.EventCurve(kind, constraint)
+                    c.end = f"could not start at r0 = {r0:.6g}: {exc}"
+                    c.end_kind = "start"
+                    curves.append(c)
     meets = ec.meetings(curves)
     if dps is not None:
         for m in meets:
-            if m["kind"].endswith("merge") and m.get("refined"):
+            if m["kind"].endswith("merge") and m.get("refined") and \
+                    not m["kind"].startswith("closing_neck"):
                 if progress:
                     progress(f"refining the merge at c_s = {m['cs']:.10g} at dps {_dps} and "
                              f"{_dps + 10}")

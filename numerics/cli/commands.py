@@ -697,7 +697,7 @@ def _cmd_events(ns) -> int:
     say = progress_printer(ns, "events")
     data = _continued_in_cs("events", ns, lambda: branches.event_map(
         ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to, progress=say,
-        dps=ns.dps), "draw_event_curves")
+        dps=ns.dps, closing_necks=ns.closing_necks), "draw_event_curves")
     if data is None or isinstance(data, int):
         return data or 0
     print("events at cs:" + ("" if data["events"] else " none"))

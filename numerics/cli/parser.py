@@ -319,6 +319,10 @@ def _add_events(sub) -> None:
         se, "where two crossings merge",
         "the events at cs, every event curve (c_s, r0, h_B, residual, end) and where they "
         "meet other curves", "the event curves")
+    se.add_argument("--closing-necks", action="store_true",
+                    help="also the closing necks at --cs (the kissing points of the limit-"
+                    "shape families: where a smooth branch's neck closes) continued in c_s, "
+                    "and where two of them merge (double precision)")
 
 
 def _add_phase(sub) -> None:
