@@ -164,6 +164,7 @@ def test_the_two_half_jacobian_is_the_residuals_derivative():
     ring angle, + for the upper half and - for the mirrored lower one) against central
     differences of the residual, and the working-precision one against the double."""
     import numpy as np
+    from jacobians import central_jacobian
 
     from asymptotics.inputs import exact_real
     from numerics import linear
@@ -172,14 +173,7 @@ def test_the_two_half_jacobian_is_the_residuals_derivative():
     y, lays = pn.continue_in_fraction(0.5, 0.7, 0.3, y, lays)
     system = pn._double_system(0.5, 0.7, 0.3, lays)
     J = linear.dense(system.jacobian(y))
-    Jfd = np.zeros_like(J)
-    for j in range(len(y)):
-        h = 1e-6 * max(1, abs(y[j]))
-        up, down = list(y), list(y)
-        up[j] += h
-        down[j] -= h
-        Jfd[:, j] = (np.array(system.evaluate(up).residual) -
-                     np.array(system.evaluate(down).residual)) / (2 * h)
+    Jfd = central_jacobian(system, y)
     assert np.max(np.abs(J - Jfd)) < 1e-7 * np.max(np.abs(J))
     ctx, wp_system = pn.mp_system(*(exact_real(n, v) for n, v in (
         ("cs", "0.5"), ("r0", "0.7"), ("area_fraction", "0.3"))), y, lays, 20)

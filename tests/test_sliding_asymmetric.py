@@ -174,6 +174,7 @@ def test_the_extended_jacobian_is_the_residuals_derivative():
     """The alpha column (the area targets) and the tension row against central
     differences of the extended residual, double and working precision."""
     import numpy as np
+    from jacobians import central_jacobian
 
     from asymptotics.inputs import exact_real
     from numerics import linear
@@ -182,14 +183,7 @@ def test_the_extended_jacobian_is_the_residuals_derivative():
     system = sa.SlidingSystem(pn._double_system(1.0, 0.38, y[-1], lays))
     J = linear.dense(system.jacobian(y))
     assert J.shape == (len(y), len(y))
-    Jfd = np.zeros_like(J)
-    for j in range(len(y)):
-        h = 1e-6 * max(1, abs(y[j]))
-        up, down = list(y), list(y)
-        up[j] += h
-        down[j] -= h
-        Jfd[:, j] = (np.array(system.evaluate(up).residual) -
-                     np.array(system.evaluate(down).residual)) / (2 * h)
+    Jfd = central_jacobian(system, y)
     assert np.max(np.abs(J - Jfd)) < 1e-7 * np.max(np.abs(J))
     ctx, p = pn.mp_system(exact_real("cs", 1), exact_real("r0", "0.38"), y[-1], y, lays, 20)
     Jw = np.array([[float(v) for v in row] for row in

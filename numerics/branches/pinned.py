@@ -573,7 +573,25 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
         else:
             notes.append("the higher-precision check did not converge")
             correct = 0.0
-    tol = _tolerances(ctx, q, dps, r0x.at(ctx))
+    status = verdict(q, res, _tolerances(ctx, q, dps, r0x.at(ctx)), correct, dps,
+                     check_digits, notes)
+    rnd = sv._rounding(dps)
+    profiles = profiles_of(ctx, system, out.x, out.evaluation, dps)
+    result = PinnedShape(cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0), alpha=a,
+                         dps=dps, working_dps=wp, values={k: rnd(v) for k, v in q.items()},
+                         residuals={k: float(v) for k, v in res.items()},
+                         correct_digits=correct, seconds=time.perf_counter() - t0,
+                         status=status, success=status == "converged", notes=tuple(notes),
+                         unknowns=tuple(out.x), profiles=profiles)
+    if throw and not result.success:
+        raise PinnedError(result)
+    return result
+
+
+def verdict(q, res, tol, correct, dps, check_digits, notes) -> str:
+    """The status of a two-half solve from its residuals (each within its tolerance) and
+    its digit check; appends to ``notes`` what failed and a pole beyond the ring's
+    plane (shared by ``solve_pinned`` and ``sliding_asymmetric``)."""
     failed = [k for k in res if not res[k] <= tol[k]]
     status = "converged"
     if failed:
@@ -584,19 +602,14 @@ def solve_pinned(cs=0, r0=0.5, alpha="0.5", dps: int = 30, *, check_digits: bool
     if min(q["z_pole_up"], q["z_pole_down"]) < 0:
         notes.append("a pole lies beyond the ring's plane (z_pole < 0): look at the profile, "
                      "it may cross itself (self-contact is not checked)")
-    rnd = sv._rounding(dps)
-    xs = system.split(out.x)
-    profiles = tuple(Profile(ctx, h, x, dps, out.evaluation.ends[name].totals)
-                     for name, h, x in zip(HALVES, system.halves, xs))
-    result = PinnedShape(cs=pb.exact_real("cs", cs), r0=pb.exact_real("r0", r0), alpha=a,
-                         dps=dps, working_dps=wp, values={k: rnd(v) for k, v in q.items()},
-                         residuals={k: float(v) for k, v in res.items()},
-                         correct_digits=correct, seconds=time.perf_counter() - t0,
-                         status=status, success=status == "converged", notes=tuple(notes),
-                         unknowns=tuple(out.x), profiles=profiles)
-    if throw and not result.success:
-        raise PinnedError(result)
-    return result
+    return status
+
+
+def profiles_of(ctx, system, y, evaluation, dps) -> tuple:
+    """Each half's dense profile (``Profile``) of the converged two-half unknowns y."""
+    xs = system.split(y)
+    return tuple(Profile(ctx, h, x, dps, evaluation.ends[name].totals)
+                 for name, h, x in zip(HALVES, system.halves, xs))
 
 
 class PinnedError(ArithmeticError):

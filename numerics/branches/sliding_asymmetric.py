@@ -31,7 +31,6 @@ from .. import linear
 from .. import newton as nt
 from .. import problem as pb
 from .. import solver as sv
-from ..profile import Profile
 from . import pinned as pn
 
 # the scan in alpha from 1/2 towards 0: its step, and where it gives up
@@ -184,18 +183,10 @@ def solve_sliding_asymmetric(cs=0, r0=0.5, dps: int = 30, *, check_digits: bool 
             correct = 0.0
     tol = pn._tolerances(ctx, q, dps, r0x.at(ctx))
     tol["tension_difference"] = ctx.mpf(10) ** (-dps) * max(1, abs(q["mu_up"]))
-    failed = [k for k in res if not res[k] <= tol[k]]
-    status = "converged"
-    if failed:
-        status = "residual_check_failed"
-        notes.append("failed checks: " + ", ".join(failed))
-    elif check_digits and correct < dps - 3:
-        status = "digits_short"
+    status = pn.verdict(q, res, tol, correct, dps, check_digits, notes)
     rnd = sv._rounding(dps)
     alpha = pb.exact_real("area_fraction", mpmath.nstr(q.pop("area_fraction"), dps))
-    xs = system.split(out.x)
-    profiles = tuple(Profile(ctx, h, x, dps, out.evaluation.ends[name].totals)
-                     for name, h, x in zip(pn.HALVES, system.halves, xs))
+    profiles = pn.profiles_of(ctx, system.pinned, out.x[:-1], out.evaluation, dps)
     notes.append(f"the sliding shape with unequal halves: area fraction above the ring "
                  f"{mpmath.nstr(alpha.at(ctx), min(dps, 15))} (computed; mu_up = mu_down)")
     if abs(q["force"]) < ctx.mpf(10) ** (2 - dps):
