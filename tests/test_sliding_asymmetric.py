@@ -189,3 +189,17 @@ def test_the_extended_jacobian_is_the_residuals_derivative():
     Jw = np.array([[float(v) for v in row] for row in
                    sa.SlidingSystem(p).jacobian([ctx.mpf(v) for v in y])])
     assert np.max(np.abs(J - Jw)) < 1e-11 * np.max(np.abs(J))
+
+
+@pytest.mark.parametrize("name", ["cs", "r0"])
+def test_every_digit_of_the_inputs_is_used(name):
+    """c_s and r0 perturbed by 1e-20 relative (invisible to their double views) at 30
+    digits: force, energy and the computed area fraction move linearly (tests/leaks.py)."""
+    from leaks import check_moves
+
+    def f(cs, r0):
+        s = sa.solve_sliding_asymmetric(cs, r0, 30, check_digits=False)
+        return {"force": s.force, "energy": s.energy, "alpha": s.alpha.at(CTX)}
+
+    check_moves(f, {"cs": "1", "r0": "0.38"}, name, ("force", "energy", "alpha"), 30,
+                e=20, digits=26)
