@@ -633,13 +633,18 @@ def predict(regime: str, constraint: str, cs, r0, dps: int = 30, order: int = 1)
     p and f0 and the eps^3 term of h_B (``near_sphere(..., second=True)``; z_pole and
     ell_p stay first order); at the neck the r0 ln r0 and r0 terms of f0 and
     theta_ddot0, h_B through r0^2, mu or p and theta_dot0 one order further
-    (``_neck_second``; ell_p, a, v, m stay at leading order)."""
+    (``_neck_second``; ell_p, a, v, m stay at leading order); ``order`` 3 at the neck adds
+    the next order's leading logarithm (f0's r0^2 ln^2 r0 term F2LL, h_B's r0^3 ln^2 r0,
+    and through them mu or p, theta_dot0, theta_ddot0): what is left out is then
+    O(r0^2 ln r0) relative, the next order's other terms, not derived."""
     constraint, dps = _check(regime, constraint, cs, r0, dps)
-    if order not in (1, 2) or (order == 2 and regime == "disc"):
-        raise InputError("order", "1 in the disc regime; 1 or 2 in the neck and sphere "
-                         "regimes", order)
-    if regime == "neck" and order == 2:
-        return _settled(lambda w: _neck_second(constraint, cs, r0, MPFunctions(w)), dps)
+    if order not in (1, 2, 3) or (order >= 2 and regime == "disc") or (
+            order == 3 and regime == "sphere"):
+        raise InputError("order", "1 in the disc regime; 1 or 2 near the sphere; 1, 2 or 3 "
+                         "at the neck", order)
+    if regime == "neck" and order >= 2:
+        return _settled(lambda w: _neck_second(constraint, cs, r0, MPFunctions(w),
+                                               leading_log=order == 3), dps)
     if regime == "sphere":
         coefficients = _near_sphere_memo(constraint, cs, dps, second=order == 2)
 
@@ -749,13 +754,18 @@ def _neck_coefficients(constraint, c, fn) -> dict:
     return {k: _into(ctx, v) if hasattr(v, "_mpf_") else ctx.mpf(v) for k, v in out.items()}
 
 
-def _neck_energy(k, r0):
-    return k["h0"] + k["h1"] * r0 + (k["h2L"] * k["log_r0"] + k["h2"]) * r0 * r0
+def _neck_energy(k, r0, leading_log=False):
+    h = k["h0"] + k["h1"] * r0 + (k["h2L"] * k["log_r0"] + k["h2"]) * r0 * r0
+    if leading_log:  # h_B = int f0/(8 pi) dr0: F2LL r0^2 ln^2 r0/2 gives (F2LL/6) r0^3 ln^2
+        h += k["F2LL"] / 6 * r0**3 * k["log_r0"] ** 2  # r0 (the rest is O(r0^3 ln r0))
+    return h
 
 
-def _neck_second(constraint, cs, r0, fn) -> dict:
+def _neck_second(constraint, cs, r0, fn, leading_log=False) -> dict:
     """The neck through O(r0 ln r0) and O(r0) relative (asymptotics.neck_next): f0 and
-    ddotTheta_0 = -f0/(4 pi r0); h_B through r0^2; mu or p from the scaling relation
+    ddotTheta_0 = -f0/(4 pi r0); h_B through r0^2 (``leading_log``: with the next order's
+    leading logarithm, f0's F2LL r0^2 ln^2 r0 and h_B's r0^3 ln^2 r0 term, and the
+    multiplier and dotTheta_0 through them); mu or p from the scaling relation
     (lambda = (r0/2) f0/(8 pi) - (c_s/2) dh_B/dc_s, 1/3 at fixed volume; dh_B/dc_s a
     central difference at twice the digits, step 10^-w); dotTheta_0 from H = 0 at the ring
     (its small root, without cancellation).  ell_p, a, v, m stay at leading order."""
@@ -764,6 +774,8 @@ def _neck_second(constraint, cs, r0, fn) -> dict:
     k = _neck_coefficients(constraint, csm, fn)
     k["log_r0"] = L = ctx.log(r0m)
     f_over_4pi = k["F0"] + (k["F1L"] * L + k["F1"]) * r0m
+    if leading_log:
+        f_over_4pi += k["F2LL"] * (r0m * L) ** 2
     fine = MPFunctions(2 * ctx.dps)
     h = fine.ctx.mpf(10) ** -ctx.dps
     r0f, cf = _into(fine.ctx, r0m), _into(fine.ctx, csm)
@@ -771,7 +783,7 @@ def _neck_second(constraint, cs, r0, fn) -> dict:
     for step in (h, -h):
         kk = _neck_coefficients(constraint, cf + step, fine)
         kk["log_r0"] = fine.ctx.log(r0f)
-        ends.append(_neck_energy(kk, r0f))
+        ends.append(_neck_energy(kk, r0f, leading_log))
     dh_dcs = _into(ctx, (ends[0] - ends[1]) / (2 * h))
     lam_l = r0m * f_over_4pi / 2 - csm * dh_dcs  # (r0 f0/(8 pi) - c_s dh_B/dc_s)
     mu = lam_l if constraint == "area" else ctx.zero
@@ -788,7 +800,8 @@ def _neck_second(constraint, cs, r0, fn) -> dict:
     return {
         "theta_dot0": kappa0 - 1 / r0m + csm,
         "theta_ddot0": -f_over_4pi / r0m,
-        "mu": mu, "p": p, "energy": _neck_energy(k, r0m), "force": 4 * fn.pi * f_over_4pi,
+        "mu": mu, "p": p, "energy": _neck_energy(k, r0m, leading_log),
+        "force": 4 * fn.pi * f_over_4pi,
         "ell_p": mc["ell_p"], "area": ctx.mpf(mc["area"]), "volume": ctx.mpf(mc["volume"]),
         "total_mean_curvature": mc["total_mean_curvature"],
     }
@@ -797,7 +810,7 @@ def _neck_second(constraint, cs, r0, fn) -> dict:
 def neck_coefficients(constraint: str, cs, dps: int = 30) -> dict:
     """The neck's expansion coefficients at c_s (asymptotics.neck_next): f0/(4 pi) = F0 +
     F1L r0 ln r0 + F1 r0 + F2LL r0^2 ln^2 r0 + O(r0^2 ln r0) (F2LL: the next order's
-    leading logarithm, not in ``predict``), h_B = h0 + h1 r0 + h2L r0^2 ln r0 + h2 r0^2,
+    leading logarithm, in ``predict`` at order 3), h_B = h0 + h1 r0 + h2L r0^2 ln r0 + h2 r0^2,
     the multiplier's r0 term ``lambda1`` (of mu or p), dotTheta_0's r0 term and sigma.
     Right to ``dps`` digits (``_settled``)."""
     constraint, _cs, _r0, dps = check_inputs(constraint, cs, 0.5, dps)
@@ -858,7 +871,9 @@ def _neck_next_order(constraint, cs, r0, order):
     (sigma = n (n + 1), n >= 2).  Measured, the actual error is 0.8 .. 1.3 times the
     estimate at r0 = 1e-3 and 0.86 .. 1.13 at 1e-5 (six cases, tested).  ln^2 r0 is
     taken at least 1 (towards r0 = 1 the logarithm vanishes, the expansion does not hold),
-    and the first order's estimate is at least the second's."""
+    and the first order's estimate is at least the second's.  Third order (the leading
+    logarithm included): the same over |ln r0|, the order of the r0^2 ln r0 term left out
+    (its coefficient is not derived)."""
     k = neck_coefficients(constraint, cs, 15)
     F0, F1L, F1, h0, h1, F2LL = (float(k[n]) for n in ("F0", "F1L", "F1", "h0", "h1", "F2LL"))
     L = math.log(r0)
@@ -869,9 +884,17 @@ def _neck_next_order(constraint, cs, r0, order):
         energy = abs(h1 * r0) / abs(h0) if h0 != 0 else math.inf
         return max(force, energy, lead_log), ("the derived next terms over the leading ones "
                                               "(the larger)")
-    return max(lead_log, force**2), ("the next order's leading logarithm, |F2LL| r0^2 "
-                                     "ln^2 r0 / |F0| (derived), or the square of the first "
-                                     "order's ratio if larger")
+    if order == 2:
+        return max(lead_log, force**2), ("the next order's leading logarithm, |F2LL| r0^2 "
+                                         "ln^2 r0 / |F0| (derived), or the square of the "
+                                         "first order's ratio if larger")
+    # order 3 holds the leading logarithm: left out is O(r0^2 ln r0), its coefficient not
+    # derived -- estimated as that term over |ln r0| (the actual error is 0.35 .. 1.64
+    # times it over r0 = 1e-3 .. 1e-5, six cases; tests/test_neck_next.py)
+    per_log = max(1.0, abs(L))
+    return max(lead_log, force**2) / per_log, ("the next order's leading logarithm over "
+                                               "|ln r0|, |F2LL| r0^2 |ln r0| / |F0| (the "
+                                               "order of the terms left out)")
 
 
 def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -> dict:

@@ -179,6 +179,53 @@ def test_the_leading_logarithm_of_the_next_order():
         assert 0.8 < float(num["force"] / p2 - 1) / predicted < 1.2, (constraint, cs)
 
 
+@pytest.mark.parametrize("constraint, cs", CASES)
+def test_with_the_leading_logarithm_the_force_meets_1e_4_at_r0_1e_3(constraint, cs):
+    """order 3 (the next order's leading logarithm added): the force to 1e-4 relative or
+    better at r0 = 1e-3 in every case (the issue's target; measured 6e-6 .. 5e-5, where
+    order 2 misses it in three of six cases), the remainder O(r0^2 ln r0) -- its ratio
+    to r0^2 |ln r0| about constant (within a factor 1.3 between r0 = 1e-4 and 1e-5, where
+    order 2's ratio to r0^2 |ln r0| grows like |ln r0|) -- and validity's order-3
+    estimate within a factor 3 of the error (measured 0.35 .. 1.64).  h_B with its
+    r0^3 ln^2 r0 term is closer than order 2's."""
+    errs = {}
+    for r0 in ("1e-3", "1e-4", "1e-5"):
+        num = _numeric(constraint, cs, r0)
+        p2 = P.predict("neck", constraint, cs, r0, 20, order=2)
+        p3 = P.predict("neck", constraint, cs, r0, 20, order=3)
+        errs[r0] = _rel(p3["force"], num["force"])
+        assert errs[r0] < 0.6 * _rel(p2["force"], num["force"]), (r0, errs[r0])
+        assert _rel(p3["theta_ddot0"], num["theta_ddot0"]) == pytest.approx(errs[r0], rel=1e-6)
+        assert abs(p3["energy"] - num["energy"]) < abs(p2["energy"] - num["energy"])
+        est = P.validity("neck", constraint, cs, r0, order=3)["next_order"]
+        assert 1 / 3 < errs[r0] / est < 3, (r0, errs[r0], est)
+    assert errs["1e-3"] < 1e-4, errs
+    ratio = [errs[r0] / (float(r0) ** 2 * abs(math.log(float(r0)))) for r0 in ("1e-4", "1e-5")]
+    assert 1 / 1.3 < ratio[0] / ratio[1] < 1.3, ratio
+
+
+def test_order_three_keeps_the_law_f0_8pi_dhB_dr0():
+    """With the leading logarithm in f0 (F2LL r0^2 ln^2 r0) and in h_B ((F2LL/6) r0^3
+    ln^2 r0), f0 = 8 pi dh_B/dr0 holds to the order kept: in f0/(4 pi) the mismatch is
+    exactly the r0^2 ln r0 term that d(r0^3 ln^2 r0)/dr0 leaves, (2/3) F2LL r0^2 ln r0
+    (of the order left out); with h_B's term dropped (order 2's energy) it is
+    -F2LL r0^2 ln^2 r0, (3/2) |ln r0| times larger."""
+    ctx = mpmath.MPContext()
+    ctx.dps = 40
+    for constraint, cs in (("area", "0.5"), ("volume", "-1")):
+        k = P.neck_coefficients(constraint, cs, 30)
+        for r0 in ("1e-3", "1e-4"):
+            def energy(x, order, constraint=constraint, cs=cs):
+                return P.predict("neck", constraint, cs, x, 30, order=order)["energy"]
+            f0 = P.predict("neck", constraint, cs, r0, 30, order=3)["force"]
+            x, h = ctx.mpf(r0), ctx.mpf("1e-10")
+            gaps = {o: (8 * ctx.pi * (energy(x + h, o) - energy(x - h, o)) / (2 * h) - f0)
+                    / (4 * ctx.pi) for o in (2, 3)}
+            left = 2 * k["F2LL"] / 3 * x**2 * ctx.log(x)  # what d/dr0 of h_B's term leaves
+            assert abs(gaps[3] - left) < 1e-6 * abs(left), (constraint, r0, gaps[3], left)
+            assert abs(gaps[2]) > 3 * abs(gaps[3])
+
+
 @pytest.mark.parametrize("constraint, point", [("area", "2*sqrt(2)"), ("volume", "2**(4/3)")])
 def test_sigma_two_is_a_regular_point(constraint, point):
     """a_w = 0 at sigma = 2 (P_1 = x has no logarithm), and the generated forms are 0/0

@@ -153,12 +153,14 @@ def _add_asymptotic(sub) -> None:
     sa.add_argument("--r0", required=True, type=real, help="reduced ring radius r0")
     sa.add_argument("--dps", type=integer, default=30,
                     help="decimal digits of the printed numbers, 15..1000 (default 30)")
-    sa.add_argument("--order", type=integer, default=1, choices=(1, 2),
+    sa.add_argument("--order", type=integer, default=1, choices=(1, 2, 3),
                     help="neck and sphere regimes: 1 (default) the leading order (neck) or "
                     "the linear response (sphere), 2 one order further (neck: the r0 ln r0 "
                     "and r0 terms of f0, mu or p, the r0^2 ln r0 and r0^2 terms of h_B, "
                     "~0.1 s; sphere: the eps^2 terms and K2, f0 = K eps + K2 eps^2, ~1 s, "
-                    "~15 s within 0.025 of c_s = 0, 2 or, at fixed volume, 4)")
+                    "~15 s within 0.025 of c_s = 0, 2 or, at fixed volume, 4); 3 at the "
+                    "neck only: with the next order's leading logarithm (f0's r0^2 ln^2 r0 "
+                    "term, h_B's r0^3 ln^2 r0)")
     sa.add_argument("--json", action="store_true", help="print one JSON object")
     sa.add_argument("--compare", action="store_true",
                     help="also solve numerically (at --dps, without the digit check) and "
