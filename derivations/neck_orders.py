@@ -37,7 +37,7 @@ STUDY = {
 
 
 def compute(study=STUDY, progress=None) -> list:
-    from asymptotics.predict import neck_coefficients, predict
+    from asymptotics.predict import predict
     from numerics import solve
 
     out = []
@@ -62,11 +62,7 @@ def compute(study=STUDY, progress=None) -> list:
                           else math.inf for o in ORDERS}
             row[key] = row["force"]["next"] / size(abs(x))
             if study.get("leading_log"):  # the next order's derived leading logarithm added
-                ctx = pred["next"]["force"].context
-                k = neck_coefficients(constraint, cs, 20)
-                L = ctx.log(ctx.mpf(point))
-                x_m = ctx.mpf(point)
-                with_log = pred["next"]["force"] + 4 * ctx.pi * k["F2LL"] * (x_m * L) ** 2
+                with_log = predict("neck", constraint, cs, point, 20, order=3)["force"]
                 row["force_with_leading_log"] = float(s.force / with_log - 1)
             rows.append(row)
             if progress:
@@ -110,7 +106,7 @@ def render_md(data, study=STUDY) -> str:
                          f"{s['next']:.2f} | {ratio} |")
     if any("force_with_leading_log" in r for d in data for r in d["rows"]):
         lines += ["", "The force with the next order's derived leading logarithm added "
-                  "(F2LL r0^2 ln^2 r0, `neck_coefficients`; not in `predict`), relative error:",
+                  "(F2LL r0^2 ln^2 r0, `predict(..., order=3)`), relative error:",
                   "", "| constraint | c_s | " + " | ".join(f"{r[xs]:.0e}" for r in data[0]["rows"])
                   + " |", "|---|---|" + "---|" * len(data[0]["rows"])]
         for d in data:
