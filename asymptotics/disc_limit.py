@@ -424,19 +424,31 @@ DERIVED_DIGITS = 120
 def _quadrature(expr, dps: int):
     """int_{1/sqrt2}^1 expr(s) ds at ``dps`` digits (mpmath): Gauss-Legendre where expr is
     analytic (its poles at the ring cancel: evaluated at twice the digits), tanh-sinh in
-    t = 1 - s on the half next to the disc, where atanh(s) = log((2 - t)/t)/2 is kept
-    exact (s = 1 - t would round to 1)."""
+    t = 1 - s on the half next to the disc, the functions singular there written exactly
+    in t (``_in_t``; s = 1 - t would round to 1)."""
     import mpmath
 
-    s, t = s_var, sp.Symbol("t", positive=True)
-    e_t = sp.expand(expr.subs(s, 1 - t)).subs(sp.atanh(1 - t), sp.log((2 - t) / t) / 2)
-    f_s, f_t = sp.lambdify(s, expr, "mpmath"), sp.lambdify(t, e_t, "mpmath")
+    s = s_var
+    t, e_t = _in_t(expr)
+    f_s, f_t = sp.lambdify(s, expr, "mpmath"), sp.lambdify(t, sp.expand(e_t), "mpmath")
     with mpmath.workdps(2 * dps + 20):
         half = (1 - mpmath.sqrt(2) / 2) / 2
         val = (mpmath.quad(f_s, [mpmath.sqrt(2) / 2, 1 - half], method="gauss-legendre")
                + mpmath.quad(f_t, [0, half]))
     with mpmath.workdps(dps):
         return +val
+
+
+def _in_t(expr):
+    """expr(s) in t = 1 - s, with the functions singular at the disc (s = 1) written
+    exactly in t -- atanh(s) = log((2 - t)/t)/2, asin(s) = pi/2 - 2 asin(sqrt(t/2)),
+    log(1 - s) = log(t), sqrt(1 - s^2) = sqrt(t (2 - t)) -- before s = 1 - t is put in:
+    SymPy writes atanh(1 - t) as -atanh(t - 1), which a substitution after it misses, and
+    t - 1 rounded rounds to -1 next to the disc."""
+    s, t = s_var, sp.Symbol("t", positive=True)
+    exact = {sp.atanh(s): sp.log((2 - t) / t) / 2, sp.asin(s): sp.pi / 2 - 2 * sp.asin(
+        sp.sqrt(t / 2)), sp.log(1 - s): sp.log(t), sp.sqrt(1 - s**2): sp.sqrt(t * (2 - t))}
+    return t, expr.subs(exact).subs(s, 1 - t)
 
 
 def identify(value, basis: dict, dps: int):

@@ -66,3 +66,28 @@ def test_disc_limit_against_numerics(disc_numerics, key, paper_factor):
     # the paper's printed form = ours * paper_factor: off by that factor, not by O(rho)
     assert abs(q2 * paper_factor - paper_factor) < 0.05 * paper_factor
     assert abs(q2 * paper_factor - 1) > 0.3
+
+
+def test_the_disc_side_of_the_quadrature_forms_no_one_minus_s():
+    """disc_limit._in_t writes the functions singular at the disc in t = 1 - s before s is
+    replaced: at t = 1e-200 and 30 digits they are right to 25 digits (against 1 - t
+    carried exactly at 250 digits); substituted after, atanh(1 - t) would be SymPy's
+    -atanh(t - 1), and t - 1 rounds to -1 there."""
+    import mpmath
+    import sympy as sp
+
+    from asymptotics import disc_limit as dl
+
+    s = dl.s_var
+    for expr in (sp.atanh(s), sp.asin(s) - sp.pi / 2, sp.log(1 - s), sp.sqrt(1 - s**2),
+                 s * sp.atanh(s) / sp.sqrt(1 - s**2)):
+        t, e_t = dl._in_t(expr)
+        assert s not in sp.expand(e_t).free_symbols
+        f_t, f_s = sp.lambdify(t, sp.expand(e_t), "mpmath"), sp.lambdify(s, expr, "mpmath")
+        with mpmath.workdps(250):
+            exact = f_s(1 - mpmath.mpf("1e-200"))
+        with mpmath.workdps(30):
+            got = f_t(mpmath.mpf("1e-200"))
+            assert abs(got - exact) < mpmath.mpf("1e-25") * abs(exact), (expr, got, exact)
+    t = sp.Symbol("t", positive=True)  # why: SymPy turns atanh(1 - t) into -atanh(t - 1)
+    assert sp.atanh(1 - t) == -sp.atanh(t - 1)
