@@ -437,9 +437,9 @@ def draw_phase_map(data: dict, path) -> None:
         for t in data["turning_points"]:
             ax.plot(t["cs"], t["r0"], "v" if t["kind"] == "cusp" else "o", color="w",
                     mec="k", ms=6)
-        for c in data.get("event_curves", []):  # energy crossings, central self-contacts
+        for c in data.get("event_curves", []):  # crossings, self-contacts, closing necks
             ax.plot(c["cs"], c["r0"], color="w", lw=1.0,
-                    ls="-" if c["kind"] == "crossing" else ":")
+                    ls={"crossing": "-", "closing_neck": "-."}.get(c["kind"], ":"))
         for mt in data.get("event_meetings", []):
             ax.plot(mt["cs"], mt["r0"], "D", color="w", mec="k", ms=4)
         for p in data.get("paper_columns", []):  # the folds at the paper's table columns
@@ -456,8 +456,9 @@ def draw_phase_map(data: dict, path) -> None:
                       "through a fold of the fold curves", fontsize=7)
     axes[1].set_title("fold curves (black), cusps (v), branch points (o), folds at the "
                       "paper's table c_s (squares)" + (
-                          ";\nenergy crossings (white), self-contacts (white dotted), "
-                          "where they end (diamonds)" if "event_curves" in data else ""),
+                          ";\nenergy crossings (white), self-contacts (white dotted),\n"
+                          "closing necks (white dash-dot), where they end (diamonds)"
+                          if "event_curves" in data else ""),
                       fontsize=8)
     fig.suptitle(f"Phase map, fixed {data['constraint']} (new; limit shapes with closed necks "
                  "not included)", fontsize=10)

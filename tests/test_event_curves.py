@@ -185,3 +185,19 @@ def test_events_command_closing_necks_json(shared_cache, tmp_path, monkeypatch):
     assert kinds.count("closing_neck") == 4
     merge = [m for m in data["meetings"] if m["kind"] == "closing_necks merge"]
     assert len(merge) == 1 and merge[0]["refined"] and 2.9654 < merge[0]["cs"] < 2.9655
+
+
+def test_the_phase_map_continues_the_closing_necks(shared_cache):
+    """``phase --events``: the closing necks are among the map's event curves.  Over the
+    columns c_s = 2.95, 3.0, 3.05 the two closing necks start at 3.0 (none at 2.95, below
+    the turn), each is followed both ways, and at 3.05 both lie on the curves already
+    found (not started again): four pieces, whose two downward ones end at the turn, the
+    merge at c_s* = 2.96546 (as ``events --closing-necks`` has it)."""
+    from numerics.branches import phase
+
+    curves = phase._event_curves("area", [2.95, 3.0, 3.05], 2.95, 3.05, shared_cache, None)
+    necks = [c for c in curves if c.kind == "closing_neck"]
+    assert len(necks) == 4, [(c.kind, c.cs[:1]) for c in curves]
+    assert sorted(c.end_kind for c in necks).count("turn") == 2
+    merge = [m for m in ec.meetings(curves) if m["kind"] == "closing_necks merge"]
+    assert len(merge) == 1 and 2.9654 < merge[0]["cs"] < 2.9655, merge

@@ -195,3 +195,34 @@ def test_stability_marks_follow_the_symmetry_breaking_scan(tmp_path):
     col = phase.column_unit("area", 2.0, [0.15, 0.35, 0.52, 0.8, 1.2], [], tmp_path,
                             stability_every=1)
     assert [m["index"] for m in col["stability"]] == [0, 3, 0, 1, 0]
+
+
+@pytest.mark.slow  # ~1 min
+def test_the_count_changes_on_fold_or_closing_neck_curves(tmp_path):
+    """Over c_s = 2.95 .. 3.05 (fixed area) the number of smooth equilibria a column finds
+    changes between two neighbouring grid r0 only where a fold curve or a continued
+    closing-neck curve passes between them (one grid spacing of slack): there a smooth
+    branch ends on the limit-shape family, and the grid (per column) and the curves
+    (continued in c_s) are two constructions that agree.  Inside the closing necks'
+    parabola the count is one lower."""
+    data = phase.phase_map("area", 2.95, 3.05, step=0.05, points=40, cache_dir=tmp_path,
+                           events=True)
+    r0s = data["r0"]
+    dr = r0s[1] - r0s[0]
+    curves = [(c["cs"], c["r0"]) for c in data["fold_curves"]] + [
+        (c["cs"], c["r0"]) for c in data["event_curves"] if c["kind"] == "closing_neck"]
+    assert any(c["kind"] == "closing_neck" for c in data["event_curves"])
+    changes = 0
+    for col in data["columns"]:
+        cs, counts = col["cs"], col["counts"]
+        at = []
+        for c_cs, c_r0 in curves:
+            for (ca, ra), (cb, rb) in zip(zip(c_cs, c_r0), zip(c_cs[1:], c_r0[1:])):
+                if (ca - cs) * (cb - cs) <= 0 and ca != cb:
+                    at.append(ra + (rb - ra) * (cs - ca) / (cb - ca))
+        for i in range(len(counts) - 1):
+            if counts[i] != counts[i + 1]:
+                changes += 1
+                assert any(r0s[i] - dr <= r <= r0s[i + 1] + dr for r in at), \
+                    (cs, r0s[i], counts[i], counts[i + 1], sorted(at))
+    assert changes >= 8  # two a column on the fold curves, and the parabola's

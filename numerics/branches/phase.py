@@ -275,8 +275,9 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
               stability_every=0) -> dict:
     """The map (module docstring) over c_s in [cs_from, cs_to] with the given step, r0
     on ``points`` grid values; units on ``workers`` processes (Dask when > 1).
-    ``events``: the energy crossings and central self-contacts of the traced curves
-    continued in c_s too (``event_curves``; "event_curves", "event_meetings").
+    ``events``: the energy crossings, central self-contacts and closing necks of the
+    traced curves continued in c_s too (``event_curves``; "event_curves",
+    "event_meetings").
     ``stability_every`` = K > 0: each column's lowest shape at every K-th grid r0 marked
     with the index of its second variation (column key "stability"; ~1 s a mark)."""
     constraint, lo, _r0, _dps = pb.check_inputs(constraint, cs_from, 1.0, 15)
@@ -308,11 +309,18 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
 
 def _event_curves(constraint, grid, lo, hi, cache_dir, progress):
     """Every event of every column's trace continued in c_s, once per event curve: a start
-    within 5e-3 in r0 of a curve already found at that c_s is on it."""
+    within 5e-3 in r0 of a curve already found at that c_s is on it.  The events: energy
+    crossings and central self-contacts of the traced curves, and the closing necks (the
+    kissing points of the trace's limit-shape families, ``event_curves.closing_neck_starts``;
+    under a second from the cached trace)."""
+    from .studies import traced_json  # (studies does not import this module)
+
     curves = []
     for cs in grid:
         bs = _trace(constraint, cs, cache_dir)
-        for kind, r0, shapes in ec.starts_of(bs):
+        starts = list(ec.starts_of(bs)) + ec.closing_neck_starts(
+            traced_json(constraint, cs, refine=False, cache_dir=cache_dir))
+        for kind, r0, shapes in starts:
             on = False
             for c in curves:
                 if c.kind != kind or len(c.cs) < 2:

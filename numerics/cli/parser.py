@@ -347,9 +347,10 @@ def _add_phase(sub) -> None:
     sp.add_argument("--cs-step", type=real, default="0.05", help="c_s step (default 0.05)")
     sp.add_argument("--points", type=integer, default=200, help="r0 grid points (default 200)")
     sp.add_argument("--events", action="store_true",
-                    help="also continue the energy crossings and central self-contacts of the "
-                    "columns in c_s (as `ringvesicle events`) and draw them: the regions' "
-                    "other boundaries as curves (minutes more)")
+                    help="also continue the energy crossings, central self-contacts and "
+                    "closing necks of the columns in c_s (as `ringvesicle events "
+                    "--closing-necks`) and draw them: the regions' other boundaries as "
+                    "curves (minutes more)")
     sp.add_argument("--stability", action="store_true",
                     help="mark the lowest shape at every --every-th r0 of each column stable "
                     "or not (the second variation, m = 0, 1, both parities, the membrane "
