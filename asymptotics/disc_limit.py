@@ -421,7 +421,19 @@ def second_order() -> dict:
 DERIVED_DIGITS = 120
 
 
-def _quadrature(expr, dps: int):
+def _combined(expr, t):
+    """expr (in t) with its terms grouped by the transcendental factors (logarithms, atanh
+    and asin values) and each group's rational coefficient cancelled: expanded products
+    hold terms ~ log(t)/t^2 that cancel exactly but are written with different
+    denominators (SymPy's expand does not merge them), which would cost 2 log10(1/t)
+    digits next to the disc."""
+    e = sp.expand(expr)
+    atoms = sorted(e.atoms(sp.log, sp.asin, sp.atanh), key=str)
+    groups = sp.collect(e, atoms, evaluate=False)
+    return sum(k * sp.cancel(sp.together(v)) for k, v in groups.items())
+
+
+def _quadrature(expr, dps: int, combine: bool = False):
     """int_{1/sqrt2}^1 expr(s) ds at ``dps`` digits (mpmath): Gauss-Legendre where expr is
     analytic (its poles at the ring cancel: evaluated at twice the digits), tanh-sinh in
     t = 1 - s on the half next to the disc, the functions singular there written exactly
@@ -430,7 +442,8 @@ def _quadrature(expr, dps: int):
 
     s = s_var
     t, e_t = _in_t(expr)
-    f_s, f_t = sp.lambdify(s, expr, "mpmath"), sp.lambdify(t, sp.expand(e_t), "mpmath")
+    e_t = _combined(e_t, t) if combine else sp.expand(e_t)
+    f_s, f_t = sp.lambdify(s, expr, "mpmath"), sp.lambdify(t, e_t, "mpmath")
     with mpmath.workdps(2 * dps + 20):
         half = (1 - mpmath.sqrt(2) / 2) / 2
         val = (mpmath.quad(f_s, [mpmath.sqrt(2) / 2, 1 - half], method="gauss-legendre")
@@ -571,4 +584,169 @@ def second_order_results(dps: int = DERIVED_DIGITS) -> dict:
     return {"mu": sp.expand(mu), "theta_ddot0": sp.expand(ddot0), "force_over_4pi": force,
             "energy": sp.expand(energy), "r0_of_rho": sp.expand(r0),
             "rho_of_r0_minus_sqrt2": (x, sp.expand(rho_of_x)),
-            "q": (q1, q2, q3), "I": c["I"], "M2": o["M2"]}
+            "q": (q1, q2, q3), "I": c["I"], "M2": o["M2"],
+            "l_p2": sp.nsimplify(sp.simplify(q2 + delta2))}  # l_p's rho^2 term
+
+
+# The third order (the first term the second order leaves out) is wanted for the size of
+# that term (asymptotics.predict.validity), so its quadratures are carried to fewer digits.
+THIRD_ORDER_DIGITS = 40
+
+
+def _w_inverse_sqrt(n_max: int):
+    """h_n of 1/sqrt(w0 + rho w1 + ...) = sum rho^n h_n, in symbols W0, W1, ...: the
+    expansion both the arclength (dell = rho dTheta/D) and the area's integrals use."""
+    W = sp.symbols(f"W0:{n_max + 1}", positive=True)
+    ser = sp.series(1 / sp.sqrt(sum(W[k] * rho**k for k in range(n_max + 1))), rho, 0,
+                    n_max + 1).removeO()
+    return W, [sp.expand(ser.coeff(rho, n)) for n in range(n_max + 1)]
+
+
+@functools.cache
+def third_order() -> dict:
+    """The rim one order past ``second_order`` (SymPy part): w2 in closed form, R2, the
+    order-3 source f3 with M3, and the integrands of the area at fourth order.
+
+    w2 = -cos(Theta) int_s^1 f2 is elementary (f2 holds atanh(s) and, in its c_s part,
+    sqrt(1 - s^2); that part's antiderivative sqrt2 ((1 - sin Theta)/cos Theta + Theta),
+    found with s = sin(Theta/2) since SymPy's integrate does not finish, is asserted by
+    differentiation).  R2 = -int cos(Theta) D1/D0^2 dTheta (the rho^2 part of
+    r - r0 = int rho cos(Theta)/D dTheta), D2 = (w2 - D1^2)/(2 D0).  Order 3 of
+    ``rim_equation`` is solved as order 2 was: M3 removes f3's double pole at the ring,
+    and no simple pole is left (asserted).
+    """
+    o = second_order()
+    s, cs = s_var, se.cs
+    U = sp.sqrt(1 - s**2)
+    cos_t, dtheta = 1 - 2 * s**2, 2 / U
+    q1 = rim_profile()["r0_of_rho"].coeff(rho, 1)
+    q2 = sp.nsimplify(second_order_results()["q"][1])
+    f2 = sp.expand(o["f2"].subs(o["q1"], q1))
+    assert f2.coeff(cs, 2) == 0
+    f2_parts = [sp.simplify(f2.coeff(cs, 0)), f2.coeff(cs, 1)]
+    anti = [sp.integrate(f2_parts[0], s),
+            sp.sqrt(2) * ((1 - 2 * s * U) / cos_t + 2 * sp.asin(s))]
+    assert sp.simplify(sp.diff(anti[1], s) - f2_parts[1]) == 0
+    at_disc = [sp.limit(anti[0], s, 1, "-"), sp.simplify(anti[1].subs(s, 1))]
+    w2 = sp.expand(-cos_t * sum((at_disc[k] - anti[k]) * cs**k for k in range(2)))
+    assert sp.simplify(sp.diff(w2 / cos_t, s) - f2) == 0
+    D0, D1 = o["D0"], o["D1"]
+    D2 = (w2 - D1**2) / (2 * D0)
+    g = sp.cancel(sp.simplify(-cos_t * D1 / D0**2 * dtheta))
+    R2 = sp.integrate(sp.apart(g, s), s).subs(sp.log(s - 1), sp.log(1 - s))
+    R2 = sp.simplify(R2 - R2.subs(s, _S0))
+    assert sp.simplify(sp.diff(R2, s) - g) == 0
+    rhs, (D, r, M) = rim_equation()
+    D0s, D1s, D2s, r1s, r2s = sp.symbols("D0s D1s D2s r1s r2s")
+    M1, M2, M3 = sp.symbols("M1 M2 M3")
+    series = sp.series(rhs.subs({D: D0s + rho * D1s + rho**2 * D2s,
+                                 r: sp.sqrt(2) + rho * r1s + rho**2 * r2s,
+                                 M: sp.Rational(1, 2) + rho * M1 + rho**2 * M2 + rho**3 * M3}),
+                       rho, 0, 4).removeO()
+    src3 = series.coeff(rho, 3).subs({D0s: D0, D1s: D1, D2s: D2, r1s: q1 + o["R1"],
+                                      r2s: q2 + R2, M1: o["M1"], M2: o["M2"]})
+    f3 = sp.expand(_in_s(src3) / cos_t**2 * dtheta)
+    d = sp.Symbol("d")
+    laurent = sp.series(f3.subs(s, _S0 + d), d, 0, 0).removeO()
+    (M3v,) = sp.solve(laurent.coeff(d, -2), M3)
+    assert sp.simplify(laurent.coeff(d, -1).subs(M3, M3v)) == 0  # no log at the ring
+    f3 = sp.expand(f3.subs(M3, M3v))
+    return {"w2": w2, "D2": D2, "R2": R2, "f3": f3, "M3": sp.simplify(M3v), "q1": q1,
+            "q2": q2, "f2": f2}
+
+
+
+@functools.cache
+def third_order_constants(dps: int = THIRD_ORDER_DIGITS) -> dict:
+    """The integrals of the third order by quadrature at ``dps`` digits, each split by the
+    power of c_s (the sources are linear in c_s): J_k = int f3 ds (w3'(pi/2)), the area's
+    fourth order delta4 = int w0 h3 dTheta (w3 entering as (1/2) int f3 R1 ds, the order
+    of integration exchanged as for delta3) and E4 = -int (L0 w0 h2 + L1 w0 h1 + L2 w0 h0)
+    dTheta (L2 = int h2 exchanged: int h2 Q, Q = int_Theta^pi D0 = 2 sqrt2 (1 - s)), with
+    h_n the rho^n term of 1/D = w^(-1/2).
+
+    A check that can fail: delta3 again, from the closed-form w2 directly (no exchange of
+    the order of integration), against ``second_order_constants``' (asserted to dps - 5
+    digits).
+    """
+    import mpmath
+
+    o, t3 = second_order(), third_order()
+    s, cs = s_var, se.cs
+    U = sp.sqrt(1 - s**2)
+    dtheta = 2 / U
+    w1, w2, f3, R1 = o["w1"], t3["w2"], t3["f3"], o["R1"]
+    W, h = _w_inverse_sqrt(3)
+    w0 = 2 * U**2
+    at = {W[0]: w0, W[1]: w1, W[2]: w2}
+
+    def on_s(expr):  # (expr dTheta) as an integrand in s
+        return sp.expand(expr.subs(at) * dtheta)
+
+    delta3_direct = on_s(w0 * h[2])
+    w0h3 = w0 * h[3].subs(W[3], 0)
+    delta4 = on_s(w0h3) + sp.expand(f3 * R1 / 2)
+    q = 2 * sp.sqrt(2) * (1 - s)
+    e4 = -(on_s(o["L0"] * w0 * h[2]) + on_s(o["L1"] * w0 * h[1]) + on_s(q * h[2]))
+    out = {"J": [], "delta4": [], "E4": []}
+    for k in range(2):
+        for key, expr in (("J", f3), ("delta4", delta4), ("E4", e4)):
+            part = expr.coeff(cs, k)
+            out[key].append(_quadrature(part, dps, combine=True) if part != 0
+                            else mpmath.mpf(0))
+    for key, expr in (("J", f3), ("delta4", delta4), ("E4", e4)):
+        assert sp.expand(expr - expr.coeff(cs, 0) - cs * expr.coeff(cs, 1)) == 0, key
+    d3 = [_quadrature(delta3_direct.coeff(cs, k), dps, combine=True) for k in range(2)]
+    ref = second_order_constants()["delta3"]
+    with mpmath.workdps(dps):
+        for k in range(2):
+            assert abs(d3[k] - ref[k]) < mpmath.mpf(10) ** (5 - dps) * (1 + abs(ref[k])), k
+    return out
+
+
+@functools.cache
+def third_order_results(dps: int = THIRD_ORDER_DIGITS) -> dict:
+    """The disc limit one order past ``second_order_results``: mu, ddotTheta_0 and
+    f0/(4 pi) through O(rho_D), r0(rho_D) through O(rho_D^4), h_B through O(rho_D^2) and
+    rho_D(r0) through O((r0 - sqrt2)^4) -- the first terms the second order leaves out,
+    which ``asymptotics.predict.validity`` reports as its size.
+
+    q4 from the area at rho^4: sqrt2 (q4 + delta4) + (l_p's rho^2 term)^2/2 + E4 = 0
+    (at rho^3 the same expansion gives q3 = -delta3 - E3/sqrt2, as ``second_order_results``
+    has it).  h_B's O(rho^2) term from f0 = 8 pi dh_B/dr0, as before.  The quadratures
+    (``third_order_constants``) enter as rationals of ``dps`` digits.
+    """
+    import mpmath
+
+    sec, t3, c = second_order_results(), third_order(), third_order_constants(dps)
+    cs = se.cs
+    with mpmath.workdps(dps + 10):
+        lp2 = mpmath.mpf(sp.N(sec["l_p2"], dps + 10))
+        q4_k = [-c["delta4"][k] - (c["E4"][k] + (lp2**2 / 2 if k == 0 else 0)) / mpmath.sqrt(2)
+                for k in range(2)]
+    q4 = sum(_rational(v, dps) * cs**k for k, v in enumerate(q4_k))
+    w3_ring = sum(_rational(c["J"][k], dps) * cs**k for k in range(2))
+    r0 = sec["r0_of_rho"] + q4 * rho**4
+    ddot0 = sec["theta_ddot0"] + w3_ring * rho / 2  # w3'(pi/2) rho^3/(2 rho^2)
+    force = sp.expand(sp.series(-r0 * ddot0, rho, 0, 2).removeO())
+    mu = sec["mu"] + t3["M3"] * rho
+    dh = sp.expand(sp.series(force / 2 * sp.diff(r0, rho), rho, 0, 2).removeO())
+    energy = sec["energy"] + dh.coeff(rho, 1) / 2 * rho**2
+    x = sp.Symbol("x")  # rho(x) by series reversion of x = r0(rho) - sqrt2 = sum a_n rho^n
+    a = [sp.expand(r0).coeff(rho, n) for n in range(5)]
+    b = sp.symbols("b1:5")
+    composed = sp.expand(sum(a[n] * sum(b[k] * x**(k + 1) for k in range(4))**n
+                             for n in range(1, 5)))
+    coeffs = {}
+    for n in range(1, 5):  # x^n: a1 b_n + (terms in b_1 .. b_{n-1}) = [n == 1]
+        eq = composed.coeff(x, n).subs(coeffs)
+        coeffs[b[n - 1]] = sp.expand(sp.solve(eq - (1 if n == 1 else 0), b[n - 1])[0])
+    rev = sum(coeffs[b[k]] * x**(k + 1) for k in range(4))
+    for n in (1, 2, 3):  # through x^3 the reversion of the second order's r0(rho_D)
+        gap = sp.expand(rev.coeff(x, n) - sec["rho_of_r0_minus_sqrt2"][1].coeff(x, n))
+        for k in range(2):
+            assert abs(sp.N(gap.coeff(cs, k), dps + 10)) < sp.Float(10) ** (5 - dps), (n, gap)
+    return {"mu": sp.expand(mu), "theta_ddot0": sp.expand(ddot0), "force_over_4pi": force,
+            "energy": sp.expand(energy), "r0_of_rho": sp.expand(r0),
+            "rho_of_r0_minus_sqrt2": (x, rev), "q4": q4, "M3": t3["M3"],
+            "w3_prime_ring": w3_ring}

@@ -823,9 +823,31 @@ def neck_coefficients(constraint: str, cs, dps: int = 30) -> dict:
 
 # Above this estimated relative size of the first neglected term an expansion is
 # reported as used outside its regime (issue 27: "warns when it exceeds 1e-2"; the
-# estimates are the derived next terms for the neck and the sphere, measured for the disc).
+# estimates are the derived next terms in each regime).
 OUTSIDE_REGIME = 1e-2
-DISC_ERROR_COEFFICIENT = 5  # measured, see validity
+DISC_NEXT_ORDER_KEYS = ("force_over_4pi", "mu", "theta_ddot0", "energy")
+
+
+def _disc_next_order(cs, r0):
+    """(estimated relative size of the first terms the disc's prediction leaves out, what
+    it is), from the derived third order (``disc_limit.third_order_results``): the
+    prediction as ``predict`` makes it (rho_D from r0 through (r0 - sqrt2)^3, the second
+    order) against the same one order further (rho_D through (r0 - sqrt2)^4, the third
+    order), the largest relative difference over dotTheta_0 = 1/rho_D, f0, mu, ddotTheta_0
+    and h_B.  That holds
+    both what the second order leaves out at a given rho_D and what the reversion
+    r0 -> rho_D leaves out (the larger part: rho_D's error O(rho_D^4) moves f0 ~ 1/rho_D^2
+    by O(rho_D^3) relative).  At 20 digits (the generated forms cancel little here)."""
+    fn = MPFunctions(20)
+    csm, r0m = _exact(cs, fn), _exact(r0, fn)
+    (rho2,) = gen.disc_rho(r0m, csm, fn)
+    (rho3,) = gen.disc_rho_third(r0m, csm, fn)
+    second = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho2, csm, fn)))
+    third = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_third(rho3, csm, fn)))
+    size = max([float(abs(third[k] / second[k] - 1)) if second[k] != 0 else math.inf
+                for k in DISC_NEXT_ORDER_KEYS] + [float(abs(rho2 / rho3 - 1))])
+    return size, ("the derived third order against the second (dotTheta_0, f0, mu, "
+                  "ddotTheta_0, h_B: the largest relative difference)")
 
 
 def _sphere_next_order(constraint, cs, eps, order):
@@ -902,8 +924,8 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -
     relative size of the first neglected term.
 
     neck: from the derived next order (``_neck_next_order``);
-    disc: 5 rho_D^3, rho_D = 1/dotTheta_0 (the prediction is two orders past the
-    leading one: its relative errors fall like rho_D^3, the coefficient measured).
+    disc: from the derived third order (``_disc_next_order``), with rho_D = 1/dotTheta_0
+    as the small parameter shown.
     ``inside`` is False when the estimate exceeds OUTSIDE_REGIME, with a ``warning``.
     ``rho_D``: the disc prediction's own, when the caller has it (else computed).
     sphere: from the derived second order (``_sphere_next_order``).
@@ -921,11 +943,7 @@ def validity(regime: str, constraint: str, cs, r0, rho_D=None, order: int = 1) -
         if rho_D is None:
             rho_D = predict("disc", constraint, cs, r0, 15)["rho_D"]
         name, value = "rho_D", float(rho_D)
-        # through O(1) (disc_limit.second_order_results) the relative errors fall like
-        # rho_D^3 (fitted slope 3.0); their coefficient, measured with rho_D from r0
-        # (disc_rho), is 2.3 .. 4.4 over r0 = 1.38 .. 1.2 (the r0 -> rho_D reversion
-        # dominates; at the numerics' own rho_D it is ~1): 5 rho_D^3 bounds it there
-        size, what = DISC_ERROR_COEFFICIENT * value**3, f"{DISC_ERROR_COEFFICIENT} rho_D^3"
+        size, what = _disc_next_order(cs, r0)
     out = {"small_parameter": name, "value": value, "next_order": size,
            "next_order_is": what, "inside": size <= OUTSIDE_REGIME}
     if not out["inside"]:

@@ -82,6 +82,11 @@ def render() -> str:
                    for n in DISC_SECOND_NAMES]
     x, rho_of_x = sec["rho_of_r0_minus_sqrt2"]
     disc_rho = [_plain(rho_of_x.subs(x, sp.Symbol("r0") - sp.sqrt(2)), {ct.cs: "c_s"})]
+    third = dl.third_order_results()
+    disc_third = [_plain(third[n if n != "r0" else "r0_of_rho"], sec_map)
+                  for n in DISC_SECOND_NAMES]
+    x, rho_of_x = third["rho_of_r0_minus_sqrt2"]
+    disc_rho_third = [_plain(rho_of_x.subs(x, sp.Symbol("r0") - sp.sqrt(2)), {ct.cs: "c_s"})]
     sphere = {c: [_plain(sp.sympify(ns.results(c)[n]), {ct.cs: "c_s", ns.p0: "p0", ns.p1: "p1"})
                   for n in SPHERE_NAMES] for c in ("area", "volume")}
     trial_map = {ns.s_sym: "s", ns.T_sym: "T", ns.dT_sym: "dT", ns.l1_sym: "l_1",
@@ -109,6 +114,7 @@ def render() -> str:
         f"DISC_NEXT_NAMES = {DISC_NEXT_NAMES!r}",
         f"DISC_SECOND_NAMES = {DISC_SECOND_NAMES!r}",
         f"DISC_DERIVED_DIGITS = {dl.DERIVED_DIGITS}",
+        f"DISC_THIRD_ORDER_DIGITS = {dl.THIRD_ORDER_DIGITS}",
         f"PAIR_NAMES = {PAIR_NAMES!r}",
         f"SPHERE_NAMES = {SPHERE_NAMES!r}",
         f"SPHERE_TRIAL_NAMES = {SPHERE_TRIAL_NAMES!r}",
@@ -161,6 +167,16 @@ def render() -> str:
         codegen.namespace_function(
             "disc_rho", "r0, c_s", disc_rho,
             "rho_D from r0 through O((r0 - sqrt2)^3): the series reversion of r0(rho_D)."),
+        codegen.namespace_function(
+            "disc_third", "rho_D, c_s", disc_third,
+            "Disc limit one order past disc_second (asymptotics.disc_limit.third_order_results):\n"
+            "    mu, ddotTheta_0, f0/(4 pi) through O(rho_D), h_B through O(rho_D^2), r0\n"
+            "    through O(rho_D^4) -- the terms disc_second leaves out, for their size\n"
+            "    (order as in DISC_SECOND_NAMES; quadratures as rationals of\n"
+            "    DISC_THIRD_ORDER_DIGITS digits)."),
+        codegen.namespace_function(
+            "disc_rho_third", "r0, c_s", disc_rho_third,
+            "rho_D from r0 through O((r0 - sqrt2)^4) (the reversion of disc_third's r0)."),
         codegen.namespace_function(
             "near_sphere_area", "c_s, p0, p1", sphere["area"],
             "Near-sphere regime r0 = 1 + eps, fixed area: sigma = nu (nu + 1) and the\n"

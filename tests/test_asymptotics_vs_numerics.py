@@ -101,16 +101,20 @@ def test_disc_limit_quantities_converge(disc_data):
     """predict('disc') at r0: rho_D from r0 through O((r0 - sqrt2)^3), then mu, f0, h_B
     through the second order (disc_limit.second_order_results): relative errors
     O(rho_D^3); l_p, z_pole first order; r0(rho_D) through O(rho_D^3): error O(rho_D^4);
-    the validity estimate (5 rho_D^3) bounds the errors."""
+    the validity estimate (the derived third order against the second) is the size of
+    the errors: the largest of them is 0.7 .. 1.4 times it, none above 1.4 times."""
     rhos, rel = [], {k: [] for k in ("mu", "force", "energy", "ell_p", "z_pole", "r0")}
     for r0, s in disc_data.items():
         rho = 1 / s.theta_dot0  # rho_D of the numerical solution
         pred = P.predict("disc", "area", 0, r0, dps=15)
         rhos.append(float(rho))
-        for k in ("mu", "force", "energy"):
-            rel[k].append(float(s.__getattribute__(k) / pred[k] - 1))
-            bound = P.validity("disc", "area", 0, r0, pred["rho_D"])["next_order"]
-            assert abs(rel[k][-1]) < bound, (k, r0, rel[k][-1], bound)
+        bound = P.validity("disc", "area", 0, r0, pred["rho_D"])["next_order"]
+        for k in ("mu", "force", "energy", "theta_ddot0", "theta_dot0"):
+            rel.setdefault(k, []).append(float(s.__getattribute__(k) / pred[k] - 1))
+            assert abs(rel[k][-1]) < 1.4 * bound, (k, r0, rel[k][-1], bound)
+        largest = max(abs(rel[k][-1]) for k in ("mu", "force", "energy", "theta_ddot0",
+                                                 "theta_dot0"))
+        assert 0.7 < largest / bound < 1.4, (r0, largest, bound)
         # l_p and z_pole carry their O(rho) term: the error is O(rho^2) absolute
         rel["ell_p"].append(float(s.ell_p - pred["ell_p"]))
         rel["z_pole"].append(float(s.z_pole - pred["z_pole"]) / float(rho))
@@ -276,3 +280,31 @@ def test_disc_next_order_slope_over_two_decades():
         assert 1.8 < slope(rhos, errs[k]) < 2.2, (k, slope(rhos, errs[k]))
     # h_B ~ 1/rho: with its O(1) term the remainder is O(rho), relative O(rho^2)
     assert 1.8 < slope(rhos, errs["energy"]) < 2.2, slope(rhos, errs["energy"])
+
+
+def test_the_disc_third_order_against_the_numerics(disc_data):
+    """The third order (disc_limit.third_order_results: w2 in closed form, M3 from the
+    ring's double pole, w3'(pi/2) and the area's fourth order by quadrature, with the
+    cancelling terms of the expanded integrands merged first) at the numerics' own rho_D:
+    f0, mu, ddotTheta_0 and h_B err like rho_D^4 relative (fitted slope 3.6 .. 4.4; the
+    second order's 3), r0(rho_D) like rho_D^5 (its q4 = 0.30857 at c_s = 0 against the
+    numerics' (r0 - r0_2(rho))/rho^4 = 0.3109, 0.3130 at rho = 2.7e-3, 5.1e-3)."""
+    from asymptotics import _generated_asymptotic as gen
+
+    fn = P.MPFunctions(20)
+    rhos, rel = [], {}
+    for s in disc_data.values():
+        rho = fn.ctx.mpf(1) / P._into(fn.ctx, s.theta_dot0)
+        rhos.append(float(rho))
+        third = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_third(rho, fn.ctx.zero, fn)))
+        second = dict(zip(gen.DISC_SECOND_NAMES, gen.disc_second(rho, fn.ctx.zero, fn)))
+        num = {"mu": s.mu, "theta_ddot0": s.theta_ddot0, "energy": s.energy,
+               "force_over_4pi": s.force / (4 * mpmath.pi), "r0": s.r0}
+        for k, v in num.items():
+            e3 = float(v - third[k]) if k == "r0" else float(v / third[k] - 1)
+            e2 = float(v - second[k]) if k == "r0" else float(v / second[k] - 1)
+            rel.setdefault(k, []).append(e3)
+            assert abs(e3) < 0.2 * abs(e2), (k, rho, e3, e2)
+    for k in ("mu", "theta_ddot0", "energy", "force_over_4pi"):
+        assert 3.6 < slope(rhos, rel[k]) < 4.4, (k, slope(rhos, rel[k]))
+    assert 4.5 < slope(rhos, rel["r0"]) < 5.5, slope(rhos, rel["r0"])
