@@ -16,7 +16,7 @@ def test_generated_header_names_its_origin():
     assert "python -m derivations.generate_asymptotic" in gen.__doc__ and "SymPy" in gen.__doc__
 
 
-@pytest.mark.slow  # ~4 min: SymPy regenerates the module (3 min of it the disc's third order)
+@pytest.mark.slow  # ~5.5 min: SymPy regenerates the module (3 min of it the disc's third order)
 def test_regenerate_and_compare():
     from derivations import generate_asymptotic
 
