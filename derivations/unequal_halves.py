@@ -36,6 +36,8 @@ def row(cs, r0, r0_star, progress=None):
     spec = sym.stability(m_max=1)
     odd = next(x for x in spec.sectors if x.m == 0 and x.parity == "odd")
     lam = sliding.sectors[0].eigenvalues[0]
+    # the shapes are solved from the exact decimal r0; "distance" (to the double r0* of
+    # CASES) only places the point on the figure's axis and in the barrier's fit
     out = {"cs": cs, "r0": r0, "distance": r0_star - float(r0),
            "area_fraction": str(s.alpha), "correct_digits": s.correct_digits,
            "status": s.status, "energy": str(s.energy), "force": str(s.force),

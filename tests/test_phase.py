@@ -142,23 +142,30 @@ def test_the_lowest_piece_changes_only_on_event_or_fold_curves(map_cache):
     has its folds, and reach 2.6 through the branch point as crossings with the isola.)"""
     data = phase.phase_map(*MAP_ARGS, **MAP_OPTIONS, cache_dir=map_cache, events=True)
     assert data["event_curves"], "no event curves"
+    curves = [(c["cs"], c["r0"]) for c in data["event_curves"] + data["fold_curves"]]
+    assert _changes_lie_on(data, "lowest", curves) >= 3
+
+
+def _changes_lie_on(data, key, curves) -> int:
+    """How often a column's ``key`` (per grid r0) changes between two neighbouring r0,
+    each change asserted to lie within one grid spacing of a curve (c_s, r0 polyline,
+    interpolated at the column's c_s) passing there."""
     r0s = data["r0"]
     dr = r0s[1] - r0s[0]
-    curves = [(c["cs"], c["r0"]) for c in data["event_curves"] + data["fold_curves"]]
     changes = 0
     for col in data["columns"]:
-        cs, low = col["cs"], col["lowest"]
+        cs, vals = col["cs"], col[key]
         at = []
         for c_cs, c_r0 in curves:
             for (ca, ra), (cb, rb) in zip(zip(c_cs, c_r0), zip(c_cs[1:], c_r0[1:])):
                 if (ca - cs) * (cb - cs) <= 0 and ca != cb:
                     at.append(ra + (rb - ra) * (cs - ca) / (cb - ca))
-        for i in range(len(low) - 1):
-            if low[i] != low[i + 1]:
+        for i in range(len(vals) - 1):
+            if vals[i] != vals[i + 1]:
                 changes += 1
                 assert any(r0s[i] - dr <= r <= r0s[i + 1] + dr for r in at), \
-                    (cs, r0s[i], low[i], low[i + 1], sorted(at))
-    assert changes >= 3
+                    (cs, r0s[i], vals[i], vals[i + 1], sorted(at))
+    return changes
 
 
 def _mark_against_a_solve(cs, mark):
@@ -207,22 +214,8 @@ def test_the_count_changes_on_fold_or_closing_neck_curves(tmp_path):
     parabola the count is one lower."""
     data = phase.phase_map("area", 2.95, 3.05, step=0.05, points=40, cache_dir=tmp_path,
                            events=True)
-    r0s = data["r0"]
-    dr = r0s[1] - r0s[0]
     curves = [(c["cs"], c["r0"]) for c in data["fold_curves"]] + [
         (c["cs"], c["r0"]) for c in data["event_curves"] if c["kind"] == "closing_neck"]
     assert any(c["kind"] == "closing_neck" for c in data["event_curves"])
-    changes = 0
-    for col in data["columns"]:
-        cs, counts = col["cs"], col["counts"]
-        at = []
-        for c_cs, c_r0 in curves:
-            for (ca, ra), (cb, rb) in zip(zip(c_cs, c_r0), zip(c_cs[1:], c_r0[1:])):
-                if (ca - cs) * (cb - cs) <= 0 and ca != cb:
-                    at.append(ra + (rb - ra) * (cs - ca) / (cb - ca))
-        for i in range(len(counts) - 1):
-            if counts[i] != counts[i + 1]:
-                changes += 1
-                assert any(r0s[i] - dr <= r <= r0s[i + 1] + dr for r in at), \
-                    (cs, r0s[i], counts[i], counts[i + 1], sorted(at))
-    assert changes >= 8  # two a column on the fold curves, and the parabola's
+    # two a column on the fold curves, and the parabola's
+    assert _changes_lie_on(data, "counts", curves) >= 8
