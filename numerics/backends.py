@@ -147,7 +147,11 @@ class MPBackend(Backend):
             out[i] += v
 
     def from_triplets(self, rows, cols, vals, shape):
-        """A dense (object) matrix of mpf: the linear algebra is mpmath's."""
+        """A dense (object) matrix of mpf, the linear algebra mpmath's; above
+        ``linear.SPARSE_MIN`` unknowns a ``linear.ObjectSparse`` (as the float backend
+        turns sparse there)."""
+        if shape[0] > linear.SPARSE_MIN:
+            return linear.ObjectSparse(rows, cols, vals, shape, self.ctx.zero)
         out = np.array([[self.ctx.zero] * shape[1] for _ in range(shape[0])], dtype=object)
         for r, c, v in zip(rows, cols, vals):
             out[r, c] += v

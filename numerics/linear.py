@@ -1,4 +1,5 @@
-"""Linear algebra of the multiple-shooting Jacobian, in double precision.
+"""Linear algebra of the multiple-shooting Jacobian, in double precision (and a sparse
+matrix of working-precision numbers, ``ObjectSparse``, for the exact Jacobian at wp).
 
 The Jacobian is block-bidiagonal (each node's 4 x 4 blocks: its own segment's
 sensitivity and -I) plus a few dense columns (P0, Q0, the multiplier, c_p,
@@ -33,11 +34,44 @@ def from_triplets(rows, cols, vals, shape):
     return out
 
 
+class ObjectSparse:
+    """A sparse matrix of working-precision numbers (mpf) in triplets, duplicates
+    summed: what ``MPBackend.from_triplets`` gives above ``SPARSE_MIN`` unknowns (a dense
+    object matrix of 6,000 unknowns would hold 36 million zeros).  It multiplies vectors
+    at the working precision (``dot``) and becomes a scipy matrix of doubles
+    (``to_double``: to be factored as a preconditioner, never as the answer)."""
+
+    def __init__(self, rows, cols, vals, shape, zero):
+        keys: dict = {}
+        for r, c, v in zip(rows, cols, vals):
+            key = (int(r), int(c))
+            keys[key] = keys[key] + v if key in keys else v
+        self.shape = tuple(shape)
+        self.zero = zero
+        self.rows = np.array([k[0] for k in keys], dtype=np.int64)
+        self.cols = np.array([k[1] for k in keys], dtype=np.int64)
+        self.vals = np.empty(len(keys), dtype=object)
+        self.vals[:] = list(keys.values())
+
+    def dot(self, v) -> np.ndarray:
+        v = np.asarray(v, dtype=object)
+        out = np.array([self.zero] * self.shape[0], dtype=object)
+        np.add.at(out, self.rows, self.vals * v[self.cols])
+        return out
+
+    def to_double(self):
+        return scipy.sparse.csc_matrix(
+            (np.array([float(t) for t in self.vals]), (self.rows, self.cols)),
+            shape=self.shape)
+
+
 def issparse(J) -> bool:
     return scipy.sparse.issparse(J)
 
 
 def dense(J) -> np.ndarray:
+    if isinstance(J, ObjectSparse):
+        J = J.to_double()
     return J.toarray() if issparse(J) else np.asarray(J, dtype=float)
 
 

@@ -27,6 +27,7 @@ class NewtonOutcome:
     status: str
     step_norm: object
     jacobian: list | None = None
+    exact_jacobians: int = 0  # exact working-precision Jacobians taken (tangent tape)
 
 
 # Above this many unknowns a working-precision Jacobian is factored in double
@@ -42,6 +43,8 @@ def _size(J) -> int:
 def _double_lu(J):
     """LU in double of a Jacobian at any precision (dense list of rows, ndarray or
     sparse)."""
+    if isinstance(J, linear.ObjectSparse):
+        return linear.Factor(J.to_double())
     if linear.issparse(J) or isinstance(J, np.ndarray):
         return linear.Factor(J)
     return linear.Factor(np.array([[float(v) for v in row] for row in J]))
@@ -65,14 +68,85 @@ def _double_rhs(b, residual):
     return np.array([float(-f) for f in residual]), scale
 
 
+# A Jacobian from the tangent-linear Taylor tape costs about this many residual
+# evaluations at the same precision (measured 20-35 at dps 30, 9 unknowns;
+# docs/working_precision_jacobian.md): above DENSE_WP_LIMIT unknowns it is taken where
+# the chord, at its measured contraction, would need more passes than that.
+EXACT_JACOBIAN_COST = 30
+# The inner refinement of a solve with an exact Jacobian above DENSE_WP_LIMIT unknowns
+# (factored in double, residuals at wp) stops after this many corrections, or when a
+# correction shrinks by less than REFINE_MIN_GAIN.
+REFINE_MAX_STEPS = 60
+REFINE_MIN_GAIN = 0.5
+
+
+class _ExactSolve:
+    """Corrections with an exact working-precision Jacobian J: mpmath's LU (factored
+    once) up to DENSE_WP_LIMIT unknowns; above, J factored in double and each solve
+    refined at the working precision (r = b - J dx with J's own wp entries: iterative
+    refinement, Higham, *Accuracy and Stability of Numerical Algorithms*, ch. 12).  The
+    refinement gains ~(16 - log10 cond) digits a correction, against the chord's
+    ~(13 - log10 cond) with the integrated double Jacobian, and costs a product with J,
+    not a residual."""
+
+    def __init__(self, b, J):
+        self.b, self.J = b, J
+        self.n = _size(J)
+        if self.n <= DENSE_WP_LIMIT:
+            self.A = b.ctx.matrix([list(row) for row in J])
+            self.lu = None
+        else:
+            self.lu = _double_lu(J)
+        self.inner_steps = 0
+
+    def _dot(self, v):
+        return list(self.J.dot(np.array(v, dtype=object)))
+
+    def solve(self, rhs, tol):
+        """x with J x = rhs (lists of mpf), refined until its corrections are below tol
+        relative to x (or stop shrinking)."""
+        b = self.b
+        if self.lu is None:
+            return list(b.ctx.lu_solve(self.A, b.ctx.matrix(rhs)))
+        x = [b.zero] * self.n
+        r = list(rhs)
+        last = None
+        for _ in range(REFINE_MAX_STEPS):
+            d, scale = _double_rhs(b, [-t for t in r])
+            d = [b.num(float(v)) * scale for v in self.lu.solve(d)]
+            x = [a + c for a, c in zip(x, d)]
+            self.inner_steps += 1
+            size = b.norm(d)
+            if size <= tol * max(b.norm(x), b.num(1)) or (last is not None
+                                                           and size > REFINE_MIN_GAIN * last):
+                break
+            last = size
+            Jx = self._dot(x)
+            r = [u - v for u, v in zip(rhs, Jx)]
+        return x
+
+
+def _exact_available(system) -> bool:
+    """Whether the system has an exact Jacobian at its backend's precision beyond the one
+    ``jacobian`` gives (the tangent tape of an mp backend)."""
+    return not system.b.variational and hasattr(system, "exact_jacobian") and \
+        hasattr(system.b, "ctx")
+
+
 def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
                  max_iter: int = 40) -> NewtonOutcome:
     """Newton with Jacobian reuse.
 
     Starts from ``J0`` (the double-precision Jacobian, factored once in
     double precision: each step then costs one residual at working precision)
-    and switches to a working-precision Jacobian whenever a step gains fewer
-    than two digits; falls back to a damped step if the residual grows.
+    and refreshes the Jacobian when the measured contraction says the chord gains
+    too slowly (fewer than two digits a step, or more than five steps to go): by
+    forward differences at the working precision the first time (up to
+    DENSE_WP_LIMIT unknowns), then -- where that still stalls, or above
+    DENSE_WP_LIMIT unknowns where the chord would need more passes than the
+    Jacobian costs -- the exact one from the tangent-linear Taylor tape
+    (``exact_jacobian``; quadratic Newton).  Falls back to a damped step if the
+    residual grows.  ``NewtonOutcome.exact_jacobians`` counts the exact ones.
     """
     b = system.b
     tol = b.num(10) ** (-tol_digits)
@@ -82,6 +156,9 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
     except (ArithmeticError, ValueError, OverflowError):
         return NewtonOutcome(x, None, False, 0, "integration_failed", None)
     fnorm = b.norm(ev.residual)
+    exact_ok = _exact_available(system)
+    n_exact = 0
+    exact = None  # an _ExactSolve while the Jacobian in use is the exact wp one
     # A double-precision Jacobian is used in double precision (mixed-precision
     # iterative refinement: residual at wp, correction from an LU in double);
     # a working-precision Jacobian is used at wp.
@@ -90,25 +167,42 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         lu = _double_lu(J0)
         J = J0
         fresh = False
+        kind = "given"
     else:
         J = system.jacobian(x, ev)
         lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
         fresh = True
+        kind = "fd" if exact_ok else "exact"
     step = None
+
+    def take_exact():
+        nonlocal J, lu, exact, fresh, kind, n_exact
+        J = system.exact_jacobian(x)
+        exact = _ExactSolve(b, J)
+        lu, fresh, kind = None, True, "exact"
+        n_exact += 1
+
+    def out(*args):
+        o = NewtonOutcome(*args)
+        o.exact_jacobians = n_exact
+        return o
+
     for it in range(1, max_iter + 1):
         try:
-            if lu is not None:
+            if exact is not None:
+                dx = exact.solve([-f for f in ev.residual], tol / 100)
+            elif lu is not None:
                 rhs, scale = _double_rhs(b, ev.residual)
                 dx = [b.num(float(v)) * scale for v in lu.solve(rhs)]
             else:
                 dx = b.solve(J, [-f for f in ev.residual])
         except (ArithmeticError, ValueError, ZeroDivisionError):
-            return NewtonOutcome(x, ev, False, it, "singular_jacobian", step, J)
+            return out(x, ev, False, it, "singular_jacobian", step, J)
         # the Newton step estimates the error of x: below tol, x is the answer and
         # its evaluation is in hand (no further residual needed)
         size = b.norm([d / max(1, abs(xi)) for d, xi in zip(dx, x)])
         if size <= tol and fnorm <= tol * b.residual_scale(x):
-            return NewtonOutcome(x, ev, True, it, "converged", size, J)
+            return out(x, ev, True, it, "converged", size, J)
         t = b.num(1)
         accepted = False
         for _ in range(12):
@@ -126,30 +220,41 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
             t = t / 2
         if not accepted:
             if fresh:
-                return NewtonOutcome(x, ev, False, it, "line_search_failed", step, J)
-            J = system.jacobian(x, ev)
-            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
-            fresh = True
+                return out(x, ev, False, it, "line_search_failed", step, J)
+            if exact_ok and (kind == "fd" or system.n > DENSE_WP_LIMIT):
+                take_exact()  # (differences over every column would cost more)
+            else:
+                J = system.jacobian(x, ev)
+                lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
+                exact, fresh, kind = None, True, "fd"
             continue
         step = b.norm([t * d / max(1, abs(xi)) for d, xi in zip(dx, x)])
         gain = ft / fnorm if fnorm > 0 else 0
         x, ev, fnorm = xt, evt, ft
         if step <= tol and fnorm <= tol * 1000 * b.residual_scale(x):
-            return NewtonOutcome(x, ev, True, it, "converged", step, J)
+            return out(x, ev, True, it, "converged", step, J)
         # refresh the Jacobian when the chord gains too slowly: fewer than two
         # digits a step, or more than five steps still to go at this rate
         to_go = (math.log10(float(fnorm / tol)) / -math.log10(float(gain))
                  if 0 < gain < 1 and fnorm > tol else 0.0)
-        # (a working-precision Jacobian of more than DENSE_WP_LIMIT unknowns would be
-        # factored in double, no better than the exact double J0: the chord goes on)
-        refresh_pays = system.n <= DENSE_WP_LIMIT or b.variational
-        if (gain > 1e-2 or to_go > 5) and not fresh and refresh_pays:
-            J = system.jacobian(x, ev)
-            lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
-            fresh = True
+        stalls = gain > 1e-2 or to_go > 5
+        if stalls and not fresh and system.n > DENSE_WP_LIMIT and not b.variational:
+            # differences would be factored in double, no better than the exact double
+            # J0: the exact wp Jacobian, where it costs less than the chord's passes
+            if exact_ok and to_go > EXACT_JACOBIAN_COST:
+                take_exact()
+            else:
+                fresh = False
+        elif stalls and not fresh:
+            if exact_ok and kind in ("fd", "exact"):
+                take_exact()  # differences did not do: the exact Jacobian
+            else:
+                J = system.jacobian(x, ev)
+                lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
+                exact, fresh, kind = None, True, "fd"
         else:
             fresh = False
-    return NewtonOutcome(x, ev, False, max_iter, "max_iterations", step, J)
+    return out(x, ev, False, max_iter, "max_iterations", step, J)
 
 
 # Digits a chord step with the double-precision Jacobian is assumed to gain before

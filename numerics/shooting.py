@@ -179,6 +179,12 @@ class ShootingSystem:
             return self.linearise(x)[1]
         return _fd_jacobian(self, x, base)
 
+    def exact_jacobian(self, x):
+        """dF/dx at x from the variational equations at the backend's precision (at the
+        working precision: the tangent-linear Taylor tape, about 20-35 residuals' cost;
+        ``newton`` asks for it when the chord stalls)."""
+        return self.linearise(x)[1]
+
     # -- the exact (variational) Jacobian ---------------------------------------------
     def segment_sensitivities(self, x):
         """Per segment: (end state, {column: d end / d column}) in one variational pass.
@@ -381,7 +387,22 @@ class FixedUnknownSystem:
 
     def jacobian(self, y, ev: Evaluation):
         if self.b.variational:
-            x, r0 = self.split(y)
-            _ev, J, extra = self.base.at_r0(r0).linearise(x, extra=("r0",))
-            return linear.with_column(J, self.k, extra["r0"])
+            return self.exact_jacobian(y)
         return _fd_jacobian(self, y, ev)
+
+    def exact_jacobian(self, y):
+        """As ``ShootingSystem.exact_jacobian``, column k the derivative in r0."""
+        x, r0 = self.split(y)
+        _ev, J, extra = self.base.at_r0(r0).linearise(x, extra=("r0",))
+        if isinstance(J, np.ndarray) and J.dtype == object:  # working precision, dense
+            J = J.copy()
+            J[:, self.k] = extra["r0"]
+            return J
+        if isinstance(J, linear.ObjectSparse):
+            keep = J.cols != self.k
+            nz = [i for i, v in enumerate(extra["r0"]) if v != 0]
+            return linear.ObjectSparse(
+                np.concatenate((J.rows[keep], np.array(nz, dtype=np.int64))),
+                np.concatenate((J.cols[keep], np.full(len(nz), self.k, dtype=np.int64))),
+                list(J.vals[keep]) + [extra["r0"][i] for i in nz], J.shape, J.zero)
+        return linear.with_column(J, self.k, extra["r0"])

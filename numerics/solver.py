@@ -254,6 +254,9 @@ def solve_from_start(constraint, cs, r0, dps, xf, layout, *, wp, t_start, throw=
         return _failed(constraint, cs, r0, dps, wp, out.status, MESSAGES[out.status], t_start,
                        throw, branch)
     q = shape_quantities(ctx, system, out.x, out.evaluation)
+    if out.exact_jacobians:
+        notes.append(f"the chord stalled: Newton took {out.exact_jacobians} exact "
+                     "working-precision Jacobian(s) (tangent-linear Taylor tape)")
 
     correct = math.nan
     if check_digits:
