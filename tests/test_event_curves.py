@@ -187,17 +187,57 @@ def test_events_command_closing_necks_json(shared_cache, tmp_path, monkeypatch):
     assert len(merge) == 1 and merge[0]["refined"] and 2.9654 < merge[0]["cs"] < 2.9655
 
 
-def test_the_phase_map_continues_the_closing_necks(shared_cache):
+@pytest.fixture(scope="module")
+def phase_curves(shared_cache):
+    """The event curves of ``phase --events`` over the columns c_s = 2.95, 3.0, 3.05."""
+    from numerics.branches import phase
+
+    return phase._event_curves("area", [2.95, 3.0, 3.05], 2.95, 3.05, shared_cache, None)
+
+
+def test_the_phase_map_continues_the_closing_necks(phase_curves):
     """``phase --events``: the closing necks are among the map's event curves.  Over the
     columns c_s = 2.95, 3.0, 3.05 the two closing necks start at 3.0 (none at 2.95, below
     the turn), each is followed both ways, and at 3.05 both lie on the curves already
     found (not started again): four pieces, whose two downward ones end at the turn, the
     merge at c_s* = 2.96546 (as ``events --closing-necks`` has it)."""
-    from numerics.branches import phase
-
-    curves = phase._event_curves("area", [2.95, 3.0, 3.05], 2.95, 3.05, shared_cache, None)
+    curves = phase_curves
     necks = [c for c in curves if c.kind == "closing_neck"]
     assert len(necks) == 4, [(c.kind, c.cs[:1]) for c in curves]
     assert sorted(c.end_kind for c in necks).count("turn") == 2
     merge = [m for m in ec.meetings(curves) if m["kind"] == "closing_necks merge"]
     assert len(merge) == 1 and 2.9654 < merge[0]["cs"] < 2.9655, merge
+
+
+def test_a_crossing_ends_on_the_closing_neck_where_the_energies_meet(phase_curves):
+    """The crossing from c_s = 2.95 ends where its shape a closes its neck; the meeting
+    with the closing-neck curve is located (``refine_neck_meeting``: the zero of
+    h_B(limit shape) - h_B(shape b) along the closing neck) at c_s = 2.96739508204.
+    Witness, knowing nothing of the limit shapes or of D: the crossing walk's own last
+    points, whose neck radius rho falls from 1e-5 to 7e-9 as they approach, fitted as
+    c_s = c* - rho (a + b ln(1/rho) + c rho ln^2(1/rho)) (and r0 likewise) put the end at
+    the refined point to 1e-8 (measured 2e-10 in c_s, 1e-10 in r0); the walk's last
+    point, 3e-7 short of it, is what the meeting was before (4 digits claimed)."""
+    from numerics.branches.points import point_quantities
+
+    meets = ec.meetings(phase_curves)
+    m = next(m for m in meets if m["kind"] == "crossing ends where a neck closes")
+    assert m.get("refined") and m["digits"] >= 10, m
+    assert 2.96739 < m["cs"] < 2.96740 and 0.83855 < m["r0"] < 0.83856
+    crossing = phase_curves[m["curves"][0]]
+    closing = phase_curves[m["curves"][1]]
+    assert crossing.kind == "crossing" and closing.kind == "closing_neck"
+    k = crossing.final.neck_shape
+    rows = []
+    for cs, r0, shapes in list(zip(crossing.cs, crossing.r0, crossing.shapes))[-7:]:
+        q = point_quantities("area", cs, r0, shapes[k].x, shapes[k].layout)
+        rows.append((cs, r0, q["neck_radius"]))
+    rows = np.array(rows)
+    rho = rows[:, 2]
+    assert rho[-1] < 1e-7 and rho[0] > 1e-6
+    L = np.log(1 / rho)
+    A = np.column_stack([np.ones_like(rho), -rho, -rho * L, -(rho * L) ** 2])
+    cs_fit = np.linalg.lstsq(A, rows[:, 0], rcond=None)[0][0]
+    r0_fit = np.linalg.lstsq(A, rows[:, 1], rcond=None)[0][0]
+    assert abs(cs_fit - m["cs"]) < 1e-8 and abs(r0_fit - m["r0"]) < 1e-8, (cs_fit, r0_fit, m)
+    assert abs(crossing.cs[-1] - m["cs"]) > 1e-7  # the walk's end alone: not as close

@@ -77,6 +77,7 @@ class EventCurve:
     end_kind: str = ""  # "fold", "turn", "neck", "stalled", "range", "steps", "start"
     meets_fold: dict | None = None  # {cs, r0, shape, smallest_singular, at_start}
     final: object = None  # the EventTracker at the last point
+    shapes: list = field(default_factory=list)  # the _Shapes at each point (not in JSON)
 
     def to_json(self) -> dict:
         return {"kind": self.kind, "constraint": self.constraint, "cs": self.cs,
@@ -186,6 +187,7 @@ class EventTracker:
         c.r0.append(self.r0)
         c.energy.append(energy)
         c.residual.append(res)
+        c.shapes.append(list(self.shapes))
 
     # -- the Walk protocol ----------------------------------------------------------
     def propose(self):
@@ -311,6 +313,7 @@ def _classify_end(tracker, message) -> tuple:
             continue
         q = point_quantities(tracker.constraint, tracker.cs, tracker.r0, s.x, s.layout)
         if q["neck_radius"] < NECK_END:
+            tracker.neck_shape = k
             return "neck", (f"the neck of shape {'ab'[k]} closes at {at} (neck radius "
                             f"{q['neck_radius']:.2g})")
     return "stalled", message
@@ -398,6 +401,19 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
                     m["refine"] = f"not refined: {exc}"
                 if m.pop("at_cusp", False):
                     m["kind"] = f"{c.kind} ends at a cusp of the fold curve"
+            if c.end_kind == "neck" and c.kind == "crossing" and c.final is not None:
+                necks = [(j, d) for j, d in ((j, _nearest(o, cs, r0)) for j, o in
+                                             enumerate(curves) if o.kind == "closing_neck")
+                         if d[0] < NECK_MEETING_NEAR]
+                if not necks:
+                    m["refine"] = ("not refined: no closing-neck curve continued near the "
+                                   "end (events --closing-necks, phase --events)")
+                for j, (_dist, p) in sorted(necks, key=lambda t: t[1][0])[:1]:
+                    try:
+                        m.update(refine_neck_meeting(c, curves[j], p))
+                        m["curves"].append(j)
+                    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+                        m["refine"] = f"not refined: {exc}"
             out.append(m)
             continue
         same = [m for m in out if m["kind"] == f"{c.kind}s merge" and
@@ -593,6 +609,88 @@ def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
     # claimed one digit less (``folds --dps`` gives the cusp with checked digits)
     return {"cs": cs_cusp, "r0": r0_cusp, "digits": 10.0, "refined": True, "at_cusp": True,
             "fold_vanishes": lo}
+
+
+# A closing-neck curve is taken as the one a crossing's neck end lies on when one of its
+# points is this close to the end (in max(|d c_s|, |d r0|)).
+NECK_MEETING_NEAR = 0.03
+
+
+def _nearest(curve, cs, r0) -> tuple:
+    """(distance, index) of the curve's point nearest (cs, r0), max-norm."""
+    if not curve.cs:
+        return (math.inf, -1)
+    d = [max(abs(c - cs), abs(r - r0)) for c, r in zip(curve.cs, curve.r0)]
+    i = int(np.argmin(d))
+    return (d[i], i)
+
+
+def refine_neck_meeting(crossing, closing, index, max_iter=40) -> dict:
+    """Where a crossing curve ends because one of its shapes closes its neck: the point on
+    the closing-neck curve ``closing`` (its point ``index`` the nearest) where the other
+    shape's h_B equals the limit shape's (the closing shape's limit: the neck's energy
+    vanishes with it).  D(c_s) = h_B(limit shape) - h_B(other shape), both at the
+    closing neck's r0(c_s) (the kissing function's zero at fixed c_s, the secant in r0
+    as the walk solves it); from the crossing's last c_s, steps doubling from 1e-5 both
+    ways until D changes sign, then its zero by regula falsi (Illinois).  Double
+    precision; digits from the bracket or D's noise (~1e-13) at its slope.
+    Returns {cs, r0, digits, refined}."""
+    constraint = crossing.constraint
+    tracker = crossing.final
+    k = getattr(tracker, "neck_shape", None)
+    if k is None:
+        raise ArithmeticError("the crossing's closing shape is not known")
+    other0 = tracker.shapes[1 - k]
+    limit0 = closing.shapes[index][0]
+    neck = EventTracker(constraint, "closing_neck", closing.cs[index], closing.r0[index],
+                        [limit0], 1.0)
+    state = {"limit": neck.shapes, "other": other0, "r0": neck.r0, "cs": neck.cs}
+
+    def D(cs):
+        guess = state["r0"]
+        r0c, limit, h_limit, _res = neck.solve_event(cs, guess, state["limit"],
+                                                     1e-6 * max(1.0, guess))
+        other, ev, _J = _solve(constraint, cs, r0c, state["other"])
+        head_old = np.array(state["other"].x[:sh.N_HEAD])
+        head_new = np.array(other.x[:sh.N_HEAD])
+        if (state["other"].det_sign and other.det_sign != state["other"].det_sign) or \
+                np.max(np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
+                MAX_HEAD_CHANGE:
+            raise ArithmeticError(f"the other shape left its piece at c_s = {cs:.10g}")
+        state.update(limit=limit, other=other, r0=r0c, cs=cs)
+        return float(h_limit - ev.totals[pb.I_E])
+
+    c0 = tracker.cs
+    d0 = D(c0)
+    start = dict(state)
+    h = 1e-5
+    for _ in range(max_iter):
+        for sign in (tracker.direction, -tracker.direction):
+            c_try = c0 + sign * h
+            if abs(c_try - c0) > MEETING_REACH:
+                raise ArithmeticError(f"no zero of h_B(limit) - h_B(other) along the "
+                                      f"closing neck within {MEETING_REACH:g} in c_s")
+            state.update(start)
+            try:
+                d_try = D(c_try)
+            except (ArithmeticError, np.linalg.LinAlgError):
+                continue
+            if d_try * d0 <= 0:
+                state.update(start)
+                D(c0)  # the states at the bracket's near end
+                slope = abs(d_try - d0) / h
+                root, f_root, other, _it = illinois(D, c0, c_try, d0, d_try,
+                                                    lambda a, b, fc_: abs(a - b) < 1e-13, 60)
+                if not abs(f_root) <= max(1e-12, 1e-6 * abs(d0)):
+                    raise ArithmeticError(f"D changes sign at c_s = {root:.10g} without a "
+                                          f"zero there (|D| = {abs(f_root):.1e}): a jump")
+                D(root)
+                return {"cs": root, "r0": state["r0"],
+                        "digits": _digits(max(abs(root - other), 1e-13 / slope)),
+                        "refined": True}
+        h *= 2
+    raise ArithmeticError("no zero of h_B(limit) - h_B(other) along the closing neck in "
+                          "reach")
 
 
 def refine_merge(tracker, max_iter=12) -> dict:
