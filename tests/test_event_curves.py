@@ -241,3 +241,8 @@ def test_a_crossing_ends_on_the_closing_neck_where_the_energies_meet(phase_curve
     r0_fit = np.linalg.lstsq(A, rows[:, 1], rcond=None)[0][0]
     assert abs(cs_fit - m["cs"]) < 1e-8 and abs(r0_fit - m["r0"]) < 1e-8, (cs_fit, r0_fit, m)
     assert abs(crossing.cs[-1] - m["cs"]) > 1e-7  # the walk's end alone: not as close
+    # without the closing-neck curves, the limit shape started from the closing shape
+    # itself (``limit_shapes.start_at_closure``): the same point from another start
+    alone = next(a for a in ec.meetings([crossing]) if a["kind"] == m["kind"])
+    assert alone.get("refined") and alone["curves"] == [0]
+    assert abs(alone["cs"] - m["cs"]) < 1e-11 and abs(alone["r0"] - m["r0"]) < 1e-10

@@ -405,13 +405,13 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
                 necks = [(j, d) for j, d in ((j, _nearest(o, cs, r0)) for j, o in
                                              enumerate(curves) if o.kind == "closing_neck")
                          if d[0] < NECK_MEETING_NEAR]
-                if not necks:
-                    m["refine"] = ("not refined: no closing-neck curve continued near the "
-                                   "end (events --closing-necks, phase --events)")
-                for j, (_dist, p) in sorted(necks, key=lambda t: t[1][0])[:1]:
+                near = sorted(necks, key=lambda t: t[1][0])[:1] or [(None, (0, None))]
+                for j, (_dist, p) in near:
                     try:
-                        m.update(refine_neck_meeting(c, curves[j], p))
-                        m["curves"].append(j)
+                        m.update(refine_neck_meeting(c, curves[j] if j is not None else None,
+                                                     p))
+                        if j is not None:
+                            m["curves"].append(j)
                     except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
                         m["refine"] = f"not refined: {exc}"
             out.append(m)
@@ -627,7 +627,9 @@ def _nearest(curve, cs, r0) -> tuple:
 
 def refine_neck_meeting(crossing, closing, index, max_iter=40) -> dict:
     """Where a crossing curve ends because one of its shapes closes its neck: the point on
-    the closing-neck curve ``closing`` (its point ``index`` the nearest) where the other
+    the closing-neck curve ``closing`` (its point ``index`` the nearest; None: the limit
+    shape started from the closing shape itself, ``limit_shapes.start_at_closure``, and
+    the closing neck solved from there) where the other
     shape's h_B equals the limit shape's (the closing shape's limit: the neck's energy
     vanishes with it).  D(c_s) = h_B(limit shape) - h_B(other shape), both at the
     closing neck's r0(c_s) (the kissing function's zero at fixed c_s, the secant in r0
@@ -641,9 +643,16 @@ def refine_neck_meeting(crossing, closing, index, max_iter=40) -> dict:
     if k is None:
         raise ArithmeticError("the crossing's closing shape is not known")
     other0 = tracker.shapes[1 - k]
-    limit0 = closing.shapes[index][0]
-    neck = EventTracker(constraint, "closing_neck", closing.cs[index], closing.r0[index],
-                        [limit0], 1.0)
+    if closing is not None:
+        cs_n, r0_n, limit0 = closing.cs[index], closing.r0[index], closing.shapes[index][0]
+    else:
+        from . import limit_shapes as ls  # noqa: PLC0415 (a sibling, only here)
+
+        a = tracker.shapes[k]
+        x, layout, root = ls.start_at_closure(constraint, tracker.cs, {
+            "r0": tracker.r0, "x": a.x, "nodes": a.layout.nodes, "s0": a.layout.s0})
+        cs_n, r0_n, limit0 = tracker.cs, tracker.r0, _Shape(x, layout, root=root)
+    neck = EventTracker(constraint, "closing_neck", cs_n, r0_n, [limit0], 1.0)
     state = {"limit": neck.shapes, "other": other0, "r0": neck.r0, "cs": neck.cs}
 
     def D(cs):
