@@ -217,7 +217,8 @@ def test_a_crossing_ends_on_the_closing_neck_where_the_energies_meet(phase_curve
     points, whose neck radius rho falls from 1e-5 to 7e-9 as they approach, fitted as
     c_s = c* - rho (a + b ln(1/rho) + c rho ln^2(1/rho)) (and r0 likewise) put the end at
     the refined point to 1e-8 (measured 2e-10 in c_s, 1e-10 in r0); the walk's last
-    point, 3e-7 short of it, is what the meeting was before (4 digits claimed)."""
+    point, 3e-7 short of it, is what the meeting was before (4 digits claimed).  At the
+    working precision the same point: 2.96739508204060186708536 (dps 20 and 30 agree)."""
     from numerics.branches.points import point_quantities
 
     meets = ec.meetings(phase_curves)
@@ -246,3 +247,10 @@ def test_a_crossing_ends_on_the_closing_neck_where_the_energies_meet(phase_curve
     alone = next(a for a in ec.meetings([crossing]) if a["kind"] == m["kind"])
     assert alone.get("refined") and alone["curves"] == [0]
     assert abs(alone["cs"] - m["cs"]) < 1e-11 and abs(alone["r0"] - m["r0"]) < 1e-10
+    # at the working precision (Newton in (c_s, r0) on the kissing function and the
+    # energy difference, working-precision solves): dps 20 and 30 agree past 20 digits
+    # (measured 24), and the double point is within its 12 claimed digits (3e-13)
+    c20, r20 = ec.refine_neck_meeting_at(crossing, 20)
+    c30, r30 = ec.refine_neck_meeting_at(crossing, 30)
+    assert abs(c20 - c30) < 1e-20 and abs(r20 - r30) < 1e-20, (c20, c30)
+    assert abs(float(c30) - m["cs"]) < 2e-12 and abs(float(r30) - m["r0"]) < 2e-12

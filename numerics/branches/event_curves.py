@@ -78,6 +78,8 @@ class EventCurve:
     meets_fold: dict | None = None  # {cs, r0, shape, smallest_singular, at_start}
     final: object = None  # the EventTracker at the last point
     shapes: list = field(default_factory=list)  # the _Shapes at each point (not in JSON)
+    # where a neck end was refined: {"limit": _Shape, "other": _Shape, "cs", "r0"}
+    neck_meeting: dict | None = None
 
     def to_json(self) -> dict:
         return {"kind": self.kind, "constraint": self.constraint, "cs": self.cs,
@@ -694,12 +696,69 @@ def refine_neck_meeting(crossing, closing, index, max_iter=40) -> dict:
                     raise ArithmeticError(f"D changes sign at c_s = {root:.10g} without a "
                                           f"zero there (|D| = {abs(f_root):.1e}): a jump")
                 D(root)
+                crossing.neck_meeting = {"limit": state["limit"][0], "other": state["other"],
+                                         "cs": root, "r0": state["r0"]}
                 return {"cs": root, "r0": state["r0"],
                         "digits": _digits(max(abs(root - other), 1e-13 / slope)),
                         "refined": True}
         h *= 2
     raise ArithmeticError("no zero of h_B(limit) - h_B(other) along the closing neck in "
                           "reach")
+
+
+def refine_neck_meeting_at(crossing, dps, max_iter=12) -> tuple:
+    """A crossing's neck end (``refine_neck_meeting`` done first) at dps digits (wp = dps +
+    guard digits): Newton in (c_s, r0) on the two conditions together -- the limit
+    shape's kissing function k_central + k_sphere - 2 c_s = 0 and h_B(limit shape) =
+    h_B(other shape) -- each value two working-precision Newton solves (the limit shape's
+    ``limit_shapes.LimitSystem`` and the smooth shape's, from their double states,
+    chord Jacobians from double), the 2 x 2 Jacobian by differences of step
+    10^-(wp/2).  Returns (c_s, r0) as mpf."""
+    from .. import solver as sv  # noqa: PLC0415 (the working precision only here)
+    from . import limit_shapes as ls  # noqa: PLC0415
+
+    meet = crossing.neck_meeting
+    if meet is None:
+        raise ArithmeticError("the neck end was not refined in double precision")
+    constraint = crossing.constraint
+    wp = dps + sv.guard_digits(constraint, float(meet["r0"]))
+    ctx = sv.working_context(wp)
+    lim, other = meet["limit"], meet["other"]
+    jac = {}
+    for key, shp, system in (
+            ("limit", lim, ls.LimitSystem(bk.FloatBackend(), constraint, meet["cs"],
+                                          meet["r0"], lim.layout, lim.root)),
+            ("other", other, sh.ShootingSystem(bk.FloatBackend(), constraint, meet["cs"],
+                                               meet["r0"], other.layout))):
+        jac[key] = system.jacobian(shp.x, system.evaluate(shp.x))
+    state = {"limit": list(lim.x), "other": list(other.x)}
+
+    def G(cs, r):
+        _c, base = sv.mp_system(constraint, cs, r, state["limit"], lim.layout.nodes, wp)
+        system = ls.LimitSystem(base.b, constraint, base.params.cs, base.r0, base.layout,
+                                lim.root)
+        out = nt.newton(system, state["limit"], wp - 2, jac["limit"], max_iter=30)
+        _c2, smooth = sv.mp_system(constraint, cs, r, state["other"], other.layout.nodes, wp)
+        out2 = nt.newton(smooth, state["other"], wp - 2, jac["other"], max_iter=30)
+        if not (out.converged and out2.converged):
+            raise ArithmeticError(f"Newton at c_s = {float(cs):.12g}, r0 = {float(r):.12g}, "
+                                  f"dps {dps}: {out.status}, {out2.status}")
+        state.update(limit=list(out.x), other=list(out2.x))
+        q = ls.working_quantities(base.b.ctx, system, out)
+        return [ctx.mpf(q["kissing"]), ctx.mpf(q["energy"] - out2.evaluation.totals[pb.I_E])]
+
+    c, r = ctx.mpf(repr(float(meet["cs"]))), ctx.mpf(repr(float(meet["r0"])))
+    h = ctx.mpf(10) ** -(wp // 2)
+    tol = ctx.mpf(10) ** -(dps + 2)
+    for _ in range(max_iter):
+        g0 = G(c, r)
+        gc, gr = G(c + h, r), G(c, r + h)
+        J = ctx.matrix([[(gc[i] - g0[i]) / h, (gr[i] - g0[i]) / h] for i in range(2)])
+        dc, dr = ctx.lu_solve(J, ctx.matrix([-g0[0], -g0[1]]))
+        c, r = c + dc, r + dr
+        if max(abs(dc), abs(dr)) < tol:
+            return c, r
+    raise ArithmeticError(f"the neck end did not converge at dps {dps} in {max_iter} steps")
 
 
 def refine_merge(tracker, max_iter=12) -> dict:

@@ -419,19 +419,26 @@ class _WorkingPrecision:
         if not out.converged:
             raise rf.RefineError(f"limit shape at r0 = {float(r0):.12g}: {out.status}")
         self.x = list(out.x)
-        q = dict(sv.shape_quantities(ctx, system, out.x, out.evaluation))
-        lam = out.x[pb.X_LAM]
-        pr = system.pair_of(lam)
-        R = sphere_radius(system.constraint, system.params.cs, lam, system.root, system.fn)
-        cs = system.params.cs
-        z_neck = out.evaluation.totals[pb.I_Z]
-        # the totals as in ``quantities``: the whole limit shape, pole on the top sphere
-        q.update({"area": q["area"] + pr["area"], "volume": q["volume"] + pr["volume"],
-                  "energy": q["energy"] + pr["energy"], "ell_p": q["ell_p"] + pr["ell_p"],
-                  "central_energy": q["energy"], "sphere_radius": R,
-                  "kissing": 2 * out.x[pb.X_CP] + 2 / R - 2 * cs,  # k_central + k_sphere - 2 c_s
-                  "z_neck": z_neck, "z_pole": z_neck + 2 * R})
-        return q
+        return working_quantities(ctx, system, out)
+
+
+def working_quantities(ctx, system: LimitSystem, out) -> dict:
+    """Quantities (mpf) of a limit shape solved at the working precision (``out``: the
+    Newton outcome on ``system``): the central part's (``solver``) with the pair's area,
+    volume and energy added, the kissing function and z_neck, as ``quantities``."""
+    q = dict(sv.shape_quantities(ctx, system, out.x, out.evaluation))
+    lam = out.x[pb.X_LAM]
+    pr = system.pair_of(lam)
+    R = sphere_radius(system.constraint, system.params.cs, lam, system.root, system.fn)
+    cs = system.params.cs
+    z_neck = out.evaluation.totals[pb.I_Z]
+    # the totals as in ``quantities``: the whole limit shape, pole on the top sphere
+    q.update({"area": q["area"] + pr["area"], "volume": q["volume"] + pr["volume"],
+              "energy": q["energy"] + pr["energy"], "ell_p": q["ell_p"] + pr["ell_p"],
+              "central_energy": q["energy"], "sphere_radius": R,
+              "kissing": 2 * out.x[pb.X_CP] + 2 / R - 2 * cs,  # k_central + k_sphere - 2 c_s
+              "z_neck": z_neck, "z_pole": z_neck + 2 * R})
+    return q
 
 
 def refine_family_event(fam: Family, event: dict, trace: dict, dps: int) -> dict:

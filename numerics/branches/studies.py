@@ -190,24 +190,33 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     meets = ec.meetings(curves)
     if dps is not None:
         for m in meets:
+            first = curves[m["curves"][0]]
             if m["kind"].endswith("merge") and m.get("refined") and \
                     not m["kind"].startswith("closing_neck"):
                 if progress:
                     progress(f"refining the merge at c_s = {m['cs']:.10g} at dps {_dps} and "
                              f"{_dps + 10}")
-                m["working_precision"] = _merge_checked(curves[m["curves"][0]].final, m, _dps)
+                m["working_precision"] = _checked(
+                    lambda d, tr=first.final, m=m: ec.refine_merge_at(tr, m, d), _dps)
+            elif m["kind"] == "crossing ends where a neck closes" and m.get("refined"):
+                if progress:
+                    progress(f"refining the neck end at c_s = {m['cs']:.10g} at dps {_dps} "
+                             f"and {_dps + 10}")
+                m["working_precision"] = _checked(
+                    lambda d, c=first: ec.refine_neck_meeting_at(c, d), _dps)
     return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "events": starts,
             "curves": [c.to_json() for c in curves], "meetings": meets, "dps": dps,
             "seconds": round(time.perf_counter() - t0, 2)}
 
 
-def _merge_checked(tracker, merge, dps) -> dict:
-    """A merge at dps and dps + 10: values of the second as strings of dps + 10 digits
-    (every digit computed), the digits the two agree to (capped at dps: the claim)."""
+def _checked(refine, dps) -> dict:
+    """A meeting point refined at dps and dps + 10 (``refine(dps)`` -> (c_s, r0)): values
+    of the second as strings of dps + 10 digits (every digit computed), the digits the
+    two agree to (capped at dps: the claim)."""
     t0 = time.perf_counter()
     try:
-        lo = ec.refine_merge_at(tracker, merge, dps)
-        hi = ec.refine_merge_at(tracker, merge, dps + 10)
+        lo = refine(dps)
+        hi = refine(dps + 10)
     except (ArithmeticError, ValueError, ZeroDivisionError) as exc:
         return {"refined": False, "why": str(exc)}
     out = {"refined": True, "dps": dps, "seconds": round(time.perf_counter() - t0, 1)}
