@@ -29,12 +29,15 @@ def test_parse_names():
 
 def _loop(n=41):
     """A closed curve in (r0, h_B): an ellipse, the lower half of lower energy, listed
-    from a point on its upper half (as a run from a found root would)."""
+    from a point on its upper half (as a run from a found root would); each point's force
+    is 8 pi dh_B/dr0 along it, as on a curve of equilibria."""
     pts = []
     for i in range(n + 1):
         t = 2 * math.pi * (i / n + 0.2)
+        slope = (0.2 * math.cos(t)) / (-0.3 * math.sin(t))  # dh_B/dr0 on the ellipse
         pts.append(BranchPoint(0.75 + 0.3 * math.cos(t), [math.cos(t), math.sin(t), 0, 0, 0],
-                               None, {"energy": 0.5 + 0.2 * math.sin(t)}))
+                               None, {"energy": 0.5 + 0.2 * math.sin(t),
+                                      "force": 8 * math.pi * slope}))
     return pts
 
 
@@ -97,7 +100,9 @@ def test_sphere_pieces_solved(area3):
     assert s1.success and s1.correct_digits >= 18
     assert abs(s1.energy - s0.energy) > 0.05
     traced = dict(named.names_at(area3, 0.7))["sphere:1"]
-    assert abs(float(s1.energy) - traced) < 1e-3  # linear interpolation between path points
+    # between path points, cubic Hermite with the slopes f0 / (8 pi) (measured 2.8e-11;
+    # linear interpolation was 1e-3-ish, 5e-5 at c_s = 2.97 where h_B has a minimum)
+    assert abs(float(s1.energy) - traced) < 1e-8
     assert "sphere:1" in s1.notes[0]
     # one fold between the two pieces: the even m = 0 index differs by one (an eigenvalue
     # crosses zero at the fold; docs/stability.md)

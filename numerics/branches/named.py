@@ -63,12 +63,25 @@ class Piece:
         return len(self.points) >= 2 and lo <= r0 <= hi
 
     def energy_at(self, r0) -> float:
+        """h_B at r0 between the two traced points around it: the cubic Hermite
+        interpolant with the slopes dh_B/dr0 = f0 / (8 pi) that the force gives at each
+        point (the paper's f0 = 8 pi dh_B/dr0, sec. on the total force; it holds along
+        any curve of equilibria).  Linear interpolation was 5e-5 off (fixed area, c_s =
+        2.97, neck:0 at r0 = 0.5, where h_B has its minimum between two points); this is
+        3e-9 off there (tests/test_branch_names.py)."""
         pts = self.points
         i = max(0, min(len(pts) - 2, next((k for k in range(len(pts) - 1)
                                            if pts[k + 1].r0 >= r0), len(pts) - 2)))
         a, b = pts[i], pts[i + 1]
-        w = 0.0 if b.r0 == a.r0 else (r0 - a.r0) / (b.r0 - a.r0)
-        return a.q["energy"] + w * (b.q["energy"] - a.q["energy"])
+        h = b.r0 - a.r0
+        if h == 0:
+            return a.q["energy"]
+        t = (r0 - a.r0) / h
+        slope_a, slope_b = (p.q["force"] / (8 * math.pi) for p in (a, b))
+        return ((2 * t ** 3 - 3 * t ** 2 + 1) * a.q["energy"]
+                + (t ** 3 - 2 * t ** 2 + t) * h * slope_a
+                + (-2 * t ** 3 + 3 * t ** 2) * b.q["energy"]
+                + (t ** 3 - t ** 2) * h * slope_b)
 
     def to_json(self) -> dict:
         lo, hi = self.r0_range
