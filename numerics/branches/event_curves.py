@@ -119,6 +119,19 @@ def _solve(constraint, cs, r0, shape: _Shape) -> tuple:
             out.evaluation, J)
 
 
+def _left_piece(old: _Shape, new: _Shape) -> str:
+    """Why ``new`` (solved from ``old`` at a nearby point) is not on old's piece, or "":
+    its Jacobian's determinant changed sign (it passed a fold), or a head unknown moved
+    by more than MAX_HEAD_CHANGE relative (it jumped)."""
+    if old.det_sign and new.det_sign != old.det_sign:
+        return "a shape passed a fold"
+    head_old, head_new = np.array(old.x[:sh.N_HEAD]), np.array(new.x[:sh.N_HEAD])
+    if np.max(np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
+            MAX_HEAD_CHANGE:
+        return "a shape jumped"
+    return ""
+
+
 class EventTracker:
     """One step at a time along an event curve, for ``continuation.Walk``."""
 
@@ -206,13 +219,9 @@ class EventTracker:
     def accept(self, proposal) -> bool:
         cs_new, r0_new, shapes, energy, res, slope_E = proposal
         for old, new in zip(self.shapes, shapes):
-            if old.det_sign and new.det_sign != old.det_sign:
-                self._why = "a shape passed a fold"
-                return False
-            head_old, head_new = np.array(old.x[:sh.N_HEAD]), np.array(new.x[:sh.N_HEAD])
-            if np.max(np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
-                    MAX_HEAD_CHANGE:
-                self._why = "a shape jumped"
+            why = _left_piece(old, new)
+            if why:
+                self._why = why
                 return False
         self._slope = (r0_new - self.r0) / (cs_new - self.cs)
         self.slope_E = slope_E
@@ -544,10 +553,7 @@ def refine_fold_meeting(tracker, k, max_iter=40) -> dict:
             if j != k:
                 old = s_
                 s_, _ev, _J = _solve(constraint, cs, f.r0, s_)
-                head_old, head_new = np.array(old.x[:sh.N_HEAD]), np.array(s_.x[:sh.N_HEAD])
-                if (old.det_sign and s_.det_sign != old.det_sign) or np.max(
-                        np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
-                        MAX_HEAD_CHANGE:
+                if _left_piece(old, s_):
                     raise ArithmeticError(f"the other shape left its piece at c_s = {cs:.10g}")
                 shapes[j] = s_
             system = sh.ShootingSystem(bk.FloatBackend(), constraint, cs, f.r0, s_.layout)
@@ -662,11 +668,7 @@ def refine_neck_meeting(crossing, closing, index, max_iter=40) -> dict:
         r0c, limit, h_limit, _res = neck.solve_event(cs, guess, state["limit"],
                                                      1e-6 * max(1.0, guess))
         other, ev, _J = _solve(constraint, cs, r0c, state["other"])
-        head_old = np.array(state["other"].x[:sh.N_HEAD])
-        head_new = np.array(other.x[:sh.N_HEAD])
-        if (state["other"].det_sign and other.det_sign != state["other"].det_sign) or \
-                np.max(np.abs(head_new - head_old) / np.maximum(1.0, np.abs(head_old))) > \
-                MAX_HEAD_CHANGE:
+        if _left_piece(state["other"], other):
             raise ArithmeticError(f"the other shape left its piece at c_s = {cs:.10g}")
         state.update(limit=limit, other=other, r0=r0c, cs=cs)
         return float(h_limit - ev.totals[pb.I_E])
