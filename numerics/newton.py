@@ -221,7 +221,7 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         if not accepted:
             if fresh:
                 return out(x, ev, False, it, "line_search_failed", step, J)
-            if exact_ok and (kind == "fd" or system.n > DENSE_WP_LIMIT):
+            if exact_ok and (kind in ("fd", "exact") or system.n > DENSE_WP_LIMIT):
                 take_exact()  # (differences over every column would cost more)
             else:
                 J = system.jacobian(x, ev)

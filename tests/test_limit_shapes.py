@@ -174,3 +174,38 @@ def test_limit_events_at_dps_30(volume243):
         if e["kind"] == "kissing":
             assert abs(hi["kissing"]) < 1e-28
         assert abs(hi["volume"] - 1) < 1e-28
+
+
+def test_limit_system_exact_jacobian_at_the_working_precision(area3):
+    """The limit shape's Jacobian from the tangent tape at dps 30 (with the pair's closed
+    form differenced at dps 30, step 1e-15), against central differences of its residual
+    at dps 60 (step 1e-25), every entry of three columns to 1e-24 of its column; the
+    multiplier's column, where the pair enters, was a double difference before (1e-10)
+    and a working-precision one with step 10^-(dps/2) (1e-17)."""
+    from numerics import solver as sv
+
+    tr, fams = area3
+    fam = fams[0]
+    r0 = fam.points[len(fam.points) // 2].r0
+    x, lay = ls.family_solution(fam, r0)
+
+    def system(dps):
+        _ctx, base = sv.mp_system("area", 3.0, r0, x, lay.nodes, dps)
+        return ls.LimitSystem(base.b, "area", base.params.cs, base.r0, base.layout,
+                              fam.root)
+
+    s30, s60 = system(30), system(60)
+    J = s30.exact_jacobian([s30.b.num(v) for v in x])
+    ctx = s60.b.ctx
+    h = ctx.mpf(10) ** -25
+    x60 = [ctx.mpf(v) for v in x]
+    for j in (0, 2, s60.n - 1):  # c_p's neighbour P0, the multiplier (the pair), a node
+        up, down = list(x60), list(x60)
+        up[j] += h
+        down[j] -= h
+        col = [(a - b) / (2 * h) for a, b in zip(s60.evaluate(up).residual,
+                                                 s60.evaluate(down).residual)]
+        scale = max(abs(c) for c in col)
+        # (ctx.mpf: mpmath.mpf would round J's entries to mpmath's global 15 digits)
+        worst = max(abs(ctx.mpf(J[i][j]) - col[i]) for i in range(s60.n))
+        assert worst < 1e-24 * scale, (j, worst, scale)

@@ -116,11 +116,22 @@ class LimitSystem(sh.ShootingSystem):
 
     def adjust_linearisation(self, x, add, index):
         # the pair's share of the constraint depends on the multiplier only, in closed
-        # form: its derivative by a central difference (no integration involved)
-        lam = float(x[pb.X_LAM])
-        h = 1e-6 * max(1.0, abs(lam))
-        add(self.n - 1, 2, (self._pair_constraint(lam + h)
-                            - self._pair_constraint(lam - h)) / (2 * h))
+        # form: its derivative by a central difference (no integration involved), in
+        # double; at the working precision d digits, at 2 d + 5 digits with the step
+        # 10^-(d + 2) (truncation ~10^-(2 d), rounding ~10^-(d + 3))
+        if self.fn is None:
+            lam = float(x[pb.X_LAM])
+            h = 1e-6 * max(1.0, abs(lam))
+            add(self.n - 1, 2, (self._pair_constraint(lam + h)
+                                - self._pair_constraint(lam - h)) / (2 * h))
+            return
+        ctx = self.b.ctx
+        d = ctx.dps
+        with ctx.workdps(2 * d + 5):
+            lam = +x[pb.X_LAM]
+            h = ctx.mpf(10) ** -(d + 2) * max(1, abs(lam))
+            slope = (self._pair_constraint(lam + h) - self._pair_constraint(lam - h)) / (2 * h)
+        add(self.n - 1, 2, +slope)
 
 
 class LimitTracker(co.Tracker):
