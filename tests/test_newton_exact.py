@@ -52,7 +52,7 @@ def _residual_log(system):
     return log
 
 
-@pytest.mark.parametrize("interior", [12, 100])
+@pytest.mark.parametrize("interior", [12, pytest.param(100, marks=pytest.mark.slow)])  # 16 s
 def test_a_stalled_chord_takes_the_exact_jacobian_and_converges_quadratically(interior):
     """Above DENSE_WP_LIMIT (n = 53, a double factor refined at wp) and above SPARSE_MIN
     (n = 405, ObjectSparse): contraction 1/2 would need > EXACT_JACOBIAN_COST passes, so
