@@ -175,12 +175,18 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         kind = "fd" if exact_ok else "exact"
     step = None
 
-    def take_exact():
+    def take_exact() -> bool:
+        """The exact Jacobian at x in use from now on; False (nothing changed) if its
+        integration or factorisation failed."""
         nonlocal J, lu, exact, fresh, kind, n_exact
-        J = system.exact_jacobian(x)
-        exact = _ExactSolve(b, J)
-        lu, fresh, kind = None, True, "exact"
+        try:
+            J_new = system.exact_jacobian(x)
+            exact_new = _ExactSolve(b, J_new)
+        except (ArithmeticError, ValueError, ZeroDivisionError, np.linalg.LinAlgError):
+            return False
+        J, exact, lu, fresh, kind = J_new, exact_new, None, True, "exact"
         n_exact += 1
+        return True
 
     def out(*args):
         o = NewtonOutcome(*args)
@@ -222,7 +228,8 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
             if fresh:
                 return out(x, ev, False, it, "line_search_failed", step, J)
             if exact_ok and (kind in ("fd", "exact") or system.n > DENSE_WP_LIMIT):
-                take_exact()  # (differences over every column would cost more)
+                if not take_exact():  # (differences over every column would cost more)
+                    return out(x, ev, False, it, "line_search_failed", step, J)
             else:
                 J = system.jacobian(x, ev)
                 lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
@@ -241,13 +248,11 @@ def newton(system: ShootingSystem, x0, tol_digits: float, J0=None,
         if stalls and not fresh and system.n > DENSE_WP_LIMIT and not b.variational:
             # differences would be factored in double, no better than the exact double
             # J0: the exact wp Jacobian, where it costs less than the chord's passes
-            if exact_ok and to_go > EXACT_JACOBIAN_COST:
-                take_exact()
-            else:
+            if not (exact_ok and to_go > EXACT_JACOBIAN_COST and take_exact()):
                 fresh = False
         elif stalls and not fresh:
-            if exact_ok and kind in ("fd", "exact"):
-                take_exact()  # differences did not do: the exact Jacobian
+            if exact_ok and kind in ("fd", "exact") and take_exact():
+                pass  # differences did not do: the exact Jacobian
             else:
                 J = system.jacobian(x, ev)
                 lu = _double_lu(J) if _size(J) > DENSE_WP_LIMIT else None
