@@ -222,6 +222,7 @@ def test_a_crossing_ends_on_the_closing_neck_where_the_energies_meet(phase_curve
     from numerics.branches.points import point_quantities
 
     meets = ec.meetings(phase_curves)
+    assert not [m for m in meets if m["kind"].startswith("crossing curves cross")]
     m = next(m for m in meets if m["kind"] == "crossing ends where a neck closes")
     assert m.get("refined") and m["digits"] >= 10, m
     assert 2.96739 < m["cs"] < 2.96740 and 0.83855 < m["r0"] < 0.83856
@@ -254,3 +255,28 @@ def test_a_crossing_ends_on_the_closing_neck_where_the_energies_meet(phase_curve
     c30, r30 = ec.refine_neck_meeting_at(crossing, 30)
     assert abs(c20 - c30) < 1e-20 and abs(r20 - r30) < 1e-20, (c20, c30)
     assert abs(float(c30) - m["cs"]) < 2e-12 and abs(float(r30) - m["r0"]) < 2e-12
+
+
+def test_crossing_curves_that_cross_are_reported():
+    """Two crossing curves that cross away from their ends: a triple point where their
+    h_B agree there (three pieces of one energy), else two independent pairs; curves
+    that only share an end (one crossing followed both ways from its start) do not
+    count."""
+    def curve(cs, r0, energy):
+        c = ec.EventCurve("crossing", "area")
+        c.cs, c.r0, c.energy = list(cs), list(r0), list(energy)
+        return c
+
+    a = curve([2.0, 2.1, 2.2], [0.5, 0.6, 0.7], [1.0, 1.1, 1.2])
+    b = curve([2.0, 2.1, 2.2], [0.7, 0.6, 0.5], [1.0, 1.1, 1.2])
+    (m,) = ec.curve_crossings([a, b])
+    assert m["kind"] == "crossing curves cross (triple point)" and m["curves"] == [0, 1]
+    assert abs(m["cs"] - 2.1) < 1e-12 and abs(m["r0"] - 0.6) < 1e-12
+    c = curve([2.0, 2.1, 2.2], [0.7, 0.6, 0.5], [3.0, 3.1, 3.2])
+    (m,) = ec.curve_crossings([a, c])
+    assert m["kind"] == "crossing curves cross (independent pairs)"
+    down = curve([2.0, 1.9], [0.5, 0.45], [1.0, 0.9])  # a's start, the other way
+    assert ec.curve_crossings([a, down]) == []
+    neck = ec.EventCurve("closing_neck", "area")  # not a crossing curve
+    neck.cs, neck.r0, neck.energy = [2.0, 2.2], [0.7, 0.5], [1.0, 1.2]
+    assert ec.curve_crossings([a, neck]) == []

@@ -443,7 +443,63 @@ def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:
                     m["refine"] = f"not refined: {exc}"
                     m["kind"] = f"{c.kind} curve turns (not confirmed)"
             out.append(m)
+    out.extend(curve_crossings(curves))
     return sorted(out, key=lambda m: m["cs"])
+
+
+def _segment_hit(p, q, a, b):
+    """(t, u) with p + t (q - p) = a + u (b - a), both in [0, 1], or None."""
+    d1, d2 = (q[0] - p[0], q[1] - p[1]), (b[0] - a[0], b[1] - a[1])
+    den = d1[0] * d2[1] - d1[1] * d2[0]
+    if den == 0:
+        return None
+    w = (a[0] - p[0], a[1] - p[1])
+    t = (w[0] * d2[1] - w[1] * d2[0]) / den
+    u = (w[0] * d1[1] - w[1] * d1[0]) / den
+    return (t, u) if 0 <= t <= 1 and 0 <= u <= 1 else None
+
+
+# Where two crossing curves cross within this of an end of either (in c_s and r0), it
+# is their common end (a merge), not a crossing of the two.
+CROSS_END_GAP = 1e-3
+
+
+def curve_crossings(curves) -> list:
+    """Where two energy-crossing curves cross each other in (c_s, r0) away from their
+    ends: four shapes in two pairs of equal h_B at one point -- a **triple point** of the
+    map where the pairs share a shape (their h_B there agree: three pieces of one
+    energy), else two independent degeneracies.  Located on the polylines (the points
+    are <= 0.05 apart in c_s: ~3 digits); each pair once."""
+    out = []
+    cr = [(i, c) for i, c in enumerate(curves) if c.kind == "crossing" and len(c.cs) >= 2]
+    for k, (i, c1) in enumerate(cr):
+        P = list(zip(c1.cs, c1.r0))
+        for j, c2 in cr[k + 1:]:
+            Q = list(zip(c2.cs, c2.r0))
+            for m in range(len(P) - 1):
+                for n in range(len(Q) - 1):
+                    hit = _segment_hit(P[m], P[m + 1], Q[n], Q[n + 1])
+                    if hit is None:
+                        continue
+                    t, u = hit
+                    cs = P[m][0] + t * (P[m + 1][0] - P[m][0])
+                    r0 = P[m][1] + t * (P[m + 1][1] - P[m][1])
+                    ends = [P[0], P[-1], Q[0], Q[-1]]
+                    if any(abs(cs - e[0]) < CROSS_END_GAP and abs(r0 - e[1]) < CROSS_END_GAP
+                           for e in ends):
+                        continue
+                    if any(o["curves"] == [i, j] and abs(o["cs"] - cs) < 1e-9 and
+                           abs(o["r0"] - r0) < 1e-9 for o in out):
+                        continue  # at a vertex of both polylines: found once already
+                    e1 = c1.energy[m] + t * (c1.energy[m + 1] - c1.energy[m])
+                    e2 = c2.energy[n] + u * (c2.energy[n + 1] - c2.energy[n])
+                    gap = abs(e1 - e2)
+                    out.append({"kind": "crossing curves cross" +
+                                (" (triple point)" if gap < 1e-3 * max(1.0, abs(e1))
+                                 else " (independent pairs)"),
+                                "cs": cs, "r0": r0, "curves": [i, j], "digits": 3.0,
+                                "energy_gap": gap})
+    return out
 
 
 def refine_merge_at(tracker, merge, dps, max_iter=12) -> object:
