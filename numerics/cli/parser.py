@@ -314,11 +314,12 @@ def _add_events(sub) -> None:
         "crossing (two pieces with the same h_B: where the shape of least energy changes) "
         "and each central self-contact (fixed volume: the poles meet) and continue it in "
         "c_s over [--cs-from, --cs-to] (double precision).  Prints each curve's end: on a "
-        "fold curve, at a turn where two crossings merge, where a neck closes, or the "
-        "range's end.  docs/event_curves.md.  Exit status 0, 2 bad input.",
+        "fold curve, at a turn where two crossings merge, where a neck closes (the "
+        "point on the closing neck located), or the range's end.  docs/event_curves.md.  "
+        "Exit status 0, 2 bad input.",
     )
     _continued_in_cs_arguments(
-        se, "where two crossings merge",
+        se, "where two crossings merge and where a crossing ends on a closing neck",
         "the events at cs, every event curve (c_s, r0, h_B, residual, end) and where they "
         "meet other curves", "the event curves")
     se.add_argument("--closing-necks", action="store_true",
