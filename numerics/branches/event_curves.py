@@ -805,7 +805,8 @@ def refine_neck_meeting_at(crossing, dps, max_iter=12) -> tuple:
         q = ls.working_quantities(base.b.ctx, system, out)
         return [ctx.mpf(q["kissing"]), ctx.mpf(q["energy"] - out2.evaluation.totals[pb.I_E])]
 
-    c, r = ctx.mpf(repr(float(meet["cs"]))), ctx.mpf(repr(float(meet["r0"])))
+    # the start point is the double refinement's result, not an input: exact binary value
+    c, r = ctx.mpf(meet["cs"]), ctx.mpf(meet["r0"])
     h = ctx.mpf(10) ** -(wp // 2)
     tol = ctx.mpf(10) ** -(dps + 2)
     for _ in range(max_iter):
