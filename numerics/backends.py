@@ -101,37 +101,75 @@ class MPBackend(Backend):
         self.half_pi = ctx.pi / 2
         self.zero = ctx.zero
         self.digits = ctx.dps
-        self._tangent = None  # the integrator of the tangent tape, built on first use
+        # the integrators of the tangent tape and of the neck's tapes, built on first use
+        self._tapes = {}
+
+    # the equator segment of a small neck runs in the neck's logarithmic variable
+    # (``integrate``'s ``neck``; ``shooting.ShootingSystem`` decides where)
+    neck_variable = True
 
     def q(self, n, d):
         return self.ctx.mpf(n) / d
 
-    def integrate(self, y0, t0, t1, params, dense=False):
-        y, seg, n = self.integrator.integrate(y0, t0, t1, params, dense=dense)
-        return y, seg
+    def _integrator(self, neck: bool, tangent: bool):
+        """The Taylor integrator of the shape tape, in the neck's variable or not, with
+        the tangents of ``VARIATIONAL_DIRECTIONS`` or not (same order and step limit)."""
+        if not (neck or tangent):
+            return self.integrator
+        key = (neck, tangent)
+        if key not in self._tapes:
+            from . import taylor
 
-    def integrate_variational(self, y0, t0, t1, params):
+            tape = taylor.neck_tape(self.integrator.tape) if neck else self.integrator.tape
+            if tangent:
+                tape = taylor.tangent_tape(tape, VARIATIONAL_DIRECTIONS)
+            self._tapes[key] = taylor.TaylorIntegrator(self.ctx, self.integrator.order,
+                                                       self.integrator.max_steps, tape)
+        return self._tapes[key]
+
+    def _interval(self, y0, t0, t1, neck):
+        """(start state, start, end) for the integrator: as given, or, for a neck of
+        radius ``neck`` at t0, in the variable u = ln(L / neck) with L = neck + (ell - t0)
+        appended to the state (``taylor.neck_tape``)."""
+        ctx = self.ctx
+        if neck is None:
+            return list(y0), t0, t1
+        scale0 = ctx.mpf(neck)
+        return list(y0) + [scale0], ctx.zero, ctx.log1p((ctx.mpf(t1) - t0) / scale0)
+
+    def integrate(self, y0, t0, t1, params, dense=False, neck=None):
+        """End state at t1 and the dense solution (``dense``) or None.  ``neck``: the
+        radius of a neck at t0 -- the integration then runs in the neck's logarithmic
+        variable (``taylor.neck_tape``), the dense solution still called with ell."""
+        Y0, u0, u1 = self._interval(y0, t0, t1, neck)
+        y, seg, n = self._integrator(neck is not None, False).integrate(Y0, u0, u1, params,
+                                                                         dense=dense)
+        if neck is None:
+            return y, seg
+        if seg is not None:
+            from . import taylor
+
+            seg = taylor.NeckSegment(seg, self.ctx.mpf(t0), Y0[-1], len(y0))
+        return y[: len(y0)], seg
+
+    def integrate_variational(self, y0, t0, t1, params, neck=None):
         """End state and its sensitivities at the working precision: the state and its
         tangents in the seven directions of ``VARIATIONAL_DIRECTIONS`` integrated
         together (``taylor.tangent_tape``; its steps are chosen for the tangents too, so
         the end state agrees with ``integrate``'s to the working precision, not to the
-        last bit).  Returns (y1: 9 mpf, S1: (9, 7) object
-        ndarray of mpf), as ``FloatBackend.integrate_variational``."""
-        from . import taylor
-
-        if self._tangent is None:
-            tape = taylor.tangent_tape(self.integrator.tape, VARIATIONAL_DIRECTIONS)
-            self._tangent = taylor.TaylorIntegrator(self.ctx, self.integrator.order,
-                                                    self.integrator.max_steps, tape)
+        last bit).  ``neck`` as for ``integrate`` (the neck's L a constant of the
+        sensitivities: it is a change of variable, not a moved start).  Returns (y1: 9
+        mpf, S1: (9, 7) object ndarray of mpf), as ``FloatBackend.integrate_variational``."""
         ns = len(y0)
+        Y0, u0, u1 = self._interval(y0, t0, t1, neck)
+        nt = len(Y0)  # the components per direction (the neck's L too)
         one, zero = self.ctx.one, self.ctx.zero
-        Y0 = list(y0)
         for kind, i in VARIATIONAL_DIRECTIONS:
-            Y0 += [one if (kind == "state" and k == i) else zero for k in range(ns)]
-        Y1, _seg, _n = self._tangent.integrate(Y0, t0, t1, params)
+            Y0 += [one if (kind == "state" and k == i) else zero for k in range(nt)]
+        Y1, _seg, _n = self._integrator(neck is not None, True).integrate(Y0, u0, u1, params)
         S = np.empty((ns, len(VARIATIONAL_DIRECTIONS)), dtype=object)
         for j in range(len(VARIATIONAL_DIRECTIONS)):
-            S[:, j] = Y1[ns * (1 + j): ns * (2 + j)]
+            S[:, j] = Y1[nt * (1 + j): nt * (1 + j) + ns]
         return list(Y1[:ns]), S
 
     @staticmethod

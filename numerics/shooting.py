@@ -27,6 +27,9 @@ from . import linear
 from . import problem as pb
 
 N_HEAD = pb.N_HEAD  # P0, Q0, lam, c_p, ell_p (problem.X_*)
+# The equator segment runs in the neck's logarithmic variable where its first node lies
+# at least this many ring radii out (``ShootingSystem.neck``).
+NECK_VARIABLE_MIN_RATIO = 20
 
 
 @dataclass
@@ -98,7 +101,22 @@ class ShootingSystem:
     def run_segment(self, key, x, dense=False):
         """(end state, dense solution or None) of one segment."""
         y0, t0, t1 = self.segment_start(key, x)
+        neck = self.neck(key)
+        if neck is not None:
+            return self.b.integrate(y0, t0, t1, self._par(x), dense, neck=neck)
         return self.b.integrate(y0, t0, t1, self._par(x), dense)
+
+    def neck(self, key):
+        """The ring radius where segment ``key`` runs in the neck's logarithmic variable
+        (``taylor.neck_tape``), else None: the equator segment, on a backend that has
+        it, where the first node lies at least ``NECK_VARIABLE_MIN_RATIO`` ring radii out
+        (measured at 30 digits, c_s = 0: the equator segment 1.7x faster at r0 = 1e-2,
+        1.9x at 1e-6; 0.98x at 0.1, 0.82x at 0.5)."""
+        if key != "eq" or not getattr(self.b, "neck_variable", False):
+            return None
+        if not 0 < NECK_VARIABLE_MIN_RATIO * self.r0 <= self.layout.nodes[0]:
+            return None
+        return self.r0
 
     def at_r0(self, r0):
         """The same system at another ring radius (a shallow copy; r0 enters only the
@@ -205,7 +223,9 @@ class ShootingSystem:
             keys = ["eq", "pole"]
         for key in keys:
             y0, t0, t1 = self.segment_start(key, x)
-            y1, S = b.integrate_variational(y0, t0, t1, par)
+            neck = self.neck(key)
+            y1, S = (b.integrate_variational(y0, t0, t1, par) if neck is None else
+                     b.integrate_variational(y0, t0, t1, par, neck=neck))
             if key == "pole":
                 out[key] = y1, self._pole_columns(x, par, i_lam, y0, S)
                 continue

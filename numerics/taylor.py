@@ -144,6 +144,64 @@ def tangent_tape(tape: Tape, directions) -> Tape:
     return Tape(tuple(ops), tuple(consts), tuple(outputs), next_slot[0], NS, npar)
 
 
+def neck_tape(tape: Tape) -> Tape:
+    """The tape in the logarithmic variable of a neck (docs/performance.md, "The small
+    neck"): with L = a + ell (a > 0 the neck's radius, ell the arc length from it) as
+    one more state component after the others, and u = ln(L / L(0)) the independent
+    variable, d y/du = L dy/d ell and dL/du = L.
+
+    Near a neck of radius a the solution is close to the catenoid a cosh(ell/a), whose
+    singularities lie at ell = i pi a (k + 1/2): in ell the convergence radius is about
+    ell itself and the steps grow only geometrically (~100 steps from ell = 0 to 0.86 at
+    a = 1e-6, 52 digits); in u the singularities stay ~pi/2 off the real axis at every
+    scale (37 steps there, 1.9x faster with the nine extra products).  The parameters
+    are the old ones."""
+    ns = tape.n_state
+
+    def moved(slot):  # the old slots after the state: one further on
+        return slot if slot < ns else slot + 1
+
+    ops = []
+    for op in tape.ops:
+        if op[0] == "sincos":
+            _, so, co, a = op
+            ops.append(("sincos", moved(so), moved(co), moved(a)))
+        else:
+            _, out, *args = op
+            ops.append((op[0], moved(out), *(moved(x) for x in args)))
+    L = ns  # the new state component
+    outputs = []
+    nxt = tape.n_slots + 1
+    for o in tape.outputs:  # d y_i/du = L * (d y_i/d ell)
+        ops.append(("mul", nxt, moved(o), L))
+        outputs.append(nxt)
+        nxt += 1
+    outputs.append(L)  # dL/du = L
+    return Tape(tuple(ops), tuple((moved(s), v) for s, v in tape.consts), tuple(outputs),
+                nxt, ns + 1, tape.n_param)
+
+
+@dataclass(frozen=True)
+class NeckSegment:
+    """Dense output of an integration in a neck's logarithmic variable (``neck_tape``),
+    called with the arc length as a ``TaylorSegment`` is: ell -> u = ln(1 + (ell -
+    ell0) / a) for a neck of radius a at ell0, the first ``n_state`` components."""
+
+    segment: TaylorSegment
+    ell0: object  # the arc length at the neck (mpf)
+    scale0: object  # a, the neck's radius: L at ell0 (mpf)
+    n_state: int
+
+    def __call__(self, t):
+        ctx = self.segment.ctx
+        u = ctx.log1p((ctx.mpf(t) - self.ell0) / self.scale0)
+        return self.segment(u)[: self.n_state]
+
+    @property
+    def n_steps(self) -> int:
+        return self.segment.n_steps
+
+
 def _tangent_of(op, t, ops, new, moved):
     """Append to ``ops`` the tangent of one operation in one direction (``t``: old slot
     -> slot of its tangent, absent where it is zero)."""

@@ -114,7 +114,8 @@ def _mp_system(constraint, cs, r0, x, layout, dps):
 
 @pytest.mark.parametrize("constraint, cs, r0", [
     ("area", 0.0, 0.5), ("volume", 1.0, 0.7),
-    pytest.param("area", 0.5, 1.3, marks=pytest.mark.slow)])  # 8 s each
+    pytest.param("area", 0.5, 1.3, marks=pytest.mark.slow),  # 8 s each
+    pytest.param("area", 0.0, 1e-3, marks=pytest.mark.slow)])  # the neck's variable
 def test_working_precision_jacobian_matches_differences_at_twice_the_digits(constraint, cs,
                                                                            r0):
     """J, dF/dr0 and dF/dc_s at dps 30 from the tangent-linear Taylor recurrences agree
@@ -189,3 +190,36 @@ def test_tangent_tape_sensitivities_of_one_segment():
         == 9 * (1 + len(bk.VARIATIONAL_DIRECTIONS))
     with pytest.raises(ValueError, match="directions"):
         taylor.tangent_tape(taylor.SHAPE_TAPE, [("velocity", 0)])
+
+
+def test_neck_variable_matches_the_arc_length_integration():
+    """The equator segment of a small neck in the logarithmic variable u = ln(1 + ell/r0)
+    (``taylor.neck_tape``; r0 = 1e-4, dps 30): its end state, its dense solution at three
+    arc lengths and its sensitivities agree with the plain integration in ell at dps 60
+    (another tape, other steps) to 1e-29 (the sensitivities, up to 1.3e4, to 1e-28
+    relative), in less than half the steps; at r0 = 0.5 the segment stays in ell."""
+    out = co.follow_to("area", 0.0, 1e-4)
+    x, layout = out.point.x, out.point.layout
+    systems = {}
+    for dps in (30, 60):
+        ctx, system = _mp_system("area", 0.0, "1e-4", x, layout, dps)
+        xs = [ctx.mpf(v) for v in x]
+        y0, t0, t1 = system.segment_start("eq", xs)
+        systems[dps] = (ctx, system, (y0, t0, t1, system._par(xs)))
+    ctx, s30, args = systems[30]
+    c60, s60, args60 = systems[60]
+    assert s30.neck("eq") == s30.r0 and s30.neck("pole") is None
+    y, seg = s30.b.integrate(*args, True, neck=s30.r0)
+    y_ref, seg_ref = s60.b.integrate(*args60, True)  # in ell: no ``neck``
+    assert seg.n_steps < 0.5 * seg_ref.n_steps
+    assert max(abs(a - b) for a, b in zip(y, y_ref)) < 1e-29
+    for t in ("1e-5", "0.01", "0.5"):
+        assert max(abs(a - b) for a, b in zip(seg(t), seg_ref(t))) < 1e-29, t
+    y_var, S = s30.b.integrate_variational(*args, neck=s30.r0)
+    _y, S_ref = s60.b.integrate_variational(*args60)
+    assert max(abs(a - b) for a, b in zip(y_var, y_ref)) < 1e-29
+    assert max(abs(S[i, j] - S_ref[i, j]) / max(1, abs(S_ref[i, j]))
+               for i in range(9) for j in range(len(bk.VARIATIONAL_DIRECTIONS))) < 1e-28
+    assert s30.run_segment("eq", [ctx.mpf(v) for v in x])[0] == y  # the system takes it
+    wide = co.follow_to("area", 0.0, 0.5).point
+    assert _mp_system("area", 0.0, 0.5, wide.x, wide.layout, 30)[1].neck("eq") is None
