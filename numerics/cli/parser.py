@@ -425,8 +425,9 @@ def _add_bench(sub) -> None:
     sb.add_argument("--quick", action="store_true",
                     help="small smoke version: one scene, dps 15 and 30, one repeat")
     sb.add_argument("--scene", action="append", choices=("area-0.5", "volume-1.5", "area-1e-3",
-                                                         "area-disc-1e-2"),
-                    help="restrict to a scene (repeatable)")
+                                                         "area-disc-1e-2", "area-1e-6"),
+                    help="restrict to a scene (repeatable; area-1e-6, the small neck's speed "
+                    "goal, only when named, without odefun)")
     sb.add_argument("--dps", type=integer, action="append",
                     help="restrict to these dps (repeatable; default 15 30 50 100 200)")
     sb.add_argument("--repeats", type=integer, default=None,

@@ -51,7 +51,14 @@ SCENES = {
     "volume-1.5": ("volume", 0.0, "1.5"),
     "area-1e-3": ("area", 0.0, "1e-3"),
     "area-disc-1e-2": ("area", 0.0, repr(math.sqrt(2) - 1e-2)),
+    "area-1e-6": ("area", 0.0, "1e-6"),
 }
+# The scenes of a run that names none (area-1e-6 only when asked for: the speed goal of
+# the small neck, issue 29; odefun is not run there -- see ODEFUN_MAX_DPS_OF_SCENE).
+DEFAULT_SCENES = ("area-0.5", "volume-1.5", "area-1e-3", "area-disc-1e-2")
+# odefun's dps cap per scene where it is lower than the run's (0: not run): area-1e-6 is
+# the small neck's speed goal; odefun took 112 s a solve at r0 = 1e-3, dps 30 (session 21).
+ODEFUN_MAX_DPS_OF_SCENE = {"area-1e-6": 0}
 FULL_DPS = (15, 30, 50, 100, 200)
 QUICK = {"scenes": ("area-0.5",), "dps": (15, 30), "repeats": 1, "odefun_max_dps": 15,
          "methods": ("taylor-mp", "odefun-mp", "dop853-compiled", "dop853", "radau",
@@ -187,7 +194,7 @@ def _measure(scene, method, dps, start, ref, repeats) -> Row:
 
 def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
         odefun_max_dps=30, before=None, before_max_dps=100) -> dict:
-    scenes = scenes or tuple(SCENES)
+    scenes = scenes or DEFAULT_SCENES
     methods = methods or ("taylor-mp", "odefun-mp", "dop853-compiled", "dop853", "radau",
                           "solve_bvp")
     if heyoka_available() and "heyoka" not in methods:
@@ -203,10 +210,13 @@ def run(scenes=None, dps_list=FULL_DPS, methods=None, repeats=3, progress=None,
         start = start_point(constraint, cs, r0)
         for method in methods:
             for dps in (dps_list if method in MP_METHODS else (None,)):
-                if method == "odefun-mp" and dps > odefun_max_dps:
+                cap = min(odefun_max_dps, ODEFUN_MAX_DPS_OF_SCENE.get(scene, odefun_max_dps))
+                if method == "odefun-mp" and dps > cap:
+                    why = ("(42 s at dps 30 on area-0.5, growing fast)" if cap else
+                           "(the small neck's speed scene; 112 s at dps 30 on area-1e-3)")
                     rows.append(Row(scene, method, dps, math.nan, math.nan, False,
-                                    f"not run above dps {odefun_max_dps} "
-                                    "(42 s at dps 30 on area-0.5, growing fast)"))
+                                    f"not run above dps {cap} {why}" if cap else
+                                    f"not run {why}"))
                     continue
                 say(f"{scene}: {method}" + (f" dps {dps}" if dps else ""))
                 rows.append(_measure(scene, method, dps, start, ref, repeats))
