@@ -104,9 +104,13 @@ class MPBackend(Backend):
         # the integrators of the tangent tape and of the neck's tapes, built on first use
         self._tapes = {}
 
-    # the equator segment of a small neck runs in the neck's logarithmic variable
-    # (``integrate``'s ``neck``; ``shooting.ShootingSystem`` decides where)
-    neck_variable = True
+    @property
+    def neck_variable(self) -> bool:
+        """Whether the equator segment of a small neck may run in the neck's logarithmic
+        variable (``integrate``'s ``neck``; ``shooting.ShootingSystem.neck`` decides
+        where): on an integrator of the shape tape, not on another integrator behind
+        the same interface (the benchmark's mpmath.odefun)."""
+        return getattr(self.integrator, "tape", None) is not None
 
     def q(self, n, d):
         return self.ctx.mpf(n) / d

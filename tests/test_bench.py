@@ -58,3 +58,25 @@ def test_heyoka_peer_when_installed():
     vals = bench._values(bench.run_heyoka("area", 0.0, "0.5", start))
     ref = bench.reference("area-0.5", 30)
     assert bench._rel_error(vals, ref) < 1e-12
+
+
+def test_the_neck_variable_only_on_the_taylor_tape():
+    """The equator segment of a small neck runs in the logarithmic variable on the
+    Taylor integrator only: the odefun baseline (the same backend class, another
+    integrator) keeps the arc length -- it broke when it did not."""
+    import mpmath
+
+    from numerics import backends as bk
+    from numerics import shooting as sh
+    from numerics.taylor import TaylorIntegrator
+    from numerics.tools.bench.peers import OdefunIntegrator
+
+    ctx = mpmath.MPContext()
+    ctx.dps = 30
+    layout = sh.Layout((0.8583, 1.6093), 0.01)
+    for integrator, want in ((TaylorIntegrator(ctx), ctx.mpf("1e-3")),
+                             (OdefunIntegrator(ctx), None)):
+        system = sh.ShootingSystem(bk.MPBackend(ctx, integrator), "area", ctx.zero,
+                                   ctx.mpf("1e-3"), layout)
+        assert system.neck("eq") == want
+        assert system.neck("pole") is None
