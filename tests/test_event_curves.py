@@ -280,3 +280,55 @@ def test_crossing_curves_that_cross_are_reported():
     neck = ec.EventCurve("closing_neck", "area")  # not a crossing curve
     neck.cs, neck.r0, neck.energy = [2.0, 2.2], [0.7, 0.5], [1.0, 1.2]
     assert ec.curve_crossings([a, neck]) == []
+
+
+def test_piece_crossings_of_found_curves():
+    """``piece_crossings`` on synthetic pieces: h_B = r0 on an isola piece against h_B =
+    0.5 on a traced piece crosses once, at r0 = 0.5 (the Hermite interpolant is exact on
+    straight lines: slopes f0 / (8 pi)); two traced pieces are the trace's business (not
+    reported); the shapes are the nearest points' states."""
+    import math
+
+    from numerics.branches import named
+    from numerics.branches.points import BranchPoint
+
+    layout = sh.Layout((0.8, 1.6), 0.01)
+
+    def piece(name, curve, energy, slope):
+        pts = [BranchPoint(r, [r] * 13, layout, {"energy": energy(r),
+                                                  "force": 8 * math.pi * slope})
+               for r in np.linspace(0.2, 0.9, 15)]
+        return named.Piece(name, curve, pts)
+
+    flat = piece("sphere:0", "sphere", lambda r: 0.5, 0.0)
+    rising = piece("isola:0:0", "isola:0", lambda r: r, 1.0)
+    also_flat = piece("neck:0", "neck", lambda r: 0.4 + 0.0 * r, 0.0)
+    found = ec.piece_crossings([flat, also_flat, rising])
+    assert [(k, names) for k, _r, _s, names in found] == [
+        ("crossing", ("sphere:0", "isola:0:0")), ("crossing", ("neck:0", "isola:0:0"))]
+    (_k, r_a, shapes, _n), (_k2, r_b, _s2, _n2) = found
+    assert abs(r_a - 0.5) < 1e-12 and abs(r_b - 0.4) < 1e-12
+    assert shapes[0][0][0] == pytest.approx(0.5, abs=0.03)  # the nearest point's x
+    assert ec.piece_crossings([flat, also_flat]) == []
+
+
+@pytest.mark.slow  # 2.5 min: the deflation search at 8 r0, then four walks
+def test_the_isola_crossings_merge_where_the_curve_from_above_turns(shared_cache):
+    """Fixed area, c_s = 2.6: the isola (found by the deflation search) crosses the
+    sphere's curve twice (isola:0:0 with sphere:0); continued down in c_s the two
+    crossings merge at c_s = 2.578245029643 -- the turn the crossing curves continued
+    from c_s = 2.75 reach (test_where_the_crossing_curves_end; there the isola has
+    joined the sphere's curve: another start, other pieces) -- to 1e-9; along the
+    curves the two energies agree to 1e-12."""
+    from numerics.branches import studies
+
+    data = studies.event_map("area", 2.6, cs_min=2.5, cs_max=2.62, cache_dir=shared_cache,
+                             isolas=True)
+    found = [e for e in data["events"] if "pieces" in e]
+    assert [e["pieces"] for e in found] == [["sphere:0", "isola:0:0"]] * 2, found
+    iso = [c for c in data["curves"] if c["cs"] and c["cs"][0] == 2.6 and
+           any(abs(c["r0"][0] - e["r0"]) < 5e-3 for e in found)]
+    assert len(iso) >= 4
+    assert all(max(c["residual"]) < 1e-12 for c in iso)
+    merges = [m for m in data["meetings"] if m["kind"] == "crossings merge"]
+    assert merges and all(abs(m["cs"] - 2.578245029643) < 1e-9 for m in merges), merges

@@ -373,12 +373,44 @@ def closing_neck_starts(trace: dict) -> list:
     return out
 
 
-def event_curves_from(constraint, cs, bs, lo, hi, progress=None) -> list:
-    """Every event of the trace ``bs`` at ``cs`` continued both ways in c_s over [lo, hi]:
-    a list of ``EventCurve`` (those that could not start are left out, with a curve whose
-    ``end`` says why)."""
+def piece_crossings(pieces, samples=400) -> list:
+    """The energy crossings at one c_s between named pieces (``named.Piece``: the trace's
+    and the found curves', e.g. ``named.catalogue(..., isolas=True)``) of which at least
+    one is on a found curve (an isola; the traced curves' own crossings are the trace's,
+    ``starts_of``): (kind, r0, shapes) as ``starts_of`` gives them.  Each sign change of
+    h_B(a) - h_B(b) (``Piece.energy_at``, the cubic Hermite interpolant) on ``samples``
+    r0 strictly inside the common range, the shapes the points of each piece nearest to
+    it (the walk's first secant solves it)."""
+    out = []
+    for i, a in enumerate(pieces):
+        for b in pieces[i + 1:]:
+            if not (a.curve.startswith("isola") or b.curve.startswith("isola")):
+                continue
+            lo = max(a.r0_range[0], b.r0_range[0])
+            hi = min(a.r0_range[1], b.r0_range[1])
+            if not (len(a.points) > 1 and len(b.points) > 1 and hi > lo):
+                continue
+            rs = np.linspace(lo, hi, samples + 2)[1:-1]  # the ends are folds: d = 0 there
+            d = [a.energy_at(r) - b.energy_at(r) for r in rs]
+            for k in range(len(rs) - 1):
+                if d[k] == 0 or d[k] * d[k + 1] >= 0:
+                    continue
+                r0 = float(rs[k] - d[k] * (rs[k + 1] - rs[k]) / (d[k + 1] - d[k]))
+                shapes = [_nearest_point(p, r0) for p in (a, b)]
+                out.append(("crossing", r0, shapes, (a.name, b.name)))
+    return out
+
+
+def _nearest_point(piece, r0) -> tuple:
+    p = min(piece.points, key=lambda q: abs(q.r0 - r0))
+    return (list(p.x), p.layout)
+
+
+def follow_starts(constraint, cs, starts, lo, hi, progress=None) -> list:
+    """Each start (kind, r0, shapes, ...) continued both ways in c_s over [lo, hi]: a list
+    of ``EventCurve``; one that could not start is a curve whose ``end`` says why."""
     curves = []
-    for kind, r0, shapes in starts_of(bs):
+    for kind, r0, shapes, *_rest in starts:
         for direction in (-1.0, 1.0):
             try:
                 curves.append(follow_event(constraint, kind, cs, r0, shapes, direction,
@@ -389,6 +421,13 @@ def event_curves_from(constraint, cs, bs, lo, hi, progress=None) -> list:
                 c.end_kind = "start"
                 curves.append(c)
     return curves
+
+
+def event_curves_from(constraint, cs, bs, lo, hi, progress=None) -> list:
+    """Every event of the trace ``bs`` at ``cs`` continued both ways in c_s over [lo, hi]:
+    a list of ``EventCurve`` (those that could not start are left out, with a curve whose
+    ``end`` says why)."""
+    return follow_starts(constraint, cs, starts_of(bs), lo, hi, progress)
 
 
 def meetings(curves, tol_cs=1e-4, tol_r0=5e-3) -> list:

@@ -157,7 +157,7 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
 
 
 def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
-              cache_dir=None, dps=None, closing_necks=False) -> dict:
+              cache_dir=None, dps=None, closing_necks=False, isolas=False) -> dict:
     """The energy crossings and central self-contacts of the curves traced at ``cs``
     (double precision, from the run cache under ``cache_dir``), each continued in c_s both
     ways over [cs_min, cs_max] (default cs -/+ 1.5), with where they end: on a fold
@@ -167,7 +167,10 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     "working_precision" with the digits the two agree to.  ``closing_necks``: the
     closing necks too (the kissing points of the trace's limit-shape families,
     ``event_curves.closing_neck_starts``), continued the same way (double precision;
-    their merges refined in double precision only)."""
+    their merges refined in double precision only).  ``isolas``: the energy crossings
+    of the curves on neither traced curve (the standard deflation search,
+    ``named.found_curves``, cached) with every piece (``event_curves.piece_crossings``),
+    continued the same way; each start names its two pieces."""
     t0 = time.perf_counter()
     constraint, csf, _dps, lo, hi, bs = _traced_at(constraint, cs, cs_min, cs_max, dps,
                                                    cache_dir)
@@ -175,18 +178,20 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     curves = ec.event_curves_from(constraint, csf, bs, lo, hi, progress=progress)
     if closing_necks:
         traced = traced_json(constraint, csf, refine=False, cache_dir=cache_dir)
-        for kind, r0, shapes in ec.closing_neck_starts(traced):
-            starts.append({"kind": kind, "r0": r0})
-            for direction in (-1.0, 1.0):
-                try:
-                    curves.append(ec.follow_event(constraint, kind, float(csf), r0, shapes,
-                                                  direction, cs_min=lo, cs_max=hi,
-                                                  progress=progress))
-                except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
-                    c = ec.EventCurve(kind, constraint)
-                    c.end = f"could not start at r0 = {r0:.6g}: {exc}"
-                    c.end_kind = "start"
-                    curves.append(c)
+        necks = ec.closing_neck_starts(traced)
+        starts += [{"kind": k, "r0": r0} for k, r0, _shapes in necks]
+        curves += ec.follow_starts(constraint, float(csf), necks, lo, hi, progress)
+    if isolas:
+        from . import named  # noqa: PLC0415 (named imports this module)
+
+        say = progress or (lambda text: None)
+        pieces = named.pieces_of(bs.curves, named.found_curves(constraint, csf, bs,
+                                                               cache_dir, say))
+        isola_pieces = [p.to_json() for p in pieces if p.curve.startswith("isola")]
+        found = ec.piece_crossings(pieces)
+        starts += [{"kind": k, "r0": r0, "pieces": list(names)}
+                   for k, r0, _shapes, names in found]
+        curves += ec.follow_starts(constraint, float(csf), found, lo, hi, progress)
     meets = ec.meetings(curves)
     if dps is not None:
         for m in meets:
@@ -204,9 +209,12 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
                              f"and {_dps + 10}")
                 m["working_precision"] = _checked(
                     lambda d, c=first: ec.refine_neck_meeting_at(c, d), _dps)
-    return {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "events": starts,
-            "curves": [c.to_json() for c in curves], "meetings": meets, "dps": dps,
-            "seconds": round(time.perf_counter() - t0, 2)}
+    out = {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "events": starts,
+           "curves": [c.to_json() for c in curves], "meetings": meets, "dps": dps,
+           "seconds": round(time.perf_counter() - t0, 2)}
+    if isolas:  # what the search found, crossings or not
+        out["isola_pieces"] = isola_pieces
+    return out
 
 
 def _checked(refine, dps) -> dict:

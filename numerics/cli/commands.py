@@ -697,12 +697,19 @@ def _cmd_events(ns) -> int:
     say = progress_printer(ns, "events")
     data = _continued_in_cs("events", ns, lambda: branches.event_map(
         ns.constraint, ns.cs, cs_min=ns.cs_from, cs_max=ns.cs_to, progress=say,
-        dps=ns.dps, closing_necks=ns.closing_necks), "draw_event_curves")
+        dps=ns.dps, closing_necks=ns.closing_necks, isolas=ns.isolas), "draw_event_curves")
     if data is None or isinstance(data, int):
         return data or 0
+    if "isola_pieces" in data:
+        got = data["isola_pieces"]
+        print("isola pieces at cs (the deflation search):" + ("" if got else " none found"))
+        for p in got:
+            print(f"  {p['name']}: r0 {p['r0_range'][0]:.4g} .. {p['r0_range'][1]:.4g}, "
+                  f"h_B {p['energy_range'][0]:.6g} .. {p['energy_range'][1]:.6g}")
     print("events at cs:" + ("" if data["events"] else " none"))
     for e in data["events"]:
-        print(f"  {e['kind']}: r0 ~ {e['r0']:.4g} (on the traced points)")
+        between = f", {e['pieces'][0]} and {e['pieces'][1]}" if "pieces" in e else ""
+        print(f"  {e['kind']}: r0 ~ {e['r0']:.4g} (on the traced points{between})")
     print("event curves (double precision):")
     for c in data["curves"]:
         if not c["cs"]:

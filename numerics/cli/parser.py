@@ -326,6 +326,11 @@ def _add_events(sub) -> None:
                     help="also the closing necks at --cs (the kissing points of the limit-"
                     "shape families: where a smooth branch's neck closes) continued in c_s, "
                     "and where two of them merge (double precision)")
+    se.add_argument("--isolas", action="store_true",
+                    help="also the energy crossings of the curves on neither traced curve "
+                    "(the isolas of the standard deflation search, as `ringvesicle solve "
+                    "--branch isola:J:K` names them; 6-10 s per search r0 the first time, "
+                    "cached) with every piece, continued in c_s")
 
 
 def _add_phase(sub) -> None:
