@@ -146,6 +146,26 @@ def test_the_lowest_piece_changes_only_on_event_or_fold_curves(map_cache):
     assert _changes_lie_on(data, "lowest", curves) >= 3
 
 
+@pytest.mark.slow  # ~1 min
+def test_the_isolas_crossings_are_curves_on_the_map(tmp_path):
+    """Fixed area, c_s = 2.55 .. 2.8: the columns below the branch point 2.7301345 (where
+    the isola joins the sphere's curve) trace the isola from the fold curves' folds, and
+    its crossings with the sphere's curve start event curves there (``column_unit``'s
+    "isola_starts"; before, the map's crossing curves started only at 2.75, on the
+    sphere's curve).  They merge at c_s = 2.578245029643, the turn ``events`` finds from
+    c_s = 2.75 and from the isola at 2.6, to 1e-9; each change of the lowest piece lies on
+    one of the map's curves."""
+    data = phase.phase_map("area", 2.55, 2.8, step=0.05, points=40, cache_dir=tmp_path,
+                           events=True)
+    assert all("isola_starts" not in c for c in data["columns"])
+    crossings = [c for c in data["event_curves"] if c["kind"] == "crossing" and c["cs"]]
+    assert any(c["cs"][0] < 2.73 for c in crossings), [c["cs"][:1] for c in crossings]
+    merges = [m for m in data["event_meetings"] if m["kind"] == "crossings merge"]
+    assert merges and all(abs(m["cs"] - 2.578245029643) < 1e-9 for m in merges), merges
+    curves = [(c["cs"], c["r0"]) for c in data["event_curves"] + data["fold_curves"]]
+    assert _changes_lie_on(data, "lowest", curves) >= 2
+
+
 def _changes_lie_on(data, key, curves) -> int:
     """How often a column's ``key`` (per grid r0) changes between two neighbouring r0,
     each change asserted to lie within one grid spacing of a curve (c_s, r0 polyline,

@@ -380,7 +380,8 @@ def piece_crossings(pieces, samples=400) -> list:
     ``starts_of``): (kind, r0, shapes) as ``starts_of`` gives them.  Each sign change of
     h_B(a) - h_B(b) (``Piece.energy_at``, the cubic Hermite interpolant) on ``samples``
     r0 strictly inside the common range, the shapes the points of each piece nearest to
-    it (the walk's first secant solves it)."""
+    it (the walk's first secant solves it); none where one of them has passed through
+    itself (z_contact < 0)."""
     out = []
     for i, a in enumerate(pieces):
         for b in pieces[i + 1:]:
@@ -396,14 +397,12 @@ def piece_crossings(pieces, samples=400) -> list:
                 if d[k] == 0 or d[k] * d[k + 1] >= 0:
                     continue
                 r0 = float(rs[k] - d[k] * (rs[k + 1] - rs[k]) / (d[k + 1] - d[k]))
-                shapes = [_nearest_point(p, r0) for p in (a, b)]
-                out.append(("crossing", r0, shapes, (a.name, b.name)))
+                near = [min(p.points, key=lambda q: abs(q.r0 - r0)) for p in (a, b)]
+                if any((q.q.get("z_contact") or 0.0) < 0 for q in near):
+                    continue  # a shape through itself: no vesicle, no boundary
+                out.append(("crossing", r0, [(list(q.x), q.layout) for q in near],
+                            (a.name, b.name)))
     return out
-
-
-def _nearest_point(piece, r0) -> tuple:
-    p = min(piece.points, key=lambda q: abs(q.r0 - r0))
-    return (list(p.x), p.layout)
 
 
 def follow_starts(constraint, cs, starts, lo, hi, progress=None) -> list:

@@ -130,10 +130,13 @@ def _distinct(cand, rel_h=1e-4, rel_t=1e-3):
     return out
 
 
-def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
+def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0, isola_events=False):
     """Unit: one column of the map (see the module docstring).  ``seeds``: (r0, x, nodes,
     s0) of the folds of the fold curves at this c_s.  ``stability_every`` = K > 0: the
-    lowest shape at every K-th grid r0 marked stable or not (``_stability_marks``)."""
+    lowest shape at every K-th grid r0 marked stable or not (``_stability_marks``).
+    ``isola_events``: the energy crossings of the curves traced through the folds
+    (isolas) with every piece, as starts of event curves ("isola_starts":
+    ``_isola_starts``)."""
     t0 = time.perf_counter()
     bs = _trace(constraint, cs, cache_dir)
     pieces = []
@@ -203,12 +206,28 @@ def column_unit(constraint, cs, r0s, seeds, cache_dir, stability_every=0):
     missing = [s for s in located if not any(abs(t - s) < 5e-3 for t in traced)]
     marks = {"stability": _stability_marks(constraint, cs, r0s, lowest, lowest_piece,
                                            held, stability_every)} if stability_every else {}
+    if isola_events:
+        marks["isola_starts"] = _isola_starts(pieces, held)
     return {"cs": cs, "counts": counts, "lowest": lowest, "closed_neck": closes, **marks,
             "folds_traced": sorted(traced), "folds_of_fold_curves": sorted(located),
             "grid_check": {"agree": not unmatched and not missing,
                            "traced_not_on_fold_curves": unmatched,
                            "fold_curves_not_traced": missing},
             "curves_from_folds": extra, "seconds": round(time.perf_counter() - t0, 2)}
+
+
+def _isola_starts(pieces, held) -> list:
+    """The energy crossings of a column's isola pieces with every piece
+    (``event_curves.piece_crossings``) as [kind, r0, shapes, names], each shape [x,
+    nodes, s0] (plain numbers: a unit's value crosses processes)."""
+    from . import named  # noqa: PLC0415 (the named pieces: only for a map with events)
+
+    named_pieces = [named.Piece(name, "isola" if name.startswith("isola") else
+                                name.split(":")[0], sorted(pts, key=lambda p: p.r0))
+                    for (name, *_rest), pts in zip(pieces, held)]
+    return [[kind, r0, [[list(map(float, x)), list(lay.nodes), float(lay.s0)]
+                        for x, lay in shapes], list(names)]
+            for kind, r0, shapes, names in ec.piece_crossings(named_pieces)]
 
 
 # The spectrum behind a stability mark: m = 0, 1, both parities (the lowest sectors: m = 2
@@ -307,20 +326,22 @@ def phase_map(constraint, cs_from, cs_to, *, step=0.05, points=200, workers=1,
                           events, stability_every)
 
 
-def _event_curves(constraint, grid, lo, hi, cache_dir, progress):
+def _event_curves(constraint, grid, lo, hi, cache_dir, progress, more_starts=None):
     """Every event of every column's trace continued in c_s, once per event curve: a start
     within 5e-3 in r0 of a curve already found at that c_s is on it.  The events: energy
     crossings and central self-contacts of the traced curves, and the closing necks (the
     kissing points of the trace's limit-shape families, ``event_curves.closing_neck_starts``;
-    under a second from the cached trace)."""
+    under a second from the cached trace); ``more_starts``: {c_s: starts} besides (the
+    columns' isola crossings)."""
     from .studies import traced_json  # (studies does not import this module)
 
     curves = []
     for cs in grid:
         bs = _trace(constraint, cs, cache_dir)
         starts = list(ec.starts_of(bs)) + ec.closing_neck_starts(
-            traced_json(constraint, cs, refine=False, cache_dir=cache_dir))
-        for kind, r0, shapes in starts:
+            traced_json(constraint, cs, refine=False, cache_dir=cache_dir)) + \
+            list((more_starts or {}).get(cs, []))
+        for kind, r0, shapes, *_names in starts:
             on = False
             for c in curves:
                 if c.kind != kind or len(c.cs) < 2:
@@ -365,17 +386,25 @@ def _phase_map(session, constraint, lo, hi, grid, r0s, cache_dir, say, progress,
         if progress:
             progress(f"fold curves from c_s = {cs:g}: {len(more)} (total {len(curves)})")
     seeds = {cs: _crossings_of(curves, cs, constraint) for cs in grid}
-    ev_curves = _event_curves(constraint, grid, lo, hi, cache_dir, progress) if events else []
+    extra = (stability_every, True) if events else (
+        (stability_every,) if stability_every else ())
     cols = session.run([par.Unit(f"column c_s = {cs:g}", column_unit,
-                                 (constraint, cs, r0s, seeds[cs], cache_dir) + (
-                                     (stability_every,) if stability_every else ()))
+                                 (constraint, cs, r0s, seeds[cs], cache_dir) + extra)
                         for cs in grid],
                        on_done=say)
+    ev_curves = []
+    if events:  # after the columns: they trace the isolas, whose crossings start curves too
+        isolas = {cs: [(kind, r0, [(x, sh.Layout(tuple(nodes), s0)) for x, nodes, s0 in shp],
+                        names)
+                       for kind, r0, shp, names in cols[f"column c_s = {cs:g}"].value.get(
+                           "isola_starts", [])]
+                  for cs in grid if cols[f"column c_s = {cs:g}"].ok}
+        ev_curves = _event_curves(constraint, grid, lo, hi, cache_dir, progress, isolas)
     columns, failed = [], []
     for cs in grid:
         o = cols[f"column c_s = {cs:g}"]
-        if o.ok:
-            columns.append(o.value)
+        if o.ok:  # the isolas' starting states: in the curves, not in the JSON
+            columns.append({k: v for k, v in o.value.items() if k != "isola_starts"})
         else:
             failed.append({"cs": cs, "why": o.error})
     labels = sorted({name for c in columns for name in c["lowest"]})
