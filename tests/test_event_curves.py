@@ -320,10 +320,10 @@ def test_the_isola_crossings_merge_where_the_curve_from_above_turns(shared_cache
     from c_s = 2.75 reach (test_where_the_crossing_curves_end; there the isola has
     joined the sphere's curve: another start, other pieces) -- to 1e-9; along the
     curves the two energies agree to 1e-12."""
-    from numerics.branches import studies
+    from numerics.branches import named
 
-    data = studies.event_map("area", 2.6, cs_min=2.5, cs_max=2.62, cache_dir=shared_cache,
-                             isolas=True)
+    data = named.event_map("area", 2.6, cs_min=2.5, cs_max=2.62, cache_dir=shared_cache,
+                           isolas=True)
     found = [e for e in data["events"] if "pieces" in e]
     assert [e["pieces"] for e in found] == [["sphere:0", "isola:0:0"]] * 2, found
     iso = [c for c in data["curves"] if c["cs"] and c["cs"][0] == 2.6 and

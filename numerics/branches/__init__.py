@@ -12,6 +12,7 @@ the public face (``from numerics import branches``; ``branches.traced_json``).
 """
 
 from . import deflation, event_curves, fold_curves, limit_shapes, refine, turning
+from .named import event_map  # studies.event_map, and the isolas' crossings
 from .points import (
     DEFAULT_DISC_GAP,
     DEFAULT_NECK_THRESHOLD,
@@ -39,7 +40,6 @@ from .store import RunCache, cache_key, shared_runs, traced_json
 from .studies import (
     SEARCH_TOP,
     deflation_search,
-    event_map,
     fold_curves_from,
     fold_map,
     limit_families,

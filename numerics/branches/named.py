@@ -34,8 +34,10 @@ from .. import shooting as sh
 from .. import solver as sv
 from ..support import cache
 from . import deflation as df
+from .event_curves import piece_crossings
 from .points import QUANTITY_KEYS, BranchPoint, curves_of, monotone_ranges, solve_between
 from .store import shared_runs
+from .studies import event_map as studies_event_map
 from .studies import search_grid
 from .trace import trace_branches, until_closed
 
@@ -235,6 +237,22 @@ def found_curves(constraint, cs, bs, cache_dir=None, say=None) -> list:
         except OSError:
             pass  # no cache: found again next time
     return [[_point_of(d) for d in pts] for pts in data]
+
+
+def event_map(constraint, cs, *, isolas=False, cache_dir=None, progress=None,
+              **options) -> dict:
+    """``studies.event_map`` (``options`` its own), and with ``isolas`` the energy
+    crossings of the curves on neither traced curve (the standard deflation search,
+    ``found_curves``, cached) with every piece (``event_curves.piece_crossings``),
+    continued the same way, each start naming its two pieces; "isola_pieces" lists the
+    pieces found, crossings or not."""
+    def isola_starts(csf, bs):
+        pieces = pieces_of(bs.curves, found_curves(constraint, csf, bs, cache_dir, progress))
+        return ({"isola_pieces": [p.to_json() for p in pieces if p.curve.startswith("isola")]},
+                piece_crossings(pieces))
+
+    return studies_event_map(constraint, cs, cache_dir=cache_dir, progress=progress,
+                             more_starts=isola_starts if isolas else None, **options)
 
 
 def _point_json(p) -> dict:

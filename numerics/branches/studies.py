@@ -157,7 +157,7 @@ def fold_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
 
 
 def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
-              cache_dir=None, dps=None, closing_necks=False, isolas=False) -> dict:
+              cache_dir=None, dps=None, closing_necks=False, more_starts=None) -> dict:
     """The energy crossings and central self-contacts of the curves traced at ``cs``
     (double precision, from the run cache under ``cache_dir``), each continued in c_s both
     ways over [cs_min, cs_max] (default cs -/+ 1.5), with where they end: on a fold
@@ -167,10 +167,10 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     "working_precision" with the digits the two agree to.  ``closing_necks``: the
     closing necks too (the kissing points of the trace's limit-shape families,
     ``event_curves.closing_neck_starts``), continued the same way (double precision;
-    their merges refined in double precision only).  ``isolas``: the energy crossings
-    of the curves on neither traced curve (the standard deflation search,
-    ``named.found_curves``, cached) with every piece (``event_curves.piece_crossings``),
-    continued the same way; each start names its two pieces."""
+    their merges refined in double precision only).  ``more_starts``: a callable (c_s,
+    trace) -> (fields, starts) of more events to continue the same way (each start
+    (kind, r0, shapes, names): its two pieces named in "events") and fields for the
+    result -- ``named.event_map``'s isolas (``named`` is the layer above)."""
     t0 = time.perf_counter()
     constraint, csf, _dps, lo, hi, bs = _traced_at(constraint, cs, cs_min, cs_max, dps,
                                                    cache_dir)
@@ -181,14 +181,9 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
         necks = ec.closing_neck_starts(traced)
         starts += [{"kind": k, "r0": r0} for k, r0, _shapes in necks]
         curves += ec.follow_starts(constraint, float(csf), necks, lo, hi, progress)
-    if isolas:
-        from . import named  # noqa: PLC0415 (named imports this module)
-
-        say = progress or (lambda text: None)
-        pieces = named.pieces_of(bs.curves, named.found_curves(constraint, csf, bs,
-                                                               cache_dir, say))
-        isola_pieces = [p.to_json() for p in pieces if p.curve.startswith("isola")]
-        found = ec.piece_crossings(pieces)
+    fields = {}
+    if more_starts is not None:
+        fields, found = more_starts(csf, bs)
         starts += [{"kind": k, "r0": r0, "pieces": list(names)}
                    for k, r0, _shapes, names in found]
         curves += ec.follow_starts(constraint, float(csf), found, lo, hi, progress)
@@ -212,8 +207,7 @@ def event_map(constraint, cs, *, cs_min=None, cs_max=None, progress=None,
     out = {"constraint": constraint, "cs": str(csf), "cs_range": [lo, hi], "events": starts,
            "curves": [c.to_json() for c in curves], "meetings": meets, "dps": dps,
            "seconds": round(time.perf_counter() - t0, 2)}
-    if isolas:  # what the search found, crossings or not
-        out["isola_pieces"] = isola_pieces
+    out.update(fields)
     return out
 
 
