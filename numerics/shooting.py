@@ -203,6 +203,50 @@ class ShootingSystem:
         ``newton`` asks for it when the chord stalls)."""
         return self.linearise(x)[1]
 
+    def with_backend(self, backend):
+        """The same system on another backend (another precision): c_s, r0 and the ring's
+        angle as this system holds them, the same layout."""
+        num = backend.num
+        other = ShootingSystem(backend, self.constraint, num(self.params.cs), num(self.r0),
+                               self.layout)
+        other.ring_angle = None if self.ring_angle is None else num(self.ring_angle)
+        return other
+
+    def second_derivative(self, x, v, w):
+        """F_xx[v, w] at x (n numbers at the backend's precision): the derivative along w
+        of the exact Jacobian's product with v, by a central difference.  At the working
+        precision (d digits) both Jacobians are the tangent tape's on this system at
+        3 d / 2 + 5 digits (``with_backend``) with the step 10^-(d/2 + 2): truncation
+        ~10^-(d+4), rounding ~10^-(d+3), so F_xx to about d digits; in double precision
+        the variational Jacobians with the step 1e-4 max(1, |head unknowns|) (about 8
+        digits).  ``turning`` takes w^T F_xx[v, v], a cusp's quadratic coefficient."""
+        ctx = getattr(self.b, "ctx", None)
+        n = self.n
+        if ctx is None:
+            system = self
+            h = 1e-4 * max(1.0, float(np.max(np.abs(np.asarray(x[:N_HEAD], dtype=float)))))
+            xx, vv, ww = (np.asarray(t, dtype=float) for t in (x, v, w))
+        else:
+            import mpmath  # noqa: PLC0415 (the working precision only)
+
+            from . import backends as bk  # noqa: PLC0415
+            from .taylor import TaylorIntegrator  # noqa: PLC0415
+
+            ctx2 = mpmath.MPContext()
+            ctx2.dps = ctx.dps + ctx.dps // 2 + 5
+            system = self.with_backend(bk.MPBackend(ctx2, TaylorIntegrator(ctx2)))
+            h = ctx2.mpf(10) ** -(ctx.dps // 2 + 2)
+            xx, vv, ww = (np.array([ctx2.mpf(t) for t in u], dtype=object) for u in (x, v, w))
+        ends = []
+        for sign in (1, -1):
+            J = system.linearise(list(xx[:n] + sign * h * ww[:n]))[1]
+            if ctx is None:
+                ends.append(linear.dense(J) @ vv)
+            else:  # object arrays, or ``linear.ObjectSparse`` above SPARSE_MIN unknowns
+                ends.append(J.dot(vv) if isinstance(J, linear.ObjectSparse) else np.dot(J, vv))
+        d = (ends[0] - ends[1]) / (2 * h)
+        return d if ctx is None else np.array([ctx.mpf(t) for t in d], dtype=object)
+
     # -- the exact (variational) Jacobian ---------------------------------------------
     def segment_sensitivities(self, x):
         """Per segment: (end state, {column: d end / d column}) in one variational pass.

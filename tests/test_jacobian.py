@@ -223,3 +223,37 @@ def test_neck_variable_matches_the_arc_length_integration():
     assert s30.run_segment("eq", [ctx.mpf(v) for v in x])[0] == y  # the system takes it
     wide = co.follow_to("area", 0.0, 0.5).point
     assert _mp_system("area", 0.0, 0.5, wide.x, wide.layout, 30)[1].neck("eq") is None
+
+
+def test_second_derivative_matches_second_differences_at_twice_the_digits():
+    """F_xx[v, w] at dps 30 (``ShootingSystem.second_derivative``: exact Jacobians at 50
+    digits differenced along w) against the four-point second difference of the residual
+    alone at dps 60 (step 1e-15: truncation and rounding ~1e-30), for two unrelated
+    directions: to 1e-26 relative to the largest entry; symmetric in v and w to the
+    same; the double-precision one agrees to 1e-5 only (a check that can fail)."""
+    out = co.follow_to("area", 0.0, 0.5)
+    x, layout = out.point.x, out.point.layout
+    ctx, system = _mp_system("area", 0.0, 0.5, x, layout, 30)
+    n = system.n
+    rng = np.random.default_rng(29)
+    v, w = (rng.uniform(-1, 1, n) for _ in range(2))
+    xs = [ctx.mpf(t) for t in x]
+    got = system.second_derivative(xs, [ctx.mpf(t) for t in v], [ctx.mpf(t) for t in w])
+    swapped = system.second_derivative(xs, [ctx.mpf(t) for t in w], [ctx.mpf(t) for t in v])
+    c60, ref = _mp_system("area", 0.0, 0.5, x, layout, 60)
+    h = c60.mpf(10) ** -15
+    F = {}
+    for a in (1, -1):
+        for b in (1, -1):
+            F[a, b] = ref.evaluate([c60.mpf(t) + h * (a * c60.mpf(p) + b * c60.mpf(q))
+                                    for t, p, q in zip(x, v, w)]).residual
+    want = [(F[1, 1][i] - F[1, -1][i] - F[-1, 1][i] + F[-1, -1][i]) / (4 * h * h)
+            for i in range(n)]
+    scale = max(abs(t) for t in want)
+    assert scale > 1e-3  # a second derivative that is there
+    assert max(abs(a - b) for a, b in zip(got, want)) < 1e-26 * scale
+    assert max(abs(a - b) for a, b in zip(got, swapped)) < 1e-26 * scale
+    fsys = sh.ShootingSystem(bk.FloatBackend(), "area", 0.0, 0.5, layout)
+    dbl = fsys.second_derivative(list(x), v, w)
+    off = max(abs(a - float(b)) for a, b in zip(dbl, want)) / float(scale)
+    assert off < 1e-5, off

@@ -101,6 +101,11 @@ class LimitSystem(sh.ShootingSystem):
         ctx = getattr(backend, "ctx", None)
         self.fn = CtxFunctions(ctx) if ctx is not None else None
 
+    def with_backend(self, backend):
+        num = backend.num
+        return LimitSystem(backend, self.constraint, num(self.params.cs), num(self.r0),
+                           self.layout, self.root)
+
     def assemble(self, x, ends):
         res, totals = super().assemble(x, ends)
         res[-1] = res[-1] + self._pair_constraint(x[pb.X_LAM])

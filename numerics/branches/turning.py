@@ -55,12 +55,11 @@ class TurningPointError(ArithmeticError):
 class _Extended:
     """The residual of a turning point's extended system at one precision.
 
-    ``ctx`` None: double precision (FloatBackend); else an mpmath context, with
-    ``ctx2`` the raised precision of kappa's difference (cusps only)."""
+    ``ctx`` None: double precision (FloatBackend); else an mpmath context."""
 
-    def __init__(self, constraint, kind, layout, n, b_vec, c_vec, ctx=None, ctx2=None):
+    def __init__(self, constraint, kind, layout, n, b_vec, c_vec, ctx=None):
         self.constraint, self.kind, self.layout, self.n = constraint, kind, layout, n
-        self.ctx, self.ctx2 = ctx, ctx2
+        self.ctx = ctx
         if ctx is None:
             self.backend = bk.FloatBackend()
             self.b_vec, self.c_vec = np.asarray(b_vec, float), np.asarray(c_vec, float)
@@ -68,8 +67,6 @@ class _Extended:
             self.backend = bk.MPBackend(ctx, TaylorIntegrator(ctx))
             self.b_vec = np.array([ctx.mpf(float(t)) for t in b_vec], dtype=object)
             self.c_vec = np.array([ctx.mpf(float(t)) for t in c_vec], dtype=object)
-            if ctx2 is not None:
-                self.backend2 = bk.MPBackend(ctx2, TaylorIntegrator(ctx2))
 
     def _linearise(self, backend, z):
         n = self.n
@@ -103,25 +100,11 @@ class _Extended:
         return out
 
     def _fxx(self, z, v):
-        """F_xx[v, v]: the central difference of F_x v along v."""
+        """F_xx[v, v] at z (``ShootingSystem.second_derivative``: the central difference of
+        F_x v along v, at 3 wp / 2 + 5 digits at the working precision)."""
         n = self.n
-        if self.ctx is None:
-            backend, h = self.backend, 1e-4 * max(1.0, float(np.max(np.abs(z[:sh.N_HEAD]))))
-            zz, vv = np.asarray(z, float), np.asarray(v, float)
-        else:
-            ctx2 = self.ctx2
-            backend = self.backend2
-            h = ctx2.mpf(10) ** -(self.ctx.dps // 2 + 2)
-            zz = np.array([ctx2.mpf(t) for t in z], dtype=object)
-            vv = np.array([ctx2.mpf(t) for t in v], dtype=object)
-        ends = []
-        for sign in (1, -1):
-            zs = zz.copy()
-            zs[:n] = zz[:n] + sign * h * vv
-            Jx = self._linearise(backend, zs)[1]
-            ends.append(np.dot(Jx, vv))
-        d = (ends[0] - ends[1]) / (2 * h)
-        return d if self.ctx is None else np.array([self.ctx.mpf(t) for t in d], dtype=object)
+        system = sh.ShootingSystem(self.backend, self.constraint, z[n + 1], z[n], self.layout)
+        return system.second_derivative(list(z[:n]), v, v)
 
 
 def _double_jacobian(ext: _Extended, z) -> np.ndarray:
@@ -182,8 +165,7 @@ def refine(constraint, kind, seed, dps, max_iter=40, progress=None) -> dict:
     ctx, _system = sv.mp_system(constraint, float(z[n + 1]), float(z[n]), list(z[:n]),
                                 seed.layout.nodes, wp)
     layout = _system.layout  # the seed's nodes, the pole offset chosen for wp
-    ctx2 = sv.working_context(wp + wp // 2 + 5) if kind == "cusp" else None
-    ext = _Extended(constraint, kind, layout, n, b_vec, c_vec, ctx, ctx2)
+    ext = _Extended(constraint, kind, layout, n, b_vec, c_vec, ctx)
     lu = linear.Factor(D)
     zm = np.array([ctx.mpf(t) for t in z], dtype=object)
     tol = 10.0 ** -(dps + 2)
