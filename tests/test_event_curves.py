@@ -310,6 +310,10 @@ def test_piece_crossings_of_found_curves():
     assert abs(r_a - 0.5) < 1e-12 and abs(r_b - 0.4) < 1e-12
     assert shapes[0][0][0] == pytest.approx(0.5, abs=0.03)  # the nearest point's x
     assert ec.piece_crossings([flat, also_flat]) == []
+    # a piece that retraces sphere:0's shapes (the same points under another name)
+    retraced = named.Piece("neck:1", "neck", list(flat.points))
+    again = ec.piece_crossings([flat, retraced, rising])
+    assert [names for _k, _r, _s, names in again] == [("sphere:0", "isola:0:0")]
 
 
 @pytest.mark.slow  # 2.5 min: the deflation search at 8 r0, then four walks

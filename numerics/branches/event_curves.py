@@ -400,9 +400,30 @@ def piece_crossings(pieces, samples=400) -> list:
                 near = [min(p.points, key=lambda q: abs(q.r0 - r0)) for p in (a, b)]
                 if any((q.q.get("z_contact") or 0.0) < 0 for q in near):
                     continue  # a shape through itself: no vesicle, no boundary
-                out.append(("crossing", r0, [(list(q.x), q.layout) for q in near],
-                            (a.name, b.name)))
+                shapes = [(list(q.x), q.layout) for q in near]
+                if any(_same_crossing(r0, shapes, o) for o in out):
+                    continue  # two pieces that run on the same shapes (a retraced piece)
+                out.append(("crossing", r0, shapes, (a.name, b.name)))
     return out
+
+
+def _same_crossing(r0, shapes, other) -> bool:
+    """Whether a crossing at r0 of these two shapes is ``other`` again: the same r0 (to
+    1e-6) and the same pair of shapes (head unknowns to 1e-6 relative, in either
+    order) -- a piece that retraces another's shapes crosses where it does."""
+    _k, r1, shapes1, _names = other
+    if abs(r0 - r1) > 1e-6:
+        return False
+
+    def head(shape):
+        return np.array(shape[0][:sh.N_HEAD], dtype=float)
+
+    def same(s, t):
+        a, b = head(s), head(t)
+        return bool(np.all(np.abs(a - b) <= 1e-6 * np.maximum(1.0, np.abs(a))))
+
+    return (same(shapes[0], shapes1[0]) and same(shapes[1], shapes1[1])) or \
+        (same(shapes[0], shapes1[1]) and same(shapes[1], shapes1[0]))
 
 
 def follow_starts(constraint, cs, starts, lo, hi, progress=None) -> list:
